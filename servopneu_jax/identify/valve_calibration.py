@@ -1,0 +1,194 @@
+"""Calibrating the valve characteristic to the thesis's steady-state numbers, as an identification.
+
+The thesis's C(u) curves are unpublished (FACTS.md). What it does print constrains them:
+- the rest pressures of Tables 2.4-2.5 (one valve, three commands near the null);
+- the valve coefficients G_u, G_p of Table 2.6 at the forward equilibrium;
+- Table 2.8: the command u_B, the leak ratio m_B1/m_B2 and C_1 at steady forward velocity;
+- the 700 SLPM nominal flow of Table 2.1 (ISO 6358 conditions: 7 bar absolute upstream,
+  1 bar drop), for both restrictions fully open.
+`calibration_residuals` turns all of them into weighted, dimensionless residuals of the
+characteristic's parameters (in an unconstrained space: logs of the positive ones), and
+`fit_valve_characteristic` solves the least-squares problem with optimistix's
+Levenberg-Marquardt. `identification/valve/fit_valve.py` is the study that runs it.
+
+Table 2.8 is modelled as the steady state of chamber B moving at v with p_B held: constant p
+and V-rate force the chamber temperature to T_s exactly (eq 2.11 with dp/dt = 0 and the mass
+balance gives gamma R m_in (T_s - T) + (gamma - 1) Q = 0), so the net outflow is
+p_B A_B v / (R T_s). The thesis's ratios imply a colder chamber (244-274 K), i.e. readings in a
+transient; the residual report shows the consequence.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+import optimistix as optx
+
+from servopneu_jax.plant.equilibrium import (
+    _bisect_increasing,
+    chamber_net_flow,
+    rest_pressure,
+    valve_coefficients,
+)
+from servopneu_jax.plant.valve import restriction_conductance, restriction_mass_flow
+
+FITTED_FIELDS = ("C_leak", "leak_slope", "u_edge", "width", "C_gain", "C_max")
+LOG_FIELDS = ("C_leak", "leak_slope", "width", "C_gain", "C_max")
+KEY_NAMES = {"C_leak": "C{i}_leak", "leak_slope": "kappa{i}", "u_edge": "u{i}_edge",
+             "width": "w{i}", "C_gain": "C{i}_gain", "C_max": "C{i}_max", "b": "b{i}"}
+
+
+@dataclasses.dataclass(frozen=True)
+class CalibrationTargets:
+    """The thesis numbers the characteristic must reproduce (arrays, SI units)."""
+
+    rest_u: np.ndarray
+    rest_p: np.ndarray
+    coeff_u: np.ndarray
+    coeff_p: np.ndarray
+    G_u: np.ndarray
+    G_p: np.ndarray
+    motion_v: np.ndarray
+    motion_ratio: np.ndarray
+    motion_u: np.ndarray
+    motion_C1: np.ndarray
+    motion_p_B: float
+    nominal_flow: float
+
+
+@dataclasses.dataclass(frozen=True)
+class CalibrationWeights:
+    """Scales of the residuals: each residual is (achieved - target) / scale."""
+
+    rest_rel: float = 0.005
+    coeff_rel: float = 0.05
+    motion_u_V: float = 0.03
+    motion_ratio_rel: float = 0.15
+    motion_C1_log: float = 0.05
+    nominal_rel: float = 0.02
+
+
+def to_unconstrained(valve):
+    """Map the fitted fields of both restrictions to an unconstrained vector (logs of positives)."""
+    values = []
+    for restriction in (valve.supply, valve.exhaust):
+        for name in FITTED_FIELDS:
+            value = getattr(restriction, name)
+            values.append(jnp.log(value) if name in LOG_FIELDS else value)
+    return jnp.stack(values)
+
+
+def from_unconstrained(theta, valve):
+    """Inverse of `to_unconstrained`: the valve characteristic with the fitted fields of theta."""
+    restrictions = []
+    for k, restriction in enumerate((valve.supply, valve.exhaust)):
+        chunk = theta[k * len(FITTED_FIELDS):(k + 1) * len(FITTED_FIELDS)]
+        new = [jnp.exp(t) if name in LOG_FIELDS else t for name, t in zip(FITTED_FIELDS, chunk)]
+        restrictions.append(
+            eqx.tree_at(lambda r: tuple(getattr(r, n) for n in FITTED_FIELDS), restriction,
+                        tuple(new))
+        )
+    return dataclasses.replace(valve, supply=restrictions[0], exhaust=restrictions[1])
+
+
+def nominal_flows(params):
+    """Mass flows [kg/s] of R1 at u = 10 V and R2 at u = 0 V under ISO 6358 nominal conditions."""
+    air, valve = params.air, params.valve
+    p_up, p_down, T = jnp.asarray(7.0e5), jnp.asarray(6.0e5), air.T_amb
+    C1 = restriction_conductance(jnp.asarray(10.0), valve.supply)
+    C2 = restriction_conductance(jnp.asarray(0.0), valve.exhaust)
+    return (
+        restriction_mass_flow(C1, valve.supply.b, p_up, T, p_down, T, air.rho0),
+        restriction_mass_flow(C2, valve.exhaust.b, p_up, T, p_down, T, air.rho0),
+    )
+
+
+def steady_motion_point(v, p_B, params):
+    """Command u_B [V] and leak ratio m_B1/m_B2 at steady forward velocity v [m/s], p_B held [Pa].
+
+    The chamber sits at T_s (see module docstring); its valve must pass a net outflow of
+    p_B A_B v / (R T_s). The command follows by bisection, with one Newton step for gradients.
+    """
+    air = params.air
+    T = air.T_s
+    outflow = p_B * params.geometry.A_B * v / (air.R * T)
+
+    def balance(u):
+        return chamber_net_flow(u, p_B, T, params) + outflow
+
+    guess = jax.lax.stop_gradient(_bisect_increasing(balance, jnp.asarray(0.0), jnp.asarray(10.0)))
+    value, slope = jax.jvp(balance, (guess,), (1.0,))
+    u = guess - value / jax.lax.stop_gradient(slope) + jax.lax.stop_gradient(value / slope)
+    C1 = restriction_conductance(u, params.valve.supply)
+    C2 = restriction_conductance(u, params.valve.exhaust)
+    m1 = restriction_mass_flow(C1, params.valve.supply.b, air.p_s, air.T_s, p_B, T, air.rho0)
+    m2 = restriction_mass_flow(C2, params.valve.exhaust.b, p_B, T, air.p_atm, air.T_amb, air.rho0)
+    return u, m1 / m2
+
+
+def calibration_report(params, targets: CalibrationTargets):
+    """Achieved values of every target, as a dict of numpy arrays keyed like the targets."""
+    rest = jax.vmap(lambda u: rest_pressure(u, params))(jnp.asarray(targets.rest_u))
+    coeffs = [valve_coefficients(jnp.asarray(u), jnp.asarray(p), params)
+              for u, p in zip(targets.coeff_u, targets.coeff_p)]
+    motion = jax.vmap(lambda v: steady_motion_point(v, targets.motion_p_B, params))(
+        jnp.asarray(targets.motion_v)
+    )
+    C1_at_table_u = jax.vmap(lambda u: restriction_conductance(u, params.valve.supply))(
+        jnp.asarray(targets.motion_u)
+    )
+    nominal = nominal_flows(params)
+    return {
+        "rest_p": rest,
+        "G_u": jnp.stack([c[0] for c in coeffs]),
+        "G_p": jnp.stack([c[1] for c in coeffs]),
+        "motion_u": motion[0],
+        "motion_ratio": motion[1],
+        "motion_C1": C1_at_table_u,
+        "nominal_flow": jnp.stack(nominal),
+    }
+
+
+def calibration_residuals(theta, params, targets: CalibrationTargets, weights: CalibrationWeights):
+    """Weighted residual vector of all calibration targets for unconstrained parameters theta."""
+    fitted = eqx.tree_at(lambda p: p.valve, params, from_unconstrained(theta, params.valve))
+    achieved = calibration_report(fitted, targets)
+    w = weights
+    return jnp.concatenate([
+        (achieved["rest_p"] / targets.rest_p - 1.0) / w.rest_rel,
+        (achieved["G_u"] / targets.G_u - 1.0) / w.coeff_rel,
+        (achieved["G_p"] / targets.G_p - 1.0) / w.coeff_rel,
+        (achieved["motion_u"] - targets.motion_u) / w.motion_u_V,
+        (achieved["motion_ratio"] / (targets.motion_ratio) - 1.0) / w.motion_ratio_rel,
+        jnp.log(achieved["motion_C1"] / targets.motion_C1) / w.motion_C1_log,
+        (achieved["nominal_flow"] / targets.nominal_flow - 1.0) / w.nominal_rel,
+    ])
+
+
+def fit_valve_characteristic(params, targets, weights=CalibrationWeights(), max_steps=400):
+    """Least-squares fit of the valve characteristic (Levenberg-Marquardt, optimistix).
+
+    **Returns:** (fitted `PlantParams`, final residual vector, number of steps).
+    """
+    theta0 = to_unconstrained(params.valve)
+    solver = optx.LevenbergMarquardt(rtol=1e-8, atol=1e-8)
+    solution = optx.least_squares(
+        lambda theta, _: calibration_residuals(theta, params, targets, weights),
+        solver, theta0, max_steps=max_steps, throw=False,
+    )
+    fitted = eqx.tree_at(lambda p: p.valve, params, from_unconstrained(solution.value, params.valve))
+    residuals = calibration_residuals(solution.value, params, targets, weights)
+    return fitted, residuals, int(solution.stats["num_steps"])
+
+
+def valve_values(valve) -> dict[str, float]:
+    """The characteristic as TOML keys (C1_leak, kappa1, ..., b2) -> float."""
+    values = {}
+    for index, restriction in ((1, valve.supply), (2, valve.exhaust)):
+        for name, key in KEY_NAMES.items():
+            values[key.format(i=index)] = float(getattr(restriction, name))
+    return values

@@ -1,0 +1,188 @@
+"""Rest states, the commands that give target pressures, and the thesis's linearisation (2.6).
+
+At rest (v = 0, fixed volume, T = T_amb) each chamber's pressure is set by its own valve
+alone: the supply flow through R1 equals the exhaust flow through R2. `rest_pressure` solves
+that balance; the friction holds the piston if the net pneumatic force is within the LuGre
+breakaway force alpha0 + alpha1 (the bristles then carry it: z = F / sigma0).
+"""
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from servopneu_jax.plant.params import with_friction_model
+from servopneu_jax.plant.models import PlantState, ReducedModel, plant_rates, pneumatic_force
+from servopneu_jax.plant.valve import valve_mass_flows
+
+_BISECTION_STEPS = 80
+
+
+def _bisect_increasing(function, lower, upper):
+    """Root of an increasing scalar function on [lower, upper] by bisection (no gradient)."""
+
+    def body(_, bounds):
+        lo, hi = bounds
+        mid = 0.5 * (lo + hi)
+        positive = function(mid) > 0.0
+        return jnp.where(positive, lo, mid), jnp.where(positive, mid, hi)
+
+    lo, hi = jax.lax.fori_loop(0, _BISECTION_STEPS, body, (lower, upper))
+    return 0.5 * (lo + hi)
+
+
+def chamber_net_flow(u, p, T, params):
+    """Net mass flow into a chamber [kg/s] through its valve at command u [V], pressure p, temperature T."""
+    m1, m2 = valve_mass_flows(u, p, T, params.valve, params.air)
+    return m1 - m2
+
+
+def rest_pressure(u, params, T=None):
+    """Chamber pressure [Pa] at which the valve's net flow vanishes, command u [V] held.
+
+    Bisection on [p_atm, p_s] (the net flow falls monotonically with p), then one Newton step
+    so that the result carries the implicit-function gradient with respect to u and params.
+    """
+    air = params.air
+    T = air.T_amb if T is None else T
+
+    def excess_pressure(p):
+        return -chamber_net_flow(u, p, T, params)
+
+    guess = jax.lax.stop_gradient(
+        _bisect_increasing(excess_pressure, air.p_atm * (1 + 1e-9), air.p_s * (1 - 1e-9))
+    )
+    flow, slope = jax.jvp(lambda p: chamber_net_flow(u, p, T, params), (guess,), (1.0,))
+    return guess - flow / jax.lax.stop_gradient(slope) + jax.lax.stop_gradient(flow / slope)
+
+
+def command_for_pressure(p_target, params):
+    """Valve command [V] whose rest pressure is p_target [Pa] (bisection on 0..10 V)."""
+    return _bisect_increasing(
+        lambda u: rest_pressure(u, params) - p_target, jnp.asarray(0.0), jnp.asarray(10.0)
+    )
+
+
+class RestState(eqx.Module):
+    """A rest state: the plant state, the net pneumatic force [N] and whether friction holds it."""
+
+    state: PlantState
+    net_force: jnp.ndarray
+    holds: jnp.ndarray
+
+
+def rest_state(u_A, u_B, params, x=0.0, F_ext=0.0):
+    """Rest state of the plant with commands u_A, u_B [V] held at position x [m].
+
+    Temperatures are T_amb, v = 0 and the bristle deflection z = (F_pneumatic - F_ext) / sigma0
+    carries the net force; `holds` is False when that force exceeds alpha0 + alpha1, i.e. no
+    rest state exists and the piston would move.
+    """
+    p_A = rest_pressure(u_A, params)
+    p_B = rest_pressure(u_B, params)
+    net_force = pneumatic_force(p_A, p_B, params) - F_ext
+    friction = params.friction
+    T = params.air.T_amb
+    x = jnp.asarray(x, dtype=p_A.dtype)
+    state = PlantState(
+        x=x, v=jnp.zeros_like(x), p_A=p_A, p_B=p_B, T_A=T + 0.0 * x, T_B=T + 0.0 * x,
+        z=net_force / friction.sigma0,
+    )
+    holds = jnp.abs(net_force) <= friction.alpha0 + friction.alpha1
+    return RestState(state=state, net_force=net_force, holds=holds)
+
+
+def valve_coefficients(u, p, params):
+    """Flow gain G_u = dm/du [kg/(V s)] and flow-pressure coefficient G_p = dm/dp [kg/(Pa s)].
+
+    Partial derivatives of the chamber's net valve flow at (u, p), T = T_amb: the quantities of
+    eqs 2.84 and 2.95. At a rest point G_p = -G_u / (dp/du), the thesis's eq 2.99.
+    """
+    T = params.air.T_amb
+    G_u = jax.grad(chamber_net_flow, argnums=0)(u, p, T, params)
+    G_p = jax.grad(chamber_net_flow, argnums=1)(u, p, T, params)
+    return G_u, G_p
+
+
+class Linearisation(eqx.Module):
+    """The 4th-order linear model (eqs 2.103-2.110) at an equilibrium.
+
+    **Fields:** `A` (4, 4) and `B` (4, 2) for states (x, v, p_A, p_B) and inputs (u_A, u_B);
+    `u0`, `p0` (2,) the equilibrium commands [V] and pressures [Pa]; `G_u`, `G_p` (2,) the valve
+    coefficients of A and B; `tau` (2,) the chamber time constants tau_A, tau_B [s].
+    """
+
+    A: jnp.ndarray
+    B: jnp.ndarray
+    u0: jnp.ndarray
+    p0: jnp.ndarray
+    G_u: jnp.ndarray
+    G_p: jnp.ndarray
+    tau: jnp.ndarray
+
+
+def forward_equilibrium_commands(params, p_aux=3.0e5):
+    """Commands and pressures of the forward equilibrium (Table 2.4) at x = 0.
+
+    The auxiliary chamber B is held at p_aux [Pa] by its valve; chamber A's pressure balances
+    the force, p_A = (p_B A_B + p_atm A_h) / A_A, and its command follows. (The thesis took the
+    median of the commands that leave the piston at rest; with LuGre that median is the
+    force-balanced point.)
+    """
+    g = params.geometry
+    p_B = jnp.asarray(p_aux)
+    p_A = (p_B * g.A_B + params.air.p_atm * g.A_h) / g.A_A
+    return (
+        jnp.stack([command_for_pressure(p_A, params), command_for_pressure(p_B, params)]),
+        jnp.stack([p_A, p_B]),
+    )
+
+
+def linearise(params, x=0.0, u0=None):
+    """Linearise the reduced model (viscous friction k_a, eq 2.58) at a rest point.
+
+    **Arguments:** `params`; `x` equilibrium position [m]; `u0` (u_A0, u_B0) [V], default the
+    forward equilibrium of Table 2.4 from `forward_equilibrium_commands`.
+
+    **Returns:** `Linearisation`. A and B are `jax.jacfwd` of the reduced right-hand side in
+    (x, v, p_A, p_B) and (u_A, u_B), with the polytropic references at the rest pressures.
+    """
+    if u0 is None:
+        u0, _ = forward_equilibrium_commands(params)
+    u0 = jnp.asarray(u0)
+    p0 = jnp.stack([rest_pressure(u0[0], params), rest_pressure(u0[1], params)])
+    air = eqx.tree_at(lambda a: (a.p_A0, a.p_B0), params.air, (p0[0], p0[1]))
+    linear_params = with_friction_model(eqx.tree_at(lambda p: p.air, params, air), "viscous")
+    T = params.air.T_amb
+    model = ReducedModel()
+
+    def rates(state_vector, commands):
+        x_, v_, p_A, p_B = state_vector
+        state = PlantState(x=x_, v=v_, p_A=p_A, p_B=p_B, T_A=T, T_B=T, z=jnp.zeros_like(x_))
+        d = plant_rates(model, state, commands[0], commands[1], 0.0, linear_params)
+        return jnp.stack([d.x, d.v, d.p_A, d.p_B])
+
+    state0 = jnp.stack([jnp.asarray(x, dtype=p0.dtype), 0.0, p0[0], p0[1]])
+    A = jax.jacfwd(rates, argnums=0)(state0, u0)
+    B = jax.jacfwd(rates, argnums=1)(state0, u0)
+    coefficients = [valve_coefficients(u0[i], p0[i], params) for i in range(2)]
+    G_u = jnp.stack([c[0] for c in coefficients])
+    G_p = jnp.stack([c[1] for c in coefficients])
+    tau = -1.0 / jnp.stack([A[2, 2], A[3, 3]])
+    return Linearisation(A=A, B=B, u0=u0, p0=p0, G_u=G_u, G_p=G_p, tau=tau)
+
+
+def transfer_function(A, B, output, input_):
+    """SISO transfer function (numerator, denominator) coefficients, highest power first.
+
+    Uses C (sI - A)^-1 B = (det(sI - A + B C) - det(sI - A)) / det(sI - A) for the unit output
+    row `output` (0 = x, 1 = v, 2 = p_A, 3 = p_B) and input column `input_` (0 = u_A, 1 = u_B).
+    G22 of eq 2.114 is (1, 1); G41 of eq 2.115 is (3, 0).
+    """
+    A = np.asarray(A, dtype=float)
+    b = np.asarray(B, dtype=float)[:, [input_]]
+    c = np.zeros((1, A.shape[0]))
+    c[0, output] = 1.0
+    denominator = np.poly(A)
+    numerator = np.poly(A - b @ c) - denominator
+    return np.trim_zeros(numerator, "f"), denominator

@@ -1,0 +1,82 @@
+"""Friction models: LuGre (dynamic, thesis eqs 2.7-2.10), Stribeck and Coulomb-viscous (static).
+
+Erratum (FACTS.md): eq 2.8 prints g(v) = alpha0 + alpha1 exp((v/v_s)^2); the Stribeck curve is
+g(v) = alpha0 + alpha1 exp(-(v/v_s)^2), which we use.
+"""
+
+import jax.numpy as jnp
+
+FRICTION_MODELS = ("lugre", "stribeck", "coulomb-viscous", "viscous")
+
+
+def stribeck_level(v, friction):
+    """Stribeck function g(v) [N] of eq 2.8 (corrected sign): alpha0 + alpha1 exp(-(v/v_s)^2)."""
+    return friction.alpha0 + friction.alpha1 * jnp.exp(-jnp.square(v / friction.v_s))
+
+
+def presliding_damping(v, friction):
+    """Velocity-dependent bristle damping sigma1(v) [N s/m] of eq 2.10."""
+    return friction.sigma1 * jnp.exp(-jnp.square(v / friction.v_c))
+
+
+def bristle_relaxation_rate(v, friction):
+    """Relaxation rate a(v) = sigma0 |v| / g(v) [1/s] of the bristle state in eq 2.7."""
+    return friction.sigma0 * jnp.abs(v) / stribeck_level(v, friction)
+
+
+def bristle_deflection_rate(v, z, friction):
+    """dz/dt [m/s] of eq 2.7: v - sigma0 |v| / g(v) z."""
+    return v - bristle_relaxation_rate(v, friction) * z
+
+
+def lugre_force(v, z, friction):
+    """LuGre friction force [N] of eq 2.9: sigma0 z + sigma1(v) dz/dt + sigma2 v."""
+    return (
+        friction.sigma0 * z
+        + presliding_damping(v, friction) * bristle_deflection_rate(v, z, friction)
+        + friction.sigma2 * v
+    )
+
+
+def steady_state_lugre_force(v, friction):
+    """Sliding steady state of LuGre (dz/dt = 0): g(v) sign(v) + sigma2 v [N]."""
+    return stribeck_level(v, friction) * jnp.sign(v) + friction.sigma2 * v
+
+
+def static_friction_force(v, friction, model):
+    """Static friction force [N] for v != 0 of the memory-less models.
+
+    'stribeck': g(v) sign(v) + sigma2 v; 'coulomb-viscous': alpha0 sign(v) + sigma2 v;
+    'viscous': k_a v (the linearisation's friction, eq 2.58).
+    """
+    if model == "stribeck":
+        return steady_state_lugre_force(v, friction)
+    if model == "coulomb-viscous":
+        return friction.alpha0 * jnp.sign(v) + friction.sigma2 * v
+    if model == "viscous":
+        return friction.k_a * v
+    raise ValueError(f"unknown static friction model {model!r}; expected one of {FRICTION_MODELS}")
+
+
+def breakaway_force(friction, model):
+    """Largest force [N] a static model holds at standstill: g(0), alpha0, or 0 (viscous)."""
+    if model == "stribeck":
+        return friction.alpha0 + friction.alpha1
+    if model == "coulomb-viscous":
+        return friction.alpha0
+    return jnp.zeros_like(friction.alpha0)
+
+
+def exact_bristle_update(z, v, h, friction):
+    """Advance the bristle deflection z over h [s] with v frozen, exactly.
+
+    dz/dt = v - a z with a = sigma0 |v| / g(v) gives
+    z(h) = z e^{-a h} + v h phi1(a h), phi1(y) = (1 - e^{-y}) / y = -expm1(-y) / y.
+    phi1 uses the 'double where' so that value and gradient stay finite at y = 0.
+    Stable for any step: this is what makes the stiff sliding mode (a ~ 1e5 1/s) cheap.
+    """
+    ah = bristle_relaxation_rate(v, friction) * h
+    small = ah < 1e-8
+    safe_ah = jnp.where(small, 1.0, ah)
+    phi1 = jnp.where(small, 1.0 - 0.5 * ah, -jnp.expm1(-safe_ah) / safe_ah)
+    return z * jnp.exp(-ah) + v * h * phi1

@@ -1,0 +1,55 @@
+"""Cylinder geometry: chamber volumes, their rates and heat-transfer areas (thesis 2.1, 2.70-2.71).
+
+Position convention (thesis 2.6.2): x = 0 at mid-stroke, x in [-l/2, l/2], positive x extends
+the rod (chamber A grows). V_A = V_d + A_A (l/2 + x), V_B = V_d + A_B (l/2 - x), so
+dV_A/dt = A_A v and dV_B/dt = -A_B v (the physical sign; thesis eqs 2.31/2.51 disagree, see
+FACTS.md errata).
+"""
+
+import jax.numpy as jnp
+
+
+def chamber_volumes(x, geometry):
+    """Chamber volumes (V_A, V_B) in m^3 at piston position x [m] (eqs 2.70-2.71 for any x)."""
+    half = 0.5 * geometry.l
+    return (
+        geometry.V_d + geometry.A_A * (half + x),
+        geometry.V_d + geometry.A_B * (half - x),
+    )
+
+
+def chamber_volume_rates(v, geometry):
+    """Volume rates (dV_A/dt, dV_B/dt) in m^3/s for piston velocity v [m/s]."""
+    return geometry.A_A * v, -geometry.A_B * v
+
+
+def heat_transfer_areas(x, geometry):
+    """Heat-transfer areas (A_qA, A_qB) in m^2 of eq 2.13: the wetted wall of each chamber.
+
+    The thesis leaves A_q(x) open. Our choice (documented in docs and FACTS.md's open list):
+    chamber A is the bore barrel of length (l/2 + x) plus the piston face and the end cap,
+    A_qA = pi D_p (l/2 + x) + 2 A_A; chamber B is the annulus between bore and rod,
+    A_qB = pi (D_p + D_h) (l/2 - x) + 2 A_B. The dead volume (ports, tubing) adds no area.
+    D_p and D_h follow from the areas: D = sqrt(4 A / pi).
+    """
+    half = 0.5 * geometry.l
+    bore_perimeter = jnp.sqrt(4.0 * jnp.pi * geometry.A_A)
+    rod_perimeter = jnp.sqrt(4.0 * jnp.pi * geometry.A_h)
+    area_A = bore_perimeter * (half + x) + 2.0 * geometry.A_A
+    area_B = (bore_perimeter + rod_perimeter) * (half - x) + 2.0 * geometry.A_B
+    return area_A, area_B
+
+
+def clamp_to_stroke(x, v, geometry):
+    """Hard, perfectly inelastic end stops: keep x in [-l/2, l/2] and stop motion into a stop.
+
+    Returns (x, v). At a stop the velocity component pointing out of the stroke is set to zero,
+    so a piston pushed against a stop rests there and leaves it as soon as the net force
+    points back into the stroke.
+    """
+    half = 0.5 * geometry.l
+    above = x > half
+    below = x < -half
+    x = jnp.clip(x, -half, half)
+    v = jnp.where(above, jnp.minimum(v, 0.0), jnp.where(below, jnp.maximum(v, 0.0), v))
+    return x, v

@@ -1,0 +1,62 @@
+"""Open-loop simulation: a `lax.scan` of the fixed-step integrator over held commands."""
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+
+from servopneu_jax.plant.models import PlantState
+from servopneu_jax.sim.integrator import FixedStepIntegrator
+
+
+class OpenLoopResult(eqx.Module):
+    """Trajectory of an open-loop run.
+
+    **Fields:** `states` a `PlantState` of arrays of shape (N + 1,): the initial state, then
+    the state after each sample; `nonfinite_sample` the index of the first sample whose state
+    went non-finite (-1 if none). From that sample on, `states` repeats the last finite state,
+    so a failure is reported, never silent NaN.
+    """
+
+    states: PlantState
+    nonfinite_sample: jnp.ndarray
+
+
+def _is_finite(state):
+    leaves = jax.tree_util.tree_leaves(state)
+    return jnp.all(jnp.stack([jnp.all(jnp.isfinite(leaf)) for leaf in leaves]))
+
+
+def simulate_open_loop(
+    model, params, initial_state, u_A, u_B, F_ext=None, *, integrator=FixedStepIntegrator()
+):
+    """Simulate the plant under commands held one sample each.
+
+    **Arguments:** `model` (`FullModel()` or `ReducedModel()`); `params` (`PlantParams`);
+    `initial_state` (`PlantState`); `u_A`, `u_B` valve commands [V], shape (N,), clipped to
+    0-10 V by the plant; `F_ext` external force [N], shape (N,) or None; `integrator`.
+
+    **Returns:** `OpenLoopResult` with N + 1 states (1 ms apart by default).
+
+    Works under `jit`, `vmap` and `grad`; the scan body is checkpointed so that reverse-mode
+    memory stays bounded over long horizons (NUMERICS.md).
+    """
+    if F_ext is None:
+        F_ext = jnp.zeros_like(u_A)
+
+    @jax.checkpoint
+    def body(carry, commands):
+        state, failed_at, index = carry
+        new_state = integrator.step(model, state, *commands, params)
+        finite = _is_finite(new_state)
+        healthy = failed_at < 0
+        failed_at = jnp.where(healthy & ~finite, index, failed_at)
+        keep = healthy & finite
+        state = jax.tree_util.tree_map(lambda n, o: jnp.where(keep, n, o), new_state, state)
+        return (state, failed_at, index + 1), state
+
+    carry0 = (initial_state, jnp.asarray(-1), jnp.asarray(1))
+    (_, failed_at, _), states = jax.lax.scan(body, carry0, (u_A, u_B, F_ext))
+    states = jax.tree_util.tree_map(
+        lambda first, rest: jnp.concatenate([first[None], rest]), initial_state, states
+    )
+    return OpenLoopResult(states=states, nonfinite_sample=failed_at)
