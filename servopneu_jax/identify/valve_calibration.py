@@ -36,8 +36,12 @@ from servopneu_jax.plant.equilibrium import (
 )
 from servopneu_jax.plant.valve import restriction_conductance, restriction_mass_flow
 
-FITTED_FIELDS = ("C_leak", "leak_slope", "u_edge", "width", "C_gain", "C_max")
-LOG_FIELDS = ("C_leak", "leak_slope", "width", "C_gain", "C_max")
+#: fitted fields of each restriction. The corner width w is held at its configured value: the
+#: thesis's numbers near the null are too sparse to identify it, and a free fit drives it to
+#: ~1e-6 V, a kink placed exactly on a data point (measured: G_u then jumps 2.5x within 3 mV),
+#: which is overfitting and would spoil gradients through the characteristic.
+FITTED_FIELDS = ("C_leak", "leak_slope", "u_edge", "C_gain", "C_max")
+LOG_FIELDS = ("C_leak", "leak_slope", "C_gain", "C_max")
 KEY_NAMES = {"C_leak": "C{i}_leak", "leak_slope": "kappa{i}", "u_edge": "u{i}_edge",
              "width": "w{i}", "C_gain": "C{i}_gain", "C_max": "C{i}_max", "b": "b{i}"}
 

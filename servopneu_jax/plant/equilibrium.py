@@ -13,7 +13,7 @@ import numpy as np
 
 from servopneu_jax.plant.params import with_friction_model
 from servopneu_jax.plant.models import PlantState, ReducedModel, plant_rates, pneumatic_force
-from servopneu_jax.plant.valve import valve_mass_flows
+from servopneu_jax.plant.valve import restriction_conductance, valve_mass_flows
 
 _BISECTION_STEPS = 80
 
@@ -121,35 +121,22 @@ class Linearisation(eqx.Module):
     tau: jnp.ndarray
 
 
-def forward_equilibrium_commands(params, p_aux=3.0e5):
-    """Commands and pressures of the forward equilibrium (Table 2.4) at x = 0.
-
-    The auxiliary chamber B is held at p_aux [Pa] by its valve; chamber A's pressure balances
-    the force, p_A = (p_B A_B + p_atm A_h) / A_A, and its command follows. (The thesis took the
-    median of the commands that leave the piston at rest; with LuGre that median is the
-    force-balanced point.)
-    """
-    g = params.geometry
-    p_B = jnp.asarray(p_aux)
-    p_A = (p_B * g.A_B + params.air.p_atm * g.A_h) / g.A_A
-    return (
-        jnp.stack([command_for_pressure(p_A, params), command_for_pressure(p_B, params)]),
-        jnp.stack([p_A, p_B]),
-    )
+#: the forward equilibrium commands of Table 2.4 (u_A0, u_B0) [V]
+THESIS_FORWARD_COMMANDS = (4.4, 4.428)
 
 
-def linearise(params, x=0.0, u0=None):
+def linearise(params, x=0.0, u0=THESIS_FORWARD_COMMANDS):
     """Linearise the reduced model (viscous friction k_a, eq 2.58) at a rest point.
 
     **Arguments:** `params`; `x` equilibrium position [m]; `u0` (u_A0, u_B0) [V], default the
-    forward equilibrium of Table 2.4 from `forward_equilibrium_commands`.
+    forward equilibrium of Table 2.4 (4.4 V, 4.428 V), where Table 2.6 was measured. The
+    pressures are the rest pressures of these commands (the thesis's p_A0 = 2.8 bar is likewise
+    not exactly force-balanced: friction holds the few newtons left).
 
     **Returns:** `Linearisation`. A and B are `jax.jacfwd` of the reduced right-hand side in
     (x, v, p_A, p_B) and (u_A, u_B), with the polytropic references at the rest pressures.
     """
-    if u0 is None:
-        u0, _ = forward_equilibrium_commands(params)
-    u0 = jnp.asarray(u0)
+    u0 = jnp.asarray(u0, dtype=jnp.float64)
     p0 = jnp.stack([rest_pressure(u0[0], params), rest_pressure(u0[1], params)])
     air = eqx.tree_at(lambda a: (a.p_A0, a.p_B0), params.air, (p0[0], p0[1]))
     linear_params = with_friction_model(eqx.tree_at(lambda p: p.air, params, air), "viscous")
@@ -186,3 +173,15 @@ def transfer_function(A, B, output, input_):
     denominator = np.poly(A)
     numerator = np.poly(A - b @ c) - denominator
     return np.trim_zeros(numerator, "f"), denominator
+
+
+def velocity_sensitivity_to_pressure(u_B, p_B, params):
+    """dv/dp_B [m/(s Pa)] at steady forward motion with both restrictions choked (eq 2.123).
+
+    From v = (R T_B / A_B) C_B1 rho0 p_s / p_B - (R T_B / A_B) C_B2 rho0 (eq 2.121, T_B = T_s):
+    dv/dp_B = -(R T_B / A_B) C_B1(u_B) rho0 p_s / p_B^2 (magnitude returned). The thesis's eq
+    2.123 prints an extra factor p_s; its Table 2.8 values follow the form used here.
+    """
+    air = params.air
+    C1 = restriction_conductance(u_B, params.valve.supply)
+    return air.R * air.T_s / params.geometry.A_B * C1 * air.rho0 * air.p_s / p_B**2

@@ -1,0 +1,231 @@
+"""Implementations of the `servopneu` commands (argument parsing lives in `main.py`)."""
+
+import math
+
+import jax.numpy as jnp
+import numpy as np
+
+from servopneu_jax.io.errors import InputError
+from servopneu_jax.io.params_toml import load_params, write_params_toml
+from servopneu_jax.io.trace_csv import read_trace_csv, write_trace_csv
+from servopneu_jax.plant.equilibrium import linearise, rest_pressure, rest_state
+from servopneu_jax.plant.models import PlantState, get_model
+from servopneu_jax.plant.params import values_from_params
+from servopneu_jax.plant.valve import restriction_conductance
+from servopneu_jax.sim.integrator import FixedStepIntegrator
+from servopneu_jax.sim.open_loop import simulate_open_loop
+
+SAMPLE_TIME = 1e-3
+
+
+class NumericalFailure(RuntimeError):
+    """A simulation went non-finite; the message says when and in which state."""
+
+
+def _check_finite_number(name, value):
+    if value is not None and not math.isfinite(value):
+        raise InputError(f"{name} must be a finite number, got {value}")
+
+
+def _check_position(name, x, params):
+    half = 0.5 * float(params.geometry.l)
+    if not -half <= x <= half:
+        raise InputError(f"{name} = {x:g} m is outside the stroke [{-half:g}, {half:g}] m")
+
+
+def _check_command(name, u):
+    _check_finite_number(name, u)
+    if not 0.0 <= u <= 10.0:
+        raise InputError(f"{name} = {u:g} V is outside the valve range 0-10 V (refused, not clipped)")
+
+
+def _params(args):
+    mass = getattr(args, "mass", None)
+    _check_finite_number("--mass", mass)
+    if mass is not None and mass <= 0:
+        raise InputError(f"--mass must be > 0 kg, got {mass:g}")
+    return load_params(args.params, m=mass)
+
+
+def run_params(args):
+    params = _params(args)
+    write_params_toml(args.out, values_from_params(params), params.friction.model)
+    print(f"wrote {args.out}")
+    return 0
+
+
+def run_valve(args):
+    params = _params(args)
+    if not (0.0 < args.step <= 1.0):
+        raise InputError(f"--step must lie in (0, 1] V, got {args.step:g}")
+    count = int(round(10.0 / args.step)) + 1
+    u = jnp.linspace(0.0, 10.0, count)
+    valve = params.valve
+    C1 = np.asarray(restriction_conductance(u, valve.supply))
+    C2 = np.asarray(restriction_conductance(u, valve.exhaust))
+    write_trace_csv(args.out, {
+        "u_V": np.asarray(u), "C1_m3_per_Pa_s": C1, "b1": np.full(count, float(valve.supply.b)),
+        "C2_m3_per_Pa_s": C2, "b2": np.full(count, float(valve.exhaust.b)),
+    })
+    print(f"wrote {args.out} ({count} rows, 0-10 V)")
+    return 0
+
+
+def run_equilibrium(args):
+    params = _params(args)
+    _check_command("--uA", args.uA)
+    _check_command("--uB", args.uB)
+    _check_finite_number("--x", args.x)
+    _check_position("--x", args.x, params)
+    rest = rest_state(args.uA, args.uB, params, x=args.x)
+    s = rest.state
+    payload = {
+        "pA_Pa": float(s.p_A), "pB_Pa": float(s.p_B), "TA_K": float(s.T_A),
+        "TB_K": float(s.T_B), "x_m": float(s.x), "net_force_N": float(rest.net_force),
+        "holds": bool(rest.holds),
+    }
+    if args.json:
+        from servopneu_jax.cli.main import print_json
+
+        print_json(payload)
+    else:
+        verdict = "friction holds the piston" if payload["holds"] else \
+            "friction cannot hold the piston: no rest state, it moves"
+        print(f"p_A = {payload['pA_Pa'] / 1e5:.4f} bar, p_B = {payload['pB_Pa'] / 1e5:.4f} bar, "
+              f"T = {payload['TA_K']:.2f} K, x = {payload['x_m']:g} m; net pneumatic force "
+              f"{payload['net_force_N']:.2f} N: {verdict}")
+    return 0
+
+
+def run_linearise(args):
+    params = _params(args)
+    _check_finite_number("--x", args.x)
+    _check_position("--x", args.x, params)
+    half = 0.5 * float(params.geometry.l)
+    if abs(args.x) >= half:
+        raise InputError("--x must lie strictly inside the stroke for a linearisation")
+    _check_command("--uA0", args.uA0)
+    _check_command("--uB0", args.uB0)
+    lin = linearise(params, x=args.x, u0=(args.uA0, args.uB0))
+    payload = {
+        "A": np.asarray(lin.A).tolist(), "B": np.asarray(lin.B).tolist(),
+        "G_uA": float(lin.G_u[0]), "G_uB": float(lin.G_u[1]),
+        "G_pA": float(lin.G_p[0]), "G_pB": float(lin.G_p[1]),
+        "tau_A_s": float(lin.tau[0]), "tau_B_s": float(lin.tau[1]),
+        "uA0_V": float(lin.u0[0]), "uB0_V": float(lin.u0[1]),
+        "pA0_Pa": float(lin.p0[0]), "pB0_Pa": float(lin.p0[1]), "x_m": args.x,
+        "mass_kg": float(params.m),
+    }
+    if args.json:
+        from servopneu_jax.cli.main import print_json
+
+        print_json(payload)
+    else:
+        print(f"forward equilibrium at x = {args.x:g} m: u_A0 = {payload['uA0_V']:.4f} V, "
+              f"u_B0 = {payload['uB0_V']:.4f} V, p_A0 = {payload['pA0_Pa'] / 1e5:.4f} bar, "
+              f"p_B0 = {payload['pB0_Pa'] / 1e5:.4f} bar")
+        print(f"G_uA = {payload['G_uA']:.4g}, G_uB = {payload['G_uB']:.4g} kg/(V s); "
+              f"G_pA = {payload['G_pA']:.4g}, G_pB = {payload['G_pB']:.4g} kg/(Pa s)")
+        print(f"tau_A = {payload['tau_A_s']:.4g} s, tau_B = {payload['tau_B_s']:.4g} s")
+        print("A =\n" + np.array2string(np.asarray(lin.A), precision=4))
+        print("B =\n" + np.array2string(np.asarray(lin.B), precision=4))
+    return 0
+
+
+def held_commands(times, values, n_samples):
+    """Per-sample commands: each value is held from its time until the next one."""
+    sample_times = np.arange(n_samples) * SAMPLE_TIME
+    index = np.searchsorted(np.asarray(times), sample_times + 1e-9, side="right") - 1
+    return np.asarray(values)[index]
+
+
+def describe_state(states, index):
+    """One-line description of the state at sample `index` of a trajectory."""
+    fields = ("x", "v", "p_A", "p_B", "T_A", "T_B", "z")
+    return ", ".join(f"{name} = {float(getattr(states, name)[index]):.6g}" for name in fields)
+
+
+def run_open_loop(params, model_name, state0, u_A, u_B, substeps):
+    """Simulate and raise `NumericalFailure` (time and last finite state) if it went non-finite."""
+    result = simulate_open_loop(get_model(model_name), params, state0, jnp.asarray(u_A),
+                                jnp.asarray(u_B), integrator=FixedStepIntegrator(substeps=substeps))
+    failed = int(result.nonfinite_sample)
+    if failed >= 0:
+        raise NumericalFailure(
+            f"the state went non-finite in sample {failed} (t = {failed * SAMPLE_TIME:.3f} s); "
+            f"last finite state: {describe_state(result.states, failed - 1)}")
+    return result.states
+
+
+def run_simulate(args):
+    params = _params(args)
+    for name in ("--x0", "--pA0", "--pB0", "--duration"):
+        _check_finite_number(name, getattr(args, name[2:]))
+    _check_position("--x0", args.x0, params)
+    if not 1 <= args.substeps <= 1000:
+        raise InputError(f"--substeps must lie in 1..1000, got {args.substeps}")
+    columns, _ = read_trace_csv(args.inputs, required=("t", "uA", "uB"))
+    times = columns["t"]
+    if abs(times[0]) > 1e-12:
+        raise InputError(f"{args.inputs}: the first command must be at t_s = 0 (got {times[0]:g})")
+    for signal in ("uA", "uB"):
+        for row, u in enumerate(columns[signal]):
+            if not 0.0 <= u <= 10.0:
+                raise InputError(f"{args.inputs}, data row {row + 1}, column {signal}_V: "
+                                 f"{u:g} V is outside 0-10 V (refused, not clipped)")
+    duration = args.duration if args.duration is not None else times[-1]
+    if duration <= 0 or duration > 3600:
+        raise InputError(f"--duration must lie in (0, 3600] s, got {duration:g} "
+                         "(a single command needs --duration)")
+    n = int(round(duration / SAMPLE_TIME))
+    u_A = held_commands(times, columns["uA"], n)
+    u_B = held_commands(times, columns["uB"], n)
+    p_min, p_max = float(params.air.p_atm) * 0.2, float(params.air.p_s) * 1.5
+    for name, value in (("--pA0", args.pA0), ("--pB0", args.pB0)):
+        if value is not None and not p_min <= value <= p_max:
+            raise InputError(f"{name} = {value:g} Pa is not a plausible absolute pressure "
+                             f"({p_min:g}..{p_max:g} Pa)")
+    p_A0 = args.pA0 if args.pA0 is not None else float(rest_pressure(u_A[0], params))
+    p_B0 = args.pB0 if args.pB0 is not None else float(rest_pressure(u_B[0], params))
+    T = params.air.T_amb
+    state0 = PlantState(x=jnp.asarray(args.x0), v=jnp.asarray(0.0), p_A=jnp.asarray(p_A0),
+                        p_B=jnp.asarray(p_B0), T_A=T, T_B=T, z=jnp.asarray(0.0))
+    states = run_open_loop(params, args.model, state0, u_A, u_B, args.substeps)
+    t = np.arange(n + 1) * SAMPLE_TIME
+    write_trace_csv(args.out, {
+        "t_s": t, "x_m": states.x, "v_m_s": states.v, "pA_Pa": states.p_A, "pB_Pa": states.p_B,
+        "TA_K": states.T_A, "TB_K": states.T_B, "z_m": states.z,
+        "uA_V": np.append(u_A, u_A[-1]), "uB_V": np.append(u_B, u_B[-1]),
+    }, metadata={"model": args.model, "mass_kg": float(params.m), "substeps": args.substeps})
+    print(f"wrote {args.out} ({n + 1} samples, {duration:g} s, {args.model} model)")
+    return 0
+
+
+def run_demo(args):
+    from servopneu_jax.plot.figures import open_loop_figure
+
+    params = _params(args)
+    lin = linearise(params)
+    u_A0, u_B0 = float(lin.u0[0]), float(lin.u0[1])
+    n = 1500
+    t = np.arange(n) * SAMPLE_TIME
+    # rest, a forward move (A fills, B exhausts), then both valves back near their rest commands
+    move = (t >= 0.2) & (t < 0.45)
+    u_A = np.where(move, 6.0, u_A0)
+    u_B = np.where(move, 3.6, u_B0 + 0.02)
+    state0 = rest_state(u_A0, u_B0, params, x=-0.15).state
+    states = run_open_loop(params, "full", state0, u_A, u_B, 10)
+    x, v = np.asarray(states.x), np.asarray(states.v)
+    print("servopneu demo: the thesis plant (full model, LuGre friction, "
+          f"m = {float(params.m):g} kg), open loop, 1.5 s at 1 kHz")
+    print(f"  forward equilibrium (Table 2.4): u_A0 = {u_A0:.3f} V, u_B0 = {u_B0:.3f} V, "
+          f"p_A0 = {float(lin.p0[0]) / 1e5:.3f} bar, p_B0 = {float(lin.p0[1]) / 1e5:.3f} bar")
+    print(f"  chamber time constants at mid-stroke: tau_A = {float(lin.tau[0]):.3f} s, "
+          f"tau_B = {float(lin.tau[1]):.3f} s")
+    print(f"  move: x from {1e3 * x[0]:.1f} mm to {1e3 * x[-1]:.1f} mm, peak velocity "
+          f"{v.max():.3f} m/s, coldest chamber B {np.asarray(states.T_B).min():.1f} K")
+    open_loop_figure(args.out, np.arange(n + 1) * SAMPLE_TIME, states,
+                     np.append(u_A, u_A[-1]), np.append(u_B, u_B[-1]),
+                     "servopneu demo: open-loop forward move, 4 kg")
+    print(f"  wrote {args.out}")
+    return 0

@@ -1,0 +1,116 @@
+"""The `servopneu` command line.
+
+Every command validates its input before any tracing, prints a one-line message and exits
+with status 2 on bad input, 3 when a simulation goes non-finite, and never leaves a
+half-written output file (outputs are written atomically).
+"""
+
+import argparse
+import json
+import os
+import sys
+
+from servopneu_jax.io.errors import InputError
+
+EXIT_INPUT = 2
+EXIT_NUMERICAL = 3
+
+
+def _add_params(parser):
+    parser.add_argument("--params", metavar="FILE",
+                        help="TOML file with any subset of the plant parameters (see `params`)")
+
+
+def _add_mass(parser, default=None):
+    parser.add_argument("--mass", type=float, default=default, metavar="KG",
+                        help="moving mass (payload) [kg]; default 4 kg")
+
+
+def build_parser():
+    parser = argparse.ArgumentParser(
+        prog="servopneu",
+        description="Differentiable simulator of the thesis's two-valve servo-pneumatic system.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    demo = sub.add_parser("demo", help="simulate the thesis system on defaults, print a summary, "
+                                       "write servopneu_demo.png")
+    demo.add_argument("--out", default="servopneu_demo.png", help="figure path (PNG)")
+    _add_params(demo)
+
+    params = sub.add_parser("params", help="write every plant parameter to a TOML file")
+    params.add_argument("--out", required=True, metavar="FILE")
+    _add_params(params)
+
+    valve = sub.add_parser("valve", help="write the valve characteristic C1, b1, C2, b2 over 0-10 V")
+    valve.add_argument("--out", required=True, metavar="FILE")
+    valve.add_argument("--step", type=float, default=0.01, metavar="V", help="grid step [V]")
+    _add_params(valve)
+
+    equilibrium = sub.add_parser("equilibrium", help="rest state for given valve commands")
+    equilibrium.add_argument("--uA", type=float, required=True, metavar="V")
+    equilibrium.add_argument("--uB", type=float, required=True, metavar="V")
+    equilibrium.add_argument("--x", type=float, default=0.0, metavar="M", help="position [m]")
+    _add_mass(equilibrium)
+    equilibrium.add_argument("--json", action="store_true", help="print JSON")
+    _add_params(equilibrium)
+
+    linearise = sub.add_parser("linearise", help="4th-order linear model at the forward equilibrium")
+    linearise.add_argument("--x", type=float, default=0.0, metavar="M", help="position [m]")
+    linearise.add_argument("--uA0", type=float, default=4.4, metavar="V",
+                           help="equilibrium command of valve A [V] (Table 2.4: 4.4)")
+    linearise.add_argument("--uB0", type=float, default=4.428, metavar="V",
+                           help="equilibrium command of valve B [V] (Table 2.4: 4.428)")
+    _add_mass(linearise)
+    linearise.add_argument("--json", action="store_true", help="print JSON")
+    _add_params(linearise)
+
+    simulate = sub.add_parser("simulate", help="open-loop simulation of held valve commands")
+    simulate.add_argument("--inputs", required=True, metavar="CSV",
+                          help="commands: columns t_s,uA_V,uB_V, each held until the next time")
+    _add_mass(simulate)
+    simulate.add_argument("--x0", type=float, default=0.0, metavar="M")
+    simulate.add_argument("--pA0", type=float, metavar="PA",
+                          help="initial p_A [Pa abs]; default: rest pressure of the first command")
+    simulate.add_argument("--pB0", type=float, metavar="PA")
+    simulate.add_argument("--duration", type=float, metavar="S",
+                          help="simulated time [s]; default: the last command time")
+    simulate.add_argument("--model", choices=("full", "reduced"), default="full")
+    simulate.add_argument("--substeps", type=int, default=10,
+                          help="integrator substeps per 1 ms sample")
+    simulate.add_argument("--out", required=True, metavar="CSV")
+    _add_params(simulate)
+    return parser
+
+
+def main(argv=None):
+    """Entry point of `servopneu`; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    from servopneu_jax.cli import commands
+
+    try:
+        return getattr(commands, f"run_{args.command}")(args)
+    except InputError as error:
+        print(f"servopneu {args.command}: error: {error}", file=sys.stderr)
+        return EXIT_INPUT
+    except commands.NumericalFailure as error:
+        print(f"servopneu {args.command}: numerical failure: {error}", file=sys.stderr)
+        return EXIT_NUMERICAL
+    except KeyboardInterrupt:
+        print(f"servopneu {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except Exception as error:  # a bug: say so briefly; SERVOPNEU_DEBUG=1 shows the traceback
+        if os.environ.get("SERVOPNEU_DEBUG"):
+            raise
+        print(f"servopneu {args.command}: internal error: {type(error).__name__}: {error} "
+              "(set SERVOPNEU_DEBUG=1 for the traceback)", file=sys.stderr)
+        return 1
+
+
+def print_json(payload):
+    print(json.dumps(payload, indent=2))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,35 @@
+"""Shared fixtures: float64, the thesis plant, and compiled simulators reused across tests."""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import servopneu_jax  # noqa: F401  (x64)
+from servopneu_jax.plant.models import FullModel, ReducedModel
+from servopneu_jax.plant.params import thesis_params
+from servopneu_jax.sim.open_loop import simulate_open_loop
+
+
+@pytest.fixture(scope="session")
+def params():
+    return thesis_params()
+
+
+@pytest.fixture(scope="session")
+def simulate_full():
+    """jit-compiled open-loop simulation with the full model (shared compile cache)."""
+    return jax.jit(lambda p, s, uA, uB: simulate_open_loop(FullModel(), p, s, uA, uB))
+
+
+@pytest.fixture(scope="session")
+def simulate_reduced():
+    return jax.jit(lambda p, s, uA, uB: simulate_open_loop(ReducedModel(), p, s, uA, uB))
+
+
+def stick_slip_and_stop_commands(n=2000):
+    """2 s of commands: slow ramp (stick-slip creep), a fast move into the upper stop, a return."""
+    t = np.arange(n) * 1e-3
+    u_A = np.where(t < 0.6, 4.40 + 0.25 * t, np.where(t < 1.2, 5.6, 4.2))
+    u_B = np.where(t < 0.6, 4.45 - 0.25 * t, np.where(t < 1.2, 3.4, 4.9))
+    return jnp.asarray(u_A), jnp.asarray(u_B)
