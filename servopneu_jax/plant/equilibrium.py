@@ -172,7 +172,10 @@ def transfer_function(A, B, output, input_):
     c[0, output] = 1.0
     denominator = np.poly(A)
     numerator = np.poly(A - b @ c) - denominator
-    return np.trim_zeros(numerator, "f"), denominator
+    # leading terms cancel exactly in theory; drop the round-off they leave
+    tiny = np.abs(numerator) <= 1e-12 * np.max(np.abs(numerator))
+    first = int(np.argmin(tiny)) if not np.all(tiny) else len(numerator) - 1
+    return numerator[first:], denominator
 
 
 def velocity_sensitivity_to_pressure(u_B, p_B, params):

@@ -48,8 +48,8 @@ def clamp_to_stroke(x, v, geometry):
     points back into the stroke.
     """
     half = 0.5 * geometry.l
-    above = x > half
-    below = x < -half
+    above = x >= half
+    below = x <= -half
     x = jnp.clip(x, -half, half)
     v = jnp.where(above, jnp.minimum(v, 0.0), jnp.where(below, jnp.maximum(v, 0.0), v))
     return x, v
