@@ -29,9 +29,9 @@ import numpy as np
 import optimistix as optx
 
 from servopneu_jax.plant.equilibrium import (
-    _bisect_increasing,
     chamber_net_flow,
     rest_pressure,
+    solve_increasing,
     valve_coefficients,
 )
 from servopneu_jax.plant.valve import restriction_conductance, restriction_mass_flow
@@ -115,7 +115,7 @@ def steady_motion_point(v, p_B, params):
     """Command u_B [V] and leak ratio m_B1/m_B2 at steady forward velocity v [m/s], p_B held [Pa].
 
     The chamber sits at T_s (see module docstring); its valve must pass a net outflow of
-    p_B A_B v / (R T_s). The command follows by bisection, with one Newton step for gradients.
+    p_B A_B v / (R T_s). The command follows from `solve_increasing` (differentiable).
     """
     air = params.air
     T = air.T_s
@@ -124,9 +124,7 @@ def steady_motion_point(v, p_B, params):
     def balance(u):
         return chamber_net_flow(u, p_B, T, params) + outflow
 
-    guess = jax.lax.stop_gradient(_bisect_increasing(balance, jnp.asarray(0.0), jnp.asarray(10.0)))
-    value, slope = jax.jvp(balance, (guess,), (1.0,))
-    u = guess - value / jax.lax.stop_gradient(slope) + jax.lax.stop_gradient(value / slope)
+    u = solve_increasing(balance, jnp.asarray(0.0), jnp.asarray(10.0))
     C1 = restriction_conductance(u, params.valve.supply)
     C2 = restriction_conductance(u, params.valve.exhaust)
     m1 = restriction_mass_flow(C1, params.valve.supply.b, air.p_s, air.T_s, p_B, T, air.rho0)

@@ -31,6 +31,18 @@ def _bisect_increasing(function, lower, upper):
     return 0.5 * (lo + hi)
 
 
+def solve_increasing(function, lower, upper):
+    """Root of an increasing scalar function on [lower, upper], differentiable.
+
+    Bisection (outside the gradient), then one Newton step whose value change is ~0 but which
+    carries the implicit-function gradient -f_theta / f_x with respect to anything `function`
+    closes over.
+    """
+    guess = jax.lax.stop_gradient(_bisect_increasing(function, lower, upper))
+    value, slope = jax.jvp(function, (guess,), (jnp.ones_like(guess),))
+    return guess - value / jax.lax.stop_gradient(slope) + jax.lax.stop_gradient(value / slope)
+
+
 def chamber_net_flow(u, p, T, params):
     """Net mass flow into a chamber [kg/s] through its valve at command u [V], pressure p, temperature T."""
     m1, m2 = valve_mass_flows(u, p, T, params.valve, params.air)
@@ -40,25 +52,18 @@ def chamber_net_flow(u, p, T, params):
 def rest_pressure(u, params, T=None):
     """Chamber pressure [Pa] at which the valve's net flow vanishes, command u [V] held.
 
-    Bisection on [p_atm, p_s] (the net flow falls monotonically with p), then one Newton step
-    so that the result carries the implicit-function gradient with respect to u and params.
+    Solved on [p_atm, p_s] by `solve_increasing` (the net flow falls monotonically with p), so
+    the result carries the implicit-function gradient with respect to u and params.
     """
     air = params.air
     T = air.T_amb if T is None else T
-
-    def excess_pressure(p):
-        return -chamber_net_flow(u, p, T, params)
-
-    guess = jax.lax.stop_gradient(
-        _bisect_increasing(excess_pressure, air.p_atm * (1 + 1e-9), air.p_s * (1 - 1e-9))
-    )
-    flow, slope = jax.jvp(lambda p: chamber_net_flow(u, p, T, params), (guess,), (1.0,))
-    return guess - flow / jax.lax.stop_gradient(slope) + jax.lax.stop_gradient(flow / slope)
+    return solve_increasing(lambda p: -chamber_net_flow(u, p, T, params),
+                            air.p_atm * (1 + 1e-9), air.p_s * (1 - 1e-9))
 
 
 def command_for_pressure(p_target, params):
-    """Valve command [V] whose rest pressure is p_target [Pa] (bisection on 0..10 V)."""
-    return _bisect_increasing(
+    """Valve command [V] whose rest pressure is p_target [Pa] (solved on 0..10 V)."""
+    return solve_increasing(
         lambda u: rest_pressure(u, params) - p_target, jnp.asarray(0.0), jnp.asarray(10.0)
     )
 

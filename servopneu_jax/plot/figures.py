@@ -66,14 +66,3 @@ def velocity_sensitivity_figure(path, v, relative_change_ours, relative_change_t
     axis.legend()
     _save(figure, path)
 
-
-def valve_characteristic_figure(path, u, C1, C2):
-    """Sonic conductances C1(u), C2(u) of the fitted valve characteristic."""
-    figure, axis = plt.subplots(figsize=(7, 4))
-    axis.semilogy(u, C1, label="C1 (supply to chamber)")
-    axis.semilogy(u, C2, label="C2 (chamber to exhaust)")
-    axis.set_xlabel("valve command u [V]")
-    axis.set_ylabel("sonic conductance [m^3/(Pa s)]")
-    axis.grid(True, which="both", alpha=0.3)
-    axis.legend()
-    _save(figure, path)
