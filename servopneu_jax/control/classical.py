@@ -1,0 +1,81 @@
+"""The classical PI-D position controller of section 3.2.2 (Fig 3.1, Table 3.1), the datum.
+
+One command u drives both valves symmetrically about their null commands:
+u_A = u_A,null + u, u_B = u_B,null - u (the thesis's "u_A = -u_B"), with
+
+    u = K e + u_I - K_d v_hat,    e = x_ref - x   (eq 3.1 with the D term on the measurement)
+    du_I/dt = K dz(e) / T_i + (sat(u) - u) / T_a
+
+- derivative on the measurement: the Kalman velocity estimate, so no derivative kick on steps;
+- integrator dead-zone dz(e) = e - clip(e, -w, w) (Simulink's dead-zone block: zero inside
+  +-w, continuous outside), w = 3 mm;
+- anti-windup by back-calculation: the integrator is driven back at rate 1/T_a by the amount
+  the command exceeds what the valves can take. sat() limits u so that both valves stay in
+  0-10 V.
+The integral action u_I [V] is integrated by forward Euler at 1 kHz.
+
+Null commands (decided; the thesis does not say which): the forward equilibrium of Table 2.4,
+u_A,null = 4.4 V, u_B,null = 4.428 V, at which the piston rests at mid-stroke.
+"""
+
+import equinox as eqx
+import jax.numpy as jnp
+
+from servopneu_jax.control.observation import saturate
+
+
+class ClassicalGains(eqx.Module):
+    """Table 3.1: `K` [V/m], `K_d` [V s/m], `T_i` [s], `T_a` [s], `dead_zone` [m] (half-width)."""
+
+    K: jnp.ndarray = 85.0
+    K_d: jnp.ndarray = 3.9
+    T_i: jnp.ndarray = 0.12
+    T_a: jnp.ndarray = 0.04
+    dead_zone: jnp.ndarray = 3e-3
+
+
+class ClassicalState(eqx.Module):
+    """`integral` the integral action [V]; `direction` +1 when u >= 0 (for plots only)."""
+
+    integral: jnp.ndarray
+    direction: jnp.ndarray
+
+
+def dead_zone(e, width):
+    """Zero inside [-width, width], e -+ width outside (continuous)."""
+    return e - jnp.clip(e, -width, width)
+
+
+class ClassicalPID(eqx.Module):
+    """Symmetric PI-D. **Fields:** `u_null_A`, `u_null_B` [V]; `sample_time` [s] (static)."""
+
+    u_null_A: jnp.ndarray = 4.4
+    u_null_B: jnp.ndarray = 4.428
+    sample_time: float = eqx.field(static=True, default=1e-3)
+
+    kind = "classical"
+
+    def init(self):
+        return ClassicalState(integral=jnp.asarray(0.0), direction=jnp.asarray(1.0))
+
+    def rest_commands(self):
+        """(u_A, u_B) [V] with the piston at rest and no error: the null commands."""
+        return self.u_null_A, self.u_null_B
+
+    def command_limits(self):
+        """Range of u [V] for which both u_A and u_B stay within 0-10 V."""
+        lower = jnp.maximum(-self.u_null_A, self.u_null_B - 10.0)
+        upper = jnp.minimum(10.0 - self.u_null_A, self.u_null_B)
+        return lower, upper
+
+    def step(self, gains, state, obs):
+        """One sample: returns the new state and the valve commands (u_A, u_B) [V]."""
+        e = obs.x_ref - obs.x
+        u = gains.K * e + state.integral - gains.K_d * obs.v_hat
+        lower, upper = self.command_limits()
+        u_sat = jnp.clip(u, lower, upper)
+        rate = gains.K * dead_zone(e, gains.dead_zone) / gains.T_i + (u_sat - u) / gains.T_a
+        integral = state.integral + self.sample_time * rate
+        u_A = saturate(self.u_null_A + u_sat)
+        u_B = saturate(self.u_null_B - u_sat)
+        return ClassicalState(integral=integral, direction=jnp.where(u_sat >= 0, 1.0, -1.0)), (u_A, u_B)

@@ -1,0 +1,171 @@
+"""The developed two-valve controller of section 3.3 (Figs 3.2, 3.12, 3.21; Tables 3.2, 3.3).
+
+Four controllers run at every sample: a pressure controller and a motion controller for each
+direction. For forward motion (d = +1) chamber A is the main chamber and B the auxiliary one;
+for backward motion (d = -1) the roles swap. The active pair drives the valves:
+
+Pressure controller, on the main chamber's valve, regulating the auxiliary pressure
+(eqs 3.3, 3.4):
+    u_main = u_int + u_prop + u_FF + u_pmain
+    u_prop  = K_P (p_ref - p_aux)                  p_ref = 3 bar
+    u_FF    = d K_v v_ff                           velocity feed-forward
+    u_pmain = -K_pa (p_main - p_main0)             main-chamber pressure term
+    du_int/dt = K_P (p_ref - p_aux) / Ti_P + (sat(u_main) - u_main) / Ta_P
+                while |e_x| >= freeze; held (u_int = u_frz) inside the freeze zone.
+Motion controller, on the auxiliary chamber's valve (P position loop in cascade with a P-D
+velocity loop, Table 3.3):
+    v_cmd  = K_pos e_x,  e_x = x_ref - x
+    u_aux  = u_aux0 + d K_vel (v_cmd - v_hat) + d K_d a_hat + K_ep (p_ref - p_aux) / 1 bar
+K_vel = -40 V s/m is the forward value (the thesis: "the sign flips for backward"); the
+derivative term flips with it, so both controllers brake by filling the auxiliary chamber.
+
+Switching (section 3.3.4): strategy 1, forward iff x_ref - x >= 0; strategy 2, forward iff
+the new reference is above the previous one. Strategy 2 is read as comparing set-points: the
+direction changes when x_ref(t) - x_ref(t-1) is non-zero and keeps its value while the
+reference stands still (a literal per-sample test would switch to forward at the end of
+every backward move). Bumpless transfer (eq 3.18): the inactive pressure integrator is reset
+every sample to u_int = u_velocity - (u_prop + u_FF + u_pmain), where u_velocity is the
+(saturated) command the active motion controller sends to that valve.
+
+Decisions on the open choices (FACTS.md), each a setting:
+- K_ep is in V/bar: with Pa its 1.45 would put 14 500 V on a 0.1 bar error.
+- K_pa multiplies the deviation of the main pressure from its equilibrium p_main0 (Tables 2.4,
+  2.5: 2.8 bar forward, 3.36 bar backward). With an integrator beside it, the absolute form
+  differs only by the constant K_pa p_main0 absorbed in u_int.
+- the velocity fed forward is the route's derivative (`feedforward="route"`) or the position
+  loop's output K_pos e_x (`feedforward="position_loop"`).
+- the offsets: u_int starts at the main valve's equilibrium command, u_aux0 is the auxiliary
+  valve's (Tables 2.4, 2.5: forward 4.4 / 4.428 V, backward 4.47 / 4.428 V).
+"""
+
+import equinox as eqx
+import jax.numpy as jnp
+
+from servopneu_jax.control.observation import saturate
+
+BAR = 1e5
+
+
+class TwoValveGains(eqx.Module):
+    """Tables 3.2 and 3.3 (universal tuning; pressures in Pa, except K_ep in V/bar).
+
+    **Pressure loop:** `K_P` [V/Pa], `Ti_P` [s], `K_v` [V s/m], `K_pa` [V/Pa], `Ta_P` [s],
+    `freeze` [m] (half-width of the integrator freeze zone).
+    **Motion loop:** `K_pos` [1/s], `K_vel` [V s/m] (forward sign), `K_d` [V s^2/m],
+    `K_ep` [V/bar].
+    """
+
+    K_P: jnp.ndarray = 2e-5
+    Ti_P: jnp.ndarray = 0.09
+    K_v: jnp.ndarray = 10.0
+    K_pa: jnp.ndarray = 2e-5
+    Ta_P: jnp.ndarray = 0.35
+    freeze: jnp.ndarray = 5e-4
+    K_pos: jnp.ndarray = 35.0
+    K_vel: jnp.ndarray = -40.0
+    K_d: jnp.ndarray = 0.5
+    K_ep: jnp.ndarray = 1.45
+
+
+class TwoValveState(eqx.Module):
+    """`integral_fwd`, `integral_bwd` the pressure integrators [V] (forward drives valve A,
+    backward valve B); `direction` +1 forward, -1 backward."""
+
+    integral_fwd: jnp.ndarray
+    integral_bwd: jnp.ndarray
+    direction: jnp.ndarray
+
+
+class TwoValveController(eqx.Module):
+    """The two-valve controller with its operating points and switching settings.
+
+    **Fields:** `p_ref` auxiliary pressure reference [Pa]; `u_A0_fwd`, `u_B0_fwd`,
+    `p_A0_fwd` the forward equilibrium (Table 2.4); `u_A0_bwd`, `u_B0_bwd`, `p_B0_bwd` the
+    backward one (Table 2.5); static: `strategy` 1 or 2, `feedforward` "route" or
+    "position_loop", `bumpless` (eq 3.18 on or off), `sample_time` [s].
+    """
+
+    p_ref: jnp.ndarray = 3.0 * BAR
+    u_A0_fwd: jnp.ndarray = 4.4
+    u_B0_fwd: jnp.ndarray = 4.428
+    p_A0_fwd: jnp.ndarray = 2.8 * BAR
+    u_A0_bwd: jnp.ndarray = 4.428
+    u_B0_bwd: jnp.ndarray = 4.47
+    p_B0_bwd: jnp.ndarray = 3.36 * BAR
+    strategy: int = eqx.field(static=True, default=2)
+    feedforward: str = eqx.field(static=True, default="route")
+    bumpless: bool = eqx.field(static=True, default=True)
+    sample_time: float = eqx.field(static=True, default=1e-3)
+
+    kind = "two-valve"
+
+    def __check_init__(self):
+        if self.strategy not in (1, 2):
+            raise ValueError(f"switching strategy must be 1 or 2, got {self.strategy!r}")
+        if self.feedforward not in ("route", "position_loop"):
+            raise ValueError(f"feedforward must be 'route' or 'position_loop', got {self.feedforward!r}")
+
+    def init(self):
+        return TwoValveState(integral_fwd=jnp.asarray(self.u_A0_fwd),
+                             integral_bwd=jnp.asarray(self.u_B0_bwd),
+                             direction=jnp.asarray(1.0))
+
+    def rest_commands(self):
+        """(u_A, u_B) [V] at rest in the forward configuration (Table 2.4)."""
+        return self.u_A0_fwd, self.u_B0_fwd
+
+    def active_direction(self, state, obs):
+        """+1 forward or -1 backward for this sample (section 3.3.4)."""
+        if self.strategy == 1:
+            return jnp.where(obs.x_ref - obs.x >= 0.0, 1.0, -1.0)
+        step = obs.x_ref - obs.x_ref_prev
+        return jnp.where(step > 0.0, 1.0, jnp.where(step < 0.0, -1.0, state.direction))
+
+    def pressure_terms(self, gains, obs, d, p_main, p_aux, p_main0):
+        """u_prop + u_FF + u_pmain [V] of the pressure controller of direction d."""
+        e_x = obs.x_ref - obs.x
+        v_ff = obs.v_ref if self.feedforward == "route" else gains.K_pos * e_x
+        u_prop = gains.K_P * (self.p_ref - p_aux)
+        u_ff = d * gains.K_v * v_ff
+        u_pmain = -gains.K_pa * (p_main - p_main0)
+        return u_prop + u_ff + u_pmain
+
+    def motion_command(self, gains, obs, d, p_aux, u_aux0):
+        """u_aux [V] of the motion controller of direction d (before saturation)."""
+        e_x = obs.x_ref - obs.x
+        v_cmd = gains.K_pos * e_x
+        return (u_aux0 + d * gains.K_vel * (v_cmd - obs.v_hat) + d * gains.K_d * obs.a_hat
+                + gains.K_ep * (self.p_ref - p_aux) / BAR)
+
+    def _integrate(self, gains, integral, u, u_sat, p_aux, e_x):
+        rate = gains.K_P * (self.p_ref - p_aux) / gains.Ti_P + (u_sat - u) / gains.Ta_P
+        frozen = jnp.abs(e_x) < gains.freeze
+        return jnp.where(frozen, integral, integral + self.sample_time * rate)
+
+    def step(self, gains, state, obs):
+        """One sample: returns the new state and the valve commands (u_A, u_B) [V]."""
+        d = self.active_direction(state, obs)
+        forward = d > 0
+        e_x = obs.x_ref - obs.x
+        # forward pair: pressure on valve A (regulating p_B), motion on valve B
+        rest_fwd = self.pressure_terms(gains, obs, 1.0, obs.p_A, obs.p_B, self.p_A0_fwd)
+        u_A_pressure = state.integral_fwd + rest_fwd
+        u_B_motion = saturate(self.motion_command(gains, obs, 1.0, obs.p_B, self.u_B0_fwd))
+        # backward pair: pressure on valve B (regulating p_A), motion on valve A
+        rest_bwd = self.pressure_terms(gains, obs, -1.0, obs.p_B, obs.p_A, self.p_B0_bwd)
+        u_B_pressure = state.integral_bwd + rest_bwd
+        u_A_motion = saturate(self.motion_command(gains, obs, -1.0, obs.p_A, self.u_A0_bwd))
+
+        u_A_pressure_sat = saturate(u_A_pressure)
+        u_B_pressure_sat = saturate(u_B_pressure)
+        integral_fwd = self._integrate(gains, state.integral_fwd, u_A_pressure,
+                                       u_A_pressure_sat, obs.p_B, e_x)
+        integral_bwd = self._integrate(gains, state.integral_bwd, u_B_pressure,
+                                       u_B_pressure_sat, obs.p_A, e_x)
+        if self.bumpless:  # eq 3.18 for the inactive pressure controller
+            integral_fwd = jnp.where(forward, integral_fwd, u_A_motion - rest_fwd)
+            integral_bwd = jnp.where(forward, u_B_motion - rest_bwd, integral_bwd)
+        u_A = jnp.where(forward, u_A_pressure_sat, u_A_motion)
+        u_B = jnp.where(forward, u_B_motion, u_B_pressure_sat)
+        new_state = TwoValveState(integral_fwd=integral_fwd, integral_bwd=integral_bwd, direction=d)
+        return new_state, (u_A, u_B)

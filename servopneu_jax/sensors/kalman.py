@@ -1,0 +1,126 @@
+"""The 3-state Kalman filter of eqs 3.5-3.15: position, velocity and acceleration from the encoder.
+
+Model (eqs 3.10-3.13): constant acceleration, x_t = A x_t-1 with
+A = [[1, T, T^2/2], [0, 1, T], [0, 0, 1]], B = 0, C = [1, 0, 0].
+
+The thesis takes Q and R from Carneiro and Almeida (2016) without printing them. Decided here:
+- R = Delta^2 / 12 [m^2], the variance of the encoder's rounding error (Delta = 5 um).
+- Q = q_j * [[T^5/20, T^4/8, T^3/6], [T^4/8, T^3/3, T^2/2], [T^3/6, T^2/2, T]], the
+  covariance of a white-jerk process of spectral density q_j [m^2/s^5] integrated over one
+  sample (the standard discretisation of the constant-acceleration model). q_j = 10 m^2/s^5:
+  a thesis S-curve of 150 mm in 0.6 s has a peak jerk of 42 m/s^3, and q_j = 10 puts the
+  estimator's poles at 65 Hz, well above the motion loop and below the 500 Hz Nyquist limit;
+  its steady-state standard deviations are 1.6 um, 0.76 mm/s and 0.23 m/s^2.
+Both are fields, so they can be changed, vmapped and differentiated.
+
+Two modes: `steady_state=True` (the thesis's choice, eq 3.15: the gain K_ss from the discrete
+algebraic Riccati equation 3.14, solved by the structured doubling algorithm), or the
+time-varying filter of eqs 3.5-3.9 (Joseph form) started from `initial_std`.
+"""
+
+import equinox as eqx
+import jax.numpy as jnp
+
+from servopneu_jax.sensors.measurement import ENCODER_RESOLUTION
+
+_DOUBLING_STEPS = 40
+
+
+def transition_matrix(T):
+    """A of eq 3.11 for sample time T [s]."""
+    return jnp.array([[1.0, T, 0.5 * T * T], [0.0, 1.0, T], [0.0, 0.0, 1.0]])
+
+
+def white_jerk_covariance(jerk_psd, T):
+    """Q: covariance of one sample of a white-jerk process of spectral density jerk_psd."""
+    return jerk_psd * jnp.array([
+        [T**5 / 20.0, T**4 / 8.0, T**3 / 6.0],
+        [T**4 / 8.0, T**3 / 3.0, T**2 / 2.0],
+        [T**3 / 6.0, T**2 / 2.0, T],
+    ])
+
+
+def solve_filter_riccati(A, C, Q, R):
+    """P of the filter Riccati equation 3.14, P = A P A^T - A P C^T (C P C^T + R)^-1 C P A^T + Q.
+
+    Structured doubling (Chu et al. 2004) on the dual control form: each step squares the
+    convergence factor, so 40 steps reach machine precision for any stabilisable case here.
+    Returns the a-priori (predicted) steady-state covariance.
+    """
+    n = A.shape[0]
+    eye = jnp.eye(n)
+    A_k, G_k, H_k = A.T, C.T @ jnp.linalg.solve(R, C), Q
+    for _ in range(_DOUBLING_STEPS):
+        W = eye + G_k @ H_k
+        W_inv_A = jnp.linalg.solve(W, A_k)
+        W_inv_G = jnp.linalg.solve(W, G_k)
+        A_next = A_k @ W_inv_A
+        G_next = G_k + A_k @ W_inv_G @ A_k.T
+        H_k = H_k + A_k.T @ H_k @ W_inv_A
+        A_k, G_k = A_next, G_next
+    return 0.5 * (H_k + H_k.T)
+
+
+class EstimatorState(eqx.Module):
+    """`mean` the corrected estimate (x [m], v [m/s], a [m/s^2]); `covariance` (3, 3); `gain`
+    the last Kalman gain (3,) (constant, K_ss, in the steady-state mode: solved once in
+    `init`, not every sample)."""
+
+    mean: jnp.ndarray
+    covariance: jnp.ndarray
+    gain: jnp.ndarray
+
+
+class KalmanEstimator(eqx.Module):
+    """Position, velocity and acceleration from the encoder (eqs 3.5-3.15).
+
+    **Fields:** `jerk_psd` q_j [m^2/s^5]; `position_variance` R [m^2]; `initial_std` the
+    standard deviations of (x, v, a) at the start, for the time-varying filter;
+    `steady_state` (static); `sample_time` [s] (static).
+    """
+
+    jerk_psd: jnp.ndarray = 10.0
+    position_variance: jnp.ndarray = ENCODER_RESOLUTION**2 / 12.0
+    initial_std: tuple = (ENCODER_RESOLUTION, 0.01, 1.0)
+    steady_state: bool = eqx.field(static=True, default=True)
+    sample_time: float = eqx.field(static=True, default=1e-3)
+
+    def matrices(self):
+        """(A, C, Q, R) of eqs 3.11, 3.13 and the Q, R decided above."""
+        T = self.sample_time
+        A = transition_matrix(T)
+        C = jnp.array([[1.0, 0.0, 0.0]])
+        Q = white_jerk_covariance(jnp.asarray(self.jerk_psd), T)
+        R = jnp.reshape(jnp.asarray(self.position_variance), (1, 1))
+        return A, C, Q, R
+
+    def steady_state_gain(self):
+        """K_ss of eq 3.15, shape (3,), and the predicted steady-state covariance P_ss."""
+        A, C, Q, R = self.matrices()
+        P = solve_filter_riccati(A, C, Q, R)
+        K = P @ C.T / (C @ P @ C.T + R)
+        return K[:, 0], P
+
+    def init(self, x_measured):
+        """State before the first sample: at rest at the measured position."""
+        x_measured = jnp.asarray(x_measured)
+        mean = jnp.stack([x_measured, 0.0 * x_measured, 0.0 * x_measured])
+        if self.steady_state:
+            K, P = self.steady_state_gain()
+            return EstimatorState(mean=mean, covariance=P, gain=K)
+        std = jnp.asarray(self.initial_std, dtype=mean.dtype)
+        return EstimatorState(mean=mean, covariance=jnp.diag(std**2), gain=jnp.zeros(3))
+
+    def step(self, state, x_measured):
+        """Predict (eqs 3.5, 3.6) and correct with the new encoder reading (eqs 3.7-3.9)."""
+        A, C, Q, R = self.matrices()
+        predicted = A @ state.mean
+        innovation = x_measured - predicted[0]
+        if self.steady_state:
+            return EstimatorState(mean=predicted + state.gain * innovation,
+                                  covariance=state.covariance, gain=state.gain)
+        P_pred = A @ state.covariance @ A.T + Q
+        K = (P_pred @ C.T / (C @ P_pred @ C.T + R))[:, 0]
+        I_KC = jnp.eye(3) - jnp.outer(K, C[0])
+        P = I_KC @ P_pred @ I_KC.T + R[0, 0] * jnp.outer(K, K)
+        return EstimatorState(mean=predicted + K * innovation, covariance=P, gain=K)

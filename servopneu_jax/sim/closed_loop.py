@@ -1,0 +1,121 @@
+"""The sampled closed loop of chapter 3: sensors -> Kalman -> controller -> valves -> plant.
+
+One `lax.scan` over 1 kHz samples. At sample k (time t_k = k T):
+1. the encoder reads x(t_k); the pressure channels give their filter outputs y_k;
+2. the Kalman filter predicts and corrects with the encoder reading;
+3. the controller computes u_A, u_B from the `Observation` only (never the true state);
+4. the commands are saturated to 0-10 V and held over [t_k, t_k+1) (zero-order hold) while
+   the plant is integrated by the fixed-step integrator;
+5. the pressure filters integrate the noisy samples p(t_k) + w_k over the same interval.
+No computation delay is modelled beyond the sample-and-hold. Noise comes from one explicit
+`jax.random` key (split per sample): the same key gives the same trajectory.
+"""
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+
+from servopneu_jax.control.observation import Observation, saturate
+from servopneu_jax.plant.equilibrium import rest_state
+from servopneu_jax.sensors.kalman import KalmanEstimator
+from servopneu_jax.sensors.measurement import Sensors
+from servopneu_jax.sim.integrator import FixedStepIntegrator
+
+
+class ClosedLoopResult(eqx.Module):
+    """Trajectory of a closed-loop run over N samples.
+
+    **Fields:** `states` true `PlantState`, shape (N + 1,) (initial state first); `x_measured`
+    encoder readings (N,); `p_A_measured`, `p_B_measured` filtered pressure readings (N,);
+    `estimates` Kalman (x, v, a), shape (N, 3); `u_A`, `u_B` the held commands (N,); `x_ref`,
+    `v_ref` (N,); `controller_states` the controller's state after each sample (N,);
+    `nonfinite_sample` the first sample whose plant state went non-finite (-1 if none; from
+    then on the last finite state is repeated).
+    """
+
+    states: object
+    x_measured: jnp.ndarray
+    p_A_measured: jnp.ndarray
+    p_B_measured: jnp.ndarray
+    estimates: jnp.ndarray
+    u_A: jnp.ndarray
+    u_B: jnp.ndarray
+    x_ref: jnp.ndarray
+    v_ref: jnp.ndarray
+    controller_states: object
+    nonfinite_sample: jnp.ndarray
+
+
+def _is_finite(tree):
+    leaves = jax.tree_util.tree_leaves(tree)
+    return jnp.all(jnp.stack([jnp.all(jnp.isfinite(leaf)) for leaf in leaves]))
+
+
+def initial_rest_state(params, controller, x0):
+    """The plant at rest at x0 [m] under the controller's forward equilibrium commands."""
+    u_A0, u_B0 = controller.rest_commands()
+    return rest_state(u_A0, u_B0, params, x=x0).state
+
+
+def simulate_closed_loop(
+    model, params, controller, gains, x_ref, v_ref, key, initial_state=None, F_ext=None, *,
+    sensors=Sensors(), estimator=KalmanEstimator(), integrator=FixedStepIntegrator(),
+):
+    """Simulate the closed loop along a sampled reference.
+
+    **Arguments:** `model` (`FullModel()` / `ReducedModel()`); `params` (`PlantParams`);
+    `controller` (`ClassicalPID` / `TwoValveController`) and its `gains`; `x_ref` [m], `v_ref`
+    [m/s], shape (N,), one value per 1 ms sample; `key` a `jax.random` key for the sensor
+    noise; `initial_state` (default: at rest at x_ref[0], `initial_rest_state`); `F_ext` [N],
+    shape (N,) or None; `sensors`, `estimator`, `integrator`.
+
+    **Returns:** `ClosedLoopResult`. Works under `jit`, `vmap` (masses, positions, gains,
+    keys) and `grad`; the scan body is checkpointed (bounded reverse-mode memory).
+    """
+    x_ref = jnp.asarray(x_ref)
+    v_ref = jnp.asarray(v_ref)
+    if initial_state is None:
+        initial_state = initial_rest_state(params, controller, x_ref[0])
+    if F_ext is None:
+        F_ext = jnp.zeros_like(x_ref)
+    T = integrator.sample_time
+    keys = jax.random.split(key, x_ref.shape[0])
+    x_ref_prev = jnp.concatenate([x_ref[:1], x_ref[:-1]])
+
+    @jax.checkpoint
+    def body(carry, inputs):
+        state, filtered, estimate, control_state, failed_at, index = carry
+        xr, vr, xr_prev, force, sample_key = inputs
+        x_read = sensors.encoder(state.x)
+        p_true = jnp.stack([state.p_A, state.p_B])
+        p_read = p_true if sensors.ideal else filtered
+        estimate = estimator.step(estimate, x_read)
+        obs = Observation(x=x_read, p_A=p_read[0], p_B=p_read[1], v_hat=estimate.mean[1],
+                          a_hat=estimate.mean[2], x_ref=xr, v_ref=vr, x_ref_prev=xr_prev)
+        control_state, (u_A, u_B) = controller.step(gains, control_state, obs)
+        u_A, u_B = saturate(u_A), saturate(u_B)
+        raw = p_true + sensors.pressure_noise(sample_key, (2,))
+        filtered = sensors.filter_step(filtered, raw, T)
+        new_state = integrator.step(model, state, u_A, u_B, force, params)
+        finite = _is_finite(new_state)
+        healthy = failed_at < 0
+        failed_at = jnp.where(healthy & ~finite, index, failed_at)
+        keep = healthy & finite
+        state = jax.tree_util.tree_map(lambda n, o: jnp.where(keep, n, o), new_state, state)
+        out = (state, x_read, p_read, estimate.mean, u_A, u_B, control_state)
+        return (state, filtered, estimate, control_state, failed_at, index + 1), out
+
+    filtered0 = jnp.stack([initial_state.p_A, initial_state.p_B])
+    estimate0 = estimator.init(sensors.encoder(initial_state.x))
+    carry0 = (initial_state, filtered0, estimate0, controller.init(), jnp.asarray(-1),
+              jnp.asarray(0))
+    (_, _, _, _, failed_at, _), out = jax.lax.scan(
+        body, carry0, (x_ref, v_ref, x_ref_prev, F_ext, keys))
+    states, x_read, p_read, means, u_A, u_B, control_states = out
+    states = jax.tree_util.tree_map(
+        lambda first, rest: jnp.concatenate([first[None], rest]), initial_state, states)
+    return ClosedLoopResult(
+        states=states, x_measured=x_read, p_A_measured=p_read[:, 0], p_B_measured=p_read[:, 1],
+        estimates=means, u_A=u_A, u_B=u_B, x_ref=x_ref, v_ref=v_ref,
+        controller_states=control_states, nonfinite_sample=failed_at,
+    )
