@@ -99,7 +99,8 @@ class Route:
                 s = r**3 * (10.0 - 15.0 * r + 6.0 * r * r)
                 ds = 30.0 * r**2 * (1.0 - r) ** 2 / self.move_time
                 moving = t >= t0 - 1e-12
-                x = np.where(moving, previous + amplitude * s, x)
+                position = np.where(r >= 1.0, target, previous + amplitude * s)
+                x = np.where(moving, position, x)
                 v = np.where(moving, amplitude * ds, v)
             previous = target
         return x, v

@@ -159,6 +159,15 @@ def run_open_loop(params, model_name, state0, u_A, u_B, substeps):
 
 def run_simulate(args):
     params = _params(args)
+    if args.route is not None:
+        from servopneu_jax.cli.closed_loop_commands import run_closed_loop_simulation
+
+        return run_closed_loop_simulation(args, params)
+    closed_loop_only = [flag for flag, value in (
+        ("--controller", args.controller), ("--preset", args.preset), ("--gains", args.gains),
+        ("--ideal-sensors", args.ideal_sensors or None)) if value is not None]
+    if closed_loop_only:
+        raise InputError(f"{', '.join(closed_loop_only)} need a closed loop: give --route")
     for name in ("--x0", "--pA0", "--pB0", "--duration"):
         _check_finite_number(name, getattr(args, name[2:]))
     _check_position("--x0", args.x0, params)
@@ -202,30 +211,12 @@ def run_simulate(args):
 
 
 def run_demo(args):
-    from servopneu_jax.plot.figures import open_loop_figure
+    from servopneu_jax.cli.closed_loop_commands import run_demo as closed_loop_demo
 
-    params = _params(args)
-    lin = linearise(params)
-    u_A0, u_B0 = float(lin.u0[0]), float(lin.u0[1])
-    n = 1500
-    t = np.arange(n) * SAMPLE_TIME
-    # rest, a forward move (A fills, B exhausts), then both valves back near their rest commands
-    move = (t >= 0.2) & (t < 0.45)
-    u_A = np.where(move, 6.0, u_A0)
-    u_B = np.where(move, 3.6, u_B0 + 0.02)
-    state0 = rest_state(u_A0, u_B0, params, x=-0.15).state
-    states = run_open_loop(params, "full", state0, u_A, u_B, 10)
-    x, v = np.asarray(states.x), np.asarray(states.v)
-    print("servopneu demo: the thesis plant (full model, LuGre friction, "
-          f"m = {float(params.m):g} kg), open loop, 1.5 s at 1 kHz")
-    print(f"  forward equilibrium (Table 2.4): u_A0 = {u_A0:.3f} V, u_B0 = {u_B0:.3f} V, "
-          f"p_A0 = {float(lin.p0[0]) / 1e5:.3f} bar, p_B0 = {float(lin.p0[1]) / 1e5:.3f} bar")
-    print(f"  chamber time constants at mid-stroke: tau_A = {float(lin.tau[0]):.3f} s, "
-          f"tau_B = {float(lin.tau[1]):.3f} s")
-    print(f"  move: x from {1e3 * x[0]:.1f} mm to {1e3 * x[-1]:.1f} mm, peak velocity "
-          f"{v.max():.3f} m/s, coldest chamber B {np.asarray(states.T_B).min():.1f} K")
-    open_loop_figure(args.out, np.arange(n + 1) * SAMPLE_TIME, states,
-                     np.append(u_A, u_A[-1]), np.append(u_B, u_B[-1]),
-                     "servopneu demo: open-loop forward move, 4 kg")
-    print(f"  wrote {args.out}")
-    return 0
+    return closed_loop_demo(args, _params(args))
+
+
+def run_reproduce(args):
+    from servopneu_jax.cli.closed_loop_commands import run_reproduce as reproduce
+
+    return reproduce(args, _params(args))

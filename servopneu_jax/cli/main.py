@@ -65,21 +65,52 @@ def build_parser():
     linearise.add_argument("--json", action="store_true", help="print JSON")
     _add_params(linearise)
 
-    simulate = sub.add_parser("simulate", help="open-loop simulation of held valve commands")
-    simulate.add_argument("--inputs", required=True, metavar="CSV",
-                          help="commands: columns t_s,uA_V,uB_V, each held until the next time")
+    simulate = sub.add_parser(
+        "simulate", help="closed loop along a route (--route), or open loop of held commands "
+                         "(--inputs)")
+    source = simulate.add_mutually_exclusive_group(required=True)
+    source.add_argument("--route", metavar="NAME|CSV",
+                        help="closed loop: a named route (thesis, sweep, random) or a route CSV "
+                             "(t_s,xref_m[,vref_m_s])")
+    source.add_argument("--inputs", metavar="CSV",
+                        help="open loop: commands t_s,uA_V,uB_V, each held until the next time")
+    simulate.add_argument("--controller", choices=("classical", "two-valve"),
+                          help="closed loop: the controller (default two-valve, or the one "
+                               "named in --gains)")
+    simulate.add_argument("--preset", choices=("universal", "specific"),
+                          help="closed loop: the thesis's tuning (default universal)")
+    simulate.add_argument("--gains", metavar="JSON", help="closed loop: a gains file")
+    simulate.add_argument("--shape", choices=("scurve", "step"), default="scurve",
+                          help="closed loop: move shape of a named route")
+    simulate.add_argument("--strategy", type=int, choices=(1, 2), default=2,
+                          help="two-valve switching strategy (section 3.3.4)")
+    simulate.add_argument("--ideal-sensors", action="store_true",
+                          help="closed loop: exact position and pressures, no noise, no filter")
+    simulate.add_argument("--seed", type=int, default=0,
+                          help="sensor noise (closed loop) or random route seed")
     _add_mass(simulate)
-    simulate.add_argument("--x0", type=float, default=0.0, metavar="M")
+    simulate.add_argument("--x0", type=float, default=0.0, metavar="M",
+                          help="open loop: initial position [m]")
     simulate.add_argument("--pA0", type=float, metavar="PA",
-                          help="initial p_A [Pa abs]; default: rest pressure of the first command")
+                          help="open loop: initial p_A [Pa abs]; default: rest pressure of the "
+                               "first command")
     simulate.add_argument("--pB0", type=float, metavar="PA")
     simulate.add_argument("--duration", type=float, metavar="S",
-                          help="simulated time [s]; default: the last command time")
+                          help="simulated time [s]; default: the route's or the last command "
+                               "time (a route is held at its last set-point when extended)")
     simulate.add_argument("--model", choices=("full", "reduced"), default="full")
     simulate.add_argument("--substeps", type=int, default=10,
                           help="integrator substeps per 1 ms sample")
     simulate.add_argument("--out", required=True, metavar="CSV")
     _add_params(simulate)
+
+    reproduce = sub.add_parser("reproduce", help="the thesis's chapter 4 with both controllers: "
+                                                 "DIR/report.md, DIR/metrics.json, figures")
+    reproduce.add_argument("--out", required=True, metavar="DIR")
+    reproduce.add_argument("--json", action="store_true", help="also print metrics.json")
+    reproduce.add_argument("--seed", type=int, default=0, help="sensor noise seed")
+    reproduce.add_argument("--model", choices=("full", "reduced"), default="full")
+    _add_params(reproduce)
     return parser
 
 

@@ -1,0 +1,163 @@
+"""The closed-loop commands: `simulate --route`, `reproduce`, and the `demo`."""
+
+import os
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from servopneu_jax.control.presets import build_controller, preset_gains
+from servopneu_jax.io.errors import InputError
+from servopneu_jax.io.gains_json import read_gains_json
+from servopneu_jax.io.trace_csv import write_trace_csv
+from servopneu_jax.metrics import result_metrics
+from servopneu_jax.plant.models import get_model
+from servopneu_jax.routes import SampledRoute, named_route, read_route_csv, thesis_route
+from servopneu_jax.sensors.measurement import Sensors
+from servopneu_jax.sim.closed_loop import simulate_closed_loop
+from servopneu_jax.sim.integrator import FixedStepIntegrator
+
+SAMPLE_TIME = 1e-3
+
+
+def choose_controller(controller, preset, gains_path):
+    """(kind, gains, description) from --controller / --preset / --gains, checked for conflicts."""
+    if gains_path is not None:
+        if preset is not None:
+            raise InputError("give either --preset or --gains, not both")
+        kind, gains, _ = read_gains_json(gains_path)
+        if controller is not None and controller != kind:
+            raise InputError(f"{gains_path} holds gains for the {kind} controller, "
+                             f"not for --controller {controller}")
+        return kind, gains, f"gains from {gains_path}"
+    kind = controller or "two-valve"
+    preset = preset or "universal"
+    return kind, preset_gains(kind, preset), f"{preset} preset"
+
+
+def load_route(name_or_path, shape, seed):
+    """A `SampledRoute` from a route name or a CSV path."""
+    if name_or_path.endswith(".csv") or os.path.sep in name_or_path:
+        return read_route_csv(name_or_path)
+    return named_route(name_or_path, shape=shape, seed=seed).sampled()
+
+
+def fit_duration(route, duration):
+    """The route cut or extended (holding its last set-point) to `duration` [s]."""
+    if duration is None:
+        return route
+    if not 0 < duration <= 3600:
+        raise InputError(f"--duration must lie in (0, 3600] s, got {duration:g}")
+    n = int(round(duration / SAMPLE_TIME))
+    x_ref, v_ref = route.x_ref[:n], route.v_ref[:n]
+    if n > len(x_ref):
+        x_ref = np.concatenate([x_ref, np.full(n - len(x_ref), x_ref[-1])])
+        v_ref = np.concatenate([v_ref, np.zeros(n - len(v_ref))])
+    return SampledRoute(x_ref=x_ref, v_ref=v_ref, name=route.name)
+
+
+def closed_loop(params, kind, gains, route, seed, model="full", substeps=10, strategy=2,
+                ideal_sensors=False):
+    """Run one closed-loop simulation; raises NumericalFailure if it went non-finite."""
+    from servopneu_jax.cli.commands import NumericalFailure, describe_state
+
+    settings = {"strategy": strategy} if kind == "two-valve" else {}
+    controller = build_controller(kind, **settings)
+    run = jax.jit(lambda p, g, xr, vr, key: simulate_closed_loop(
+        get_model(model), p, controller, g, xr, vr, key, sensors=Sensors(ideal=ideal_sensors),
+        integrator=FixedStepIntegrator(substeps=substeps)))
+    result = run(params, gains, jnp.asarray(route.x_ref), jnp.asarray(route.v_ref),
+                 jax.random.key(seed))
+    failed = int(result.nonfinite_sample)
+    if failed >= 0:
+        raise NumericalFailure(
+            f"the state went non-finite in sample {failed} (t = {failed * SAMPLE_TIME:.3f} s); "
+            f"last finite state: {describe_state(result.states, failed - 1)}")
+    return result
+
+
+def write_closed_loop_csv(path, result, metadata):
+    """One row per sample k: the state at t_k, what the controller saw and what it sent."""
+    n = len(np.asarray(result.x_ref))
+    s = result.states
+    write_trace_csv(path, {
+        "t_s": np.arange(n) * SAMPLE_TIME, "xref_m": result.x_ref, "vref_m_s": result.v_ref,
+        "x_m": np.asarray(s.x)[:n], "v_m_s": np.asarray(s.v)[:n], "pA_Pa": np.asarray(s.p_A)[:n],
+        "pB_Pa": np.asarray(s.p_B)[:n], "TA_K": np.asarray(s.T_A)[:n],
+        "TB_K": np.asarray(s.T_B)[:n], "z_m": np.asarray(s.z)[:n],
+        "xmeas_m": result.x_measured, "pAmeas_Pa": result.p_A_measured,
+        "pBmeas_Pa": result.p_B_measured, "vhat_m_s": np.asarray(result.estimates)[:, 1],
+        "ahat_m_s2": np.asarray(result.estimates)[:, 2], "uA_V": result.u_A, "uB_V": result.u_B,
+        "direction": np.asarray(result.controller_states.direction),
+    }, metadata=metadata)
+
+
+def print_summary(summary, prefix="  "):
+    print(f"{prefix}{summary['moves']} moves: max e_ss {1e3 * summary['max_ess_m']:.3f} mm "
+          f"(mean {1e3 * summary['mean_ess_m']:.3f} mm), max overshoot "
+          f"{summary['max_overshoot_pct']:.1f} % (mean {summary['avg_overshoot_pct']:.1f} %), "
+          f"hunting in {summary['hunting_count']} moves, "
+          f"{'UNSTABLE' if summary['unstable'] else 'stable'}")
+
+
+def run_closed_loop_simulation(args, params):
+    if not 1 <= args.substeps <= 1000:
+        raise InputError(f"--substeps must lie in 1..1000, got {args.substeps}")
+    if args.controller == "classical" and args.strategy != 2:
+        raise InputError("--strategy applies to the two-valve controller only")
+    kind, gains, described = choose_controller(args.controller, args.preset, args.gains)
+    route = fit_duration(load_route(args.route, args.shape, args.seed), args.duration)
+    if len(route.x_ref) < 2:
+        raise InputError("the route is shorter than two samples")
+    result = closed_loop(params, kind, gains, route, args.seed, args.model, args.substeps,
+                         args.strategy, args.ideal_sensors)
+    moves, summary = result_metrics(result)
+    write_closed_loop_csv(args.out, result, {
+        "controller": kind, "gains": described, "route": route.name, "mass_kg": float(params.m),
+        "seed": args.seed, "model": args.model, "substeps": args.substeps,
+    })
+    print(f"wrote {args.out} ({len(route.x_ref)} samples, {route.duration:g} s, {kind} "
+          f"controller, {described}, route {route.name}, {float(params.m):g} kg)")
+    if moves:
+        print_summary(summary)
+    return 0
+
+
+def run_reproduce(args, params):
+    from servopneu_jax.cli.main import print_json
+    from servopneu_jax.report import write_reproduction
+    from servopneu_jax.reproduce import reproduce_chapter4
+
+    if os.path.exists(args.out) and not os.path.isdir(args.out):
+        raise InputError(f"--out {args.out} exists and is not a directory")
+    runs = reproduce_chapter4(params, seed=args.seed, model=args.model)
+    document = write_reproduction(args.out, runs, args.seed, args.model)
+    if args.json:
+        print_json(document)
+    else:
+        for test, by_controller in document.items():
+            for key, summary in by_controller.items():
+                print_summary(summary, prefix=f"  {test:19s} {key:9s} ")
+        print(f"wrote {os.path.join(args.out, 'report.md')}, metrics.json and figures")
+    return 0
+
+
+def run_demo(args, params):
+    from servopneu_jax.plot.closed_loop_figures import controller_signals_figure, trace_from_result
+
+    route = thesis_route("scurve").sampled()
+    result = closed_loop(params, "two-valve", preset_gains("two-valve"), route, seed=0)
+    moves, summary = result_metrics(result)
+    print("servopneu demo: the thesis system (full model, LuGre friction, "
+          f"m = {float(params.m):g} kg) under the two-valve controller (Tables 3.2, 3.3),")
+    print(f"  sensors with noise, Kalman filter, 1 kHz; the thesis-like route of {len(moves)} "
+          f"S-curve moves (2-150 mm), {route.duration:g} s")
+    print_summary(summary)
+    worst = max(moves, key=lambda m: m["ess_m"])
+    print(f"  worst move: {1e3 * worst['from_m']:.0f} -> {1e3 * worst['to_m']:.0f} mm, "
+          f"e_ss {1e3 * worst['ess_m']:.3f} mm; thesis (Table 4.2): 0.22 mm, no overshoot")
+    controller_signals_figure(args.out, trace_from_result(result),
+                              "servopneu demo: two-valve controller, S-curve route, "
+                              f"{float(params.m):g} kg")
+    print(f"  wrote {args.out}")
+    return 0

@@ -1,0 +1,80 @@
+"""The controllers by name, and the thesis's gain presets.
+
+- `classical`: the PI-D of Table 3.1 (one tuning: `universal`).
+- `two-valve`: the developed controller; `universal` = Tables 3.2 and 3.3, `specific` =
+  Table 4.4 (S-curves at 4 kg: K_pos = 42 1/s, K_ep = 0.8 V/bar, freeze zone +-0.3 mm).
+"""
+
+import dataclasses
+
+import jax.numpy as jnp
+
+from servopneu_jax.control.classical import ClassicalGains, ClassicalPID
+from servopneu_jax.control.two_valve import TwoValveController, TwoValveGains
+from servopneu_jax.io.errors import InputError
+
+CONTROLLER_KINDS = ("classical", "two-valve")
+
+PRESETS = {
+    "classical": {"universal": ClassicalGains()},
+    "two-valve": {
+        "universal": TwoValveGains(),
+        "specific": TwoValveGains(K_pos=42.0, K_ep=0.8, freeze=3e-4),
+    },
+}
+
+GAIN_CLASSES = {"classical": ClassicalGains, "two-valve": TwoValveGains}
+
+
+def check_kind(kind):
+    if kind not in CONTROLLER_KINDS:
+        raise InputError(f"unknown controller {kind!r}: use one of {', '.join(CONTROLLER_KINDS)}")
+    return kind
+
+
+def gain_names(kind):
+    """The gain names of a controller kind, in their table order."""
+    return tuple(field.name for field in dataclasses.fields(GAIN_CLASSES[check_kind(kind)]))
+
+
+def preset_gains(kind, preset="universal"):
+    """Gains of a named preset, as float64 arrays."""
+    presets = PRESETS[check_kind(kind)]
+    if preset not in presets:
+        raise InputError(f"the {kind} controller has no preset {preset!r} "
+                         f"(available: {', '.join(presets)})")
+    gains = presets[preset]
+    return GAIN_CLASSES[kind](**{name: jnp.asarray(getattr(gains, name), dtype=float)
+                                 for name in gain_names(kind)})
+
+
+def gains_from_dict(kind, values, where="gains"):
+    """Gains from a {name: number} mapping; missing or extra names are refused."""
+    names = gain_names(kind)
+    missing = [n for n in names if n not in values]
+    extra = [n for n in values if n not in names]
+    if missing or extra:
+        parts = []
+        if missing:
+            parts.append(f"missing {', '.join(missing)}")
+        if extra:
+            parts.append(f"unknown {', '.join(extra)}")
+        raise InputError(f"{where}: the {kind} controller's gains are {', '.join(names)}; "
+                         + "; ".join(parts))
+    for name in names:
+        value = values[name]
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or value != value \
+                or value in (float("inf"), float("-inf")):
+            raise InputError(f"{where}: gain {name} must be a finite number, got {value!r}")
+    return GAIN_CLASSES[kind](**{n: jnp.asarray(float(values[n])) for n in names})
+
+
+def gains_to_dict(gains):
+    return {field.name: float(getattr(gains, field.name)) for field in dataclasses.fields(gains)}
+
+
+def build_controller(kind, **settings):
+    """The controller module of a kind (settings: see `ClassicalPID`, `TwoValveController`)."""
+    if check_kind(kind) == "classical":
+        return ClassicalPID(**settings)
+    return TwoValveController(**settings)

@@ -1,0 +1,45 @@
+"""Gains files: JSON naming their controller, so any command given `--gains` can build it.
+
+    {"controller": "two-valve", "gains": {"K_P": 2e-05, ...}, ...}
+
+Other top-level keys (e.g. the tuning configuration and seed) are kept but not used here.
+"""
+
+import json
+
+from servopneu_jax.control.presets import check_kind, gains_from_dict, gains_to_dict
+from servopneu_jax.io.atomic import atomic_write_text
+from servopneu_jax.io.errors import InputError
+
+
+def read_gains_json(path):
+    """(controller kind, gains, whole document) from a gains JSON file."""
+    try:
+        with open(path) as handle:
+            document = json.load(handle)
+    except FileNotFoundError:
+        raise InputError(f"{path}: no such file") from None
+    except (OSError, UnicodeDecodeError) as error:
+        raise InputError(f"{path}: cannot read ({error})") from None
+    except json.JSONDecodeError as error:
+        raise InputError(f"{path}: not valid JSON (line {error.lineno}: {error.msg})") from None
+    if not isinstance(document, dict) or "controller" not in document or "gains" not in document:
+        raise InputError(f'{path}: a gains file is an object with "controller" and "gains"')
+    kind = document["controller"]
+    if not isinstance(kind, str):
+        raise InputError(f'{path}: "controller" must be a string')
+    try:
+        check_kind(kind)
+    except InputError as error:
+        raise InputError(f"{path}: {error}") from None
+    if not isinstance(document["gains"], dict):
+        raise InputError(f'{path}: "gains" must be an object of name: number')
+    return kind, gains_from_dict(kind, document["gains"], where=str(path)), document
+
+
+def write_gains_json(path, kind, gains, extra=None):
+    """Write a gains file atomically; `extra` top-level keys are added (not overriding)."""
+    document = {"controller": check_kind(kind), "gains": gains_to_dict(gains)}
+    for key, value in (extra or {}).items():
+        document.setdefault(key, value)
+    atomic_write_text(path, json.dumps(document, indent=2) + "\n")

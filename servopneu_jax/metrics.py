@@ -1,0 +1,150 @@
+"""Performance measures of a closed-loop run, per move and per route (exact, unrelaxed).
+
+Moves are found from the sampled reference alone (so a route loaded from CSV is measured like
+a built-in one): a move starts at the first sample where x_ref changes after standing still
+and ends where it stands still again; its *window* runs from its start to the next move's
+start (or the end of the run). Amplitude A = target - start set-point, d = sign(A). All
+errors use the true position x (the simulator has it; the encoder would add +-2.5 um).
+
+Per move:
+- `overshoot_pct` = 100 max(0, max over the window of d (x - target)) / |A|;
+- `ess_m` (steady-state error) = max |x - target| over the last `ss_window` (0.1 s) of the
+  window, i.e. just before the next move starts;
+- `settling_time_s`: from the move's start to the last time |x - target| exceeds
+  max(2 % |A|, `settle_floor` = 0.5 mm, the freeze zone); None if it is still outside at the
+  window's end;
+- `tracking_rms_m`: r.m.s. of x_ref - x over the move itself (start to end of the reference);
+- `jerk_rms`: r.m.s. of the third difference of x / T^3 over the window [m/s^3];
+- `command_tv_V`: total variation sum |du_A| + |du_B| over the window [V];
+- `hunting`: in the dwell's second half, the piston travels more than `hunting_travel`
+  (20 um, four encoder counts) and x - target changes sign at least twice (a stick-slip
+  limit cycle around the target);
+- `unstable`: in the dwell's second half the position's peak-to-peak exceeds
+  `unstable_ptp` (1 mm: a sustained oscillation larger than any acceptable error), or the
+  error at the window's end exceeds `unstable_error` (5 mm).
+A run is unstable if any move is, or if its state went non-finite.
+Route summaries: max and mean over moves (`avg_overshoot_pct` is the mean over all moves,
+zeros included).
+"""
+
+import dataclasses
+
+import numpy as np
+
+SAMPLE_TIME = 1e-3
+
+
+@dataclasses.dataclass(frozen=True)
+class MetricSettings:
+    """Windows and thresholds of the metric definitions (module docstring), SI units."""
+
+    ss_window: float = 0.1
+    settle_fraction: float = 0.02
+    settle_floor: float = 5e-4
+    hunting_travel: float = 2e-5
+    unstable_ptp: float = 1e-3
+    unstable_error: float = 5e-3
+
+
+def find_moves(x_ref, tolerance=1e-12):
+    """List of (start, end, next_start) sample indices of the moves in x_ref."""
+    x_ref = np.asarray(x_ref)
+    changing = np.abs(np.diff(x_ref)) > tolerance  # changing[k]: x_ref[k+1] != x_ref[k]
+    moves, k, n = [], 0, len(x_ref)
+    while k < n - 1:
+        if changing[k]:
+            start = k + 1
+            end = start
+            while end < n - 1 and changing[end]:
+                end += 1
+            moves.append([start, end])
+            k = end
+        else:
+            k += 1
+    windows = []
+    for i, (start, end) in enumerate(moves):
+        next_start = moves[i + 1][0] if i + 1 < len(moves) else n
+        windows.append((start, end, next_start))
+    return windows
+
+
+def move_metrics(x, x_ref, u_A, u_B, settings=MetricSettings()):
+    """Per-move metrics (list of dicts, see the module docstring).
+
+    `x` true positions at the samples (N,) (states[1:] of a result: the position after each
+    held command, aligned with x_ref), `x_ref` (N,), `u_A`, `u_B` (N,).
+    """
+    x, x_ref = np.asarray(x), np.asarray(x_ref)
+    u_A, u_B = np.asarray(u_A), np.asarray(u_B)
+    results = []
+    for start, end, next_start in find_moves(x_ref):
+        origin = x_ref[start - 1]
+        target = x_ref[min(end, len(x_ref) - 1)]
+        amplitude = target - origin
+        d = np.sign(amplitude)
+        window = slice(start, next_start)
+        error = x[window] - target
+        overshoot = 100.0 * max(0.0, float(np.max(d * error))) / abs(amplitude)
+        n_ss = max(1, int(round(settings.ss_window / SAMPLE_TIME)))
+        ess = float(np.max(np.abs(error[-n_ss:])))
+        band = max(settings.settle_fraction * abs(amplitude), settings.settle_floor)
+        outside = np.nonzero(np.abs(error) > band)[0]
+        if len(outside) == 0:
+            settling = 0.0
+        elif outside[-1] == len(error) - 1:
+            settling = None
+        else:
+            settling = (outside[-1] + 1) * SAMPLE_TIME
+        during = slice(start, end + 1)
+        tracking = float(np.sqrt(np.mean((x_ref[during] - x[during]) ** 2)))
+        jerk = np.diff(x[window], 3) / SAMPLE_TIME**3
+        jerk_rms = float(np.sqrt(np.mean(jerk**2))) if len(jerk) else 0.0
+        tv = float(np.sum(np.abs(np.diff(u_A[window]))) + np.sum(np.abs(np.diff(u_B[window]))))
+        dwell_start = end + (next_start - end) // 2
+        tail = x[dwell_start:next_start]
+        tail_error = tail - target
+        travel = float(np.sum(np.abs(np.diff(tail)))) if len(tail) > 1 else 0.0
+        signs = np.sign(tail_error[np.abs(tail_error) > 0])
+        crossings = int(np.sum(signs[1:] != signs[:-1])) if len(signs) > 1 else 0
+        hunting = travel > settings.hunting_travel and crossings >= 2
+        ptp = float(np.ptp(tail)) if len(tail) else 0.0
+        unstable = ptp > settings.unstable_ptp or abs(error[-1]) > settings.unstable_error
+        results.append({
+            "start_s": start * SAMPLE_TIME, "from_m": float(origin), "to_m": float(target),
+            "amplitude_m": float(amplitude), "overshoot_pct": overshoot, "ess_m": ess,
+            "settling_time_s": settling, "tracking_rms_m": tracking, "jerk_rms": jerk_rms,
+            "command_tv_V": tv, "hunting": bool(hunting), "tail_ptp_m": ptp,
+            "unstable": bool(unstable),
+        })
+    return results
+
+
+def route_summary(moves, nonfinite=False):
+    """Max and mean over moves, plus the instability and hunting verdicts of the route."""
+    if not moves:
+        return {"moves": 0, "unstable": bool(nonfinite)}
+
+    def values(key):
+        return np.array([m[key] for m in moves], dtype=float)
+
+    overshoot, ess = values("overshoot_pct"), values("ess_m")
+    settled = [m["settling_time_s"] for m in moves if m["settling_time_s"] is not None]
+    return {
+        "moves": len(moves),
+        "max_ess_m": float(ess.max()), "mean_ess_m": float(ess.mean()),
+        "max_overshoot_pct": float(overshoot.max()), "avg_overshoot_pct": float(overshoot.mean()),
+        "max_settling_time_s": float(max(settled)) if settled else None,
+        "unsettled_moves": len(moves) - len(settled),
+        "max_tracking_rms_m": float(values("tracking_rms_m").max()),
+        "mean_jerk_rms": float(values("jerk_rms").mean()),
+        "command_tv_V": float(values("command_tv_V").sum()),
+        "hunting_count": int(sum(m["hunting"] for m in moves)),
+        "unstable": bool(nonfinite or any(m["unstable"] for m in moves)),
+    }
+
+
+def result_metrics(result, settings=MetricSettings()):
+    """(per-move list, summary) of one `ClosedLoopResult` (unbatched)."""
+    x = np.asarray(result.states.x)[1:]
+    moves = move_metrics(x, result.x_ref, result.u_A, result.u_B, settings)
+    return moves, route_summary(moves, nonfinite=int(result.nonfinite_sample) >= 0)

@@ -1,0 +1,153 @@
+"""The `reproduce` report: DIR/report.md, DIR/metrics.json and the PNG figures."""
+
+import json
+import os
+
+import numpy as np
+
+from servopneu_jax.io.atomic import atomic_write_text
+from servopneu_jax.plot.closed_loop_figures import (
+    controller_signals_figure,
+    mass_robustness_figure,
+    route_response_figure,
+    trace_from_result,
+)
+from servopneu_jax.reproduce import THESIS_RESULTS, metrics_document
+from servopneu_jax.routes import SWEEP_TARGETS_MM, THESIS_TARGETS_MM
+
+LABELS = {"classical": "classical PI-D", "two_valve": "two-valve"}
+
+
+def _mm(value):
+    return "-" if value is None else f"{1e3 * value:.2f}"
+
+
+def _pct(value):
+    return "-" if value is None else f"{value:.1f}"
+
+
+def _factor(ours, theirs):
+    if theirs is None or theirs == 0:
+        return "-"
+    ratio = ours / theirs
+    return f"{ratio:.2f} ({'within' if 0.5 <= ratio <= 2.0 else 'outside'} x2)"
+
+
+def comparison_table(document):
+    """Markdown table: the thesis's figures beside ours for every test and controller."""
+    lines = [
+        "| test | controller | max OS % (thesis / ours) | avg OS % (thesis / ours) | "
+        "max e_ss mm (thesis / ours) | ours / thesis | unstable (thesis / ours) | hunting moves |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for test, by_controller in document.items():
+        for key, summary in by_controller.items():
+            thesis = THESIS_RESULTS[test][key]
+            if thesis is None:
+                t_os, t_avg, t_ess, t_unstable = None, None, None, None
+            else:
+                t_os, t_avg, t_ess, t_unstable = thesis
+            lines.append(
+                f"| {test} | {LABELS[key]} | {_pct(t_os)} / {_pct(summary['max_overshoot_pct'])} | "
+                f"{_pct(t_avg)} / {_pct(summary['avg_overshoot_pct'])} | "
+                f"{_mm(t_ess)} / {_mm(summary['max_ess_m'])} | "
+                f"{_factor(summary['max_ess_m'], t_ess)} | "
+                f"{'-' if t_unstable is None else ('yes' if t_unstable else 'no')} / "
+                f"{'yes' if summary['unstable'] else 'no'} | {summary['hunting_count']} |")
+    return "\n".join(lines)
+
+
+def ratio_table(document):
+    """Classical over two-valve max e_ss, thesis against ours."""
+    lines = ["| test | thesis classical / two-valve | ours |", "|---|---|---|"]
+    for test, by_controller in document.items():
+        thesis = THESIS_RESULTS[test]
+        if thesis["classical"] is None:
+            continue
+        theirs = thesis["classical"][2] / thesis["two_valve"][2]
+        ours = by_controller["classical"]["max_ess_m"] / by_controller["two_valve"]["max_ess_m"]
+        lines.append(f"| {test} | {theirs:.1f} | {ours:.1f} ({_factor(ours, theirs)}) |")
+    return "\n".join(lines)
+
+
+def moves_table(moves):
+    lines = ["| from mm | to mm | overshoot % | e_ss mm | settling s | tail p-p mm | hunting | unstable |",
+             "|---|---|---|---|---|---|---|---|"]
+    for m in moves:
+        settle = "not settled" if m["settling_time_s"] is None else f"{m['settling_time_s']:.3f}"
+        lines.append(f"| {1e3 * m['from_m']:.1f} | {1e3 * m['to_m']:.1f} | {m['overshoot_pct']:.1f} | "
+                     f"{1e3 * m['ess_m']:.3f} | {settle} | {1e3 * m['tail_ptp_m']:.3f} | "
+                     f"{'yes' if m['hunting'] else 'no'} | {'yes' if m['unstable'] else 'no'} |")
+    return "\n".join(lines)
+
+
+def write_figures(out_dir, runs):
+    """PNG figures; returns their file names."""
+    names = []
+
+    def trace(test, key):
+        return trace_from_result(runs[test][key][0])
+
+    for test in runs:
+        name = f"{test}.png"
+        route_response_figure(os.path.join(out_dir, name),
+                              {LABELS[k]: trace(test, k) for k in runs[test]},
+                              f"{test}: position and error (Figs 4.1-4.14)")
+        names.append(name)
+    for key in ("classical", "two_valve"):
+        masses = {m: trace(f"scurve_{m}kg", key) for m in (2, 4, 6, 8) if f"scurve_{m}kg" in runs}
+        if masses:
+            name = f"mass_robustness_{key}.png"
+            mass_robustness_figure(os.path.join(out_dir, name), masses,
+                                   f"{LABELS[key]}: S-curve errors over payloads (Table 4.3)")
+            names.append(name)
+    if "scurve_4kg" in runs:
+        two_valve = trace("scurve_4kg", "two_valve")
+        controller_signals_figure(os.path.join(out_dir, "two_valve_signals_4kg.png"), two_valve,
+                                  "two-valve, S-curves, 4 kg: pressures, commands, switching "
+                                  "(Figs 3.4-3.11)")
+        controller_signals_figure(os.path.join(out_dir, "two_valve_switch_4kg.png"), two_valve,
+                                  "two-valve: the reversal 148 -> -2 mm (Figs 3.18, 3.19)",
+                                  window=(6.3, 7.8))
+        names += ["two_valve_signals_4kg.png", "two_valve_switch_4kg.png"]
+    return names
+
+
+def write_reproduction(out_dir, runs, seed, model, notes=""):
+    """Write metrics.json, the figures and report.md into out_dir; returns the metrics document."""
+    os.makedirs(out_dir, exist_ok=True)
+    document = metrics_document(runs)
+    figures = write_figures(out_dir, runs)
+    sections = [
+        "# Reproduction of the thesis's chapter 4",
+        "",
+        f"Plant: `{model}` model, LuGre friction, the fitted valve characteristic; sensors as in "
+        f"section 2.7.2 (5 um encoder, pressure noise 81957.9 Pa^2 + 100 Hz filter), noise seed "
+        f"{seed}; Kalman filter as in `servopneu_jax/sensors/kalman.py`. Gains: Tables 3.1-3.3 "
+        "(universal) and Table 4.4 (`sweep_4kg_specific`, two-valve only; the classical PI-D has "
+        "one tuning and runs its universal gains there).",
+        "",
+        f"Routes: `thesis` = set-points {', '.join(f'{t:g}' for t in THESIS_TARGETS_MM)} mm from 0, "
+        "2 s apart (steps for `step_4kg`, 0.6 s S-curves otherwise); `sweep` = "
+        f"{', '.join(f'{t:g}' for t in SWEEP_TARGETS_MM)} mm. Metric definitions: "
+        "`servopneu_jax/metrics.py` (e_ss = max |x - target| over the last 0.1 s before the "
+        "next move; overshoot relative to the move's amplitude; average overshoot over all moves).",
+        "",
+        "## The thesis's tables beside ours",
+        "",
+        comparison_table(document),
+        "",
+        "## Classical over two-valve steady-state error",
+        "",
+        ratio_table(document),
+        "",
+    ]
+    if notes:
+        sections += [notes, ""]
+    for test in runs:
+        for key in runs[test]:
+            sections += [f"### {test}, {LABELS[key]}: per move", "", moves_table(runs[test][key][1]), ""]
+    sections += ["## Figures", ""] + [f"![{name}]({name})" for name in figures] + [""]
+    atomic_write_text(os.path.join(out_dir, "metrics.json"), json.dumps(document, indent=2) + "\n")
+    atomic_write_text(os.path.join(out_dir, "report.md"), "\n".join(sections))
+    return document

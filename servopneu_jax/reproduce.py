@@ -1,0 +1,134 @@
+"""Reproduction of the thesis's chapter 4: Tables 4.1-4.3 and the section 4.5 sweep.
+
+Each test is a route, a payload and a tuning; both controllers run it with the same sensor
+noise seed. The tests of one controller run as one vmapped batch (one compilation): routes
+are padded to the longest one and every lane is cut back to its own length before it is
+measured, which is exact because the simulation is causal.
+"""
+
+import dataclasses
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from servopneu_jax.control.presets import build_controller, preset_gains
+from servopneu_jax.metrics import result_metrics
+from servopneu_jax.plant.models import get_model
+from servopneu_jax.plant.params import with_mass
+from servopneu_jax.routes import sweep_route, thesis_route
+from servopneu_jax.sim.closed_loop import simulate_closed_loop
+
+
+@dataclasses.dataclass(frozen=True)
+class ThesisTest:
+    """One chapter-4 test: `name`, `route`, payload `mass` [kg], two-valve `preset`."""
+
+    name: str
+    route: object
+    mass: float
+    preset: str = "universal"
+
+
+def thesis_tests():
+    """The seven tests of Tables 4.1-4.3 and section 4.5 (routes: `servopneu_jax.routes`)."""
+    scurve, step, sweep = thesis_route("scurve"), thesis_route("step"), sweep_route("scurve")
+    return (
+        ThesisTest("step_4kg", step, 4.0),
+        ThesisTest("scurve_2kg", scurve, 2.0),
+        ThesisTest("scurve_4kg", scurve, 4.0),
+        ThesisTest("scurve_6kg", scurve, 6.0),
+        ThesisTest("scurve_8kg", scurve, 8.0),
+        ThesisTest("sweep_4kg", sweep, 4.0),
+        ThesisTest("sweep_4kg_specific", sweep, 4.0, "specific"),
+    )
+
+
+#: The thesis's figures (Tables 4.1-4.3, section 4.5): max/avg overshoot [%], max e_ss [m],
+#: instability observed. None: not reported. The classical PI-D has no sweep in the thesis.
+THESIS_RESULTS = {
+    "step_4kg": {"classical": (36.0, 20.78, 2.68e-3, False), "two_valve": (45.0, 15.32, 0.30e-3, False)},
+    "scurve_2kg": {"classical": (12.5, None, 2.8e-3, False), "two_valve": (0.0, None, 0.22e-3, False)},
+    "scurve_4kg": {"classical": (12.0, None, 2.8e-3, False), "two_valve": (0.0, None, 0.22e-3, False)},
+    "scurve_6kg": {"classical": (18.0, None, 2.8e-3, True), "two_valve": (0.0, None, 0.44e-3, False)},
+    "scurve_8kg": {"classical": (23.0, None, 2.8e-3, True), "two_valve": (1.7, None, 0.45e-3, False)},
+    "sweep_4kg": {"classical": None, "two_valve": (0.0, None, 0.46e-3, False)},
+    "sweep_4kg_specific": {"classical": None, "two_valve": (0.0, None, 0.20e-3, False)},
+}
+
+CONTROLLER_KEYS = {"classical": "classical", "two-valve": "two_valve"}
+
+
+def run_batch(kind, params, lanes, seed=0, model="full", controller=None):
+    """Run lanes (list of (SampledRoute, mass, gains)) of one controller in one vmapped call.
+
+    Returns a list of (ClosedLoopResult cut to the lane's route, per-move metrics, summary).
+    """
+    controller = build_controller(kind) if controller is None else controller
+    n = max(len(route.x_ref) for route, _, _ in lanes)
+
+    def padded(signal, hold):
+        return np.concatenate([signal, np.full(n - len(signal), hold)])
+
+    x_ref = jnp.asarray(np.stack([padded(r.x_ref, r.x_ref[-1]) for r, _, _ in lanes]))
+    v_ref = jnp.asarray(np.stack([padded(r.v_ref, 0.0) for r, _, _ in lanes]))
+    masses = jnp.asarray([float(m) for _, m, _ in lanes])
+    gains = jax.tree_util.tree_map(lambda *leaves: jnp.stack(leaves), *[g for _, _, g in lanes])
+    keys = jax.vmap(lambda i: jax.random.fold_in(jax.random.key(seed), i))(jnp.arange(len(lanes)))
+    plant = get_model(model)
+
+    def lane(mass, lane_gains, xr, vr, key):
+        return simulate_closed_loop(plant, with_mass(params, mass), controller, lane_gains,
+                                    xr, vr, key)
+
+    results = jax.jit(jax.vmap(lane))(masses, gains, x_ref, v_ref, keys)
+    out = []
+    for i, (route, _, _) in enumerate(lanes):
+        length = len(route.x_ref)
+        single = jax.tree_util.tree_map(lambda leaf: leaf[i], results)
+        single = _cut(single, length)
+        moves, summary = result_metrics(single)
+        out.append((single, moves, summary))
+    return out
+
+
+def _cut(result, length):
+    """The first `length` samples of an unbatched result (states keep length + 1)."""
+    def cut(leaf, extra):
+        return np.asarray(leaf)[: length + extra]
+
+    return type(result)(
+        states=jax.tree_util.tree_map(lambda s: cut(s, 1), result.states),
+        x_measured=cut(result.x_measured, 0), p_A_measured=cut(result.p_A_measured, 0),
+        p_B_measured=cut(result.p_B_measured, 0), estimates=cut(result.estimates, 0),
+        u_A=cut(result.u_A, 0), u_B=cut(result.u_B, 0), x_ref=cut(result.x_ref, 0),
+        v_ref=cut(result.v_ref, 0),
+        controller_states=jax.tree_util.tree_map(lambda s: cut(s, 0), result.controller_states),
+        nonfinite_sample=np.asarray(result.nonfinite_sample),
+    )
+
+
+def reproduce_chapter4(params, seed=0, model="full", tests=None):
+    """Run every test with both controllers.
+
+    Returns {test name: {"classical" | "two_valve": (result, moves, summary)}}.
+    """
+    tests = thesis_tests() if tests is None else tests
+    runs = {test.name: {} for test in tests}
+    for kind in ("classical", "two-valve"):
+        lanes = []
+        for test in tests:
+            preset = test.preset if kind == "two-valve" else "universal"
+            lanes.append((test.route.sampled(), test.mass, preset_gains(kind, preset)))
+        for test, outcome in zip(tests, run_batch(kind, params, lanes, seed, model)):
+            runs[test.name][CONTROLLER_KEYS[kind]] = outcome
+    return runs
+
+
+METRIC_KEYS = ("max_ess_m", "max_overshoot_pct", "avg_overshoot_pct", "unstable")
+
+
+def metrics_document(runs):
+    """metrics.json: {test: {controller: summary}} with at least METRIC_KEYS per entry."""
+    return {name: {key: outcome[2] for key, outcome in by_controller.items()}
+            for name, by_controller in runs.items()}
