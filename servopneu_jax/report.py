@@ -151,3 +151,37 @@ def write_reproduction(out_dir, runs, seed, model, notes=""):
     atomic_write_text(os.path.join(out_dir, "metrics.json"), json.dumps(document, indent=2) + "\n")
     atomic_write_text(os.path.join(out_dir, "report.md"), "\n".join(sections))
     return document
+
+
+def diagnosis_section(studies):
+    """Markdown tables of `diagnosis_studies`: the last move's metrics, or the route summary."""
+    lines = ["## Diagnosis: where this plant departs from the thesis", ""]
+    for title, variants in studies.items():
+        lines += [f"### {title}", "",
+                  "| variant | max e_ss mm | max overshoot % | hunting moves | tail p-p of last move mm | unstable |",
+                  "|---|---|---|---|---|---|"]
+        for name, (moves, summary) in variants.items():
+            lines.append(f"| {name} | {1e3 * summary['max_ess_m']:.3f} | "
+                         f"{summary['max_overshoot_pct']:.1f} | {summary['hunting_count']} | "
+                         f"{1e3 * moves[-1]['tail_ptp_m']:.3f} | "
+                         f"{'yes' if summary['unstable'] else 'no'} |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def diagnosis_findings(studies):
+    """One measured sentence per study: the baseline against each variant."""
+    lines = []
+    for title, variants in studies.items():
+        names = list(variants)
+        base_moves, base = variants[names[0]]
+        parts = []
+        for name in names[1:]:
+            moves, summary = variants[name]
+            parts.append(f"{name}: {1e3 * summary['max_ess_m']:.2f} mm, tail p-p "
+                         f"{1e3 * moves[-1]['tail_ptp_m']:.2f} mm, "
+                         f"{'unstable' if summary['unstable'] else 'stable'}")
+        lines.append(f"- {title}: with the thesis's values max e_ss {1e3 * base['max_ess_m']:.2f} mm, "
+                     f"tail p-p {1e3 * base_moves[-1]['tail_ptp_m']:.2f} mm, "
+                     f"{'unstable' if base['unstable'] else 'stable'}; " + "; ".join(parts) + ".")
+    return "\n".join(lines)

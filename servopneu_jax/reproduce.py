@@ -8,6 +8,7 @@ measured, which is exact because the simulation is causal.
 
 import dataclasses
 
+import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -16,7 +17,7 @@ from servopneu_jax.control.presets import build_controller, preset_gains
 from servopneu_jax.metrics import result_metrics
 from servopneu_jax.plant.models import get_model
 from servopneu_jax.plant.params import with_mass
-from servopneu_jax.routes import sweep_route, thesis_route
+from servopneu_jax.routes import Route, sweep_route, thesis_route
 from servopneu_jax.sim.closed_loop import simulate_closed_loop
 
 
@@ -132,3 +133,65 @@ def metrics_document(runs):
     """metrics.json: {test: {controller: summary}} with at least METRIC_KEYS per entry."""
     return {name: {key: outcome[2] for key, outcome in by_controller.items()}
             for name, by_controller in runs.items()}
+
+
+def variant_study(kind, route, variants, seed=0, model="full"):
+    """Run one route under named (params, gains) variants in one vmapped call.
+
+    Returns {name: (per-move metrics, summary)}: the evidence behind the report's diagnosis.
+    """
+    controller = build_controller(kind)
+    params = jax.tree_util.tree_map(lambda *l: jnp.stack(l), *[p for p, _ in variants.values()])
+    gains = jax.tree_util.tree_map(lambda *l: jnp.stack(l), *[g for _, g in variants.values()])
+    plant = get_model(model)
+    key = jax.random.key(seed)
+    results = jax.jit(jax.vmap(lambda p, g: simulate_closed_loop(
+        plant, p, controller, g, route.x_ref, route.v_ref, key)))(params, gains)
+    out = {}
+    for i, name in enumerate(variants):
+        out[name] = result_metrics(jax.tree_util.tree_map(lambda leaf: leaf[i], results))
+    return out
+
+
+def _replace(tree, where, value):
+    return eqx.tree_at(where, tree, jnp.asarray(value, dtype=float))
+
+
+def diagnosis_studies(params, seed=0, model="full"):
+    """Two studies of where this plant departs from the thesis, with the thesis's gains.
+
+    1. The classical PI-D hunts at 4 kg: S-curve route at 4 kg under friction variants
+       (the Stribeck peak alpha1 removed, the viscous term doubled, both static levels halved).
+    2. The two-valve controller limit-cycles at the stroke ends: a move to +-195 mm under
+       gain variants (K_vel, K_d halved) and plant variants (dead volume x2).
+    Returns {study title: {variant: (moves, summary)}}.
+    """
+    base = with_mass(params, 4.0)
+    friction = base.friction
+    classical = preset_gains("classical")
+    friction_variants = {
+        "thesis friction": (base, classical),
+        "alpha1 = 0 (no Stribeck peak)": (_replace(base, lambda p: p.friction.alpha1, 0.0), classical),
+        "sigma2 x 2": (_replace(base, lambda p: p.friction.sigma2, 2 * friction.sigma2), classical),
+        "alpha0, alpha1 halved": (
+            _replace(_replace(base, lambda p: p.friction.alpha0, 0.5 * friction.alpha0),
+                     lambda p: p.friction.alpha1, 0.5 * friction.alpha1), classical),
+    }
+    studies = {"classical PI-D, S-curve thesis route, 4 kg: friction variants":
+               variant_study("classical", thesis_route("scurve").sampled(), friction_variants,
+                             seed, model)}
+    two_valve = preset_gains("two-valve")
+    end_variants = {
+        "thesis gains and plant": (base, two_valve),
+        "K_vel halved": (base, eqx.tree_at(lambda g: g.K_vel, two_valve, 0.5 * two_valve.K_vel)),
+        "K_d halved": (base, eqx.tree_at(lambda g: g.K_d, two_valve, 0.5 * two_valve.K_d)),
+        "dead volume x 2": (_replace(base, lambda p: p.geometry.V_d, 2 * base.geometry.V_d),
+                            two_valve),
+    }
+    for end in (0.195, -0.195):
+        route = Route(x0=0.0, times=(0.3, 2.3), targets=(0.8 * end, end), duration=5.0,
+                      name=f"to {end * 1e3:+.0f} mm").sampled()
+        title = (f"two-valve, 4 kg, moves 0 -> {0.8e3 * end:+.0f} -> {1e3 * end:+.0f} mm "
+                 "(5 mm from the end stop): gain and plant variants")
+        studies[title] = variant_study("two-valve", route, end_variants, seed, model)
+    return studies
