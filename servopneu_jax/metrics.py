@@ -17,8 +17,8 @@ Per move:
 - `jerk_rms`: r.m.s. of the third difference of x / T^3 over the window [m/s^3];
 - `command_tv_V`: total variation sum |du_A| + |du_B| over the window [V];
 - `hunting`: in the dwell's second half, the piston travels more than `hunting_travel`
-  (20 um, four encoder counts) and x - target changes sign at least twice (a stick-slip
-  limit cycle around the target);
+  (20 um, four encoder counts) and x - target changes sign at least twice, counting only
+  errors larger than one encoder count (a stick-slip limit cycle around the target);
 - `unstable`: in the dwell's second half the position's peak-to-peak exceeds
   `unstable_ptp` (1 mm: a sustained oscillation larger than any acceptable error), or the
   error at the window's end exceeds `unstable_error` (5 mm).
@@ -42,6 +42,7 @@ class MetricSettings:
     settle_fraction: float = 0.02
     settle_floor: float = 5e-4
     hunting_travel: float = 2e-5
+    resolution: float = 5e-6
     unstable_ptp: float = 1e-3
     unstable_error: float = 5e-3
 
@@ -104,7 +105,7 @@ def move_metrics(x, x_ref, u_A, u_B, settings=MetricSettings()):
         tail = x[dwell_start:next_start]
         tail_error = tail - target
         travel = float(np.sum(np.abs(np.diff(tail)))) if len(tail) > 1 else 0.0
-        signs = np.sign(tail_error[np.abs(tail_error) > 0])
+        signs = np.sign(tail_error[np.abs(tail_error) > settings.resolution])
         crossings = int(np.sum(signs[1:] != signs[:-1])) if len(signs) > 1 else 0
         hunting = travel > settings.hunting_travel and crossings >= 2
         ptp = float(np.ptp(tail)) if len(tail) else 0.0

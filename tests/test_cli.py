@@ -119,5 +119,5 @@ def test_demo_prints_a_summary_and_writes_a_png(tmp_path, capsys):
     out = tmp_path / "demo.png"
     status, text, err = _run(capsys, "demo", "--out", str(out))
     assert status == 0, err
-    assert "forward equilibrium" in text and "peak velocity" in text
+    assert "two-valve controller" in text and "12 moves" in text and "stable" in text
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -88,7 +88,7 @@ def write_closed_loop_csv(path, result, metadata):
         "xmeas_m": result.x_measured, "pAmeas_Pa": result.p_A_measured,
         "pBmeas_Pa": result.p_B_measured, "vhat_m_s": np.asarray(result.estimates)[:, 1],
         "ahat_m_s2": np.asarray(result.estimates)[:, 2], "uA_V": result.u_A, "uB_V": result.u_B,
-        "direction": np.asarray(result.controller_states.direction),
+        "direction_sign": np.asarray(result.controller_states.direction),
     }, metadata=metadata)
 
 

@@ -28,6 +28,13 @@ SIGNALS = {
     "uB": {"V": 1.0},
     "F": {"N": 1.0},
     "z": {"m": 1.0, "um": 1e-6},
+    # closed-loop outputs: what the controller saw (readings, estimates) and its active pair
+    "xmeas": {"m": 1.0, "mm": 1e-3},
+    "pAmeas": {"Pa": 1.0, "bar": 1e5, "kPa": 1e3},
+    "pBmeas": {"Pa": 1.0, "bar": 1e5, "kPa": 1e3},
+    "vhat": {"m_s": 1.0, "mm_s": 1e-3},
+    "ahat": {"m_s2": 1.0},
+    "direction": {"sign": 1.0},
 }
 
 

@@ -1,0 +1,117 @@
+"""`servopneu simulate --route` and `servopneu reproduce`: outputs, contracts, bad input."""
+
+import json
+
+import pytest
+
+from servopneu_jax.cli.main import main
+from servopneu_jax.control.presets import gains_to_dict, preset_gains
+from servopneu_jax.io.gains_json import write_gains_json
+from servopneu_jax.io.trace_csv import read_trace_csv
+
+TESTS = ("step_4kg", "scurve_2kg", "scurve_4kg", "scurve_6kg", "scurve_8kg", "sweep_4kg",
+         "sweep_4kg_specific")
+
+
+def _run(capsys, *argv):
+    status = main(list(argv))
+    captured = capsys.readouterr()
+    return status, captured.out, captured.err
+
+
+def test_closed_loop_simulate_writes_the_trace(tmp_path, capsys):
+    out = tmp_path / "trace.csv"
+    gains = tmp_path / "gains.json"
+    write_gains_json(gains, "two-valve", preset_gains("two-valve", "specific"), {"source": "test"})
+    status, text, err = _run(capsys, "simulate", "--route", "thesis", "--gains", str(gains),
+                             "--duration", "1.2", "--mass", "2", "--out", str(out))
+    assert status == 0, err
+    columns, metadata = read_trace_csv(
+        out, required=("t", "x", "xref", "uA", "uB", "xmeas", "pAmeas", "vhat", "direction"),
+        optional=("vref", "v", "pA", "pB", "TA", "TB", "z", "pBmeas", "ahat"))
+    assert len(columns["t"]) == 1200 and metadata["controller"] == "two-valve"
+    assert abs(columns["x"][-1] - 0.05) < 1e-3  # the first 50 mm move is done by 1.2 s
+    assert "1 moves: max e_ss" in text
+    assert all(0.0 <= u <= 10.0 for u in columns["uA"] + columns["uB"])
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--route", "zigzag"], "unknown route"),
+    (["--route", "thesis", "--controller", "classical", "--preset", "specific"], "no preset 'specific'"),
+    (["--route", "thesis", "--controller", "classical", "--strategy", "1"], "two-valve controller only"),
+    (["--route", "thesis", "--controller", "classical", "--gains", "GAINS_TWO_VALVE"], "not for --controller classical"),
+    (["--route", "thesis", "--gains", "GAINS_MISSING"], "missing K_ep"),
+    (["--route", "thesis", "--gains", "GAINS_EXTRA"], "unknown K_i"),
+    (["--route", "thesis", "--gains", "GAINS_BROKEN"], "not valid JSON"),
+    (["--route", "ROUTE_OUTSIDE"], "leaves the usable stroke"),
+    (["--inputs", "x.csv", "--controller", "classical"], "need a closed loop"),
+])
+def test_bad_closed_loop_input_is_refused_without_output(tmp_path, capsys, args, needle):
+    files = {
+        "GAINS_TWO_VALVE": ("two-valve", gains_to_dict(preset_gains("two-valve"))),
+        "GAINS_MISSING": ("two-valve", {k: v for k, v in gains_to_dict(preset_gains("two-valve")).items() if k != "K_ep"}),
+        "GAINS_EXTRA": ("two-valve", {**gains_to_dict(preset_gains("two-valve")), "K_i": 1.0}),
+    }
+    argv = []
+    for arg in args:
+        if arg in files:
+            kind, gains = files[arg]
+            path = tmp_path / f"{arg}.json"
+            path.write_text(json.dumps({"controller": kind, "gains": gains}))
+            arg = str(path)
+        elif arg == "GAINS_BROKEN":
+            path = tmp_path / "broken.json"
+            path.write_text('{"controller": "two-valve", "gains": {')
+            arg = str(path)
+        elif arg == "ROUTE_OUTSIDE":
+            path = tmp_path / "route.csv"
+            path.write_text("t_s,xref_m\n0,0\n1,0.1\n2,0.21\n")
+            arg = str(path)
+        argv.append(arg)
+    out = tmp_path / "trace.csv"
+    status, _, err = _run(capsys, "simulate", *argv, "--out", str(out))
+    assert status == 2 and needle in err, err
+    assert "Traceback" not in err and not out.exists()
+
+
+@pytest.fixture(scope="module")
+def reproduction(tmp_path_factory):
+    out = tmp_path_factory.mktemp("reproduce")
+    import contextlib
+    import io
+
+    buffer = io.StringIO()
+    with contextlib.redirect_stdout(buffer):
+        status = main(["reproduce", "--out", str(out), "--json"])
+    return status, json.loads(buffer.getvalue()), out
+
+
+def test_reproduce_writes_report_metrics_and_figures(reproduction):
+    status, printed, out = reproduction
+    assert status == 0
+    assert tuple(printed) == TESTS
+    for test in TESTS:
+        assert set(printed[test]) == {"classical", "two_valve"}
+        for summary in printed[test].values():
+            assert {"max_ess_m", "max_overshoot_pct", "avg_overshoot_pct", "unstable"} <= set(summary)
+            assert isinstance(summary["unstable"], bool)
+    assert json.loads((out / "metrics.json").read_text()) == printed
+    report = (out / "report.md").read_text()
+    assert "| scurve_8kg | two-valve | 1.7 /" in report and "## Diagnosis" in report
+    for name in ("step_4kg.png", "sweep_4kg.png", "mass_robustness_two_valve.png",
+                 "two_valve_switch_4kg.png"):
+        assert (out / name).read_bytes()[:4] == b"\x89PNG"
+
+
+def test_reproduction_numbers_with_the_thesis_gains(reproduction):
+    """Measured (seed 0): the two-valve controller stable at 2-8 kg on S-curves with e_ss
+    below 0.5 mm; the classical PI-D an order of magnitude worse and unstable at 6-8 kg."""
+    _, metrics, _ = reproduction
+    for mass in (2, 4, 6, 8):
+        two_valve = metrics[f"scurve_{mass}kg"]["two_valve"]
+        classical = metrics[f"scurve_{mass}kg"]["classical"]
+        assert not two_valve["unstable"] and two_valve["hunting_count"] == 0
+        assert two_valve["max_ess_m"] < 0.5e-3
+        assert classical["max_ess_m"] > 5 * two_valve["max_ess_m"]
+    assert metrics["scurve_6kg"]["classical"]["unstable"] and metrics["scurve_8kg"]["classical"]["unstable"]
+    assert metrics["step_4kg"]["two_valve"]["max_ess_m"] < 0.5e-3
