@@ -15,32 +15,6 @@ def _save(figure, path):
     plt.close(figure)
 
 
-def open_loop_figure(path, t, states, u_A, u_B, title):
-    """Position, velocity, pressures, temperatures and valve commands of an open-loop run."""
-    figure, axes = plt.subplots(5, 1, figsize=(8, 11), sharex=True)
-    axes[0].plot(t, 1e3 * np.asarray(states.x))
-    axes[0].set_ylabel("position x [mm]")
-    axes[1].plot(t, np.asarray(states.v))
-    axes[1].set_ylabel("velocity v [m/s]")
-    axes[2].plot(t, 1e-5 * np.asarray(states.p_A), label="p_A")
-    axes[2].plot(t, 1e-5 * np.asarray(states.p_B), label="p_B")
-    axes[2].set_ylabel("pressure [bar abs]")
-    axes[2].legend()
-    axes[3].plot(t, np.asarray(states.T_A), label="T_A")
-    axes[3].plot(t, np.asarray(states.T_B), label="T_B")
-    axes[3].set_ylabel("temperature [K]")
-    axes[3].legend()
-    axes[4].step(t, u_A, where="post", label="u_A")
-    axes[4].step(t, u_B, where="post", label="u_B")
-    axes[4].set_ylabel("valve command [V]")
-    axes[4].set_xlabel("time t [s]")
-    axes[4].legend()
-    for axis in axes:
-        axis.grid(True, alpha=0.3)
-    axes[0].set_title(title)
-    _save(figure, path)
-
-
 def time_constants_figure(path, x, tau_A, tau_B):
     """Chamber time constants tau_A, tau_B over the stroke (thesis Fig. 2.10)."""
     figure, axis = plt.subplots(figsize=(7, 4))
