@@ -135,12 +135,13 @@ def metrics_document(runs):
             for name, by_controller in runs.items()}
 
 
-def variant_study(kind, route, variants, seed=0, model="full"):
+def variant_study(kind, route, variants, seed=0, model="full", **settings):
     """Run one route under named (params, gains) variants in one vmapped call.
 
-    Returns {name: (per-move metrics, summary)}: the evidence behind the report's diagnosis.
+    `settings` configure the controller (e.g. strategy=1). Returns {name: (per-move metrics,
+    summary)}: the evidence behind the report's diagnosis.
     """
-    controller = build_controller(kind)
+    controller = build_controller(kind, **settings)
     params = jax.tree_util.tree_map(lambda *l: jnp.stack(l), *[p for p, _ in variants.values()])
     gains = jax.tree_util.tree_map(lambda *l: jnp.stack(l), *[g for _, g in variants.values()])
     plant = get_model(model)
@@ -164,6 +165,9 @@ def diagnosis_studies(params, seed=0, model="full"):
        (the Stribeck peak alpha1 removed, the viscous term doubled, both static levels halved).
     2. The two-valve controller limit-cycles at the stroke ends: a move to +-195 mm under
        gain variants (K_vel, K_d halved) and plant variants (dead volume x2).
+    3. The two-valve controller's terms, one removed at a time (the thesis's design steps,
+       Figs 3.3-3.20), on the S-curve route at 8 kg: no freeze zone, no main-pressure term,
+       no epsilon_p term, and switching strategy 1 instead of 2.
     Returns {study title: {variant: (moves, summary)}}.
     """
     base = with_mass(params, 4.0)
@@ -194,4 +198,16 @@ def diagnosis_studies(params, seed=0, model="full"):
         title = (f"two-valve, 4 kg, moves 0 -> {0.8e3 * end:+.0f} -> {1e3 * end:+.0f} mm "
                  "(5 mm from the end stop): gain and plant variants")
         studies[title] = variant_study("two-valve", route, end_variants, seed, model)
+    heavy = with_mass(params, 8.0)
+    scurve = thesis_route("scurve").sampled()
+    ablations = {
+        "all terms (thesis)": (heavy, two_valve),
+        "no freeze zone (freeze = 0)": (heavy, eqx.tree_at(lambda g: g.freeze, two_valve, 0.0 * two_valve.freeze)),
+        "no main-pressure term (K_pa = 0)": (heavy, eqx.tree_at(lambda g: g.K_pa, two_valve, 0.0 * two_valve.K_pa)),
+        "no epsilon_p term (K_ep = 0)": (heavy, eqx.tree_at(lambda g: g.K_ep, two_valve, 0.0 * two_valve.K_ep)),
+    }
+    title = "two-valve, S-curve thesis route, 8 kg: one term removed at a time"
+    studies[title] = variant_study("two-valve", scurve, ablations, seed, model)
+    studies[title].update(variant_study("two-valve", scurve, {
+        "switching strategy 1 (sign of x_ref - x)": (heavy, two_valve)}, seed, model, strategy=1))
     return studies

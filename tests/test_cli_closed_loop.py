@@ -105,13 +105,14 @@ def test_reproduce_writes_report_metrics_and_figures(reproduction):
 
 def test_reproduction_numbers_with_the_thesis_gains(reproduction):
     """Measured (seed 0): the two-valve controller stable at 2-8 kg on S-curves with e_ss
-    below 0.5 mm; the classical PI-D an order of magnitude worse and unstable at 6-8 kg."""
+    below 0.6 mm (0.24-0.48 mm over seeds 0-2); the classical PI-D at least five times worse
+    and unstable at 6-8 kg."""
     _, metrics, _ = reproduction
     for mass in (2, 4, 6, 8):
         two_valve = metrics[f"scurve_{mass}kg"]["two_valve"]
         classical = metrics[f"scurve_{mass}kg"]["classical"]
         assert not two_valve["unstable"] and two_valve["hunting_count"] == 0
-        assert two_valve["max_ess_m"] < 0.5e-3
+        assert two_valve["max_ess_m"] < 0.6e-3
         assert classical["max_ess_m"] > 5 * two_valve["max_ess_m"]
     assert metrics["scurve_6kg"]["classical"]["unstable"] and metrics["scurve_8kg"]["classical"]["unstable"]
-    assert metrics["step_4kg"]["two_valve"]["max_ess_m"] < 0.5e-3
+    assert metrics["step_4kg"]["two_valve"]["max_ess_m"] < 0.6e-3

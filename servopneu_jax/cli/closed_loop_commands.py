@@ -162,7 +162,10 @@ thing and shows what it does to the result with the thesis's gains:
   it at both ends; halving K_d or K_vel helps at the +195 mm end but not at -195 mm, so no
   single gain change fixes both. The thesis does not give its sweep's set-points, which may
   have stayed further from the ends. The gains are not re-tuned here: that is the tuning
-  issue's work."""
+  issue's work.
+- removing one term of the two-valve controller at a time (freeze zone, main-pressure term,
+  epsilon_p term) or switching by strategy 1 degrades the 8 kg route, which is the thesis's
+  own argument for each term (Figs 3.3-3.17, 3.20)."""
 
 
 def run_demo(args, params):

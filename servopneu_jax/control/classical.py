@@ -53,8 +53,6 @@ class ClassicalPID(eqx.Module):
     u_null_B: jnp.ndarray = 4.428
     sample_time: float = eqx.field(static=True, default=1e-3)
 
-    kind = "classical"
-
     def init(self):
         return ClassicalState(integral=jnp.asarray(0.0), direction=jnp.asarray(1.0))
 

@@ -97,8 +97,6 @@ class TwoValveController(eqx.Module):
     bumpless: bool = eqx.field(static=True, default=True)
     sample_time: float = eqx.field(static=True, default=1e-3)
 
-    kind = "two-valve"
-
     def __check_init__(self):
         if self.strategy not in (1, 2):
             raise ValueError(f"switching strategy must be 1 or 2, got {self.strategy!r}")
