@@ -153,14 +153,18 @@ def write_reproduction(out_dir, runs, seed, model, notes=""):
     return document
 
 
-def diagnosis_section(studies):
-    """Markdown tables of `diagnosis_studies`: the last move's metrics, or the route summary."""
+def diagnosis_section(studies, out_dir):
+    """Markdown tables and figures (written to out_dir) of `diagnosis_studies`."""
     lines = ["## Diagnosis: where this plant departs from the thesis", ""]
-    for title, variants in studies.items():
-        lines += [f"### {title}", "",
+    for index, (title, variants) in enumerate(studies.items(), start=1):
+        figure = f"diagnosis_{index}.png"
+        route_response_figure(os.path.join(out_dir, figure),
+                              {name: trace_from_result(v[2]) for name, v in variants.items()},
+                              title)
+        lines += [f"### {title}", "", f"![{figure}]({figure})", "",
                   "| variant | max e_ss mm | max overshoot % | hunting moves | tail p-p of last move mm | unstable |",
                   "|---|---|---|---|---|---|"]
-        for name, (moves, summary) in variants.items():
+        for name, (moves, summary, _) in variants.items():
             lines.append(f"| {name} | {1e3 * summary['max_ess_m']:.3f} | "
                          f"{summary['max_overshoot_pct']:.1f} | {summary['hunting_count']} | "
                          f"{1e3 * moves[-1]['tail_ptp_m']:.3f} | "
@@ -174,10 +178,10 @@ def diagnosis_findings(studies):
     lines = []
     for title, variants in studies.items():
         names = list(variants)
-        base_moves, base = variants[names[0]]
+        base_moves, base, _ = variants[names[0]]
         parts = []
         for name in names[1:]:
-            moves, summary = variants[name]
+            moves, summary, _ = variants[name]
             parts.append(f"{name}: {1e3 * summary['max_ess_m']:.2f} mm, tail p-p "
                          f"{1e3 * moves[-1]['tail_ptp_m']:.2f} mm, "
                          f"{'unstable' if summary['unstable'] else 'stable'}")

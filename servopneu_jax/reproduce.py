@@ -139,7 +139,7 @@ def variant_study(kind, route, variants, seed=0, model="full", **settings):
     """Run one route under named (params, gains) variants in one vmapped call.
 
     `settings` configure the controller (e.g. strategy=1). Returns {name: (per-move metrics,
-    summary)}: the evidence behind the report's diagnosis.
+    summary, result)}: the evidence behind the report's diagnosis.
     """
     controller = build_controller(kind, **settings)
     params = jax.tree_util.tree_map(lambda *l: jnp.stack(l), *[p for p, _ in variants.values()])
@@ -150,7 +150,8 @@ def variant_study(kind, route, variants, seed=0, model="full", **settings):
         plant, p, controller, g, route.x_ref, route.v_ref, key)))(params, gains)
     out = {}
     for i, name in enumerate(variants):
-        out[name] = result_metrics(jax.tree_util.tree_map(lambda leaf: leaf[i], results))
+        single = jax.tree_util.tree_map(lambda leaf: np.asarray(leaf[i]), results)
+        out[name] = (*result_metrics(single), single)
     return out
 
 
@@ -168,7 +169,7 @@ def diagnosis_studies(params, seed=0, model="full"):
     3. The two-valve controller's terms, one removed at a time (the thesis's design steps,
        Figs 3.3-3.20), on the S-curve route at 8 kg: no freeze zone, no main-pressure term,
        no epsilon_p term, and switching strategy 1 instead of 2.
-    Returns {study title: {variant: (moves, summary)}}.
+    Returns {study title: {variant: (moves, summary, result)}}.
     """
     base = with_mass(params, 4.0)
     friction = base.friction

@@ -132,8 +132,9 @@ def run_reproduce(args, params):
         raise InputError(f"--out {args.out} exists and is not a directory")
     runs = reproduce_chapter4(params, seed=args.seed, model=args.model)
     studies = diagnosis_studies(params, seed=args.seed, model=args.model)
-    notes = "\n".join([diagnosis_section(studies), "Measured:", "", diagnosis_findings(studies),
-                        "", DIAGNOSIS_READING])
+    os.makedirs(args.out, exist_ok=True)
+    notes = "\n".join([diagnosis_section(studies, args.out), "Measured:", "",
+                        diagnosis_findings(studies), "", DIAGNOSIS_READING])
     document = write_reproduction(args.out, runs, args.seed, args.model, notes=notes)
     if args.json:
         print_json(document)
