@@ -63,6 +63,8 @@ CONTROLLER_KEYS = {"classical": "classical", "two-valve": "two_valve"}
 def run_batch(kind, params, lanes, seed=0, model="full", controller=None):
     """Run lanes (list of (SampledRoute, mass, gains)) of one controller in one vmapped call.
 
+    Lane i's sensor noise uses the key `fold_in(key(seed), i)`, so a lane's noise depends
+    on its place in the batch (the classical PI-D reads only the encoder and is noise-free).
     Returns a list of (ClosedLoopResult cut to the lane's route, per-move metrics, summary).
     """
     controller = build_controller(kind) if controller is None else controller
