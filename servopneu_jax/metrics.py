@@ -31,7 +31,7 @@ import dataclasses
 
 import numpy as np
 
-SAMPLE_TIME = 1e-3
+from servopneu_jax.routes import SAMPLE_TIME
 
 
 @dataclasses.dataclass(frozen=True)

@@ -3,8 +3,6 @@
 import json
 import os
 
-import numpy as np
-
 from servopneu_jax.io.atomic import atomic_write_text
 from servopneu_jax.plot.closed_loop_figures import (
     controller_signals_figure,
@@ -159,12 +157,12 @@ def diagnosis_section(studies, out_dir):
     for index, (title, variants) in enumerate(studies.items(), start=1):
         figure = f"diagnosis_{index}.png"
         route_response_figure(os.path.join(out_dir, figure),
-                              {name: trace_from_result(v[2]) for name, v in variants.items()},
+                              {name: trace_from_result(v[0]) for name, v in variants.items()},
                               title)
         lines += [f"### {title}", "", f"![{figure}]({figure})", "",
                   "| variant | max e_ss mm | max overshoot % | hunting moves | tail p-p of last move mm | unstable |",
                   "|---|---|---|---|---|---|"]
-        for name, (moves, summary, _) in variants.items():
+        for name, (_, moves, summary) in variants.items():
             lines.append(f"| {name} | {1e3 * summary['max_ess_m']:.3f} | "
                          f"{summary['max_overshoot_pct']:.1f} | {summary['hunting_count']} | "
                          f"{1e3 * moves[-1]['tail_ptp_m']:.3f} | "
@@ -178,10 +176,10 @@ def diagnosis_findings(studies):
     lines = []
     for title, variants in studies.items():
         names = list(variants)
-        base_moves, base, _ = variants[names[0]]
+        _, base_moves, base = variants[names[0]]
         parts = []
         for name in names[1:]:
-            moves, summary, _ = variants[name]
+            _, moves, summary = variants[name]
             parts.append(f"{name}: {1e3 * summary['max_ess_m']:.2f} mm, tail p-p "
                          f"{1e3 * moves[-1]['tail_ptp_m']:.2f} mm, "
                          f"{'unstable' if summary['unstable'] else 'stable'}")

@@ -60,14 +60,28 @@ THESIS_RESULTS = {
 CONTROLLER_KEYS = {"classical": "classical", "two-valve": "two_valve"}
 
 
-def run_batch(kind, params, lanes, seed=0, model="full", controller=None):
+def _stack(trees):
+    """One pytree whose leaves stack the leaves of `trees` along a new first axis."""
+    return jax.tree_util.tree_map(lambda *leaves: jnp.stack(leaves), *trees)
+
+
+def _cut(result, length):
+    """The first `length` samples of an unbatched result, as numpy (states keep length + 1)."""
+    short = jax.tree_util.tree_map(
+        lambda leaf: np.asarray(leaf)[:length] if np.ndim(leaf) else np.asarray(leaf), result)
+    states = jax.tree_util.tree_map(lambda leaf: np.asarray(leaf)[: length + 1], result.states)
+    return dataclasses.replace(short, states=states)
+
+
+def run_batch(kind, params, lanes, seed=0, model="full"):
     """Run lanes (list of (SampledRoute, mass, gains)) of one controller in one vmapped call.
 
-    Lane i's sensor noise uses the key `fold_in(key(seed), i)`, so a lane's noise depends
-    on its place in the batch (the classical PI-D reads only the encoder and is noise-free).
-    Returns a list of (ClosedLoopResult cut to the lane's route, per-move metrics, summary).
+    Routes are padded to the longest by holding their last set-point, and each lane is cut
+    back to its own route. Lane i's sensor noise uses the key `fold_in(key(seed), i)`, so a
+    lane's noise depends on its place in the batch (the classical PI-D reads only the encoder
+    and is noise-free). Returns a list of (ClosedLoopResult, per-move metrics, summary).
     """
-    controller = build_controller(kind) if controller is None else controller
+    controller = build_controller(kind)
     n = max(len(route.x_ref) for route, _, _ in lanes)
 
     def padded(signal, hold):
@@ -76,7 +90,7 @@ def run_batch(kind, params, lanes, seed=0, model="full", controller=None):
     x_ref = jnp.asarray(np.stack([padded(r.x_ref, r.x_ref[-1]) for r, _, _ in lanes]))
     v_ref = jnp.asarray(np.stack([padded(r.v_ref, 0.0) for r, _, _ in lanes]))
     masses = jnp.asarray([float(m) for _, m, _ in lanes])
-    gains = jax.tree_util.tree_map(lambda *leaves: jnp.stack(leaves), *[g for _, _, g in lanes])
+    gains = _stack([g for _, _, g in lanes])
     keys = jax.vmap(lambda i: jax.random.fold_in(jax.random.key(seed), i))(jnp.arange(len(lanes)))
     plant = get_model(model)
 
@@ -87,28 +101,9 @@ def run_batch(kind, params, lanes, seed=0, model="full", controller=None):
     results = jax.jit(jax.vmap(lane))(masses, gains, x_ref, v_ref, keys)
     out = []
     for i, (route, _, _) in enumerate(lanes):
-        length = len(route.x_ref)
-        single = jax.tree_util.tree_map(lambda leaf: leaf[i], results)
-        single = _cut(single, length)
-        moves, summary = result_metrics(single)
-        out.append((single, moves, summary))
+        single = _cut(jax.tree_util.tree_map(lambda leaf: leaf[i], results), len(route.x_ref))
+        out.append((single, *result_metrics(single)))
     return out
-
-
-def _cut(result, length):
-    """The first `length` samples of an unbatched result (states keep length + 1)."""
-    def cut(leaf, extra):
-        return np.asarray(leaf)[: length + extra]
-
-    return type(result)(
-        states=jax.tree_util.tree_map(lambda s: cut(s, 1), result.states),
-        x_measured=cut(result.x_measured, 0), p_A_measured=cut(result.p_A_measured, 0),
-        p_B_measured=cut(result.p_B_measured, 0), estimates=cut(result.estimates, 0),
-        u_A=cut(result.u_A, 0), u_B=cut(result.u_B, 0), x_ref=cut(result.x_ref, 0),
-        v_ref=cut(result.v_ref, 0),
-        controller_states=jax.tree_util.tree_map(lambda s: cut(s, 0), result.controller_states),
-        nonfinite_sample=np.asarray(result.nonfinite_sample),
-    )
 
 
 def reproduce_chapter4(params, seed=0, model="full", tests=None):
@@ -138,22 +133,23 @@ def metrics_document(runs):
 
 
 def variant_study(kind, route, variants, seed=0, model="full", **settings):
-    """Run one route under named (params, gains) variants in one vmapped call.
+    """Run one route under named (params, gains) variants in one vmapped call, all with the
+    same sensor noise (key `seed`).
 
-    `settings` configure the controller (e.g. strategy=1). Returns {name: (per-move metrics,
-    summary, result)}: the evidence behind the report's diagnosis.
+    `settings` configure the controller (e.g. strategy=1). Returns {name: (result, per-move
+    metrics, summary)}: the evidence behind the report's diagnosis.
     """
     controller = build_controller(kind, **settings)
-    params = jax.tree_util.tree_map(lambda *l: jnp.stack(l), *[p for p, _ in variants.values()])
-    gains = jax.tree_util.tree_map(lambda *l: jnp.stack(l), *[g for _, g in variants.values()])
+    params = _stack([p for p, _ in variants.values()])
+    gains = _stack([g for _, g in variants.values()])
     plant = get_model(model)
     key = jax.random.key(seed)
     results = jax.jit(jax.vmap(lambda p, g: simulate_closed_loop(
         plant, p, controller, g, route.x_ref, route.v_ref, key)))(params, gains)
     out = {}
     for i, name in enumerate(variants):
-        single = jax.tree_util.tree_map(lambda leaf: np.asarray(leaf[i]), results)
-        out[name] = (*result_metrics(single), single)
+        single = _cut(jax.tree_util.tree_map(lambda leaf: leaf[i], results), len(route.x_ref))
+        out[name] = (single, *result_metrics(single))
     return out
 
 
@@ -171,7 +167,7 @@ def diagnosis_studies(params, seed=0, model="full"):
     3. The two-valve controller's terms, one removed at a time (the thesis's design steps,
        Figs 3.3-3.20), on the S-curve route at 8 kg: no freeze zone, no main-pressure term,
        no epsilon_p term, and switching strategy 1 instead of 2.
-    Returns {study title: {variant: (moves, summary, result)}}.
+    Returns {study title: {variant: (result, moves, summary)}}.
     """
     base = with_mass(params, 4.0)
     friction = base.friction

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import servopneu_jax  # noqa: F401  (x64)
+from servopneu_jax.cli.main import main
 from servopneu_jax.plant.models import FullModel, ReducedModel
 from servopneu_jax.plant.params import thesis_params
 from servopneu_jax.sim.open_loop import simulate_open_loop
@@ -14,6 +15,18 @@ from servopneu_jax.sim.open_loop import simulate_open_loop
 @pytest.fixture(scope="session")
 def params():
     return thesis_params()
+
+
+@pytest.fixture
+def run_cli(capsys):
+    """Run `servopneu` in-process; the runner returns (exit status, stdout, stderr)."""
+
+    def run(*argv):
+        status = main(list(argv))
+        captured = capsys.readouterr()
+        return status, captured.out, captured.err
+
+    return run
 
 
 @pytest.fixture(scope="session")

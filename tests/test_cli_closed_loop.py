@@ -13,18 +13,12 @@ TESTS = ("step_4kg", "scurve_2kg", "scurve_4kg", "scurve_6kg", "scurve_8kg", "sw
          "sweep_4kg_specific")
 
 
-def _run(capsys, *argv):
-    status = main(list(argv))
-    captured = capsys.readouterr()
-    return status, captured.out, captured.err
-
-
-def test_closed_loop_simulate_writes_the_trace(tmp_path, capsys):
+def test_closed_loop_simulate_writes_the_trace(tmp_path, run_cli):
     out = tmp_path / "trace.csv"
     gains = tmp_path / "gains.json"
     write_gains_json(gains, "two-valve", preset_gains("two-valve", "specific"), {"source": "test"})
-    status, text, err = _run(capsys, "simulate", "--route", "thesis", "--gains", str(gains),
-                             "--duration", "1.2", "--mass", "2", "--out", str(out))
+    status, text, err = run_cli("simulate", "--route", "thesis", "--gains", str(gains),
+                                "--duration", "1.2", "--mass", "2", "--out", str(out))
     assert status == 0, err
     columns, metadata = read_trace_csv(
         out, required=("t", "x", "xref", "uA", "uB", "xmeas", "pAmeas", "vhat", "direction"),
@@ -46,7 +40,7 @@ def test_closed_loop_simulate_writes_the_trace(tmp_path, capsys):
     (["--route", "ROUTE_OUTSIDE"], "leaves the usable stroke"),
     (["--inputs", "x.csv", "--controller", "classical"], "need a closed loop"),
 ])
-def test_bad_closed_loop_input_is_refused_without_output(tmp_path, capsys, args, needle):
+def test_bad_closed_loop_input_is_refused_without_output(tmp_path, run_cli, args, needle):
     files = {
         "GAINS_TWO_VALVE": ("two-valve", gains_to_dict(preset_gains("two-valve"))),
         "GAINS_MISSING": ("two-valve", {k: v for k, v in gains_to_dict(preset_gains("two-valve")).items() if k != "K_ep"}),
@@ -69,7 +63,7 @@ def test_bad_closed_loop_input_is_refused_without_output(tmp_path, capsys, args,
             arg = str(path)
         argv.append(arg)
     out = tmp_path / "trace.csv"
-    status, _, err = _run(capsys, "simulate", *argv, "--out", str(out))
+    status, _, err = run_cli("simulate", *argv, "--out", str(out))
     assert status == 2 and needle in err, err
     assert "Traceback" not in err and not out.exists()
 

@@ -12,12 +12,16 @@ from servopneu_jax.io.gains_json import read_gains_json
 from servopneu_jax.io.trace_csv import write_trace_csv
 from servopneu_jax.metrics import result_metrics
 from servopneu_jax.plant.models import get_model
-from servopneu_jax.routes import SampledRoute, named_route, read_route_csv, thesis_route
+from servopneu_jax.routes import (
+    SAMPLE_TIME,
+    SampledRoute,
+    named_route,
+    read_route_csv,
+    thesis_route,
+)
 from servopneu_jax.sensors.measurement import Sensors
 from servopneu_jax.sim.closed_loop import simulate_closed_loop
 from servopneu_jax.sim.integrator import FixedStepIntegrator
-
-SAMPLE_TIME = 1e-3
 
 
 def choose_controller(controller, preset, gains_path):
@@ -59,7 +63,7 @@ def fit_duration(route, duration):
 def closed_loop(params, kind, gains, route, seed, model="full", substeps=10, strategy=2,
                 ideal_sensors=False):
     """Run one closed-loop simulation; raises NumericalFailure if it went non-finite."""
-    from servopneu_jax.cli.commands import NumericalFailure, describe_state
+    from servopneu_jax.cli.commands import raise_if_nonfinite
 
     settings = {"strategy": strategy} if kind == "two-valve" else {}
     controller = build_controller(kind, **settings)
@@ -68,11 +72,7 @@ def closed_loop(params, kind, gains, route, seed, model="full", substeps=10, str
         integrator=FixedStepIntegrator(substeps=substeps)))
     result = run(params, gains, jnp.asarray(route.x_ref), jnp.asarray(route.v_ref),
                  jax.random.key(seed))
-    failed = int(result.nonfinite_sample)
-    if failed >= 0:
-        raise NumericalFailure(
-            f"the state went non-finite in sample {failed} (t = {failed * SAMPLE_TIME:.3f} s); "
-            f"last finite state: {describe_state(result.states, failed - 1)}")
+    raise_if_nonfinite(result)
     return result
 
 

@@ -12,10 +12,9 @@ from servopneu_jax.plant.equilibrium import linearise, rest_pressure, rest_state
 from servopneu_jax.plant.models import PlantState, get_model
 from servopneu_jax.plant.params import values_from_params
 from servopneu_jax.plant.valve import restriction_conductance
+from servopneu_jax.routes import SAMPLE_TIME
 from servopneu_jax.sim.integrator import FixedStepIntegrator
 from servopneu_jax.sim.open_loop import simulate_open_loop
-
-SAMPLE_TIME = 1e-3
 
 
 class NumericalFailure(RuntimeError):
@@ -145,15 +144,20 @@ def describe_state(states, index):
     return ", ".join(f"{name} = {float(getattr(states, name)[index]):.6g}" for name in fields)
 
 
-def run_open_loop(params, model_name, state0, u_A, u_B, substeps):
-    """Simulate and raise `NumericalFailure` (time and last finite state) if it went non-finite."""
-    result = simulate_open_loop(get_model(model_name), params, state0, jnp.asarray(u_A),
-                                jnp.asarray(u_B), integrator=FixedStepIntegrator(substeps=substeps))
+def raise_if_nonfinite(result):
+    """Raise `NumericalFailure` (time and last finite state) if a simulation went non-finite."""
     failed = int(result.nonfinite_sample)
     if failed >= 0:
         raise NumericalFailure(
             f"the state went non-finite in sample {failed} (t = {failed * SAMPLE_TIME:.3f} s); "
             f"last finite state: {describe_state(result.states, failed - 1)}")
+
+
+def run_open_loop(params, model_name, state0, u_A, u_B, substeps):
+    """Simulate; raises `NumericalFailure` if it went non-finite."""
+    result = simulate_open_loop(get_model(model_name), params, state0, jnp.asarray(u_A),
+                                jnp.asarray(u_B), integrator=FixedStepIntegrator(substeps=substeps))
+    raise_if_nonfinite(result)
     return result.states
 
 

@@ -6,6 +6,7 @@
 """
 
 import dataclasses
+import math
 
 import jax.numpy as jnp
 
@@ -63,8 +64,8 @@ def gains_from_dict(kind, values, where="gains"):
                          + "; ".join(parts))
     for name in names:
         value = values[name]
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or value != value \
-                or value in (float("inf"), float("-inf")):
+        if isinstance(value, bool) or not isinstance(value, (int, float)) \
+                or not math.isfinite(value):
             raise InputError(f"{where}: gain {name} must be a finite number, got {value!r}")
     return GAIN_CLASSES[kind](**{n: jnp.asarray(float(values[n])) for n in names})
 

@@ -62,9 +62,10 @@ def solve_filter_riccati(A, C, Q, R):
 
 
 class EstimatorState(eqx.Module):
-    """`mean` the corrected estimate (x [m], v [m/s], a [m/s^2]); `covariance` (3, 3); `gain`
-    the last Kalman gain (3,) (constant, K_ss, in the steady-state mode: solved once in
-    `init`, not every sample)."""
+    """`mean` the corrected estimate (x [m], v [m/s], a [m/s^2]); `covariance` (3, 3) the
+    corrected covariance of the time-varying filter, or the constant predicted P_ss of eq 3.14
+    in the steady-state mode; `gain` the last Kalman gain (3,) (constant, K_ss, in the
+    steady-state mode: solved once in `init`, not every sample)."""
 
     mean: jnp.ndarray
     covariance: jnp.ndarray

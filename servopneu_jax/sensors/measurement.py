@@ -62,10 +62,12 @@ class Sensors(eqx.Module):
 
     def filter_step(self, filtered, raw, sample_time):
         """Filter state one sample later, the raw (noisy) sample held over the sample."""
-        if self.ideal:
-            return raw
         a = self.filter_pole(sample_time)
         return a * filtered + (1.0 - a) * raw
+
+    def pressure_reading(self, filtered, p_true):
+        """What the controller reads: the filter's output, or the true pressure if ideal."""
+        return p_true if self.ideal else filtered
 
     def filtered_noise_variance(self, sample_time):
         """Analytic stationary variance [Pa^2] of the filtered noise, sigma^2 (1 - a)/(1 + a)."""

@@ -19,6 +19,7 @@ from servopneu_jax.control.observation import Observation, saturate
 from servopneu_jax.plant.equilibrium import rest_state
 from servopneu_jax.sensors.kalman import KalmanEstimator
 from servopneu_jax.sensors.measurement import Sensors
+from servopneu_jax.sim.finite import keep_last_finite
 from servopneu_jax.sim.integrator import FixedStepIntegrator
 
 
@@ -29,8 +30,8 @@ class ClosedLoopResult(eqx.Module):
     encoder readings (N,); `p_A_measured`, `p_B_measured` filtered pressure readings (N,);
     `estimates` Kalman (x, v, a), shape (N, 3); `u_A`, `u_B` the held commands (N,); `x_ref`,
     `v_ref` (N,); `controller_states` the controller's state after each sample (N,);
-    `nonfinite_sample` the first sample whose plant state went non-finite (-1 if none; from
-    then on the last finite state is repeated).
+    `nonfinite_sample` the index in `states` of the first non-finite plant state (-1 if none;
+    from then on the last finite state is repeated), as in `OpenLoopResult`.
     """
 
     states: object
@@ -44,11 +45,6 @@ class ClosedLoopResult(eqx.Module):
     v_ref: jnp.ndarray
     controller_states: object
     nonfinite_sample: jnp.ndarray
-
-
-def _is_finite(tree):
-    leaves = jax.tree_util.tree_leaves(tree)
-    return jnp.all(jnp.stack([jnp.all(jnp.isfinite(leaf)) for leaf in leaves]))
 
 
 def initial_rest_state(params, controller, x0):
@@ -88,7 +84,7 @@ def simulate_closed_loop(
         xr, vr, xr_prev, force, sample_key = inputs
         x_read = sensors.encoder(state.x)
         p_true = jnp.stack([state.p_A, state.p_B])
-        p_read = p_true if sensors.ideal else filtered
+        p_read = sensors.pressure_reading(filtered, p_true)
         estimate = estimator.step(estimate, x_read)
         obs = Observation(x=x_read, p_A=p_read[0], p_B=p_read[1], v_hat=estimate.mean[1],
                           a_hat=estimate.mean[2], x_ref=xr, v_ref=vr, x_ref_prev=xr_prev)
@@ -97,18 +93,14 @@ def simulate_closed_loop(
         raw = p_true + sensors.pressure_noise(sample_key, (2,))
         filtered = sensors.filter_step(filtered, raw, T)
         new_state = integrator.step(model, state, u_A, u_B, force, params)
-        finite = _is_finite(new_state)
-        healthy = failed_at < 0
-        failed_at = jnp.where(healthy & ~finite, index, failed_at)
-        keep = healthy & finite
-        state = jax.tree_util.tree_map(lambda n, o: jnp.where(keep, n, o), new_state, state)
+        state, failed_at = keep_last_finite(new_state, state, failed_at, index)
         out = (state, x_read, p_read, estimate.mean, u_A, u_B, control_state)
         return (state, filtered, estimate, control_state, failed_at, index + 1), out
 
     filtered0 = jnp.stack([initial_state.p_A, initial_state.p_B])
     estimate0 = estimator.init(sensors.encoder(initial_state.x))
     carry0 = (initial_state, filtered0, estimate0, controller.init(), jnp.asarray(-1),
-              jnp.asarray(0))
+              jnp.asarray(1))
     (_, _, _, _, failed_at, _), out = jax.lax.scan(
         body, carry0, (x_ref, v_ref, x_ref_prev, F_ext, keys))
     states, x_read, p_read, means, u_A, u_B, control_states = out

@@ -5,6 +5,7 @@ import jax
 import jax.numpy as jnp
 
 from servopneu_jax.plant.models import PlantState
+from servopneu_jax.sim.finite import keep_last_finite
 from servopneu_jax.sim.integrator import FixedStepIntegrator
 
 
@@ -19,11 +20,6 @@ class OpenLoopResult(eqx.Module):
 
     states: PlantState
     nonfinite_sample: jnp.ndarray
-
-
-def _is_finite(state):
-    leaves = jax.tree_util.tree_leaves(state)
-    return jnp.all(jnp.stack([jnp.all(jnp.isfinite(leaf)) for leaf in leaves]))
 
 
 def simulate_open_loop(
@@ -47,11 +43,7 @@ def simulate_open_loop(
     def body(carry, commands):
         state, failed_at, index = carry
         new_state = integrator.step(model, state, *commands, params)
-        finite = _is_finite(new_state)
-        healthy = failed_at < 0
-        failed_at = jnp.where(healthy & ~finite, index, failed_at)
-        keep = healthy & finite
-        state = jax.tree_util.tree_map(lambda n, o: jnp.where(keep, n, o), new_state, state)
+        state, failed_at = keep_last_finite(new_state, state, failed_at, index)
         return (state, failed_at, index + 1), state
 
     carry0 = (initial_state, jnp.asarray(-1), jnp.asarray(1))
