@@ -3,6 +3,8 @@
 import json
 import os
 
+import numpy as np
+
 from servopneu_jax.io.atomic import atomic_write_text
 from servopneu_jax.plot.closed_loop_figures import (
     controller_signals_figure,
@@ -68,6 +70,21 @@ def ratio_table(document):
     return "\n".join(lines)
 
 
+def draws_table(document):
+    """Two-valve max e_ss under each noise draw, with its range against the thesis."""
+    lines = ["| test | thesis mm | ours, per noise draw mm | median / thesis | range / thesis |",
+             "|---|---|---|---|---|"]
+    for test, by_controller in document.items():
+        values = by_controller.get("two_valve", {}).get("max_ess_m_draws")
+        if not values:
+            continue
+        theirs = THESIS_RESULTS[test]["two_valve"][2]
+        lines.append(f"| {test} | {_mm(theirs)} | {', '.join(_mm(v) for v in values)} | "
+                     f"{float(np.median(values)) / theirs:.2f} | "
+                     f"{min(values) / theirs:.2f}-{max(values) / theirs:.2f} |")
+    return "\n".join(lines)
+
+
 def moves_table(moves):
     lines = ["| from mm | to mm | overshoot % | e_ss mm | settling s | tail p-p mm | hunting | unstable |",
              "|---|---|---|---|---|---|---|---|"]
@@ -111,10 +128,13 @@ def write_figures(out_dir, runs):
     return names
 
 
-def write_reproduction(out_dir, runs, seed, model, notes=""):
-    """Write metrics.json, the figures and report.md into out_dir; returns the metrics document."""
+def write_reproduction(out_dir, runs, seed, model, notes="", draws=None):
+    """Write metrics.json, the figures and report.md into out_dir; returns the metrics document.
+
+    `draws`: the further noise draws of `reproduce.noise_draws`, reported as a spread table.
+    """
     os.makedirs(out_dir, exist_ok=True)
-    document = metrics_document(runs)
+    document = metrics_document(runs, draws)
     figures = write_figures(out_dir, runs)
     sections = [
         "# Reproduction of the thesis's chapter 4",
@@ -140,6 +160,19 @@ def write_reproduction(out_dir, runs, seed, model, notes=""):
         ratio_table(document),
         "",
     ]
+    if draws:
+        sections += [
+            "## The two-valve controller under further noise draws",
+            "",
+            "Through stick-slip the closed loop is sensitive to its sensor noise: the same test "
+            "under another noise draw moves max e_ss by about +-0.15 mm. The first value is the "
+            "run of the tables above; the others draw their noise from the seed + 1 "
+            "(`reproduce.noise_draws`). The classical PI-D reads only the encoder and has no "
+            "noise to draw.",
+            "",
+            draws_table(document),
+            "",
+        ]
     if notes:
         sections += [notes, ""]
     for test in runs:

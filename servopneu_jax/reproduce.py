@@ -123,13 +123,45 @@ def reproduce_chapter4(params, seed=0, model="full", tests=None):
     return runs
 
 
+#: The tests run again under further noise draws: the closed loop's e_ss through stick-slip
+#: varies by about +-0.15 mm with the noise, so one draw is not a measurement.
+SPREAD_TESTS = ("step_4kg", "scurve_2kg", "scurve_4kg", "scurve_6kg", "scurve_8kg")
+
+
+def noise_draws(params, seed=0, model="full", draws=3, tests=None):
+    """Max e_ss [m] of the two-valve controller on SPREAD_TESTS under `draws` noise draws.
+
+    Draw 0 is the main run's (`reproduce_chapter4` with `seed`); draws 1.. run as one further
+    vmapped batch whose lane keys fold from `key(seed + 1)`, so they are independent of draw 0.
+    Returns {test name: [max_ess_m of draw 0, 1, ...]} without draw 0's value (filled in by
+    `metrics_document` from the main run).
+    """
+    tests = [t for t in (thesis_tests() if tests is None else tests) if t.name in SPREAD_TESTS]
+    if draws < 2 or not tests:
+        return {}
+    lanes = [(t.route.sampled(), t.mass, preset_gains("two-valve", t.preset))
+             for _ in range(draws - 1) for t in tests]
+    outcomes = run_batch("two-valve", params, lanes, seed + 1, model)
+    return {t.name: [outcomes[d * len(tests) + i][2]["max_ess_m"] for d in range(draws - 1)]
+            for i, t in enumerate(tests)}
+
+
 METRIC_KEYS = ("max_ess_m", "max_overshoot_pct", "avg_overshoot_pct", "unstable")
 
 
-def metrics_document(runs):
-    """metrics.json: {test: {controller: summary}} with at least METRIC_KEYS per entry."""
-    return {name: {key: outcome[2] for key, outcome in by_controller.items()}
-            for name, by_controller in runs.items()}
+def metrics_document(runs, draws=None):
+    """metrics.json: {test: {controller: summary}} with at least METRIC_KEYS per entry.
+
+    With `draws` (from `noise_draws`), the two-valve summaries of those tests also hold
+    `max_ess_m_draws`: the main run's max e_ss followed by the further draws'.
+    """
+    document = {name: {key: dict(outcome[2]) for key, outcome in by_controller.items()}
+                for name, by_controller in runs.items()}
+    for name, further in (draws or {}).items():
+        if name in document:
+            summary = document[name]["two_valve"]
+            summary["max_ess_m_draws"] = [summary["max_ess_m"], *further]
+    return document
 
 
 def variant_study(kind, route, variants, seed=0, model="full", **settings):

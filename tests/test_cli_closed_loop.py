@@ -76,7 +76,7 @@ def reproduction(tmp_path_factory):
 
     buffer = io.StringIO()
     with contextlib.redirect_stdout(buffer):
-        status = main(["reproduce", "--out", str(out), "--json"])
+        status = main(["reproduce", "--out", str(out), "--json", "--draws", "2"])
     return status, json.loads(buffer.getvalue()), out
 
 
@@ -92,6 +92,7 @@ def test_reproduce_writes_report_metrics_and_figures(reproduction):
     assert json.loads((out / "metrics.json").read_text()) == printed
     report = (out / "report.md").read_text()
     assert "| scurve_8kg | two-valve | 1.7 /" in report and "## Diagnosis" in report
+    assert "## The two-valve controller under further noise draws" in report
     for name in ("step_4kg.png", "sweep_4kg.png", "mass_robustness_two_valve.png",
                  "two_valve_switch_4kg.png"):
         assert (out / name).read_bytes()[:4] == b"\x89PNG"
@@ -99,14 +100,15 @@ def test_reproduce_writes_report_metrics_and_figures(reproduction):
 
 def test_reproduction_numbers_with_the_thesis_gains(reproduction):
     """Measured (seed 0): the two-valve controller stable at 2-8 kg on S-curves with e_ss
-    below 0.6 mm (0.24-0.48 mm over seeds 0-2); the classical PI-D at least five times worse
+    below 0.6 mm under each noise draw (0.24-0.48 mm over seeds 0-2); the classical PI-D at least five times worse
     and unstable at 6-8 kg."""
     _, metrics, _ = reproduction
     for mass in (2, 4, 6, 8):
         two_valve = metrics[f"scurve_{mass}kg"]["two_valve"]
         classical = metrics[f"scurve_{mass}kg"]["classical"]
         assert not two_valve["unstable"] and two_valve["hunting_count"] == 0
-        assert two_valve["max_ess_m"] < 0.6e-3
+        assert max(two_valve["max_ess_m_draws"]) < 0.6e-3
+        assert len(set(two_valve["max_ess_m_draws"])) == 2  # another draw, another run
         assert classical["max_ess_m"] > 5 * two_valve["max_ess_m"]
     assert metrics["scurve_6kg"]["classical"]["unstable"] and metrics["scurve_8kg"]["classical"]["unstable"]
     assert metrics["step_4kg"]["two_valve"]["max_ess_m"] < 0.6e-3

@@ -126,16 +126,20 @@ def run_closed_loop_simulation(args, params):
 def run_reproduce(args, params):
     from servopneu_jax.cli.main import print_json
     from servopneu_jax.report import diagnosis_findings, diagnosis_section, write_reproduction
-    from servopneu_jax.reproduce import diagnosis_studies, reproduce_chapter4
+    from servopneu_jax.reproduce import diagnosis_studies, noise_draws, reproduce_chapter4
 
     if os.path.exists(args.out) and not os.path.isdir(args.out):
         raise InputError(f"--out {args.out} exists and is not a directory")
+    if not 1 <= args.draws <= 20:
+        raise InputError(f"--draws must lie in 1..20, got {args.draws}")
     runs = reproduce_chapter4(params, seed=args.seed, model=args.model)
+    draws = noise_draws(params, seed=args.seed, model=args.model, draws=args.draws)
     studies = diagnosis_studies(params, seed=args.seed, model=args.model)
     os.makedirs(args.out, exist_ok=True)
     notes = "\n".join([diagnosis_section(studies, args.out), "Measured:", "",
                         diagnosis_findings(studies), "", DIAGNOSIS_READING])
-    document = write_reproduction(args.out, runs, args.seed, args.model, notes=notes)
+    document = write_reproduction(args.out, runs, args.seed, args.model, notes=notes,
+                                  draws=draws)
     if args.json:
         print_json(document)
     else:

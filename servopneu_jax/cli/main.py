@@ -109,6 +109,9 @@ def build_parser():
     reproduce.add_argument("--out", required=True, metavar="DIR")
     reproduce.add_argument("--json", action="store_true", help="also print metrics.json")
     reproduce.add_argument("--seed", type=int, default=0, help="sensor noise seed")
+    reproduce.add_argument("--draws", type=int, default=3, metavar="N",
+                           help="noise draws of the two-valve step and S-curve tests, for their "
+                                "spread (1: the main run only; default 3)")
     reproduce.add_argument("--model", choices=("full", "reduced"), default="full")
     _add_params(reproduce)
     return parser
