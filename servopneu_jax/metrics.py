@@ -28,7 +28,10 @@ zeros included).
 """
 
 import dataclasses
+import math
 
+import jax
+import jax.numpy as jnp
 import numpy as np
 
 from servopneu_jax.routes import SAMPLE_TIME
@@ -69,54 +72,85 @@ def find_moves(x_ref, tolerance=1e-12):
     return windows
 
 
+def window_metrics(x, x_ref, u_A, u_B, window, settings=MetricSettings(), xp=jnp):
+    """The metrics of one move (module docstring) as scalars of the array module `xp`.
+
+    `x`, `x_ref`, `u_A`, `u_B` as in `move_metrics`, shape (N,); `window` the move's static
+    (start, end, next_start) sample indices from `find_moves`; `xp` = `jax.numpy` (jit- and
+    vmap-safe: the batched sweeps) or `numpy` (fast on one trace: `move_metrics`). An
+    unsettled move has `settling_time_s` = NaN. This is the one implementation of the
+    definitions.
+    """
+    start, end, next_start = window
+    x, x_ref = xp.asarray(x), xp.asarray(x_ref)
+    u_A, u_B = xp.asarray(u_A), xp.asarray(u_B)
+    origin = x_ref[start - 1]
+    target = x_ref[min(end, x_ref.shape[0] - 1)]
+    amplitude = target - origin
+    d = xp.sign(amplitude)
+    error = x[start:next_start] - target
+    overshoot = 100.0 * xp.maximum(0.0, xp.max(d * error)) / xp.abs(amplitude)
+    n_ss = max(1, int(round(settings.ss_window / SAMPLE_TIME)))
+    ess = xp.max(xp.abs(error[-n_ss:]))
+    band = xp.maximum(settings.settle_fraction * xp.abs(amplitude), settings.settle_floor)
+    index = xp.arange(error.shape[0])
+    last_outside = xp.max(xp.where(xp.abs(error) > band, index, -1))
+    settling = xp.where(last_outside == error.shape[0] - 1, xp.nan,
+                        (last_outside + 1) * SAMPLE_TIME)
+    tracking = xp.sqrt(xp.mean((x_ref[start:end + 1] - x[start:end + 1]) ** 2))
+    if next_start - start > 3:
+        jerk_rms = xp.sqrt(xp.mean((xp.diff(x[start:next_start], 3) / SAMPLE_TIME**3) ** 2))
+    else:
+        jerk_rms = xp.zeros_like(ess)
+    tv = (xp.sum(xp.abs(xp.diff(u_A[start:next_start])))
+          + xp.sum(xp.abs(xp.diff(u_B[start:next_start]))))
+    dwell_start = end + (next_start - end) // 2
+    if next_start - dwell_start >= 2:
+        tail = x[dwell_start:next_start]
+        travel = xp.sum(xp.abs(xp.diff(tail)))
+        ptp = xp.max(tail) - xp.min(tail)
+        crossings = _sign_changes(tail - target, settings.resolution, xp)
+    else:
+        travel = ptp = xp.zeros_like(ess)
+        crossings = xp.asarray(0)
+    hunting = (travel > settings.hunting_travel) & (crossings >= 2)
+    unstable = (ptp > settings.unstable_ptp) | (xp.abs(error[-1]) > settings.unstable_error)
+    return {
+        "from_m": origin, "to_m": target, "amplitude_m": amplitude, "overshoot_pct": overshoot,
+        "ess_m": ess, "settling_time_s": settling, "tracking_rms_m": tracking,
+        "jerk_rms": jerk_rms, "command_tv_V": tv, "hunting": hunting, "tail_ptp_m": ptp,
+        "unstable": unstable,
+    }
+
+
+def _sign_changes(error, resolution, xp):
+    """How often the sign of `error` changes, counting only entries with |error| > resolution."""
+    sign = xp.where(xp.abs(error) > resolution, xp.sign(error), 0.0)
+    index = xp.arange(error.shape[0])
+    signed_index = xp.where(sign != 0.0, index, -1)
+    last_signed = (jax.lax.cummax(signed_index) if xp is jnp
+                   else np.maximum.accumulate(signed_index))
+    previous = xp.concatenate([xp.array([-1]), last_signed[:-1]])
+    changed = (sign != 0.0) & (previous >= 0) & (sign[xp.maximum(previous, 0)] != sign)
+    return xp.sum(changed)
+
+
 def move_metrics(x, x_ref, u_A, u_B, settings=MetricSettings()):
-    """Per-move metrics (list of dicts, see the module docstring).
+    """Per-move metrics (list of dicts of Python numbers, see the module docstring).
 
     `x` true positions at the samples (N,) (states[1:] of a result: the position after each
     held command, aligned with x_ref), `x_ref` (N,), `u_A`, `u_B` (N,).
     """
-    x, x_ref = np.asarray(x), np.asarray(x_ref)
-    u_A, u_B = np.asarray(u_A), np.asarray(u_B)
     results = []
-    for start, end, next_start in find_moves(x_ref):
-        origin = x_ref[start - 1]
-        target = x_ref[min(end, len(x_ref) - 1)]
-        amplitude = target - origin
-        d = np.sign(amplitude)
-        window = slice(start, next_start)
-        error = x[window] - target
-        overshoot = 100.0 * max(0.0, float(np.max(d * error))) / abs(amplitude)
-        n_ss = max(1, int(round(settings.ss_window / SAMPLE_TIME)))
-        ess = float(np.max(np.abs(error[-n_ss:])))
-        band = max(settings.settle_fraction * abs(amplitude), settings.settle_floor)
-        outside = np.nonzero(np.abs(error) > band)[0]
-        if len(outside) == 0:
-            settling = 0.0
-        elif outside[-1] == len(error) - 1:
-            settling = None
-        else:
-            settling = (outside[-1] + 1) * SAMPLE_TIME
-        during = slice(start, end + 1)
-        tracking = float(np.sqrt(np.mean((x_ref[during] - x[during]) ** 2)))
-        jerk = np.diff(x[window], 3) / SAMPLE_TIME**3
-        jerk_rms = float(np.sqrt(np.mean(jerk**2))) if len(jerk) else 0.0
-        tv = float(np.sum(np.abs(np.diff(u_A[window]))) + np.sum(np.abs(np.diff(u_B[window]))))
-        dwell_start = end + (next_start - end) // 2
-        tail = x[dwell_start:next_start]
-        tail_error = tail - target
-        travel = float(np.sum(np.abs(np.diff(tail)))) if len(tail) > 1 else 0.0
-        signs = np.sign(tail_error[np.abs(tail_error) > settings.resolution])
-        crossings = int(np.sum(signs[1:] != signs[:-1])) if len(signs) > 1 else 0
-        hunting = travel > settings.hunting_travel and crossings >= 2
-        ptp = float(np.ptp(tail)) if len(tail) else 0.0
-        unstable = ptp > settings.unstable_ptp or abs(error[-1]) > settings.unstable_error
-        results.append({
-            "start_s": start * SAMPLE_TIME, "from_m": float(origin), "to_m": float(target),
-            "amplitude_m": float(amplitude), "overshoot_pct": overshoot, "ess_m": ess,
-            "settling_time_s": settling, "tracking_rms_m": tracking, "jerk_rms": jerk_rms,
-            "command_tv_V": tv, "hunting": bool(hunting), "tail_ptp_m": ptp,
-            "unstable": bool(unstable),
-        })
+    for window in find_moves(x_ref):
+        values = window_metrics(x, x_ref, u_A, u_B, window, settings, xp=np)
+        move = {"start_s": window[0] * SAMPLE_TIME}
+        for key, value in values.items():
+            value = value.item()
+            move[key] = bool(value) if key in ("hunting", "unstable") else float(value)
+        if math.isnan(move["settling_time_s"]):
+            move["settling_time_s"] = None
+        results.append(move)
     return results
 
 
