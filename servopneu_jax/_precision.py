@@ -1,14 +1,31 @@
 """Numerical precision policy: float64 by default.
 
 The stiff LuGre loop and the finite-difference checks need double precision, so importing
-`servopneu_jax` enables JAX's x64 mode (see NUMERICS.md). float32 stays selectable per call:
-cast parameters and states with `cast_tree(tree, jnp.float32)`.
+`servopneu_jax` enables JAX's x64 mode (see NUMERICS.md). float32 is selectable:
+- for a whole process (the closed loop, sweeps, benchmarks): `use_precision("float32")`
+  before anything is computed, which turns x64 off so every default float is float32;
+- per call for the open-loop plant: `cast_tree(params_or_state, jnp.float32)`.
 """
 
 import jax
 import jax.numpy as jnp
 
 jax.config.update("jax_enable_x64", True)
+
+
+PRECISIONS = ("float64", "float32")
+
+
+def use_precision(name):
+    """Make `name` ('float64' | 'float32') the default float of this process."""
+    if name not in PRECISIONS:
+        raise ValueError(f"unknown precision {name!r}; expected float64 or float32")
+    jax.config.update("jax_enable_x64", name == "float64")
+
+
+def current_precision():
+    """'float64' or 'float32': the default float of this process."""
+    return "float64" if jax.config.jax_enable_x64 else "float32"
 
 
 def cast_tree(tree, dtype):

@@ -224,3 +224,9 @@ def run_reproduce(args):
     from servopneu_jax.cli.closed_loop_commands import run_reproduce as reproduce
 
     return reproduce(args, _params(args))
+
+
+def run_sweep(args):
+    from servopneu_jax.cli.sweep_commands import run_sweep_command
+
+    return run_sweep_command(args)

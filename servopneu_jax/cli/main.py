@@ -8,6 +8,7 @@ half-written output file (outputs are written atomically).
 import argparse
 import json
 import os
+import re
 import sys
 
 from servopneu_jax.io.errors import InputError
@@ -114,15 +115,74 @@ def build_parser():
                                 "spread (1: the main run only; default 3)")
     reproduce.add_argument("--model", choices=("full", "reduced"), default="full")
     _add_params(reproduce)
+
+    sweep = sub.add_parser("sweep", help="the closed loop over payloads x start positions x "
+                                         "moves: one CSV row per scenario, e_ss heatmaps")
+    sweep.add_argument("--masses", default="2,4,6,8", metavar="LIST",
+                       help="payloads [kg]: a,b,c or start:stop:count (default 2,4,6,8)")
+    sweep.add_argument("--positions", default="-0.15,0,0.15", metavar="LIST",
+                       help="start positions x0 [m] (default -0.15,0,0.15)")
+    sweep.add_argument("--amplitudes", default="0.005,0.05", metavar="LIST",
+                       help="signed moves [m] from x0 and back (default 0.005,0.05)")
+    sweep.add_argument("--outside", choices=("mirror", "refuse"), default="mirror",
+                       help="a move that would leave the stroke: make it the other way "
+                            "(default) or refuse the grid")
+    sweep.add_argument("--controller", choices=("classical", "two-valve"),
+                       help="default two-valve, or the one named in --gains")
+    sweep.add_argument("--preset", choices=("universal", "specific"))
+    sweep.add_argument("--gains", metavar="JSON", help="a gains file")
+    sweep.add_argument("--strategy", type=int, choices=(1, 2), default=2,
+                       help="two-valve switching strategy (section 3.3.4)")
+    sweep.add_argument("--shape", choices=("scurve", "step"), default="scurve")
+    sweep.add_argument("--dwell", type=float, default=2.0, metavar="S",
+                       help="time from each move to the next and after the last [s]")
+    sweep.add_argument("--seed", type=int, default=0, help="sensor noise seed")
+    sweep.add_argument("--ideal-sensors", action="store_true")
+    sweep.add_argument("--model", choices=("full", "reduced"), default="full")
+    sweep.add_argument("--substeps", type=int, default=10)
+    sweep.add_argument("--chunk", type=int, default=64, metavar="N",
+                       help="scenarios per device per compiled call (memory grows with it)")
+    _add_dtype(sweep)
+    sweep.add_argument("--coordinator", metavar="HOST:PORT",
+                       help="multi-process run: address of process 0 (jax.distributed)")
+    sweep.add_argument("--num-processes", type=int, metavar="N")
+    sweep.add_argument("--process-id", type=int, metavar="I")
+    sweep.add_argument("--figure", metavar="PNG", help="heatmaps (default OUT_ess.png)")
+    sweep.add_argument("--json", action="store_true", help="print a JSON summary")
+    sweep.add_argument("--out", required=True, metavar="CSV")
+    _add_params(sweep)
     return parser
+
+
+def _add_dtype(parser):
+    parser.add_argument("--dtype", choices=("float64", "float32"), default="float64",
+                        help="floating-point precision of the whole run (default float64)")
+
+
+NEGATIVE_LIST = re.compile(r"^-\.?\d.*[,:]")
+
+
+def join_negative_lists(argv):
+    """`--positions -0.15,0,0.15` as `--positions=-0.15,0,0.15`: argparse takes a value that
+    starts with '-' and is not a plain number for an option."""
+    joined = []
+    for token in argv:
+        if joined and joined[-1].startswith("--") and "=" not in joined[-1] \
+                and NEGATIVE_LIST.match(token):
+            joined[-1] = f"{joined[-1]}={token}"
+        else:
+            joined.append(token)
+    return joined
 
 
 def main(argv=None):
     """Entry point of `servopneu`; returns the exit status."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(join_negative_lists(sys.argv[1:] if argv is None else list(argv)))
+    from servopneu_jax._precision import use_precision
     from servopneu_jax.cli import commands
 
+    use_precision(getattr(args, "dtype", "float64"))
     try:
         return getattr(commands, f"run_{args.command}")(args)
     except InputError as error:

@@ -141,7 +141,7 @@ def linearise(params, x=0.0, u0=THESIS_FORWARD_COMMANDS):
     **Returns:** `Linearisation`. A and B are `jax.jacfwd` of the reduced right-hand side in
     (x, v, p_A, p_B) and (u_A, u_B), with the polytropic references at the rest pressures.
     """
-    u0 = jnp.asarray(u0, dtype=jnp.float64)
+    u0 = jnp.asarray(u0, dtype=float)
     p0 = jnp.stack([rest_pressure(u0[0], params), rest_pressure(u0[1], params)])
     air = eqx.tree_at(lambda a: (a.p_A0, a.p_B0), params.air, (p0[0], p0[1]))
     linear_params = with_friction_model(eqx.tree_at(lambda p: p.air, params, air), "viscous")

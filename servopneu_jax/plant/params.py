@@ -265,7 +265,7 @@ def params_from_values(values: dict[str, float], friction_model: str = "lugre") 
         )
     nested: dict = {}
     for spec in PARAMETER_SPECS:
-        _set_path(nested, spec.path, jnp.asarray(values[spec.key], dtype=jnp.float64))
+        _set_path(nested, spec.path, jnp.asarray(values[spec.key], dtype=float))
     valve = nested["valve"]
     return PlantParams(
         geometry=Geometry(**nested["geometry"]),
@@ -317,4 +317,4 @@ def with_friction_model(params: PlantParams, model: str) -> PlantParams:
 
 def with_mass(params: PlantParams, m) -> PlantParams:
     """A copy of `params` with moving mass m [kg] (a scalar or an array to vmap over)."""
-    return eqx.tree_at(lambda p: p.m, params, jnp.asarray(m, dtype=jnp.float64))
+    return eqx.tree_at(lambda p: p.m, params, jnp.asarray(m, dtype=float))

@@ -10,7 +10,8 @@ from servopneu_jax.io.atomic import atomic_write_bytes_via  # noqa: E402
 
 
 def _save(figure, path):
-    figure.tight_layout()
+    if figure.get_layout_engine() is None:
+        figure.tight_layout()
     atomic_write_bytes_via(path, lambda temporary: figure.savefig(temporary, dpi=110, format="png"))
     plt.close(figure)
 

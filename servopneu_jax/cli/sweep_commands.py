@@ -1,0 +1,120 @@
+"""`servopneu sweep`: the closed loop over a grid of payloads, start positions and moves."""
+
+import os
+
+import numpy as np
+
+from servopneu_jax.io.errors import InputError
+from servopneu_jax.io.trace_csv import write_trace_csv
+from servopneu_jax.scenarios import ScenarioProfile, parse_values, scenario_grid
+
+
+def grid_from_args(args):
+    """The validated `ScenarioGrid` of --masses/--positions/--amplitudes (numpy only, so it
+    runs before any JAX backend starts)."""
+    profile = ScenarioProfile(shape=args.shape, period=args.dwell)
+    return scenario_grid(parse_values(args.masses, "masses"),
+                         parse_values(args.positions, "positions"),
+                         parse_values(args.amplitudes, "amplitudes"), profile, args.outside)
+
+
+def start_distributed(args):
+    """`jax.distributed.initialize` from --coordinator/--num-processes/--process-id (all three
+    or none); must run before anything touches a JAX device."""
+    given = [args.coordinator is not None, args.num_processes is not None,
+             args.process_id is not None]
+    if not any(given):
+        return
+    if not all(given):
+        raise InputError("--coordinator, --num-processes and --process-id go together")
+    if args.num_processes < 1 or not 0 <= args.process_id < args.num_processes:
+        raise InputError(f"--process-id must lie in 0..{args.num_processes - 1} and "
+                         f"--num-processes be at least 1")
+    import jax
+
+    jax.distributed.initialize(args.coordinator, args.num_processes, args.process_id)
+
+
+def default_figure_path(out):
+    root, _ = os.path.splitext(out)
+    return f"{root}_ess.png"
+
+
+def sweep_summary(result):
+    """The JSON summary of a sweep (SI): worst and mean e_ss, counts, timings."""
+    rows = result.rows()
+    worst = int(np.nanargmax(rows["max_ess_m"]))
+    simulated = len(result.grid) * result.grid.profile.duration
+    return {
+        "scenarios": len(result.grid),
+        "max_ess_m": float(rows["max_ess_m"][worst]),
+        "mean_ess_m": float(np.mean(rows["mean_ess_m"])),
+        "max_overshoot_pct": float(np.max(rows["max_overshoot_pct"])),
+        "unstable_count": int(np.sum(rows["unstable"])),
+        "hunting_count": int(np.sum(rows["hunting_count"] > 0)),
+        "nonfinite_count": int(np.sum(np.isfinite(rows["nonfinite_time_s"]))),
+        "mirrored_count": int(np.sum(rows["mirrored"])),
+        "worst": {"mass_kg": float(rows["mass_kg"][worst]), "x0_m": float(rows["x0_m"][worst]),
+                  "amplitude_m": float(rows["amplitude_m"][worst])},
+        "compile_s": result.compile_s, "run_s": result.run_s,
+        "sim_seconds_per_second": simulated / result.run_s,
+        "devices": result.devices, "processes": result.processes,
+    }
+
+
+def run_sweep_command(args):
+    from servopneu_jax.cli.closed_loop_commands import choose_controller
+
+    grid = grid_from_args(args)
+    if not 1 <= args.chunk <= 1_000_000:
+        raise InputError(f"--chunk must lie in 1..1000000, got {args.chunk}")
+    if not 1 <= args.substeps <= 1000:
+        raise InputError(f"--substeps must lie in 1..1000, got {args.substeps}")
+    figure = args.figure or default_figure_path(args.out)
+    start_distributed(args)
+
+    import jax
+
+    from servopneu_jax._precision import current_precision
+    from servopneu_jax.cli.commands import _params
+    from servopneu_jax.cli.main import print_json
+    from servopneu_jax.plot.sweep_figures import ess_heatmaps
+    from servopneu_jax.sensors.measurement import Sensors
+    from servopneu_jax.sim.integrator import FixedStepIntegrator
+    from servopneu_jax.sweep import run_sweep
+
+    params = _params(args)
+    if args.controller == "classical" and args.strategy != 2:
+        raise InputError("--strategy applies to the two-valve controller only")
+    kind, gains, described = choose_controller(args.controller, args.preset, args.gains)
+    settings = {"strategy": args.strategy} if kind == "two-valve" else {}
+    result = run_sweep(grid, kind, gains, params, seed=args.seed, lanes_per_device=args.chunk,
+                       progress=not args.json, model=args.model,
+                       sensors=Sensors(ideal=args.ideal_sensors),
+                       integrator=FixedStepIntegrator(substeps=args.substeps), **settings)
+    if jax.process_index() != 0:
+        return 0
+    rows = result.rows()
+    write_trace_csv(args.out, rows, metadata={
+        "controller": kind, "gains": described, "seed": args.seed, "shape": args.shape,
+        "dwell_s": args.dwell, "model": args.model, "substeps": args.substeps,
+        "ideal_sensors": args.ideal_sensors, "dtype": current_precision(),
+        "scenario": "rest at x0_m, move amplitude_m at 0.5 s, return after dwell_s",
+    })
+    ess_heatmaps(figure, rows, f"{kind} ({described}), {args.shape} moves, seed {args.seed}: "
+                               "max steady-state error")
+    summary = sweep_summary(result)
+    if args.json:
+        print_json({**summary, "csv": args.out, "figure": figure})
+        return 0
+    worst = summary["worst"]
+    print(f"wrote {args.out} ({summary['scenarios']} scenarios) and {figure}")
+    print(f"  max e_ss {1e3 * summary['max_ess_m']:.3f} mm (at {worst['mass_kg']:g} kg, x0 "
+          f"{1e3 * worst['x0_m']:+g} mm, move {1e3 * worst['amplitude_m']:+g} mm), mean "
+          f"{1e3 * summary['mean_ess_m']:.3f} mm; unstable {summary['unstable_count']}, hunting "
+          f"{summary['hunting_count']}, non-finite {summary['nonfinite_count']}, mirrored "
+          f"moves {summary['mirrored_count']}")
+    print(f"  compile {summary['compile_s']:.1f} s, run {summary['run_s']:.1f} s "
+          f"({summary['sim_seconds_per_second']:.0f} simulated s per s) on "
+          f"{summary['devices']} device(s), {summary['processes']} process(es)")
+    return 0

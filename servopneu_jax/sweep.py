@@ -1,0 +1,191 @@
+"""Batched closed-loop sweeps over payload, start position and move amplitude.
+
+One compiled function simulates a block of scenarios (`scenarios.py`) and reduces each to its
+summary metrics on the device (the exact definitions of `metrics.window_metrics`), so only a
+few numbers per scenario come back and memory is bounded by the block, not by the grid.
+
+Scale-out uses `jax.sharding`: a one-axis `Mesh` ("scenarios") over `jax.devices()` and
+`NamedSharding(mesh, P("scenarios"))` on the scenario columns; under `jax.distributed`
+(several processes, on one host or many) `jax.devices()` spans every process, each process
+feeds and computes the shards of its own devices, and the rows are gathered with
+`multihost_utils.process_allgather`. No scheduler of our own.
+
+Why the results do not depend on the device count: every device always runs a block of
+`lanes_per_device` scenarios (the grid is padded with copies of its last scenario and the
+copies are dropped), scenario g sits at lane g mod lanes_per_device of its block whatever the
+device count, and its noise key is `fold_in(key(seed), g)`. Each device therefore runs the
+same program on the same numbers as a single device would.
+"""
+
+import dataclasses
+import math
+import time
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from jax.experimental import multihost_utils
+from jax.sharding import Mesh, NamedSharding, PartitionSpec
+
+from servopneu_jax.control.presets import build_controller, preset_gains
+from servopneu_jax.metrics import MetricSettings, window_metrics
+from servopneu_jax.plant.models import get_model
+from servopneu_jax.plant.params import thesis_params, with_mass
+from servopneu_jax.progress import Progress
+from servopneu_jax.routes import SAMPLE_TIME
+from servopneu_jax.sensors.kalman import KalmanEstimator
+from servopneu_jax.sensors.measurement import Sensors
+from servopneu_jax.sim.closed_loop import simulate_closed_loop
+from servopneu_jax.sim.integrator import FixedStepIntegrator
+
+#: One value per scenario (SI; `unstable` as a bool, `hunting_count` over the two moves,
+#: `max_settling_time_s` NaN if a move never settles, `nonfinite_time_s` NaN unless the
+#: simulation went non-finite, which also makes the scenario unstable).
+SUMMARY_COLUMNS = (
+    "max_ess_m", "mean_ess_m", "ess_out_m", "ess_back_m", "max_overshoot_pct",
+    "max_settling_time_s", "max_tracking_rms_m", "command_tv_V", "hunting_count", "unstable",
+    "nonfinite_time_s",
+)
+
+
+def scenario_summary(x, x_ref, u_A, u_B, nonfinite_sample, windows, settings=MetricSettings()):
+    """SUMMARY_COLUMNS of one scenario from its trajectory (jnp; jit- and vmap-safe).
+
+    `x` true positions aligned with `x_ref` (states[1:]), `u_A`, `u_B` the commands, shape
+    (N,); `nonfinite_sample` from the `ClosedLoopResult`; `windows` the profile's two moves.
+    """
+    moves = [window_metrics(x, x_ref, u_A, u_B, window, settings) for window in windows]
+
+    def stacked(key):
+        return jnp.stack([move[key] for move in moves])
+
+    ess = stacked("ess_m")
+    failed = nonfinite_sample >= 0
+    return {
+        "max_ess_m": jnp.max(ess), "mean_ess_m": jnp.mean(ess),
+        "ess_out_m": ess[0], "ess_back_m": ess[-1],
+        "max_overshoot_pct": jnp.max(stacked("overshoot_pct")),
+        "max_settling_time_s": jnp.max(stacked("settling_time_s")),  # NaN if any is NaN
+        "max_tracking_rms_m": jnp.max(stacked("tracking_rms_m")),
+        "command_tv_V": jnp.sum(stacked("command_tv_V")),
+        "hunting_count": jnp.sum(stacked("hunting")),
+        "unstable": jnp.any(stacked("unstable")) | failed,
+        "nonfinite_time_s": jnp.where(failed, nonfinite_sample * SAMPLE_TIME, jnp.nan),
+    }
+
+
+def scenario_lane(kind, gains, params, profile, seed=0, model="full", sensors=Sensors(),
+                  estimator=KalmanEstimator(), integrator=FixedStepIntegrator(),
+                  settings=MetricSettings(), **controller_settings):
+    """The per-scenario function (mass [kg], x0 [m], amplitude [m], index) -> summary dict.
+
+    Gains and plant parameters are closed over (one compilation per sweep); the scenario's
+    noise key is `fold_in(key(seed), index)`. `controller_settings` go to `build_controller`
+    (e.g. strategy=1).
+    """
+    controller = build_controller(kind, **controller_settings)
+    unit, unit_rate = (jnp.asarray(a) for a in profile.unit())
+    windows = profile.windows()
+    plant = get_model(model)
+    base_key = jax.random.key(seed)
+
+    def lane(mass, x0, amplitude, index):
+        x_ref = x0 + amplitude * unit
+        v_ref = amplitude * unit_rate
+        result = simulate_closed_loop(
+            plant, with_mass(params, mass), controller, gains, x_ref, v_ref,
+            jax.random.fold_in(base_key, index), sensors=sensors, estimator=estimator,
+            integrator=integrator)
+        return scenario_summary(result.states.x[1:], x_ref, result.u_A, result.u_B,
+                                result.nonfinite_sample, windows, settings)
+
+    return lane
+
+
+@dataclasses.dataclass(frozen=True)
+class SweepResult:
+    """`columns` (name -> numpy array, one entry per scenario of `grid`, SUMMARY_COLUMNS),
+    the timings `compile_s` and `run_s` [s], the `devices` and `processes` used, and the
+    `lanes_per_device` of each block."""
+
+    grid: object
+    columns: dict
+    compile_s: float
+    run_s: float
+    devices: int
+    processes: int
+    lanes_per_device: int
+
+    def rows(self):
+        """The CSV columns: mass_kg, x0_m, amplitude_m (signed, as made), mirrored, then
+        SUMMARY_COLUMNS."""
+        return {"mass_kg": self.grid.mass, "x0_m": self.grid.x0,
+                "amplitude_m": self.grid.amplitude, "mirrored": self.grid.mirrored,
+                **self.columns}
+
+
+def scenario_mesh(devices=None):
+    """A one-axis mesh ("scenarios") over `devices` (default: every device of every process)."""
+    devices = jax.devices() if devices is None else devices
+    return Mesh(np.asarray(devices), ("scenarios",))
+
+
+def _global_array(host, sharding):
+    """A global array from a host array every process holds whole; each process supplies the
+    shards of its own devices."""
+    return jax.make_array_from_callback(host.shape, sharding, lambda index: host[index])
+
+
+def _to_host(tree):
+    if jax.process_count() > 1:
+        return multihost_utils.process_allgather(tree, tiled=True)
+    return jax.tree_util.tree_map(np.asarray, tree)
+
+
+def run_sweep(grid, kind="two-valve", gains=None, params=None, *, seed=0, lanes_per_device=64,
+              devices=None, progress=True, **lane_options):
+    """Simulate every scenario of `grid` and return a `SweepResult`.
+
+    **Arguments:** `grid` a `ScenarioGrid`; `kind` 'two-valve' | 'classical' and its `gains`
+    (default: the universal preset); `params` the plant (default: the thesis's; the mass is
+    each scenario's); `seed` the noise seed; `lanes_per_device` scenarios per device per block
+    (memory grows with it; grids smaller than one block use a block of the grid's size);
+    `devices` (default all); `progress` print a progress line with an ETA on stderr (first
+    process only); `lane_options` go to `scenario_lane` (model, sensors, integrator, ...).
+    """
+    gains = preset_gains(kind) if gains is None else gains
+    params = thesis_params() if params is None else params
+    mesh = scenario_mesh(devices)
+    n_devices = mesh.devices.size
+    block = max(1, min(int(lanes_per_device), len(grid)))
+    per_step = block * n_devices
+    steps = math.ceil(len(grid) / per_step)
+    index = np.minimum(np.arange(steps * per_step), len(grid) - 1)
+    float_type = jnp.asarray(0.0).dtype
+    host = (grid.mass[index].astype(float_type), grid.x0[index].astype(float_type),
+            grid.amplitude[index].astype(float_type), index.astype(np.int32))
+    sharding = NamedSharding(mesh, PartitionSpec("scenarios"))
+    lane = scenario_lane(kind, gains, params, grid.profile, seed, **lane_options)
+    spec = PartitionSpec("scenarios")
+    batched = jax.jit(jax.shard_map(jax.vmap(lane), mesh=mesh, in_specs=spec, out_specs=spec,
+                                    check_vma=False))
+
+    def chunk(step):
+        part = slice(step * per_step, (step + 1) * per_step)
+        return [_global_array(column[part], sharding) for column in host]
+
+    started = time.perf_counter()
+    compiled = batched.lower(*chunk(0)).compile()
+    compile_s = time.perf_counter() - started
+    bar = Progress(steps, f"sweep of {len(grid)} scenarios on {n_devices} device(s)",
+                   enabled=bool(progress) and jax.process_index() == 0)
+    bar.start()
+    parts = []
+    for step in range(steps):
+        parts.append(_to_host(compiled(*chunk(step))))
+        bar.update(step + 1)
+    run_s = time.perf_counter() - bar.started
+    columns = {name: np.concatenate([part[name] for part in parts])[: len(grid)]
+               for name in SUMMARY_COLUMNS}
+    return SweepResult(grid=grid, columns=columns, compile_s=compile_s, run_s=run_s,
+                       devices=n_devices, processes=jax.process_count(), lanes_per_device=block)

@@ -1,0 +1,169 @@
+"""Sweeps: the on-device summary is the route metrics, rows do not depend on the devices or
+processes, float32 tracks float64, and bad grids are refused."""
+
+import json
+import os
+import socket
+import subprocess
+import sys
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from servopneu_jax.control.presets import build_controller, preset_gains
+from servopneu_jax.metrics import result_metrics
+from servopneu_jax.plant.models import FullModel
+from servopneu_jax.plant.params import with_mass
+from servopneu_jax.scenarios import ScenarioProfile, scenario_grid
+from servopneu_jax.sim.closed_loop import simulate_closed_loop
+from servopneu_jax.sweep import scenario_summary
+
+GRID = ["--masses", "2,8", "--positions", "-0.19,0.1", "--amplitudes", "0.003,-0.04"]
+SCENARIO_COLUMNS = ("mass_kg", "x0_m", "amplitude_m", "max_ess_m", "max_overshoot_pct",
+                    "unstable", "hunting_count", "nonfinite_time_s")
+
+
+def test_on_device_summary_equals_the_route_metrics(params):
+    profile = ScenarioProfile()
+    unit, rate = profile.unit()
+    x0, amplitude = 0.05, -0.02
+    x_ref, v_ref = jnp.asarray(x0 + amplitude * unit), jnp.asarray(amplitude * rate)
+    controller = build_controller("two-valve")
+    result = jax.jit(lambda: simulate_closed_loop(
+        FullModel(), with_mass(params, 3.0), controller, preset_gains("two-valve"), x_ref, v_ref,
+        jax.random.key(3)))()
+    moves, summary = result_metrics(result)
+    on_device = jax.jit(lambda r: scenario_summary(r.states.x[1:], r.x_ref, r.u_A, r.u_B,
+                                                   r.nonfinite_sample, profile.windows()))(result)
+    assert len(moves) == 2
+    for key in ("max_ess_m", "mean_ess_m", "max_overshoot_pct", "max_tracking_rms_m",
+                "command_tv_V"):
+        np.testing.assert_allclose(float(on_device[key]), summary[key], rtol=1e-12)
+    assert float(on_device["ess_out_m"]) == moves[0]["ess_m"]
+    assert float(on_device["ess_back_m"]) == moves[1]["ess_m"]
+    assert bool(on_device["unstable"]) == summary["unstable"]
+    assert int(on_device["hunting_count"]) == summary["hunting_count"]
+    assert float(on_device["max_settling_time_s"]) == summary["max_settling_time_s"]
+
+
+def test_grid_order_mirroring_and_profile():
+    grid = scenario_grid([2.0, 4.0], [0.0, 0.18], [0.01, 0.03])
+    assert len(grid) == 8 and list(grid.mass[:4]) == [2.0] * 4
+    # 0.18 + 0.03 would leave the usable stroke (0.195 m): that move is made the other way
+    assert list(grid.amplitude[:4]) == [0.01, 0.03, 0.01, -0.03]
+    assert list(grid.mirrored[:4]) == [False, False, False, True]
+    unit, _ = grid.profile.unit()
+    assert len(unit) == 4500 and unit[0] == 0.0 and unit[1500] == 1.0 and unit[-1] == 0.0
+    assert [w[0] for w in grid.profile.windows()] == [501, 2501]
+
+
+def _cli(args, env_extra=None):
+    env = dict(os.environ, **(env_extra or {}))
+    env.pop("XLA_FLAGS", None)
+    env.update(env_extra or {})
+    return subprocess.Popen(
+        [sys.executable, "-c", "import sys; from servopneu_jax.cli.main import main; "
+                               "sys.exit(main())", "sweep", *args],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+
+
+def _finish(process):
+    out, err = process.communicate(timeout=300)
+    assert process.returncode == 0, err
+    return out, err
+
+
+def _rows(path):
+    """(the SCENARIO_COLUMNS as an array, the `# key = value` metadata) of a sweep CSV."""
+    lines = path.read_text().splitlines()
+    metadata = dict(line[2:].split(" = ", 1) for line in lines if line.startswith("# "))
+    data = [line.split(",") for line in lines if not line.startswith("#")]
+    header, values = data[0], np.array(data[1:], dtype=float).T
+    return np.array([values[header.index(name)] for name in SCENARIO_COLUMNS]), metadata
+
+
+def _free_port():
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return probe.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def sweeps(tmp_path_factory):
+    """The same 8-scenario sweep on 1 device, 4 devices, 3 devices (8 is no multiple of 3 x 2:
+    padded), 2 processes through jax.distributed on localhost, and in float32."""
+    out = tmp_path_factory.mktemp("sweeps")
+    four = {"XLA_FLAGS": "--xla_force_host_platform_device_count=4"}
+    three = {"XLA_FLAGS": "--xla_force_host_platform_device_count=3"}
+    single = _cli([*GRID, "--chunk", "2", "--out", str(out / "single.csv"), "--json"])
+    results = {"single": _finish(single)}
+    results["four"] = _finish(_cli([*GRID, "--chunk", "2", "--out", str(out / "four.csv")], four))
+    results["three"] = _finish(_cli([*GRID, "--chunk", "2", "--out", str(out / "three.csv")],
+                                    three))
+    address = f"127.0.0.1:{_free_port()}"
+    processes = [_cli([*GRID, "--chunk", "2", "--out", str(out / "multi.csv"), "--coordinator",
+                       address, "--num-processes", "2", "--process-id", str(i)])
+                 for i in range(2)]
+    results["multi"] = [_finish(p) for p in processes]
+    results["float32"] = _finish(_cli([*GRID, "--dtype", "float32", "--out",
+                                       str(out / "float32.csv")]))
+    return out, results
+
+
+def test_sweep_cli_writes_rows_heatmaps_and_a_summary(sweeps):
+    out, results = sweeps
+    printed, err = results["single"]
+    summary = json.loads(printed)
+    assert summary["scenarios"] == 8 and summary["devices"] == 1
+    for key in ("max_ess_m", "mean_ess_m", "unstable_count", "hunting_count", "compile_s",
+                "sim_seconds_per_second"):
+        assert key in summary
+    rows, metadata = _rows(out / "single.csv")
+    assert rows.shape == (len(SCENARIO_COLUMNS), 8) and metadata["controller"] == "two-valve"
+    assert summary["max_ess_m"] == pytest.approx(rows[3].max(), rel=1e-9)
+    assert (out / "single_ess.png").read_bytes()[:4] == b"\x89PNG"
+    progress_out, progress_err = results["four"]
+    assert "ETA" in progress_err and "4 device(s)" in progress_out
+
+
+def test_rows_do_not_depend_on_devices_or_processes(sweeps):
+    out, results = sweeps
+    reference, _ = _rows(out / "single.csv")
+    for name in ("four", "three", "multi"):
+        rows, _ = _rows(out / f"{name}.csv")
+        np.testing.assert_array_equal(rows, reference, err_msg=name)
+    assert "2 process(es)" in results["multi"][0][0]
+    assert "wrote" not in results["multi"][1][0]  # only process 0 writes and reports
+
+
+def test_float32_sweep_tracks_float64(sweeps):
+    """NUMERICS.md: float32 shifts stick-slip timing; e_ss agrees to a few tenths of a mm."""
+    out, _ = sweeps
+    double, _ = _rows(out / "single.csv")
+    single, metadata = _rows(out / "float32.csv")
+    assert metadata["dtype"] == "float32"
+    np.testing.assert_array_equal(single[:3], double[:3])
+    assert np.all(np.isfinite(single[3])) and np.max(np.abs(single[3] - double[3])) < 0.5e-3
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--masses", ""], "--masses is empty"),
+    (["--masses", "2:8:0"], "the count must lie in"),
+    (["--masses", "two"], "expected comma-separated numbers"),
+    (["--masses", "1:8:5000", "--positions", "-0.1:0.1:5000"], "more than 10000000"),
+    (["--masses", "0,4"], "masses must lie in"),
+    (["--positions", "0.3"], "leaves the usable stroke"),
+    (["--amplitudes", "0"], "must be nonzero"),
+    (["--positions", "0.15", "--amplitudes", "0.05", "--outside", "refuse"], "outside the usable"),
+    (["--amplitudes", "0.39"], "in both directions"),
+    (["--dwell", "0.2"], "dwell period"),
+    (["--chunk", "0"], "--chunk must lie"),
+    (["--coordinator", "127.0.0.1:1"], "go together"),
+])
+def test_bad_sweep_input_is_refused_without_output(tmp_path, run_cli, args, needle):
+    out = tmp_path / "rows.csv"
+    status, _, err = run_cli("sweep", *args, "--out", str(out))
+    assert status == 2 and needle in err, err
+    assert "Traceback" not in err and not out.exists()
