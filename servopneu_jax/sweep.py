@@ -143,7 +143,7 @@ def _to_host(tree):
 
 
 def run_sweep(grid, kind="two-valve", gains=None, params=None, *, seed=0, lanes_per_device=64,
-              devices=None, progress=True, **lane_options):
+              devices=None, progress=True, repeats=1, **lane_options):
     """Simulate every scenario of `grid` and return a `SweepResult`.
 
     **Arguments:** `grid` a `ScenarioGrid`; `kind` 'two-valve' | 'classical' and its `gains`
@@ -151,7 +151,8 @@ def run_sweep(grid, kind="two-valve", gains=None, params=None, *, seed=0, lanes_
     each scenario's); `seed` the noise seed; `lanes_per_device` scenarios per device per block
     (memory grows with it; grids smaller than one block use a block of the grid's size);
     `devices` (default all); `progress` print a progress line with an ETA on stderr (first
-    process only); `lane_options` go to `scenario_lane` (model, sensors, integrator, ...).
+    process only); `repeats` run the compiled sweep this many times and report the fastest
+    (benchmarks); `lane_options` go to `scenario_lane` (model, sensors, integrator, ...).
     """
     gains = preset_gains(kind) if gains is None else gains
     params = thesis_params() if params is None else params
@@ -167,6 +168,10 @@ def run_sweep(grid, kind="two-valve", gains=None, params=None, *, seed=0, lanes_
     sharding = NamedSharding(mesh, PartitionSpec("scenarios"))
     lane = scenario_lane(kind, gains, params, grid.profile, seed, **lane_options)
     spec = PartitionSpec("scenarios")
+    # shard_map: each device runs the unpartitioned vmapped lane on its block, exactly the
+    # program one device runs. check_vma=False: the scan carries start from constants (the
+    # controller's initial state) that are the same on every device, which the varying-axes
+    # check would reject although the computation is per device.
     batched = jax.jit(jax.shard_map(jax.vmap(lane), mesh=mesh, in_specs=spec, out_specs=spec,
                                     check_vma=False))
 
@@ -177,14 +182,16 @@ def run_sweep(grid, kind="two-valve", gains=None, params=None, *, seed=0, lanes_
     started = time.perf_counter()
     compiled = batched.lower(*chunk(0)).compile()
     compile_s = time.perf_counter() - started
-    bar = Progress(steps, f"sweep of {len(grid)} scenarios on {n_devices} device(s)",
-                   enabled=bool(progress) and jax.process_index() == 0)
-    bar.start()
-    parts = []
-    for step in range(steps):
-        parts.append(_to_host(compiled(*chunk(step))))
-        bar.update(step + 1)
-    run_s = time.perf_counter() - bar.started
+    run_s = float("inf")
+    for _ in range(repeats):
+        bar = Progress(steps, f"sweep of {len(grid)} scenarios on {n_devices} device(s)",
+                       enabled=bool(progress) and jax.process_index() == 0)
+        bar.start()
+        parts = []
+        for step in range(steps):
+            parts.append(_to_host(compiled(*chunk(step))))
+            bar.update(step + 1)
+        run_s = min(run_s, time.perf_counter() - bar.started)
     columns = {name: np.concatenate([part[name] for part in parts])[: len(grid)]
                for name in SUMMARY_COLUMNS}
     return SweepResult(grid=grid, columns=columns, compile_s=compile_s, run_s=run_s,

@@ -230,3 +230,9 @@ def run_sweep(args):
     from servopneu_jax.cli.sweep_commands import run_sweep_command
 
     return run_sweep_command(args)
+
+
+def run_bench(args):
+    from servopneu_jax.cli.bench_command import run_bench_command
+
+    return run_bench_command(args)

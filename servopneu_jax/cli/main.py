@@ -151,6 +151,21 @@ def build_parser():
     sweep.add_argument("--json", action="store_true", help="print a JSON summary")
     sweep.add_argument("--out", required=True, metavar="CSV")
     _add_params(sweep)
+
+    bench = sub.add_parser("bench", help="closed-loop throughput (simulated s per s), against "
+                                         "SciPy, and the gradient's cost")
+    bench.add_argument("--batch", type=int, default=64, help="scenarios in one batch")
+    bench.add_argument("--duration", type=float, default=10.0, metavar="S",
+                       help="simulated time per scenario [s]")
+    _add_dtype(bench)
+    bench.add_argument("--repeats", type=int, default=2, help="runs timed; the fastest counts")
+    bench.add_argument("--conventional", type=float, default=0.5, metavar="S",
+                       help="simulated seconds of the SciPy Radau baseline (0: skip)")
+    bench.add_argument("--gradient", action="store_true",
+                       help="also time the reverse-mode gradient of a tracking loss")
+    bench.add_argument("--gradient-batch", type=int, default=64)
+    bench.add_argument("--gradient-duration", type=float, default=10.0, metavar="S")
+    bench.add_argument("--json", action="store_true", help="print JSON")
     return parser
 
 

@@ -53,6 +53,35 @@ def initial_rest_state(params, controller, x0):
     return rest_state(u_A0, u_B0, params, x=x0).state
 
 
+def sample_commands(sensors, estimator, controller, gains, state, filtered, estimate,
+                    control_state, references, sample_key, sample_time):
+    """Steps 1-3 and 5 of the module docstring at one sample: what the controller sends.
+
+    `state` the true `PlantState` at t_k; `filtered` the pressure filters' outputs (2,);
+    `estimate` the `EstimatorState`; `references` (x_ref, v_ref, x_ref of the previous sample).
+    Returns ((u_A, u_B) saturated [V], (filtered at t_k+1, estimate, controller state),
+    (encoder reading, pressure readings (2,))). The plant step (4) is the caller's.
+    """
+    xr, vr, xr_prev = references
+    x_read = sensors.encoder(state.x)
+    p_true = jnp.stack([state.p_A, state.p_B])
+    p_read = sensors.pressure_reading(filtered, p_true)
+    estimate = estimator.step(estimate, x_read)
+    obs = Observation(x=x_read, p_A=p_read[0], p_B=p_read[1], v_hat=estimate.mean[1],
+                      a_hat=estimate.mean[2], x_ref=xr, v_ref=vr, x_ref_prev=xr_prev)
+    control_state, (u_A, u_B) = controller.step(gains, control_state, obs)
+    u_A, u_B = saturate(u_A), saturate(u_B)
+    raw = p_true + sensors.pressure_noise(sample_key, (2,))
+    filtered = sensors.filter_step(filtered, raw, sample_time)
+    return (u_A, u_B), (filtered, estimate, control_state), (x_read, p_read)
+
+
+def initial_loop_state(sensors, estimator, controller, initial_state):
+    """(filters, estimate, controller state) at the first sample, from the initial plant state."""
+    filtered0 = jnp.stack([initial_state.p_A, initial_state.p_B])
+    return filtered0, estimator.init(sensors.encoder(initial_state.x)), controller.init()
+
+
 def simulate_closed_loop(
     model, params, controller, gains, x_ref, v_ref, key, initial_state=None, F_ext=None, *,
     sensors=Sensors(), estimator=KalmanEstimator(), integrator=FixedStepIntegrator(),
@@ -82,25 +111,17 @@ def simulate_closed_loop(
     def body(carry, inputs):
         state, filtered, estimate, control_state, failed_at, index = carry
         xr, vr, xr_prev, force, sample_key = inputs
-        x_read = sensors.encoder(state.x)
-        p_true = jnp.stack([state.p_A, state.p_B])
-        p_read = sensors.pressure_reading(filtered, p_true)
-        estimate = estimator.step(estimate, x_read)
-        obs = Observation(x=x_read, p_A=p_read[0], p_B=p_read[1], v_hat=estimate.mean[1],
-                          a_hat=estimate.mean[2], x_ref=xr, v_ref=vr, x_ref_prev=xr_prev)
-        control_state, (u_A, u_B) = controller.step(gains, control_state, obs)
-        u_A, u_B = saturate(u_A), saturate(u_B)
-        raw = p_true + sensors.pressure_noise(sample_key, (2,))
-        filtered = sensors.filter_step(filtered, raw, T)
+        (u_A, u_B), (filtered, estimate, control_state), (x_read, p_read) = sample_commands(
+            sensors, estimator, controller, gains, state, filtered, estimate, control_state,
+            (xr, vr, xr_prev), sample_key, T)
         new_state = integrator.step(model, state, u_A, u_B, force, params)
         state, failed_at = keep_last_finite(new_state, state, failed_at, index)
         out = (state, x_read, p_read, estimate.mean, u_A, u_B, control_state)
         return (state, filtered, estimate, control_state, failed_at, index + 1), out
 
-    filtered0 = jnp.stack([initial_state.p_A, initial_state.p_B])
-    estimate0 = estimator.init(sensors.encoder(initial_state.x))
-    carry0 = (initial_state, filtered0, estimate0, controller.init(), jnp.asarray(-1),
-              jnp.asarray(1))
+    filtered0, estimate0, control0 = initial_loop_state(sensors, estimator, controller,
+                                                        initial_state)
+    carry0 = (initial_state, filtered0, estimate0, control0, jnp.asarray(-1), jnp.asarray(1))
     (_, _, _, _, failed_at, _), out = jax.lax.scan(
         body, carry0, (x_ref, v_ref, x_ref_prev, F_ext, keys))
     states, x_read, p_read, means, u_A, u_B, control_states = out

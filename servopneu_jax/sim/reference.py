@@ -24,11 +24,13 @@ from servopneu_jax.plant.models import STATE_FIELDS, PlantState, plant_rates
 REFERENCE_ATOL = np.array([1e-10, 1e-9, 1e-3, 1e-3, 1e-7, 1e-7, 1e-14])
 
 
-def _to_vector(state):
+def state_vector(state):
+    """The state as a vector in STATE_FIELDS order (x, v, p_A, p_B, T_A, T_B, z)."""
     return jnp.stack([getattr(state, name) for name in STATE_FIELDS])
 
 
-def _from_vector(y):
+def state_from_vector(y):
+    """The `PlantState` of a vector in STATE_FIELDS order."""
     return PlantState(**{name: y[i] for i, name in enumerate(STATE_FIELDS)})
 
 
@@ -42,7 +44,7 @@ def scipy_reference(model, params, initial_state, u_A, u_B, F_ext=None, *, rtol=
     half = 0.5 * float(params.geometry.l)
 
     def free_rates(y, uA, uB, F):
-        return _to_vector(plant_rates(model, _from_vector(y), uA, uB, F, params))
+        return state_vector(plant_rates(model, state_from_vector(y), uA, uB, F, params))
 
     def contact_rates(y, uA, uB, F):
         return free_rates(y, uA, uB, F).at[0].set(0.0).at[1].set(0.0).at[6].set(0.0)
@@ -53,7 +55,7 @@ def scipy_reference(model, params, initial_state, u_A, u_B, F_ext=None, *, rtol=
     }
     free_acceleration = jax.jit(lambda y, uA, uB, F: free_rates(y, uA, uB, F)[1])
 
-    y = np.asarray(_to_vector(initial_state), float)
+    y = np.asarray(state_vector(initial_state), float)
     contact = 0  # +1 at the upper stop, -1 at the lower stop
     history = [y.copy()]
     for k in range(len(u_A)):
@@ -102,7 +104,7 @@ def diffrax_reference(model, params, initial_state, u_A, u_B, F_ext=None, *, rto
     if F_ext is None:
         F_ext = jnp.zeros_like(u_A)
     term = diffrax.ODETerm(
-        lambda t, y, args: _to_vector(plant_rates(model, _from_vector(y), *args, params))
+        lambda t, y, args: state_vector(plant_rates(model, state_from_vector(y), *args, params))
     )
     solver = diffrax.Kvaerno5()
     controller = diffrax.PIDController(rtol=rtol, atol=jnp.asarray(REFERENCE_ATOL) * atol_scale)
@@ -112,13 +114,13 @@ def diffrax_reference(model, params, initial_state, u_A, u_B, F_ext=None, *, rto
             term, solver, 0.0, sample_time, sample_time / 10, y, args=command,
             stepsize_controller=controller, max_steps=max_steps,
         )
-        state = _from_vector(solution.ys[-1])
+        state = state_from_vector(solution.ys[-1])
         x, v = clamp_to_stroke(state.x, state.v, params.geometry)
-        y = _to_vector(PlantState(x=x, v=v, p_A=state.p_A, p_B=state.p_B, T_A=state.T_A,
+        y = state_vector(PlantState(x=x, v=v, p_A=state.p_A, p_B=state.p_B, T_A=state.T_A,
                                   T_B=state.T_B, z=state.z))
         return y, y
 
-    y0 = _to_vector(initial_state)
+    y0 = state_vector(initial_state)
     _, ys = jax.lax.scan(body, y0, (u_A, u_B, F_ext))
     ys = jnp.concatenate([y0[None], ys])
-    return _from_vector(ys.T)
+    return state_from_vector(ys.T)
