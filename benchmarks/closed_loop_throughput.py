@@ -68,7 +68,7 @@ def main():
     gradient = baseline["gradient"]
     print()
     print(f"Gradient of a batch-{gradient['batch']}, {gradient['duration_s']:g}-s tracking loss "
-          f"over the 12 two-valve gains (float64, 1 device):")
+          f"over the 10 two-valve gains (float64, 1 device):")
     print()
     print("| pass | compile s | run s | peak XLA buffers MiB |")
     print("|---|---|---|---|")

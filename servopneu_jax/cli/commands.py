@@ -232,6 +232,12 @@ def run_sweep(args):
     return run_sweep_command(args)
 
 
+def run_evaluate(args):
+    from servopneu_jax.cli.sweep_commands import run_evaluate_command
+
+    return run_evaluate_command(args)
+
+
 def run_bench(args):
     from servopneu_jax.cli.bench_command import run_bench_command
 

@@ -118,39 +118,16 @@ def build_parser():
 
     sweep = sub.add_parser("sweep", help="the closed loop over payloads x start positions x "
                                          "moves: one CSV row per scenario, e_ss heatmaps")
-    sweep.add_argument("--masses", default="2,4,6,8", metavar="LIST",
-                       help="payloads [kg]: a,b,c or start:stop:count (default 2,4,6,8)")
-    sweep.add_argument("--positions", default="-0.15,0,0.15", metavar="LIST",
-                       help="start positions x0 [m] (default -0.15,0,0.15)")
-    sweep.add_argument("--amplitudes", default="0.005,0.05", metavar="LIST",
-                       help="signed moves [m] from x0 and back (default 0.005,0.05)")
-    sweep.add_argument("--outside", choices=("mirror", "refuse"), default="mirror",
-                       help="a move that would leave the stroke: make it the other way "
-                            "(default) or refuse the grid")
-    sweep.add_argument("--controller", choices=("classical", "two-valve"),
-                       help="default two-valve, or the one named in --gains")
-    sweep.add_argument("--preset", choices=("universal", "specific"))
-    sweep.add_argument("--gains", metavar="JSON", help="a gains file")
-    sweep.add_argument("--strategy", type=int, choices=(1, 2), default=2,
-                       help="two-valve switching strategy (section 3.3.4)")
-    sweep.add_argument("--shape", choices=("scurve", "step"), default="scurve")
-    sweep.add_argument("--dwell", type=float, default=2.0, metavar="S",
-                       help="time from each move to the next and after the last [s]")
-    sweep.add_argument("--seed", type=int, default=0, help="sensor noise seed")
-    sweep.add_argument("--ideal-sensors", action="store_true")
-    sweep.add_argument("--model", choices=("full", "reduced"), default="full")
-    sweep.add_argument("--substeps", type=int, default=10)
-    sweep.add_argument("--chunk", type=int, default=64, metavar="N",
-                       help="scenarios per device per compiled call (memory grows with it)")
-    _add_dtype(sweep)
-    sweep.add_argument("--coordinator", metavar="HOST:PORT",
-                       help="multi-process run: address of process 0 (jax.distributed)")
-    sweep.add_argument("--num-processes", type=int, metavar="N")
-    sweep.add_argument("--process-id", type=int, metavar="I")
+    _add_scenario_options(sweep, "2,4,6,8", "-0.15,0,0.15", "0.005,0.05")
     sweep.add_argument("--figure", metavar="PNG", help="heatmaps (default OUT_ess.png)")
     sweep.add_argument("--json", action="store_true", help="print a JSON summary")
     sweep.add_argument("--out", required=True, metavar="CSV")
-    _add_params(sweep)
+
+    evaluate = sub.add_parser("evaluate", help="exact metrics of a gains file on a fresh "
+                                               "scenario grid (as in sweep), as JSON")
+    _add_scenario_options(evaluate, *HELD_OUT_GRID)
+    evaluate.add_argument("--json", action="store_true", help="print JSON (default: a summary)")
+    evaluate.add_argument("--out", metavar="CSV", help="also write the rows (as sweep does)")
 
     bench = sub.add_parser("bench", help="closed-loop throughput (simulated s per s), against "
                                          "SciPy, and the gradient's cost")
@@ -167,6 +144,46 @@ def build_parser():
     bench.add_argument("--gradient-duration", type=float, default=10.0, metavar="S")
     bench.add_argument("--json", action="store_true", help="print JSON")
     return parser
+
+
+#: The default held-out grid of `evaluate`: 2-8 kg, the whole usable stroke, 1-150 mm moves
+#: both ways (moves that would leave the stroke are mirrored).
+HELD_OUT_GRID = ("2:8:5", "-0.185:0.185:9",
+                 "0.001,0.003,0.01,0.03,0.1,0.15,-0.001,-0.003,-0.01,-0.03,-0.1,-0.15")
+
+
+def _add_scenario_options(parser, masses, positions, amplitudes):
+    """The scenario grid and the closed loop's options, shared by sweep and evaluate."""
+    parser.add_argument("--masses", default=masses, metavar="LIST",
+                        help=f"payloads [kg]: a,b,c or start:stop:count (default {masses})")
+    parser.add_argument("--positions", default=positions, metavar="LIST",
+                        help=f"start positions x0 [m] (default {positions})")
+    parser.add_argument("--amplitudes", default=amplitudes, metavar="LIST",
+                        help=f"signed moves [m] from x0 and back (default {amplitudes})")
+    parser.add_argument("--outside", choices=("mirror", "refuse"), default="mirror",
+                        help="a move that would leave the stroke: make it the other way "
+                             "(default) or refuse the grid")
+    parser.add_argument("--controller", choices=("classical", "two-valve"),
+                        help="default two-valve, or the one named in --gains")
+    parser.add_argument("--preset", choices=("universal", "specific"))
+    parser.add_argument("--gains", metavar="JSON", help="a gains file")
+    parser.add_argument("--strategy", type=int, choices=(1, 2), default=2,
+                        help="two-valve switching strategy (section 3.3.4)")
+    parser.add_argument("--shape", choices=("scurve", "step"), default="scurve")
+    parser.add_argument("--dwell", type=float, default=2.0, metavar="S",
+                        help="time from each move to the next and after the last [s]")
+    parser.add_argument("--seed", type=int, default=0, help="sensor noise seed")
+    parser.add_argument("--ideal-sensors", action="store_true")
+    parser.add_argument("--model", choices=("full", "reduced"), default="full")
+    parser.add_argument("--substeps", type=int, default=10)
+    parser.add_argument("--chunk", type=int, default=64, metavar="N",
+                        help="scenarios per device per compiled call (memory grows with it)")
+    _add_dtype(parser)
+    parser.add_argument("--coordinator", metavar="HOST:PORT",
+                        help="multi-process run: address of process 0 (jax.distributed)")
+    parser.add_argument("--num-processes", type=int, metavar="N")
+    parser.add_argument("--process-id", type=int, metavar="I")
+    _add_params(parser)
 
 
 def _add_dtype(parser):

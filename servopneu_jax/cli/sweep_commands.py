@@ -62,7 +62,9 @@ def sweep_summary(result):
     }
 
 
-def run_sweep_command(args):
+def sweep_from_args(args):
+    """Validate, start jax.distributed if asked, and run the sweep; returns (SweepResult,
+    controller kind, a description of its gains)."""
     from servopneu_jax.cli.closed_loop_commands import choose_controller
 
     grid = grid_from_args(args)
@@ -70,15 +72,9 @@ def run_sweep_command(args):
         raise InputError(f"--chunk must lie in 1..1000000, got {args.chunk}")
     if not 1 <= args.substeps <= 1000:
         raise InputError(f"--substeps must lie in 1..1000, got {args.substeps}")
-    figure = args.figure or default_figure_path(args.out)
     start_distributed(args)
 
-    import jax
-
-    from servopneu_jax._precision import current_precision
     from servopneu_jax.cli.commands import _params
-    from servopneu_jax.cli.main import print_json
-    from servopneu_jax.plot.sweep_figures import ess_heatmaps
     from servopneu_jax.sensors.measurement import Sensors
     from servopneu_jax.sim.integrator import FixedStepIntegrator
     from servopneu_jax.sweep import run_sweep
@@ -92,29 +88,72 @@ def run_sweep_command(args):
                        progress=not args.json, model=args.model,
                        sensors=Sensors(ideal=args.ideal_sensors),
                        integrator=FixedStepIntegrator(substeps=args.substeps), **settings)
-    if jax.process_index() != 0:
-        return 0
-    rows = result.rows()
-    write_trace_csv(args.out, rows, metadata={
+    return result, kind, described
+
+
+def write_rows(args, result, kind, described):
+    from servopneu_jax._precision import current_precision
+
+    write_trace_csv(args.out, result.rows(), metadata={
         "controller": kind, "gains": described, "seed": args.seed, "shape": args.shape,
         "dwell_s": args.dwell, "model": args.model, "substeps": args.substeps,
         "ideal_sensors": args.ideal_sensors, "dtype": current_precision(),
         "scenario": "rest at x0_m, move amplitude_m at 0.5 s, return after dwell_s",
     })
-    ess_heatmaps(figure, rows, f"{kind} ({described}), {args.shape} moves, seed {args.seed}: "
-                               "max steady-state error")
+
+
+def print_sweep_summary(summary):
+    worst = summary["worst"]
+    print(f"  max e_ss {1e3 * summary['max_ess_m']:.3f} mm (at {worst['mass_kg']:g} kg, x0 "
+          f"{1e3 * worst['x0_m']:+g} mm, move {1e3 * worst['amplitude_m']:+g} mm), mean "
+          f"{1e3 * summary['mean_ess_m']:.3f} mm; max overshoot "
+          f"{summary['max_overshoot_pct']:.1f} %; unstable {summary['unstable_count']}, "
+          f"hunting {summary['hunting_count']}, non-finite {summary['nonfinite_count']}, "
+          f"mirrored moves {summary['mirrored_count']}")
+    print(f"  compile {summary['compile_s']:.1f} s, run {summary['run_s']:.1f} s "
+          f"({summary['sim_seconds_per_second']:.0f} simulated s per s) on "
+          f"{summary['devices']} device(s), {summary['processes']} process(es)")
+
+
+def run_sweep_command(args):
+    import jax
+
+    from servopneu_jax.cli.main import print_json
+    from servopneu_jax.plot.sweep_figures import ess_heatmaps
+
+    figure = args.figure or default_figure_path(args.out)
+    result, kind, described = sweep_from_args(args)
+    if jax.process_index() != 0:
+        return 0
+    write_rows(args, result, kind, described)
+    ess_heatmaps(figure, result.rows(), f"{kind} ({described}), {args.shape} moves, seed "
+                                        f"{args.seed}: max steady-state error")
     summary = sweep_summary(result)
     if args.json:
         print_json({**summary, "csv": args.out, "figure": figure})
         return 0
-    worst = summary["worst"]
     print(f"wrote {args.out} ({summary['scenarios']} scenarios) and {figure}")
-    print(f"  max e_ss {1e3 * summary['max_ess_m']:.3f} mm (at {worst['mass_kg']:g} kg, x0 "
-          f"{1e3 * worst['x0_m']:+g} mm, move {1e3 * worst['amplitude_m']:+g} mm), mean "
-          f"{1e3 * summary['mean_ess_m']:.3f} mm; unstable {summary['unstable_count']}, hunting "
-          f"{summary['hunting_count']}, non-finite {summary['nonfinite_count']}, mirrored "
-          f"moves {summary['mirrored_count']}")
-    print(f"  compile {summary['compile_s']:.1f} s, run {summary['run_s']:.1f} s "
-          f"({summary['sim_seconds_per_second']:.0f} simulated s per s) on "
-          f"{summary['devices']} device(s), {summary['processes']} process(es)")
+    print_sweep_summary(summary)
+    return 0
+
+
+def run_evaluate_command(args):
+    import jax
+
+    from servopneu_jax.cli.main import print_json
+
+    result, kind, described = sweep_from_args(args)
+    if jax.process_index() != 0:
+        return 0
+    summary = {**sweep_summary(result), "controller": kind, "gains": described,
+               "shape": args.shape, "seed": args.seed}
+    if args.out:
+        write_rows(args, result, kind, described)
+        summary["csv"] = args.out
+    if args.json:
+        print_json(summary)
+        return 0
+    print(f"{kind} ({described}) on {summary['scenarios']} {args.shape} scenarios, seed "
+          f"{args.seed}:")
+    print_sweep_summary(summary)
     return 0
