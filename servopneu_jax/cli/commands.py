@@ -238,6 +238,12 @@ def run_evaluate(args):
     return run_evaluate_command(args)
 
 
+def run_tune(args):
+    from servopneu_jax.cli.tune_command import run_tune_command
+
+    return run_tune_command(args)
+
+
 def run_bench(args):
     from servopneu_jax.cli.bench_command import run_bench_command
 

@@ -129,6 +129,14 @@ def build_parser():
     evaluate.add_argument("--json", action="store_true", help="print JSON (default: a summary)")
     evaluate.add_argument("--out", metavar="CSV", help="also write the rows (as sweep does)")
 
+    tune = sub.add_parser("tune", help="tune a controller's gains with optax on a batch of "
+                                       "scenarios (config: see tuning/README.md)")
+    tune.add_argument("--config", required=True, metavar="TOML")
+    tune.add_argument("--out", required=True, metavar="JSON", help="the tuned gains file")
+    tune.add_argument("--checkpoint", metavar="FILE",
+                      help="checkpoint to write and resume from (default OUT.checkpoint)")
+    _add_params(tune)
+
     bench = sub.add_parser("bench", help="closed-loop throughput (simulated s per s), against "
                                          "SciPy, and the gradient's cost")
     bench.add_argument("--batch", type=int, default=64, help="scenarios in one batch")

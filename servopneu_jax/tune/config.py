@@ -1,0 +1,211 @@
+"""Tuning configuration: a TOML file with the sections [tune], [scenarios], [objective] and
+[validation]; every key is checked, unknown keys and impossible ranges are refused.
+
+    [tune]        controller, preset (start gains), start_gains (a gains JSON, optional),
+                  tuned (gain names; default: all but the hard switches), seed, steps, batch,
+                  learning_rate, warmup, clip, lane_clip, validate_every, patience,
+                  checkpoint_every
+    [scenarios]   training distribution: masses = [lo, hi] kg, positions = [lo, hi] m,
+                  amplitudes = [lo, hi] m (magnitude log-uniform, sign random),
+                  step_fraction (share of step moves), dwell [s]
+    [objective]   weights ess, overshoot, tracking, activity, saturation, oscillation;
+                  scales ess_scale [m], overshoot_scale [%], tracking_scale [m],
+                  oscillation_scale [m]; relaxations ess_temperature_start/end [m],
+                  scenario_temperature (soft maximum over scenarios), mean_weight,
+                  log_losses (each scenario as log(1 + L))
+    [validation]  held-out grid: masses, positions, amplitudes (lists as in `sweep`), seed,
+                  shapes (["scurve", "step"])
+"""
+
+import dataclasses
+import math
+import tomllib
+
+from servopneu_jax.control.presets import PRESETS, check_kind, gain_names
+from servopneu_jax.io.errors import InputError
+
+#: Gains that act through a hard switch (zero AD gradient): held at their start value unless
+#: named in `tuned` (the gradient-free baseline may still move them).
+HARD_SWITCH_GAINS = {"two-valve": ("freeze",), "classical": ("dead_zone",)}
+
+
+@dataclasses.dataclass(frozen=True)
+class TuneSection:
+    controller: str = "two-valve"
+    preset: str = "universal"
+    start_gains: str = ""
+    tuned: tuple = ()
+    seed: int = 0
+    steps: int = 200
+    batch: int = 16
+    learning_rate: float = 0.03
+    warmup: int = 10
+    clip: float = 1.0
+    lane_clip: float = 3.0
+    validate_every: int = 25
+    patience: int = 4
+    checkpoint_every: int = 5
+
+
+@dataclasses.dataclass(frozen=True)
+class ScenarioSection:
+    masses: tuple = (2.0, 8.0)
+    positions: tuple = (-0.185, 0.185)
+    amplitudes: tuple = (0.001, 0.15)
+    step_fraction: float = 0.25
+    dwell: float = 1.5
+
+
+@dataclasses.dataclass(frozen=True)
+class ObjectiveSection:
+    ess: float = 1.0
+    overshoot: float = 0.3
+    tracking: float = 0.05
+    activity: float = 0.02
+    saturation: float = 0.1
+    oscillation: float = 1.0
+    ess_scale: float = 1e-4
+    overshoot_scale: float = 1.0
+    tracking_scale: float = 1e-3
+    oscillation_scale: float = 2e-5
+    ess_temperature_start: float = 5e-5
+    ess_temperature_end: float = 5e-6
+    scenario_temperature: float = 1.0
+    mean_weight: float = 0.5
+    log_losses: bool = True
+
+
+@dataclasses.dataclass(frozen=True)
+class ValidationSection:
+    masses: str = "2:8:4"
+    positions: str = "-0.18:0.18:5"
+    amplitudes: str = "0.002,0.02,0.12,-0.001,-0.01,-0.06"
+    seed: int = 1000
+    shapes: tuple = ("scurve", "step")
+
+
+@dataclasses.dataclass(frozen=True)
+class TuneConfig:
+    tune: TuneSection
+    scenarios: ScenarioSection
+    objective: ObjectiveSection
+    validation: ValidationSection
+
+    def as_dict(self):
+        return dataclasses.asdict(self)
+
+
+SECTIONS = {"tune": TuneSection, "scenarios": ScenarioSection, "objective": ObjectiveSection,
+            "validation": ValidationSection}
+
+
+def _coerce(where, name, default, value):
+    """`value` converted to the type of `default`, or an InputError naming where it is."""
+    if isinstance(default, bool):
+        ok = isinstance(value, bool)
+    elif isinstance(default, int):
+        ok = isinstance(value, int) and not isinstance(value, bool)
+    elif isinstance(default, float):
+        ok = isinstance(value, (int, float)) and not isinstance(value, bool) \
+            and math.isfinite(value)
+        value = float(value) if ok else value
+    elif isinstance(default, str):
+        ok = isinstance(value, str)
+    else:  # tuple
+        ok = isinstance(value, list)
+        value = tuple(float(v) if isinstance(v, int) and not isinstance(v, bool) else v
+                      for v in value) if ok else value
+    if not ok:
+        raise InputError(f"{where}: {name} = {value!r} has the wrong type "
+                         f"(expected {type(default).__name__})")
+    return value
+
+
+def _section(document, name, cls, path):
+    if name not in document:
+        raise InputError(f"{path}: missing section [{name}]")
+    table = document[name]
+    if not isinstance(table, dict):
+        raise InputError(f"{path}: [{name}] must be a table")
+    fields = {f.name: f.default for f in dataclasses.fields(cls)}
+    unknown = [key for key in table if key not in fields]
+    if unknown:
+        raise InputError(f"{path}: unknown key(s) in [{name}]: {', '.join(unknown)} "
+                         f"(known: {', '.join(fields)})")
+    values = {key: _coerce(f"{path} [{name}]", key, fields[key], value)
+              for key, value in table.items()}
+    return cls(**values)
+
+
+def _check(condition, message):
+    if not condition:
+        raise InputError(message)
+
+
+def check_config(config, path):
+    """Refuse impossible ranges and names."""
+    tune, scenarios, objective = config.tune, config.scenarios, config.objective
+    kind = check_kind(tune.controller)
+    _check(tune.preset in PRESETS[kind], f"{path}: the {kind} controller has no preset "
+                                         f"{tune.preset!r}")
+    names = gain_names(kind)
+    unknown = [name for name in tune.tuned if name not in names]
+    _check(not unknown, f"{path}: [tune] tuned names unknown gains {unknown}; the {kind} "
+                        f"controller's gains are {', '.join(names)}")
+    for name, low, high in (("steps", 1, 100_000), ("batch", 1, 100_000),
+                            ("validate_every", 1, 100_000), ("patience", 1, 1000),
+                            ("checkpoint_every", 1, 100_000), ("warmup", 0, 100_000)):
+        value = getattr(tune, name)
+        _check(low <= value <= high, f"{path}: [tune] {name} = {value} must lie in {low}..{high}")
+    for name in ("learning_rate", "clip", "lane_clip"):
+        _check(getattr(tune, name) > 0, f"{path}: [tune] {name} must be > 0")
+    for name, (low, high), bounds in (("masses", scenarios.masses, (0.1, 100.0)),
+                                      ("positions", scenarios.positions, (-0.195, 0.195)),
+                                      ("amplitudes", scenarios.amplitudes, (1e-6, 0.39))):
+        _check(len(getattr(scenarios, name)) == 2,
+               f"{path}: [scenarios] {name} must be [low, high]")
+        _check(bounds[0] <= low <= high <= bounds[1],
+               f"{path}: [scenarios] {name} = [{low:g}, {high:g}] must satisfy "
+               f"{bounds[0]:g} <= low <= high <= {bounds[1]:g}")
+    _check(0.0 <= scenarios.step_fraction <= 1.0,
+           f"{path}: [scenarios] step_fraction must lie in 0..1")
+    _check(0.7 <= scenarios.dwell <= 60.0, f"{path}: [scenarios] dwell must lie in 0.7..60 s")
+    for field in dataclasses.fields(objective):
+        value = getattr(objective, field.name)
+        _check(isinstance(value, bool) or value >= 0,
+               f"{path}: [objective] {field.name} must be >= 0")
+    for name in ("ess_scale", "overshoot_scale", "tracking_scale", "oscillation_scale",
+                 "ess_temperature_start", "ess_temperature_end", "scenario_temperature"):
+        _check(getattr(objective, name) > 0, f"{path}: [objective] {name} must be > 0")
+    _check(objective.mean_weight <= 1.0, f"{path}: [objective] mean_weight must lie in 0..1")
+    _check(set(config.validation.shapes) <= {"scurve", "step"} and config.validation.shapes,
+           f"{path}: [validation] shapes must be a non-empty list of 'scurve', 'step'")
+
+
+def read_config(path):
+    """The `TuneConfig` of a TOML file (InputError on any problem)."""
+    try:
+        with open(path, "rb") as handle:
+            document = tomllib.load(handle)
+    except FileNotFoundError:
+        raise InputError(f"{path}: no such file") from None
+    except tomllib.TOMLDecodeError as error:
+        raise InputError(f"{path}: not valid TOML ({error})") from None
+    except OSError as error:
+        raise InputError(f"{path}: cannot read ({error})") from None
+    unknown = [name for name in document if name not in SECTIONS]
+    if unknown:
+        raise InputError(f"{path}: unknown section(s) {', '.join(unknown)} "
+                         f"(known: {', '.join(SECTIONS)})")
+    config = TuneConfig(**{name: _section(document, name, cls, path)
+                           for name, cls in SECTIONS.items()})
+    check_config(config, path)
+    return config
+
+
+def tuned_names(config):
+    """The gains the gradient moves: `tuned`, or every gain but the hard switches."""
+    kind = config.tune.controller
+    if config.tune.tuned:
+        return tuple(config.tune.tuned)
+    return tuple(name for name in gain_names(kind) if name not in HARD_SWITCH_GAINS[kind])

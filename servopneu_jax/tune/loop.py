@@ -1,0 +1,225 @@
+"""The tuning loop: optax Adam on log-gains, mini-batches resampled each step, exact
+validation on held-out scenarios, early stopping, checkpoints and resume.
+
+- Parameterisation: gain = start * exp(theta) for each tuned gain (sign and positivity kept;
+  steps are relative changes); the others stay at their start value.
+- Optimiser: `optax.chain(clip_by_global_norm(clip), adam(warmup_cosine_decay_schedule))`.
+- Mini-batch k is drawn by `numpy.random.default_rng([seed, k])` (masses uniform, positions
+  uniform, |amplitude| log-uniform, random sign, mirrored to stay inside the stroke, a share
+  of steps), so a resumed run draws what the uninterrupted one would have.
+- A step whose objective or aggregated gradient is not finite is rejected: theta and the
+  optimiser state stay as they were, and the run continues.
+- Every `validate_every` steps (and at the end) the exact metrics on the validation grid
+  (`[validation]`, another noise seed) give the score
+  max e_ss / 0.1 mm + max(0, max overshoot - 1 %) + 2 (unstable + hunting scenarios),
+  maximised over the shapes; the best theta so far is kept, and the run stops after
+  `patience` validations without improvement.
+- The checkpoint (pickle, written atomically every `checkpoint_every` steps and after each
+  validation) holds theta, the optimiser state, the best result and the history; a run
+  started again with the same configuration continues from it.
+"""
+
+import hashlib
+import json
+import math
+import os
+import pickle
+import time
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import optax
+
+from servopneu_jax.control.presets import gains_to_dict, preset_gains
+from servopneu_jax.io.atomic import atomic_write_bytes_via
+from servopneu_jax.io.errors import InputError
+from servopneu_jax.io.gains_json import read_gains_json, write_gains_json
+from servopneu_jax.plant.params import thesis_params
+from servopneu_jax.progress import Progress
+from servopneu_jax.routes import ROUTE_LIMIT
+from servopneu_jax.scenarios import ScenarioProfile, parse_values, scenario_grid
+from servopneu_jax.sweep import run_sweep
+from servopneu_jax.tune.config import tuned_names
+from servopneu_jax.tune.objective import gains_from_theta, make_batch_gradient, make_lane_loss
+
+
+def sample_batch(config, step):
+    """The training scenarios of step `step` (numpy): mass, x0, amplitude, is_step, index."""
+    s, n = config.scenarios, config.tune.batch
+    rng = np.random.default_rng([config.tune.seed, step])
+    mass = rng.uniform(*s.masses, n)
+    x0 = rng.uniform(*s.positions, n)
+    magnitude = np.exp(rng.uniform(np.log(s.amplitudes[0]), np.log(s.amplitudes[1]), n))
+    amplitude = np.where(rng.uniform(size=n) < 0.5, -1.0, 1.0) * magnitude
+    amplitude = np.where(np.abs(x0 + amplitude) > ROUTE_LIMIT, -amplitude, amplitude)
+    inward = np.where(x0 > 0, -1.0, 1.0) * np.minimum(magnitude, (ROUTE_LIMIT + np.abs(x0))
+                                                      * (1 - 1e-9))
+    amplitude = np.where(np.abs(x0 + amplitude) > ROUTE_LIMIT, inward, amplitude)
+    is_step = rng.uniform(size=n) < s.step_fraction
+    return mass, x0, amplitude, is_step, step * n + np.arange(n)
+
+
+def validation_score(summaries):
+    """Lower is better (module docstring); `summaries` {shape: sweep summary}."""
+    return max(s["max_ess_m"] / 1e-4 + max(0.0, s["max_overshoot_pct"] - 1.0)
+               + 2.0 * (s["unstable_count"] + s["hunting_count"]) for s in summaries.values())
+
+
+def validate(config, kind, gains, params):
+    """Exact metrics of `gains` on the validation grid, per shape."""
+    from servopneu_jax.cli.sweep_commands import sweep_summary
+
+    v = config.validation
+    summaries = {}
+    for shape in v.shapes:
+        grid = scenario_grid(parse_values(v.masses, "masses"),
+                             parse_values(v.positions, "positions"),
+                             parse_values(v.amplitudes, "amplitudes"),
+                             ScenarioProfile(shape=shape, period=config.scenarios.dwell))
+        result = run_sweep(grid, kind, gains, params, seed=v.seed, progress=False)
+        summary = sweep_summary(result)
+        summaries[shape] = {key: summary[key] for key in (
+            "scenarios", "max_ess_m", "mean_ess_m", "max_overshoot_pct", "unstable_count",
+            "hunting_count", "nonfinite_count", "worst")}
+    return summaries
+
+
+def config_hash(config):
+    return hashlib.sha256(json.dumps(config.as_dict(), sort_keys=True).encode()).hexdigest()[:16]
+
+
+def _save_checkpoint(path, state):
+    saved = dict(state, theta=np.asarray(state["theta"]),
+                 opt_state=jax.tree_util.tree_map(np.asarray, state["opt_state"]))
+    payload = pickle.dumps(saved)
+
+    def write(temporary):
+        with open(temporary, "wb") as handle:
+            handle.write(payload)
+
+    atomic_write_bytes_via(path, write)
+
+
+def _load_checkpoint(path, digest):
+    try:
+        with open(path, "rb") as handle:
+            state = pickle.load(handle)
+    except (OSError, pickle.UnpicklingError, EOFError) as error:
+        raise InputError(f"{path}: cannot read the checkpoint ({error}); delete it to start "
+                         "afresh") from None
+    if state.get("config_hash") != digest:
+        raise InputError(f"{path} belongs to another configuration; delete it or use another "
+                         "--checkpoint")
+    return state
+
+
+def start_gains(config):
+    kind = config.tune.controller
+    if config.tune.start_gains:
+        file_kind, gains, _ = read_gains_json(config.tune.start_gains)
+        if file_kind != kind:
+            raise InputError(f"{config.tune.start_gains} holds {file_kind} gains, but [tune] "
+                             f"controller is {kind}")
+        return gains
+    return preset_gains(kind, config.tune.preset)
+
+
+def tune(config, out_path, checkpoint_path=None, params=None, progress=True, stop_after=None):
+    """Run (or resume) a tuning; writes the gains JSON to `out_path` and returns its document.
+
+    `stop_after`: leave after this many steps of this call (the checkpoint is written), as an
+    interruption would; used by the tests of resume.
+    """
+    params = thesis_params() if params is None else params
+    kind, t, o = config.tune.controller, config.tune, config.objective
+    names = tuned_names(config)
+    start = start_gains(config)
+    zero = [name for name in names if float(getattr(start, name)) == 0.0]
+    if zero:
+        raise InputError(f"tuned gains must start nonzero (log-parameterised): {zero}")
+    checkpoint_path = checkpoint_path or f"{out_path}.checkpoint"
+    digest = config_hash(config)
+    schedule = optax.warmup_cosine_decay_schedule(
+        0.0, t.learning_rate, max(t.warmup, 1), max(t.steps, t.warmup + 1), 0.1 * t.learning_rate)
+    optimiser = optax.chain(optax.clip_by_global_norm(t.clip), optax.adam(schedule))
+    lane_loss = make_lane_loss(kind, start, names, params, config.scenarios.dwell, o, t.seed)
+    batch = jax.jit(make_batch_gradient(lane_loss, o, t.lane_clip))
+
+    if os.path.exists(checkpoint_path):
+        state = _load_checkpoint(checkpoint_path, digest)
+        state["opt_state"] = jax.tree_util.tree_map(jnp.asarray, state["opt_state"])
+    else:
+        theta = jnp.zeros(len(names))
+        first = validate(config, kind, start, params)
+        state = {"config_hash": digest, "step": 0, "theta": np.zeros(len(names)),
+                 "opt_state": optimiser.init(theta), "history": [], "rejected": 0,
+                 "start_validation": first, "best": {"step": 0, "theta": np.zeros(len(names)),
+                                                     "score": validation_score(first),
+                                                     "validation": first},
+                 "stale": 0, "stopped": False}
+    bar = Progress(t.steps, f"tuning {kind} ({len(names)} gains)", unit="steps",
+                   enabled=progress)
+    began, done_here = time.perf_counter(), 0
+    while state["step"] < t.steps and not state["stopped"]:
+        step = state["step"]
+        fraction = step / max(t.steps - 1, 1)
+        temperature = o.ess_temperature_start * (o.ess_temperature_end
+                                                 / o.ess_temperature_start) ** fraction
+        scenarios = [jnp.asarray(a) for a in sample_batch(config, step)]
+        value, gradient, diagnostics = batch(jnp.asarray(state["theta"]), *scenarios,
+                                             temperature)
+        record = {"step": step, "objective": float(value),
+                  "finite_lanes": int(diagnostics["finite"].sum()),
+                  "clipped_lanes": int(diagnostics["clipped"]),
+                  "gradient_norm": float(jnp.linalg.norm(gradient))}
+        if math.isfinite(record["objective"]) and bool(jnp.all(jnp.isfinite(gradient))):
+            updates, opt_state = optimiser.update(gradient, state["opt_state"])
+            state["theta"] = np.asarray(optax.apply_updates(jnp.asarray(state["theta"]),
+                                                            updates))
+            state["opt_state"] = opt_state
+        else:
+            state["rejected"] += 1
+            record["rejected"] = True
+        state["step"] = step + 1
+        done_here += 1
+        last = state["step"] == t.steps
+        if state["step"] % t.validate_every == 0 or last:
+            gains = gains_from_theta(jnp.asarray(state["theta"]), names, start)
+            summaries = validate(config, kind, gains, params)
+            score = validation_score(summaries)
+            record["validation_score"] = score
+            record["validation"] = summaries
+            if score < state["best"]["score"]:
+                state["best"] = {"step": state["step"], "theta": np.array(state["theta"]),
+                                 "score": score, "validation": summaries}
+                state["stale"] = 0
+            else:
+                state["stale"] += 1
+                state["stopped"] = state["stale"] >= t.patience
+        state["history"].append(record)
+        bar.update(state["step"], f"J {record['objective']:.3g}"
+                   + (f", validation {record['validation_score']:.3g}"
+                      if "validation_score" in record else ""))
+        if state["step"] % t.checkpoint_every == 0 or "validation_score" in record or last:
+            _save_checkpoint(checkpoint_path, state)
+        if stop_after is not None and done_here >= stop_after:
+            _save_checkpoint(checkpoint_path, state)
+            return None
+    best = state["best"]
+    gains = gains_from_theta(jnp.asarray(best["theta"]), names, start)
+    document = {
+        "controller": kind, "gains": gains_to_dict(gains),
+        "tuning": {
+            "seed": t.seed, "config": config.as_dict(), "tuned": list(names),
+            "start_gains": gains_to_dict(start), "steps_done": state["step"],
+            "stopped_early": bool(state["stopped"]), "rejected_steps": state["rejected"],
+            "best_step": best["step"], "best_score": best["score"],
+            "validation": best["validation"], "start_validation": state["start_validation"],
+            "start_score": validation_score(state["start_validation"]),
+            "wall_s_this_run": time.perf_counter() - began,
+            "history": state["history"],
+        },
+    }
+    write_gains_json(out_path, kind, gains, {"tuning": document["tuning"]})
+    return document

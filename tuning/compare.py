@@ -1,0 +1,70 @@
+"""A tuning study's comparison: thesis gains, gradient-tuned gains and the random-search
+baseline at the same simulation budget, on the same held-out scenarios.
+
+    python tuning/compare.py tuning/universal
+
+Reads DIR/config.toml and DIR/gains.json (from `servopneu tune`), runs the random search with
+the gradient run's simulation count (DIR/baseline.json), evaluates all three with
+`servopneu evaluate`'s default held-out grid (S-curves and steps, noise seed 0: neither the
+training draws nor the validation grid) and writes DIR/results.md and DIR/evaluation.json.
+"""
+
+import json
+import pathlib
+import sys
+
+from servopneu_jax.cli.main import HELD_OUT_GRID
+from servopneu_jax.cli.sweep_commands import sweep_summary
+from servopneu_jax.control.presets import preset_gains
+from servopneu_jax.io.atomic import atomic_write_text
+from servopneu_jax.io.gains_json import read_gains_json, write_gains_json
+from servopneu_jax.scenarios import ScenarioProfile, parse_values, scenario_grid
+from servopneu_jax.sweep import run_sweep
+from servopneu_jax.tune.config import read_config
+from servopneu_jax.tune.random_search import random_search
+
+KEYS = ("scenarios", "max_ess_m", "mean_ess_m", "max_overshoot_pct", "unstable_count",
+        "hunting_count")
+
+
+def held_out(kind, gains, dwell):
+    masses, positions, amplitudes = (parse_values(v, n) for v, n in zip(
+        HELD_OUT_GRID, ("masses", "positions", "amplitudes")))
+    out = {}
+    for shape in ("scurve", "step"):
+        grid = scenario_grid(masses, positions, amplitudes, ScenarioProfile(shape, period=dwell))
+        summary = sweep_summary(run_sweep(grid, kind, gains, seed=0, progress=False))
+        out[shape] = {key: summary[key] for key in KEYS}
+    return out
+
+
+def main(folder):
+    folder = pathlib.Path(folder)
+    config = read_config(folder / "config.toml")
+    kind, tuned, document = read_gains_json(folder / "gains.json")
+    t = document["tuning"]
+    simulations = t["steps_done"] * config.tune.batch
+    baseline_gains, report = random_search(config, simulations)
+    write_gains_json(folder / "baseline.json", kind, baseline_gains, {"search": report})
+    rows = {
+        f"thesis ({config.tune.preset})": preset_gains(kind, config.tune.preset),
+        f"random search ({report['simulations']} simulations, {report['wall_s']:.0f} s)":
+            baseline_gains,
+        f"gradient, Adam ({simulations} simulations, {t['wall_s_this_run']:.0f} s)": tuned,
+    }
+    dwell = config.scenarios.dwell
+    evaluation = {name: held_out(kind, gains, dwell) for name, gains in rows.items()}
+    atomic_write_text(folder / "evaluation.json", json.dumps(evaluation, indent=2) + "\n")
+    lines = ["| gains | shape | scenarios | max e_ss mm | mean e_ss mm | max overshoot % | "
+             "unstable | hunting |", "|---|---|---|---|---|---|---|---|"]
+    for name, shapes in evaluation.items():
+        for shape, s in shapes.items():
+            lines.append(f"| {name} | {shape} | {s['scenarios']} | {1e3 * s['max_ess_m']:.3f} | "
+                         f"{1e3 * s['mean_ess_m']:.3f} | {s['max_overshoot_pct']:.1f} | "
+                         f"{s['unstable_count']} | {s['hunting_count']} |")
+    atomic_write_text(folder / "results.md", "\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])
