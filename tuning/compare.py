@@ -1,17 +1,18 @@
 """A tuning study's comparison: thesis gains, gradient-tuned gains and the random-search
 baseline at the same simulation budget, on the same held-out scenarios.
 
-    python tuning/compare.py tuning/universal
+    python tuning/compare.py tuning/universal [--masses L --positions L --amplitudes L
+                                               --shapes scurve,step]
 
 Reads DIR/config.toml and DIR/gains.json (from `servopneu tune`), runs the random search with
-the gradient run's simulation count (DIR/baseline.json), evaluates all three with
-`servopneu evaluate`'s default held-out grid (S-curves and steps, noise seed 0: neither the
+the gradient run's simulation count (DIR/baseline.json), evaluates all three on a held-out
+grid (default: `servopneu evaluate`'s, S-curves and steps, noise seed 0: neither the
 training draws nor the validation grid) and writes DIR/results.md and DIR/evaluation.json.
 """
 
+import argparse
 import json
 import pathlib
-import sys
 
 from servopneu_jax.cli.main import HELD_OUT_GRID
 from servopneu_jax.cli.sweep_commands import sweep_summary
@@ -27,19 +28,27 @@ KEYS = ("scenarios", "max_ess_m", "mean_ess_m", "max_overshoot_pct", "unstable_c
         "hunting_count")
 
 
-def held_out(kind, gains, dwell):
+def held_out(kind, gains, dwell, grid_lists, shapes):
     masses, positions, amplitudes = (parse_values(v, n) for v, n in zip(
-        HELD_OUT_GRID, ("masses", "positions", "amplitudes")))
+        grid_lists, ("masses", "positions", "amplitudes")))
     out = {}
-    for shape in ("scurve", "step"):
+    for shape in shapes:
         grid = scenario_grid(masses, positions, amplitudes, ScenarioProfile(shape, period=dwell))
         summary = sweep_summary(run_sweep(grid, kind, gains, seed=0, progress=False))
         out[shape] = {key: summary[key] for key in KEYS}
     return out
 
 
-def main(folder):
-    folder = pathlib.Path(folder)
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("folder")
+    parser.add_argument("--masses", default=HELD_OUT_GRID[0])
+    parser.add_argument("--positions", default=HELD_OUT_GRID[1])
+    parser.add_argument("--amplitudes", default=HELD_OUT_GRID[2])
+    parser.add_argument("--shapes", default="scurve,step")
+    options = parser.parse_args()
+    grid_lists = (options.masses, options.positions, options.amplitudes)
+    folder = pathlib.Path(options.folder)
     config = read_config(folder / "config.toml")
     kind, tuned, document = read_gains_json(folder / "gains.json")
     t = document["tuning"]
@@ -53,7 +62,8 @@ def main(folder):
         f"gradient, Adam ({simulations} simulations, {t['wall_s_this_run']:.0f} s)": tuned,
     }
     dwell = config.scenarios.dwell
-    evaluation = {name: held_out(kind, gains, dwell) for name, gains in rows.items()}
+    evaluation = {name: held_out(kind, gains, dwell, grid_lists, options.shapes.split(","))
+                  for name, gains in rows.items()}
     atomic_write_text(folder / "evaluation.json", json.dumps(evaluation, indent=2) + "\n")
     lines = ["| gains | shape | scenarios | max e_ss mm | mean e_ss mm | max overshoot % | "
              "unstable | hunting |", "|---|---|---|---|---|---|---|---|"]
@@ -62,9 +72,11 @@ def main(folder):
             lines.append(f"| {name} | {shape} | {s['scenarios']} | {1e3 * s['max_ess_m']:.3f} | "
                          f"{1e3 * s['mean_ess_m']:.3f} | {s['max_overshoot_pct']:.1f} | "
                          f"{s['unstable_count']} | {s['hunting_count']} |")
-    atomic_write_text(folder / "results.md", "\n".join(lines) + "\n")
+    grid = (f"held-out grid: masses {options.masses}, positions {options.positions}, "
+            f"amplitudes {options.amplitudes}, shapes {options.shapes}, noise seed 0")
+    atomic_write_text(folder / "results.md", grid + "\n\n" + "\n".join(lines) + "\n")
     print("\n".join(lines))
 
 
 if __name__ == "__main__":
-    main(sys.argv[1])
+    main()
