@@ -62,17 +62,22 @@ def _flatten(table, path, found, where):
         found[key] = (value, ".".join(where + [key]))
 
 
-def read_params_overrides(path):
-    """Read a parameter file: returns (overrides by key, friction_model or None), validated."""
+def read_toml_document(path, what="file"):
+    """The parsed TOML of `path`, or an InputError naming the file (`what` names its kind)."""
     try:
         with open(path, "rb") as handle:
-            document = tomllib.load(handle)
+            return tomllib.load(handle)
     except FileNotFoundError:
-        raise InputError(f"{path}: no such parameter file") from None
+        raise InputError(f"{path}: no such {what}") from None
     except tomllib.TOMLDecodeError as error:
         raise InputError(f"{path}: not valid TOML ({error})") from None
     except OSError as error:
         raise InputError(f"{path}: cannot read ({error.strerror})") from None
+
+
+def read_params_overrides(path):
+    """Read a parameter file: returns (overrides by key, friction_model or None), validated."""
+    document = read_toml_document(path, "parameter file")
     found = {}
     _flatten(document, path, found, [])
     friction_model = None

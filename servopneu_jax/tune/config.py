@@ -19,10 +19,10 @@
 
 import dataclasses
 import math
-import tomllib
 
 from servopneu_jax.control.presets import PRESETS, check_kind, gain_names
 from servopneu_jax.io.errors import InputError
+from servopneu_jax.io.params_toml import read_toml_document
 
 #: Gains that act through a hard switch (zero AD gradient): held at their start value unless
 #: named in `tuned` (the gradient-free baseline may still move them).
@@ -184,15 +184,7 @@ def check_config(config, path):
 
 def read_config(path):
     """The `TuneConfig` of a TOML file (InputError on any problem)."""
-    try:
-        with open(path, "rb") as handle:
-            document = tomllib.load(handle)
-    except FileNotFoundError:
-        raise InputError(f"{path}: no such file") from None
-    except tomllib.TOMLDecodeError as error:
-        raise InputError(f"{path}: not valid TOML ({error})") from None
-    except OSError as error:
-        raise InputError(f"{path}: cannot read ({error})") from None
+    document = read_toml_document(path, "tuning configuration")
     unknown = [name for name in document if name not in SECTIONS]
     if unknown:
         raise InputError(f"{path}: unknown section(s) {', '.join(unknown)} "
