@@ -158,8 +158,9 @@ def tune(config, out_path, checkpoint_path=None, params=None, progress=True, sto
                                                      "score": validation_score(first),
                                                      "validation": first},
                  "stale": 0, "stopped": False}
-    bar = Progress(t.steps, f"tuning {kind} ({len(names)} gains)", unit="steps",
-                   enabled=progress)
+    resumed_at = state["step"]
+    bar = Progress(t.steps - resumed_at, f"tuning {kind} ({len(names)} gains, from step "
+                                         f"{resumed_at})", unit="steps", enabled=progress)
     began, done_here = time.perf_counter(), 0
     while state["step"] < t.steps and not state["stopped"]:
         step = state["step"]
@@ -198,7 +199,7 @@ def tune(config, out_path, checkpoint_path=None, params=None, progress=True, sto
                 state["stale"] += 1
                 state["stopped"] = state["stale"] >= t.patience
         state["history"].append(record)
-        bar.update(state["step"], f"J {record['objective']:.3g}"
+        bar.update(state["step"] - resumed_at, f"J {record['objective']:.3g}"
                    + (f", validation {record['validation_score']:.3g}"
                       if "validation_score" in record else ""))
         if state["step"] % t.checkpoint_every == 0 or "validation_score" in record or last:
