@@ -11,27 +11,36 @@ gains), per lane:
 - FD: central differences of the same relaxed term, steps eps = 1e-3 and 1e-2 in log-gain;
 - exact: central differences (eps = 1e-2) of the exact max e_ss (`metrics.window_metrics`);
 repeated for noise seeds 0, 1, 2 and dwells 0.8, 1.5 and 3 s (the horizon after each move).
+`--sigma1 300` makes the relaxed plant's bristle mode damped (NUMERICS.md), the exact
+e_ss staying on the thesis's plant: does a smoothed plant give gradients that point where the
+true one goes?
 Printed: the share of lanes whose AD and FD signs agree, the median |AD - FD| / |FD|, and the
 spread of AD over the seeds (median over lanes of std / |mean|).
 """
 
 import argparse
 
+import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
 
 from servopneu_jax.plant.params import thesis_params
 from servopneu_jax.scenarios import ScenarioProfile
+from servopneu_jax.sensors.measurement import Sensors
 from servopneu_jax.sweep import scenario_lane
 from servopneu_jax.tune.config import read_config, tuned_names
 from servopneu_jax.tune.loop import sample_batch, start_gains
 from servopneu_jax.tune.objective import gains_from_theta, make_lane_loss
 
 
-def measure(config, lanes, dwell, seed, direction, temperature):
+def measure(config, lanes, dwell, seed, direction, temperature, sigma1=None, ideal=False):
     names, start, params = tuned_names(config), start_gains(config), thesis_params()
-    lane_loss = make_lane_loss("two-valve", start, names, params, dwell, config.objective, seed)
+    training = params if sigma1 is None else eqx.tree_at(
+        lambda p: p.friction.sigma1, params, jnp.asarray(sigma1))
+    sensors = Sensors(ideal=ideal)
+    lane_loss = make_lane_loss("two-valve", start, names, training, dwell, config.objective,
+                               seed, sensors=sensors)
     mass, x0, amplitude, _, index = (jnp.asarray(a[:lanes]) for a in sample_batch(config, 0))
     is_step = jnp.zeros(lanes, dtype=bool)
 
@@ -42,7 +51,7 @@ def measure(config, lanes, dwell, seed, direction, temperature):
     def exact(theta):
         gains = gains_from_theta(theta, names, start)
         lane = scenario_lane("two-valve", gains, params, ScenarioProfile("scurve", period=dwell),
-                             seed)
+                             seed, sensors=sensors)
         return jax.vmap(lane)(mass, x0, amplitude, index)["max_ess_m"]
 
     theta = jnp.zeros(len(names))
@@ -58,22 +67,32 @@ def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--lanes", type=int, default=24)
     parser.add_argument("--config", default="tuning/universal/config.toml")
+    parser.add_argument("--sigma1", type=float,
+                        help="LuGre micro-damping [N s/m] of the relaxed (AD, FD) plant only; "
+                             "the exact FD keeps the thesis's")
+    parser.add_argument("--dwells", default="0.8,1.5,3")
+    parser.add_argument("--ideal-sensors", action="store_true",
+                        help="exact position and pressures (no encoder, noise or filter), in "
+                             "the relaxed and the exact runs")
     options = parser.parse_args()
     config = read_config(options.config)
     names = tuned_names(config)
     direction = np.random.default_rng(7).standard_normal(len(names))
     direction = jnp.asarray(direction / np.linalg.norm(direction))
     temperature = config.objective.ess_temperature_end
+    smoothing = "" if options.sigma1 is None else f", relaxed plant with sigma1 = {options.sigma1:g}"
+    smoothing += ", ideal sensors" if options.ideal_sensors else ""
     print(f"{options.lanes} lanes, direction u over {', '.join(names)}; relaxed = ess terms at "
-          f"tau = {temperature:g} m; exact = max e_ss [m]")
+          f"tau = {temperature:g} m; exact = max e_ss [m]{smoothing}")
     print()
     print("| dwell s | seed | AD/FD(1e-3) sign agree | median rel. diff | AD/FD(1e-2) sign "
           "agree | median rel. diff | AD vs exact FD(1e-2) sign agree |")
     print("|---|---|---|---|---|---|---|")
-    for dwell in (0.8, 1.5, 3.0):
+    for dwell in (float(d) for d in options.dwells.split(",")):
         ads = []
         for seed in (0, 1, 2):
-            ad, fd, exact_fd = measure(config, options.lanes, dwell, seed, direction, temperature)
+            ad, fd, exact_fd = measure(config, options.lanes, dwell, seed, direction, temperature,
+                                       options.sigma1, options.ideal_sensors)
             ads.append(ad)
             cells = []
             for eps in (1e-3, 1e-2):

@@ -34,6 +34,7 @@ from servopneu_jax.control.presets import build_controller
 from servopneu_jax.plant.models import get_model
 from servopneu_jax.plant.params import with_mass
 from servopneu_jax.scenarios import ScenarioProfile
+from servopneu_jax.sensors.measurement import Sensors
 from servopneu_jax.sim.closed_loop import simulate_closed_loop
 
 SS_SAMPLES = 100  # the 0.1 s e_ss window of metrics.MetricSettings
@@ -86,7 +87,8 @@ def gains_from_theta(theta, names, start_gains):
                                 for field in start_gains.__dataclass_fields__})
 
 
-def make_lane_loss(kind, start_gains, names, params, dwell, objective, seed, model="full"):
+def make_lane_loss(kind, start_gains, names, params, dwell, objective, seed, model="full",
+                   sensors=Sensors()):
     """lane_loss(theta, mass, x0, amplitude, is_step, index, ess_temperature) -> (L, terms)."""
     controller = build_controller(kind)
     scurve = ScenarioProfile("scurve", period=dwell)
@@ -102,7 +104,8 @@ def make_lane_loss(kind, start_gains, names, params, dwell, objective, seed, mod
         x_ref = x0 + amplitude * unit
         v_ref = jnp.where(is_step, 0.0, amplitude * rate_s)
         result = simulate_closed_loop(plant, with_mass(params, mass), controller, gains, x_ref,
-                                      v_ref, jax.random.fold_in(base_key, index))
+                                      v_ref, jax.random.fold_in(base_key, index),
+                                      sensors=sensors)
         moves = ((x0 + amplitude, amplitude), (x0, -amplitude))
         return scenario_loss(result.states.x[1:], x_ref, result.u_A, result.u_B, windows,
                              moves, is_step, ess_temperature, objective)
