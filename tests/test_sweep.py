@@ -167,3 +167,20 @@ def test_bad_sweep_input_is_refused_without_output(tmp_path, run_cli, args, need
     status, _, err = run_cli("sweep", *args, "--out", str(out))
     assert status == 2 and needle in err, err
     assert "Traceback" not in err and not out.exists()
+
+
+def test_evaluate_reports_the_issue_keys_for_a_gains_file(tmp_path, run_cli):
+    from servopneu_jax.io.gains_json import write_gains_json
+
+    gains = tmp_path / "gains.json"
+    write_gains_json(gains, "two-valve", preset_gains("two-valve", "specific"))
+    status, out, err = run_cli("evaluate", "--gains", str(gains), "--masses", "4",
+                               "--positions", "0,0.1", "--amplitudes", "0.01", "--dwell", "0.8",
+                               "--json")
+    assert status == 0, err
+    summary = json.loads(out)
+    for key in ("max_ess_m", "max_overshoot_pct", "mean_ess_m", "unstable_count",
+                "hunting_count", "scenarios"):
+        assert key in summary
+    assert summary["scenarios"] == 2 and summary["controller"] == "two-valve"
+    assert 0 < summary["mean_ess_m"] <= summary["max_ess_m"] < 5e-3
