@@ -33,6 +33,7 @@ from servopneu_jax.plant.models import get_model
 from servopneu_jax.plant.params import thesis_params, with_mass
 from servopneu_jax.progress import Progress
 from servopneu_jax.routes import SAMPLE_TIME
+from servopneu_jax.scenarios import ScenarioProfile, parse_values, scenario_grid
 from servopneu_jax.sensors.kalman import KalmanEstimator
 from servopneu_jax.sensors.measurement import Sensors
 from servopneu_jax.sim.closed_loop import simulate_closed_loop
@@ -196,3 +197,45 @@ def run_sweep(grid, kind="two-valve", gains=None, params=None, *, seed=0, lanes_
                for name in SUMMARY_COLUMNS}
     return SweepResult(grid=grid, columns=columns, compile_s=compile_s, run_s=run_s,
                        devices=n_devices, processes=jax.process_count(), lanes_per_device=block)
+
+
+#: The keys of `sweep_summary` that are measurements of the controller (no timings), so a
+#: result document built from them is the same on every machine.
+METRIC_SUMMARY_KEYS = ("scenarios", "max_ess_m", "mean_ess_m", "max_overshoot_pct",
+                       "unstable_count", "hunting_count", "nonfinite_count", "mirrored_count",
+                       "worst")
+
+
+def sweep_summary(result):
+    """The summary of a `SweepResult` (SI): worst and mean e_ss, counts, timings."""
+    rows = result.rows()
+    worst = int(np.nanargmax(rows["max_ess_m"]))
+    simulated = len(result.grid) * result.grid.profile.duration
+    return {
+        "scenarios": len(result.grid),
+        "max_ess_m": float(rows["max_ess_m"][worst]),
+        "mean_ess_m": float(np.mean(rows["mean_ess_m"])),
+        "max_overshoot_pct": float(np.max(rows["max_overshoot_pct"])),
+        "unstable_count": int(np.sum(rows["unstable"])),
+        "hunting_count": int(np.sum(rows["hunting_count"] > 0)),
+        "nonfinite_count": int(np.sum(np.isfinite(rows["nonfinite_time_s"]))),
+        "mirrored_count": int(np.sum(rows["mirrored"])),
+        "worst": {"mass_kg": float(rows["mass_kg"][worst]), "x0_m": float(rows["x0_m"][worst]),
+                  "amplitude_m": float(rows["amplitude_m"][worst])},
+        "compile_s": result.compile_s, "run_s": result.run_s,
+        "sim_seconds_per_second": simulated / result.run_s,
+        "devices": result.devices, "processes": result.processes,
+    }
+
+
+def evaluate_gains(kind, gains, params, masses, positions, amplitudes, shapes, dwell, seed):
+    """Exact metrics of `gains` on the grid masses x positions x amplitudes (lists as in
+    `scenarios.parse_values`), one sweep per shape: {shape: METRIC_SUMMARY_KEYS}."""
+    lists = [parse_values(values, name) for values, name in
+             ((masses, "masses"), (positions, "positions"), (amplitudes, "amplitudes"))]
+    summaries = {}
+    for shape in shapes:
+        grid = scenario_grid(*lists, ScenarioProfile(shape=shape, period=dwell))
+        summary = sweep_summary(run_sweep(grid, kind, gains, params, seed=seed, progress=False))
+        summaries[shape] = {key: summary[key] for key in METRIC_SUMMARY_KEYS}
+    return summaries

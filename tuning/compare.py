@@ -15,29 +15,13 @@ import json
 import pathlib
 
 from servopneu_jax.cli.main import HELD_OUT_GRID
-from servopneu_jax.cli.sweep_commands import sweep_summary
 from servopneu_jax.control.presets import preset_gains
 from servopneu_jax.io.atomic import atomic_write_text
 from servopneu_jax.io.gains_json import read_gains_json, write_gains_json
-from servopneu_jax.scenarios import ScenarioProfile, parse_values, scenario_grid
-from servopneu_jax.sweep import run_sweep
+from servopneu_jax.plant.params import thesis_params
+from servopneu_jax.sweep import evaluate_gains
 from servopneu_jax.tune.config import read_config
 from servopneu_jax.tune.random_search import random_search
-
-KEYS = ("scenarios", "max_ess_m", "mean_ess_m", "max_overshoot_pct", "unstable_count",
-        "hunting_count")
-
-
-def held_out(kind, gains, dwell, grid_lists, shapes):
-    masses, positions, amplitudes = (parse_values(v, n) for v, n in zip(
-        grid_lists, ("masses", "positions", "amplitudes")))
-    out = {}
-    for shape in shapes:
-        grid = scenario_grid(masses, positions, amplitudes, ScenarioProfile(shape, period=dwell))
-        summary = sweep_summary(run_sweep(grid, kind, gains, seed=0, progress=False))
-        out[shape] = {key: summary[key] for key in KEYS}
-    return out
-
 
 def main():
     parser = argparse.ArgumentParser()
@@ -62,7 +46,8 @@ def main():
         f"gradient, Adam ({simulations} simulations, {t['wall_s_this_run']:.0f} s)": tuned,
     }
     dwell = config.scenarios.dwell
-    evaluation = {name: held_out(kind, gains, dwell, grid_lists, options.shapes.split(","))
+    evaluation = {name: evaluate_gains(kind, gains, thesis_params(), *grid_lists,
+                                       options.shapes.split(","), dwell, seed=0)
                   for name, gains in rows.items()}
     atomic_write_text(folder / "evaluation.json", json.dumps(evaluation, indent=2) + "\n")
     lines = ["| gains | shape | scenarios | max e_ss mm | mean e_ss mm | max overshoot % | "

@@ -2,7 +2,6 @@
 
 import os
 
-import numpy as np
 
 from servopneu_jax.io.errors import InputError
 from servopneu_jax.io.trace_csv import write_trace_csv
@@ -38,28 +37,6 @@ def start_distributed(args):
 def default_figure_path(out):
     root, _ = os.path.splitext(out)
     return f"{root}_ess.png"
-
-
-def sweep_summary(result):
-    """The JSON summary of a sweep (SI): worst and mean e_ss, counts, timings."""
-    rows = result.rows()
-    worst = int(np.nanargmax(rows["max_ess_m"]))
-    simulated = len(result.grid) * result.grid.profile.duration
-    return {
-        "scenarios": len(result.grid),
-        "max_ess_m": float(rows["max_ess_m"][worst]),
-        "mean_ess_m": float(np.mean(rows["mean_ess_m"])),
-        "max_overshoot_pct": float(np.max(rows["max_overshoot_pct"])),
-        "unstable_count": int(np.sum(rows["unstable"])),
-        "hunting_count": int(np.sum(rows["hunting_count"] > 0)),
-        "nonfinite_count": int(np.sum(np.isfinite(rows["nonfinite_time_s"]))),
-        "mirrored_count": int(np.sum(rows["mirrored"])),
-        "worst": {"mass_kg": float(rows["mass_kg"][worst]), "x0_m": float(rows["x0_m"][worst]),
-                  "amplitude_m": float(rows["amplitude_m"][worst])},
-        "compile_s": result.compile_s, "run_s": result.run_s,
-        "sim_seconds_per_second": simulated / result.run_s,
-        "devices": result.devices, "processes": result.processes,
-    }
 
 
 def sweep_from_args(args):
@@ -120,6 +97,7 @@ def run_sweep_command(args):
 
     from servopneu_jax.cli.main import print_json
     from servopneu_jax.plot.sweep_figures import ess_heatmaps
+    from servopneu_jax.sweep import sweep_summary
 
     figure = args.figure or default_figure_path(args.out)
     result, kind, described = sweep_from_args(args)
@@ -141,6 +119,7 @@ def run_evaluate_command(args):
     import jax
 
     from servopneu_jax.cli.main import print_json
+    from servopneu_jax.sweep import sweep_summary
 
     result, kind, described = sweep_from_args(args)
     if jax.process_index() != 0:

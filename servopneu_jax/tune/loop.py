@@ -38,8 +38,7 @@ from servopneu_jax.io.gains_json import read_gains_json, write_gains_json
 from servopneu_jax.plant.params import thesis_params
 from servopneu_jax.progress import Progress
 from servopneu_jax.routes import ROUTE_LIMIT
-from servopneu_jax.scenarios import ScenarioProfile, parse_values, scenario_grid
-from servopneu_jax.sweep import run_sweep
+from servopneu_jax.sweep import evaluate_gains
 from servopneu_jax.tune.config import tuned_names
 from servopneu_jax.tune.objective import gains_from_theta, make_batch_gradient, make_lane_loss
 
@@ -68,21 +67,9 @@ def validation_score(summaries):
 
 def validate(config, kind, gains, params):
     """Exact metrics of `gains` on the validation grid, per shape."""
-    from servopneu_jax.cli.sweep_commands import sweep_summary
-
     v = config.validation
-    summaries = {}
-    for shape in v.shapes:
-        grid = scenario_grid(parse_values(v.masses, "masses"),
-                             parse_values(v.positions, "positions"),
-                             parse_values(v.amplitudes, "amplitudes"),
-                             ScenarioProfile(shape=shape, period=config.scenarios.dwell))
-        result = run_sweep(grid, kind, gains, params, seed=v.seed, progress=False)
-        summary = sweep_summary(result)
-        summaries[shape] = {key: summary[key] for key in (
-            "scenarios", "max_ess_m", "mean_ess_m", "max_overshoot_pct", "unstable_count",
-            "hunting_count", "nonfinite_count", "worst")}
-    return summaries
+    return evaluate_gains(kind, gains, params, v.masses, v.positions, v.amplitudes, v.shapes,
+                          config.scenarios.dwell, v.seed)
 
 
 def config_hash(config):
