@@ -27,6 +27,7 @@ from servopneu_jax._precision import current_precision
 from servopneu_jax.control.presets import build_controller, preset_gains
 from servopneu_jax.plant.models import FullModel, plant_rates
 from servopneu_jax.plant.params import thesis_params, with_mass
+from servopneu_jax.routes import step_route
 from servopneu_jax.scenarios import ScenarioGrid, ScenarioProfile
 from servopneu_jax.sensors.kalman import KalmanEstimator
 from servopneu_jax.sensors.measurement import Sensors
@@ -116,11 +117,7 @@ def scipy_closed_loop(params, kind, gains, x_ref, v_ref, seed=0, rtol=1e-6):
 def conventional_throughput(duration=0.5, seed=0):
     """Simulated seconds per second of `scipy_closed_loop` on one scenario of the bench grid
     (4 kg, a 50 mm move at 0.1 s), and its largest position difference to the JAX loop."""
-    n = int(round(duration / 1e-3))
-    t = np.arange(n) * 1e-3
-    r = np.clip((t - 0.1) / 0.6, 0.0, 1.0)
-    x_ref = 0.05 * r**3 * (10 - 15 * r + 6 * r * r)
-    v_ref = np.where((t >= 0.1) & (r < 1.0), 0.05 * 30 * r**2 * (1 - r) ** 2 / 0.6, 0.0)
+    x_ref, v_ref = step_route(0.05, duration=duration, start=0.1, shape="scurve").sample()
     params, gains = with_mass(thesis_params(), 4.0), preset_gains("two-valve")
     scipy_closed_loop(params, "two-valve", gains, x_ref[:5], v_ref[:5], seed)  # compile
     started = time.perf_counter()
