@@ -38,7 +38,7 @@ from servopneu_jax.sim.closed_loop import (
     simulate_closed_loop,
 )
 from servopneu_jax.sim.reference import REFERENCE_ATOL, state_from_vector, state_vector
-from servopneu_jax.sweep import run_sweep
+from servopneu_jax.sweep import run_sweep, simulate_scenario
 
 
 def machine():
@@ -142,11 +142,9 @@ def gradient_cost(batch=64, duration=10.0, repeats=1):
 
     def loss(gains):
         def lane(mass, start, move, index):
-            x_ref, v_ref = start + move * unit, move * rate
-            result = simulate_closed_loop(FullModel(), with_mass(params, mass), controller,
-                                          gains, x_ref, v_ref,
-                                          jax.random.fold_in(jax.random.key(0), index))
-            return jnp.mean((result.states.x[1:] - x_ref) ** 2)
+            result = simulate_scenario(FullModel(), params, controller, gains, mass, start, move,
+                                       unit, rate, jax.random.fold_in(jax.random.key(0), index))
+            return jnp.mean((result.states.x[1:] - result.x_ref) ** 2)
 
         return jnp.mean(jax.vmap(lane)(masses, x0, amplitude, jnp.arange(batch)))
 

@@ -75,6 +75,15 @@ def scenario_summary(x, x_ref, u_A, u_B, nonfinite_sample, windows, settings=Met
     }
 
 
+def simulate_scenario(model, params, controller, gains, mass, x0, amplitude, unit, unit_rate,
+                      key, **options):
+    """The closed loop of one scenario (`scenarios.py`): x_ref = x0 + amplitude * unit,
+    v_ref = amplitude * unit_rate, the plant's moving mass set to `mass` [kg]; `options` go to
+    `simulate_closed_loop` (sensors, estimator, integrator). Returns the `ClosedLoopResult`."""
+    return simulate_closed_loop(model, with_mass(params, mass), controller, gains,
+                                x0 + amplitude * unit, amplitude * unit_rate, key, **options)
+
+
 def scenario_lane(kind, gains, params, profile, seed=0, model="full", sensors=Sensors(),
                   estimator=KalmanEstimator(), integrator=FixedStepIntegrator(),
                   settings=MetricSettings(), **controller_settings):
@@ -91,13 +100,10 @@ def scenario_lane(kind, gains, params, profile, seed=0, model="full", sensors=Se
     base_key = jax.random.key(seed)
 
     def lane(mass, x0, amplitude, index):
-        x_ref = x0 + amplitude * unit
-        v_ref = amplitude * unit_rate
-        result = simulate_closed_loop(
-            plant, with_mass(params, mass), controller, gains, x_ref, v_ref,
-            jax.random.fold_in(base_key, index), sensors=sensors, estimator=estimator,
-            integrator=integrator)
-        return scenario_summary(result.states.x[1:], x_ref, result.u_A, result.u_B,
+        result = simulate_scenario(plant, params, controller, gains, mass, x0, amplitude, unit,
+                                   unit_rate, jax.random.fold_in(base_key, index),
+                                   sensors=sensors, estimator=estimator, integrator=integrator)
+        return scenario_summary(result.states.x[1:], result.x_ref, result.u_A, result.u_B,
                                 result.nonfinite_sample, windows, settings)
 
     return lane
