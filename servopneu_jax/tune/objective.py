@@ -32,10 +32,9 @@ import jax.numpy as jnp
 
 from servopneu_jax.control.presets import build_controller
 from servopneu_jax.plant.models import get_model
-from servopneu_jax.plant.params import with_mass
 from servopneu_jax.scenarios import ScenarioProfile
 from servopneu_jax.sensors.measurement import Sensors
-from servopneu_jax.sim.closed_loop import simulate_closed_loop
+from servopneu_jax.sweep import simulate_scenario
 
 SS_SAMPLES = 100  # the 0.1 s e_ss window of metrics.MetricSettings
 
@@ -101,16 +100,34 @@ def make_lane_loss(kind, start_gains, names, params, dwell, objective, seed, mod
     def lane_loss(theta, mass, x0, amplitude, is_step, index, ess_temperature):
         gains = gains_from_theta(theta, names, start_gains)
         unit = jnp.where(is_step, unit_step, unit_s)
-        x_ref = x0 + amplitude * unit
-        v_ref = jnp.where(is_step, 0.0, amplitude * rate_s)
-        result = simulate_closed_loop(plant, with_mass(params, mass), controller, gains, x_ref,
-                                      v_ref, jax.random.fold_in(base_key, index),
-                                      sensors=sensors)
+        rate = jnp.where(is_step, 0.0, rate_s)  # a step's v_ref is 0 (routes.py)
+        result = simulate_scenario(plant, params, controller, gains, mass, x0, amplitude, unit,
+                                   rate, jax.random.fold_in(base_key, index), sensors=sensors)
         moves = ((x0 + amplitude, amplitude), (x0, -amplitude))
-        return scenario_loss(result.states.x[1:], x_ref, result.u_A, result.u_B, windows,
-                             moves, is_step, ess_temperature, objective)
+        return scenario_loss(result.states.x[1:], result.x_ref, result.u_A, result.u_B,
+                             windows, moves, is_step, ess_temperature, objective)
 
     return lane_loss
+
+
+def compressed_losses(losses, objective):
+    """(the scenario losses as the batch objective takes them, their derivative per L):
+    log(1 + L) with `log_losses` (scale-free: a 1e4 lane does not drown the rest), else L."""
+    if objective.log_losses:
+        return jnp.log1p(losses), 1.0 / (1.0 + losses)
+    return losses, jnp.ones_like(losses)
+
+
+def batch_objective(losses, finite, objective):
+    """(J, dJ/dL per lane) of (compressed) scenario `losses` over the `finite` lanes:
+    J = (1 - m) T logsumexp(L / T) + m mean(L) (module docstring)."""
+    count = jnp.maximum(jnp.sum(finite), 1)
+    T, m = objective.scenario_temperature, objective.mean_weight
+    logits = jnp.where(finite, losses / T, -jnp.inf)
+    value = ((1.0 - m) * T * jax.scipy.special.logsumexp(logits)
+             + m * jnp.sum(jnp.where(finite, losses, 0.0)) / count)
+    weights = (1.0 - m) * jax.nn.softmax(logits) + m * finite / count
+    return value, weights
 
 
 def make_batch_gradient(lane_loss, objective, lane_clip):
@@ -121,19 +138,11 @@ def make_batch_gradient(lane_loss, objective, lane_clip):
     def batch(theta, mass, x0, amplitude, is_step, index, ess_temperature):
         (losses, terms), grads = per_lane(theta, mass, x0, amplitude, is_step, index,
                                           ess_temperature)
-        if objective.log_losses:  # log(1 + L): scale-free, a 1e4 lane does not drown the rest
-            grads = grads / (1.0 + losses)[:, None]
-            losses = jnp.log1p(losses)
+        losses, slope = compressed_losses(losses, objective)
+        grads = grads * slope[:, None]
         finite = jnp.isfinite(losses) & jnp.all(jnp.isfinite(grads), axis=1)
-        count = jnp.maximum(jnp.sum(finite), 1)
-        safe_losses = jnp.where(finite, losses, 0.0)
         safe_grads = jnp.where(finite[:, None], grads, 0.0)
-        T, m = objective.scenario_temperature, objective.mean_weight
-        soft = jax.nn.softmax(jnp.where(finite, losses / T, -jnp.inf))
-        weights = (1.0 - m) * soft + m * finite / count
-        value = ((1.0 - m) * T * jax.scipy.special.logsumexp(jnp.where(finite, losses / T,
-                                                                         -jnp.inf))
-                 + m * jnp.sum(safe_losses) / count)
+        value, weights = batch_objective(losses, finite, objective)
         norms = jnp.linalg.norm(safe_grads, axis=1)
         median = jnp.nanmedian(jnp.where(finite, norms, jnp.nan))
         scale = jnp.minimum(1.0, lane_clip * median / jnp.maximum(norms, 1e-30))

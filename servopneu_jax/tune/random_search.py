@@ -1,5 +1,6 @@
 """The gradient-free baseline: a (1 + lambda) random search on the same log-gains, the same
-mini-batches and the same relaxed objective, at the same simulation budget as the gradient run.
+mini-batches and the same relaxed objective J (`objective.batch_objective` of the compressed
+scenario losses), at the same simulation budget as the gradient run.
 
 Generation k draws `population` candidates theta_best + sigma N(0, I) (sigma shrinks by 0.85
 after a generation without improvement, grows by 1.1 after one with), evaluates them and the
@@ -21,7 +22,12 @@ from servopneu_jax.plant.params import thesis_params
 from servopneu_jax.progress import Progress
 from servopneu_jax.tune.config import tuned_names
 from servopneu_jax.tune.loop import sample_batch, start_gains, validate, validation_score
-from servopneu_jax.tune.objective import gains_from_theta, make_lane_loss, soft_max
+from servopneu_jax.tune.objective import (
+    batch_objective,
+    compressed_losses,
+    gains_from_theta,
+    make_lane_loss,
+)
 
 
 def random_search(config, simulations, population=7, sigma=0.2, params=None, progress=True):
@@ -35,13 +41,10 @@ def random_search(config, simulations, population=7, sigma=0.2, params=None, pro
                         in_axes=(None, 0, 0, 0, 0, 0, None))
 
     def objective(theta, *batch):
-        losses = per_lane(theta, *batch)
+        losses, _ = compressed_losses(per_lane(theta, *batch), o)
         finite = jnp.isfinite(losses)
-        T, m = o.scenario_temperature, o.mean_weight
-        soft = soft_max(jnp.where(finite, losses, -jnp.inf), T)
-        mean = jnp.sum(jnp.where(finite, losses, 0.0)) / jnp.maximum(jnp.sum(finite), 1)
-        value = (1 - m) * soft + m * mean
-        return jnp.where(jnp.all(finite), value, jnp.inf)
+        value, _ = batch_objective(losses, finite, o)
+        return jnp.where(jnp.all(finite), value, jnp.inf)  # a candidate that fails loses
 
     candidates = jax.jit(jax.vmap(objective, in_axes=(0, None, None, None, None, None, None)))
     generations = max(1, simulations // ((population + 1) * t.batch))
