@@ -248,3 +248,9 @@ def run_bench(args):
     from servopneu_jax.cli.bench_command import run_bench_command
 
     return run_bench_command(args)
+
+
+def run_identify(args):
+    from servopneu_jax.cli.identify_command import run_identify_command
+
+    return run_identify_command(args)

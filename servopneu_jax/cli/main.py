@@ -137,6 +137,11 @@ def build_parser():
                       help="checkpoint to write and resume from (default OUT.checkpoint)")
     _add_params(tune)
 
+    identify = sub.add_parser("identify", help="fit friction or valve parameters to a recorded "
+                                               "trace (see identification/README.md)")
+    targets = identify.add_subparsers(dest="target", required=True, metavar="TARGET")
+    _add_friction_identification(targets)
+
     bench = sub.add_parser("bench", help="closed-loop throughput (simulated s per s), against "
                                          "SciPy, and the gradient's cost")
     bench.add_argument("--batch", type=int, default=64, help="scenarios in one batch")
@@ -152,6 +157,53 @@ def build_parser():
     bench.add_argument("--gradient-duration", type=float, default=10.0, metavar="S")
     bench.add_argument("--json", action="store_true", help="print JSON")
     return parser
+
+
+def _add_identification_common(parser):
+    parser.add_argument("--trace", required=True, metavar="CSV",
+                        help="recorded trace (t_s, x_m or x_mm, pressures or F_N, ...)")
+    parser.add_argument("--out", required=True, metavar="JSON", help="the fit's result file")
+    parser.add_argument("--report", metavar="DIR", help="also write DIR/report.md and figures")
+    parser.add_argument("--json", action="store_true", help="also print the result JSON")
+    parser.add_argument("--initial", metavar="JSON",
+                        help="initial guess: {name: value} or an earlier result file")
+    parser.add_argument("--window", type=float, metavar="S",
+                        help="shooting window length [s]")
+    parser.add_argument("--validation-every", type=int, default=4, metavar="N",
+                        help="hold out every N-th 1-s block for validation (0: none; default 4)")
+    parser.add_argument("--pressure-lowpass-hz", type=float, metavar="HZ",
+                        help="first-order low-pass the DAQ applied to the pressures (default: "
+                             "the trace's metadata pressure_lowpass_hz, else none)")
+    parser.add_argument("--max-relative-stderr", type=float, default=0.1, metavar="R",
+                        help="a parameter counts as identified up to this relative standard "
+                             "error (default 0.1)")
+    parser.add_argument("--max-steps", type=int, default=200,
+                        help="Levenberg-Marquardt steps per pass")
+    parser.add_argument("--substeps", type=int, default=10, help="integrator steps per sample")
+    _add_params(parser)
+
+
+def _add_friction_identification(targets):
+    friction = targets.add_parser(
+        "friction", help="friction (and mass, offset) of m a = F - F_friction - offset")
+    _add_identification_common(friction)
+    friction.set_defaults(window=0.01)
+    mass = friction.add_mutually_exclusive_group(required=True)
+    mass.add_argument("--mass", type=float, metavar="KG", help="the known moving mass [kg]")
+    mass.add_argument("--fit-mass", action="store_true", help="fit the moving mass")
+    friction.add_argument("--fit-offset", action="store_true",
+                          help="fit a constant force offset (on the friction side)")
+    friction.add_argument("--model", choices=("lugre", "stribeck", "coulomb-viscous"),
+                          default="lugre")
+    friction.add_argument("--init", choices=("inverse", "given"), default="inverse",
+                          help="static parameters from inverse-model least squares (default) "
+                               "or from the given guess (--initial / --params)")
+    friction.add_argument("--force-smoothing", type=int, default=3, metavar="N",
+                          help="zero-phase local quadratic smoothing of the driving force over "
+                               "+-N samples (0: none; default 3)")
+    friction.add_argument("--encoder-resolution", type=float, metavar="M",
+                          help="position quantum [m] (default: metadata encoder_resolution_m, "
+                               "else the smallest step in the trace)")
 
 
 #: The default held-out grid of `evaluate`: 2-8 kg, the whole usable stroke, 1-150 mm moves

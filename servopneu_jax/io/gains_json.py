@@ -5,25 +5,15 @@
 Other top-level keys (e.g. the tuning configuration and seed) are kept but not used here.
 """
 
-import json
-
 from servopneu_jax.control.presets import check_kind, gains_from_dict, gains_to_dict
-from servopneu_jax.io.atomic import atomic_write_text
 from servopneu_jax.io.errors import InputError
+from servopneu_jax.io.json_file import read_json_object, write_json
 
 
 def read_gains_json(path):
     """(controller kind, gains, whole document) from a gains JSON file."""
-    try:
-        with open(path) as handle:
-            document = json.load(handle)
-    except FileNotFoundError:
-        raise InputError(f"{path}: no such file") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise InputError(f"{path}: cannot read ({error})") from None
-    except json.JSONDecodeError as error:
-        raise InputError(f"{path}: not valid JSON (line {error.lineno}: {error.msg})") from None
-    if not isinstance(document, dict) or "controller" not in document or "gains" not in document:
+    document = read_json_object(path)
+    if "controller" not in document or "gains" not in document:
         raise InputError(f'{path}: a gains file is an object with "controller" and "gains"')
     kind = document["controller"]
     if not isinstance(kind, str):
@@ -42,4 +32,4 @@ def write_gains_json(path, kind, gains, extra=None):
     document = {"controller": check_kind(kind), "gains": gains_to_dict(gains)}
     for key, value in (extra or {}).items():
         document.setdefault(key, value)
-    atomic_write_text(path, json.dumps(document, indent=2) + "\n")
+    write_json(path, document)

@@ -58,6 +58,13 @@ def static_friction_force(v, friction, model):
     raise ValueError(f"unknown static friction model {model!r}; expected one of {FRICTION_MODELS}")
 
 
+def friction_force(v, z, friction):
+    """Friction force [N] of `friction.model`: LuGre (eq 2.9) or a static one (v != 0)."""
+    if friction.model == "lugre":
+        return lugre_force(v, z, friction)
+    return static_friction_force(v, friction, friction.model)
+
+
 def breakaway_force(friction, model):
     """Largest force [N] a static model holds at standstill: g(0), alpha0, or 0 (viscous)."""
     if model == "stribeck":

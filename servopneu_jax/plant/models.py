@@ -20,11 +20,8 @@ from servopneu_jax.plant.chambers import (
     polytropic_model_rates,
     polytropic_temperature,
 )
-from servopneu_jax.plant.friction import (
-    bristle_deflection_rate,
-    lugre_force,
-    static_friction_force,
-)
+from servopneu_jax.plant.friction import bristle_deflection_rate
+from servopneu_jax.plant.friction import friction_force as model_friction_force
 from servopneu_jax.plant.geometry import (
     chamber_volume_rates,
     chamber_volumes,
@@ -57,9 +54,7 @@ def pneumatic_force(p_A, p_B, params):
 
 def friction_force(v, z, params):
     """Friction force [N] of the selected model (LuGre eq 2.9, or a static one for v != 0)."""
-    if params.friction.model == "lugre":
-        return lugre_force(v, z, params.friction)
-    return static_friction_force(v, params.friction, params.friction.model)
+    return model_friction_force(v, z, params.friction)
 
 
 def chamber_flows(state, u_A, u_B, params):

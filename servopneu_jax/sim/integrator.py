@@ -24,21 +24,33 @@ import jax.numpy as jnp
 from servopneu_jax.plant.friction import (
     breakaway_force,
     exact_bristle_update,
+    friction_force,
     static_friction_force,
 )
 from servopneu_jax.plant.geometry import clamp_to_stroke
-from servopneu_jax.plant.models import PlantState, friction_force, pneumatic_force
+from servopneu_jax.plant.models import PlantState, pneumatic_force
 
 
-def _karnopp_velocity(v, driving_force, h, params):
+def _karnopp_velocity(v, driving_force, h, friction, m):
     """Velocity after one step for a static friction model, with Karnopp's stick rule."""
-    friction = params.friction
-    sliding = v + h * (driving_force - static_friction_force(v, friction, friction.model)) / params.m
+    sliding = v + h * (driving_force - static_friction_force(v, friction, friction.model)) / m
     limit = breakaway_force(friction, friction.model)
     excess = jnp.abs(driving_force) - limit
-    from_rest = jnp.where(excess > 0.0, h * jnp.sign(driving_force) * excess / params.m, 0.0)
+    from_rest = jnp.where(excess > 0.0, h * jnp.sign(driving_force) * excess / m, 0.0)
     crossed = v * sliding < 0.0
     return jnp.where(v == 0.0, from_rest, jnp.where(crossed, 0.0, sliding))
+
+
+def velocity_kick(v, v_eval, z, driving_force, tau, friction, m):
+    """Velocity [m/s] after a kick of tau [s]: m dv/dt = driving_force [N] - friction.
+
+    LuGre and viscous friction are evaluated at (v_eval, z); the static models apply
+    Karnopp's stick rule to the kicked velocity v. Shared by the plant integrator and the
+    identification's mechanics (`servopneu_jax.identify.mechanics`).
+    """
+    if friction.model in ("lugre", "viscous"):
+        return v + tau * (driving_force - friction_force(v_eval, z, friction)) / m
+    return _karnopp_velocity(v, driving_force, tau, friction, m)
 
 
 class FixedStepIntegrator(eqx.Module):
@@ -54,10 +66,7 @@ class FixedStepIntegrator(eqx.Module):
     def _kick(self, state, v, tau, F_ext, params):
         """Velocity v [m/s] after a kick of tau [s] with the forces evaluated at `state`."""
         driving_force = pneumatic_force(state.p_A, state.p_B, params) - F_ext
-        if params.friction.model in ("lugre", "viscous"):
-            friction = friction_force(state.v, state.z, params)
-            return v + tau * (driving_force - friction) / params.m
-        return _karnopp_velocity(v, driving_force, tau, params)
+        return velocity_kick(v, state.v, state.z, driving_force, tau, params.friction, params.m)
 
     def substep(self, model, state, u_A, u_B, F_ext, params):
         """One step of h = sample_time / substeps (see the module docstring)."""

@@ -1,0 +1,93 @@
+"""`servopneu identify friction|valve`: fit model parameters to a recorded trace."""
+
+import math
+import os
+import sys
+
+from servopneu_jax.io.errors import InputError
+from servopneu_jax.io.json_file import read_json_object, write_json
+
+
+def read_initial_guess(path, names):
+    """name -> value from a JSON file: a flat object, or a result file's "params"."""
+    document = read_json_object(path)
+    values = document["params"] if isinstance(document.get("params"), dict) else document
+    unknown = sorted(set(values) - set(names))
+    if unknown:
+        raise InputError(f"{path}: unknown parameter(s) {', '.join(unknown)} "
+                         f"(known: {', '.join(names)})")
+    for name, value in values.items():
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise InputError(f"{path}: {name} must be a finite number, got {value!r}")
+    return {name: float(value) for name, value in values.items()}
+
+
+def check_output_path(path):
+    if os.path.isdir(path):
+        raise InputError(f"--out {path} is a directory; give a file name")
+
+
+def _progress(label):
+    def report(stage, step, cost):
+        if step % 20 == 0:
+            print(f"  {label} pass {stage}, step {step}: cost {cost:.4g}", file=sys.stderr)
+    return report
+
+
+def print_friction_summary(document, out):
+    fit = document["fit"]
+    print(f"wrote {out}: {document['model']} friction from {document['trace']}")
+    for name, value in document["params"].items():
+        se = document["stderr"][name]
+        verdict = "identified" if document["identifiable"][name] else "NOT identified (held)"
+        spread = f" +- {se:.3g}" if se is not None else ""
+        print(f"  {name:7s} = {value:.6g}{spread} {document['units'][name]}  {verdict}")
+    line = f"  training NRMSE {fit['train_nrmse']:.4f} (r.m.s. {1e6 * fit['train_rms_m']:.3g} um)"
+    if "validation_nrmse" in fit:
+        line += (f", held-out NRMSE {fit['validation_nrmse']:.4f} "
+                 f"(r.m.s. {1e6 * fit['validation_rms_m']:.3g} um)")
+    print(line)
+
+
+def run_identify_friction(args):
+    from servopneu_jax.cli.commands import NumericalFailure
+    from servopneu_jax.cli.main import print_json
+    from servopneu_jax.identify.friction_fit import UNITS, FrictionSettings, fit_friction
+    from servopneu_jax.identify.friction_report import write_friction_report
+    from servopneu_jax.identify.traces import load_trace
+    from servopneu_jax.io.params_toml import load_params
+
+    check_output_path(args.out)
+    settings = FrictionSettings(
+        model=args.model, mass=args.mass, fit_mass=args.fit_mass, fit_offset=args.fit_offset,
+        window=args.window, validation_every=args.validation_every, substeps=args.substeps,
+        pressure_lowpass_hz=args.pressure_lowpass_hz, force_smoothing=args.force_smoothing,
+        encoder_resolution=args.encoder_resolution, init=args.init,
+        max_relative_stderr=args.max_relative_stderr, max_steps=args.max_steps)
+    if args.force_smoothing < 0 or args.force_smoothing > 50:
+        raise InputError(f"--force-smoothing must lie in 0..50 samples, got {args.force_smoothing}")
+    if args.max_steps < 1:
+        raise InputError(f"--max-steps must be at least 1, got {args.max_steps}")
+    params = load_params(args.params)
+    initial = read_initial_guess(args.initial, tuple(UNITS)) if args.initial else None
+    trace = load_trace(args.trace)
+    try:
+        fit = fit_friction(trace, params, settings, initial=initial,
+                           progress=_progress("friction"))
+    except (FloatingPointError, ArithmeticError) as error:
+        raise NumericalFailure(f"the fit failed: {error}") from None
+    document = fit.to_json(args.trace)
+    write_json(args.out, document)
+    if args.report:
+        write_friction_report(args.report, fit, document)
+    if args.json:
+        print_json(document)
+    else:
+        print_friction_summary(document, args.out)
+        if args.report:
+            print(f"  report: {os.path.join(args.report, 'report.md')}")
+    return 0
+
+
+def run_identify_command(args):
+    return run_identify_friction(args)

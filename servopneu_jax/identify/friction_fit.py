@@ -1,0 +1,518 @@
+"""Friction identification from a recorded trace: inverse-model guess, output-error refinement
+by multiple shooting, Gauss-Newton uncertainty and a verdict per parameter.
+
+The model is the mechanics of `servopneu_jax.identify.mechanics`, m a = F - F_friction -
+offset, with the friction of `servopneu_jax.plant.friction` (LuGre eqs 2.7-2.10, Stribeck, or
+Coulomb-viscous). The procedure:
+
+1. Initial guess by inverse-model least squares (`inverse_model_guess`): velocity and
+   acceleration from a local quadratic fit of the encoder position; on the sliding samples
+   (|v| > `sliding_speed`) the steady friction map F - m a - offset = sign(v) g(v) + sigma2 v is
+   linear in alpha0, alpha1, sigma2 (and m, offset when fitted) for a fixed v_s, which is
+   found on a logarithmic grid. The LuGre presliding parameters (sigma0, sigma1, v_c) are not
+   seen by a steady map: they start from the given guess (the plant's values by default).
+2. Output-error refinement: the trace is cut into shooting windows (`traces.shooting_windows`);
+   each training window is simulated from the measured state (smoothed position and velocity,
+   bristle deflection from the force balance, `initial_bristle`) and the residual is the
+   simulated minus the measured position at every sample. Levenberg-Marquardt in log space
+   (positivity by reparametrisation; the offset is linear), Jacobians by forward-mode AD.
+3. Uncertainty and verdicts (`verdicts`): Gauss-Newton standard errors, inflated for the
+   residuals' autocorrelation (`least_squares`). A parameter is identified when its relative
+   standard error is at most `max_relative_stderr` (10 % by default) and, for sigma0, when the
+   bristle deflection at breakaway, (alpha0 + alpha1) / sigma0, is at least the encoder
+   resolution (below it the position record cannot see the presliding spring, whatever a
+   local standard error says). Parameters judged unidentified are then held at their initial
+   guess and the others refitted, so that a wandering, unconstrained parameter cannot bend
+   the identified ones; the result says which were held and why.
+4. Fit quality on the held-out windows: NRMSE = |x_sim - x| / |x - x_window_start| pooled over
+   the windows (the error relative to the motion each restart had to predict) and the fit
+   index 100 (1 - NRMSE) %.
+"""
+
+import dataclasses
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from servopneu_jax.identify.least_squares import (
+    BlockArrowSystem,
+    gauss_newton_uncertainty,
+    levenberg_marquardt,
+)
+from servopneu_jax.identify.mechanics import simulate_window
+from servopneu_jax.identify.traces import (
+    driving_force,
+    estimate_resolution,
+    local_quadratic_fit,
+    metadata_float,
+    validation_mask,
+    window_length,
+    window_starts,
+)
+from servopneu_jax.io.errors import InputError
+from servopneu_jax.plant.friction import stribeck_level
+from servopneu_jax.plant.params import Friction
+
+#: friction parameters of each model (the names of the result JSON)
+MODEL_PARAMETERS = {
+    "lugre": ("alpha0", "alpha1", "v_s", "sigma0", "sigma1", "v_c", "sigma2"),
+    "stribeck": ("alpha0", "alpha1", "v_s", "sigma2"),
+    "coulomb-viscous": ("alpha0", "sigma2"),
+}
+#: parameters fitted on a linear scale (every other one is positive: fitted as a log)
+LINEAR_PARAMETERS = ("offset",)
+UNITS = {"alpha0": "N", "alpha1": "N", "v_s": "m/s", "sigma0": "N/m", "sigma1": "N s/m",
+         "v_c": "m/s", "sigma2": "N s/m", "mass": "kg", "offset": "N"}
+#: the logarithmic grid of the inverse model's Stribeck velocity [m/s]
+STRIBECK_GRID = np.geomspace(2e-4, 0.2, 61)
+
+
+@dataclasses.dataclass(frozen=True)
+class FrictionSettings:
+    """Options of a friction fit (the CLI's flags).
+
+    **Fields:** `model`; `mass` [kg], the known moving mass (None when fitted); `fit_mass`;
+    `fit_offset`; `window` [s] of each shooting window; `validation_every` (see
+    `traces.shooting_windows`); `substeps` of the mechanics per sample; `pressure_lowpass_hz`
+    (None: the trace's metadata, else none; 0: none); `encoder_resolution` [m] (None: the
+    metadata, else the smallest position step in the trace); `init` 'inverse' (step 1 of the
+    module docstring) or 'given' (start from the given guess); `sliding_speed` [m/s] of the
+    inverse model; `max_relative_stderr` of the verdict; `max_steps` of Levenberg-Marquardt.
+    """
+
+    model: str = "lugre"
+    mass: float | None = None
+    fit_mass: bool = False
+    fit_offset: bool = False
+    window: float = 0.01
+    validation_every: int = 4
+    validation_block: float = 1.0
+    substeps: int = 10
+    pressure_lowpass_hz: float | None = None
+    force_smoothing: int = 3
+    encoder_resolution: float | None = None
+    init: str = "inverse"
+    sliding_speed: float = 5e-4
+    max_relative_stderr: float = 0.1
+    max_steps: int = 200
+
+    def __post_init__(self):
+        if self.model not in MODEL_PARAMETERS:
+            raise InputError(f"unknown friction model {self.model!r}; expected one of "
+                             f"{', '.join(MODEL_PARAMETERS)}")
+        if self.fit_mass == (self.mass is not None):
+            raise InputError("give exactly one of --mass KG and --fit-mass")
+        if self.mass is not None and not (np.isfinite(self.mass) and self.mass > 0):
+            raise InputError(f"--mass must be a positive number of kg, got {self.mass}")
+        if self.init not in ("inverse", "given"):
+            raise InputError(f"--init must be 'inverse' or 'given', got {self.init!r}")
+        if not 1 <= self.substeps <= 100:
+            raise InputError(f"--substeps must lie in 1..100, got {self.substeps}")
+        if not 0 < self.max_relative_stderr <= 10:
+            raise InputError("--max-relative-stderr must lie in (0, 10]")
+
+    def fitted_names(self):
+        """The names fitted in the first pass, in the result's order."""
+        return MODEL_PARAMETERS[self.model] + (("mass",) if self.fit_mass else ()) + (
+            ("offset",) if self.fit_offset else ())
+
+
+def friction_from_values(values, model):
+    """A `Friction` for `model` from a name -> value mapping (absent LuGre terms: inert)."""
+    def get(name, inert):
+        return jnp.asarray(values.get(name, inert), dtype=float)
+
+    return Friction(alpha0=get("alpha0", 0.0), alpha1=get("alpha1", 0.0), v_s=get("v_s", 1.0),
+                    sigma0=get("sigma0", 1.0), sigma1=get("sigma1", 0.0), v_c=get("v_c", 1.0),
+                    sigma2=get("sigma2", 0.0), k_a=jnp.asarray(0.0), model=model)
+
+
+def initial_bristle(v0, a0, F0, friction, m, offset):
+    """Bristle deflection z0 [m] at a window's start, from the measured force balance.
+
+    sigma0 z + sigma2 v = F - m a - offset with dz/dt ~ 0, clipped to the sliding steady state
+    |z| <= g(v) / sigma0 (eq 2.7). Zero for the static models.
+    """
+    if friction.model != "lugre":
+        return jnp.zeros_like(v0)
+    bound = stribeck_level(v0, friction) / friction.sigma0
+    z = (F0 - m * a0 - offset - friction.sigma2 * v0) / friction.sigma0
+    return jnp.clip(z, -bound, bound)
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class ShootingData:
+    """The windows' measured samples: `x`, `force`, shape (windows, length + 1); the restart
+    state `x0`, `v0`, `a0`, `F0`, shape (windows,); `starts` (sample index of each window)."""
+
+    starts: np.ndarray
+    x: np.ndarray
+    force: np.ndarray
+    x0: np.ndarray
+    v0: np.ndarray
+    a0: np.ndarray
+    F0: np.ndarray
+
+
+def shooting_data(x, force, v, a, x_smooth, starts, length):
+    index = starts[:, None] + np.arange(length + 1)[None, :]
+    return ShootingData(starts=starts, x=x[index], force=force[index], x0=x_smooth[starts], v0=v[starts],
+                        a0=a[starts], F0=force[starts])
+
+
+#: positive parameters stay within this factor of their initial guess (either way)
+LOG_RANGE = 1e3
+
+
+class ParameterMap:
+    """theta <-> physical values: `free` names from theta, every other name held at `held`.
+
+    A positive parameter is value = scale exp(B tanh(theta / B)), B = ln(LOG_RANGE): a log
+    parametrisation near the guess (theta = ln(value / scale)) that keeps the value within a
+    factor 1000 of it, so that a parameter the data do not constrain cannot run off to 0 or
+    infinity (and make the model non-finite) before the verdict catches it. The offset is
+    value = scale theta.
+    """
+
+    def __init__(self, free, held, scales):
+        self.free, self.held, self.scales = tuple(free), dict(held), dict(scales)
+
+    def values(self, theta):
+        bound = np.log(LOG_RANGE)
+        values = {name: jnp.asarray(value, dtype=float) for name, value in self.held.items()}
+        for i, name in enumerate(self.free):
+            if name in LINEAR_PARAMETERS:
+                values[name] = self.scales[name] * theta[i]
+            else:
+                values[name] = self.scales[name] * jnp.exp(bound * jnp.tanh(theta[i] / bound))
+        return values
+
+    def theta(self, values):
+        bound = np.log(LOG_RANGE)
+
+        def one(name):
+            if name in LINEAR_PARAMETERS:
+                return values[name] / self.scales[name]
+            ratio = np.clip(np.log(values[name] / self.scales[name]) / bound, -0.999, 0.999)
+            return bound * np.arctanh(ratio)
+
+        return np.array([one(n) for n in self.free])
+
+    def physical_stderr(self, values, theta_stderr):
+        """First-order (delta-method) standard errors in physical units."""
+        bound, stderr = np.log(LOG_RANGE), {}
+        for name, s, t in zip(self.free, theta_stderr, self.theta(values)):
+            if name in LINEAR_PARAMETERS:
+                stderr[name] = float(self.scales[name] * s)
+            else:
+                slope = 1.0 - np.tanh(t / bound) ** 2  # d ln(value) / d theta
+                stderr[name] = float(abs(values[name]) * slope * s)
+        return stderr
+
+
+#: units of the per-window initial-state corrections (x0 [m], v0 [m/s]) in the fit vector
+STATE_UNITS = np.array([1e-6, 1e-3])
+
+
+def _window_positions(values, correction, x0, v0, a0, F0, force, model, sample_time, substeps):
+    """One window's simulated positions from its corrected initial state (x0, v0 + correction,
+    bristle from the force balance)."""
+    friction = friction_from_values(values, model)
+    m, offset = values["mass"], values.get("offset", jnp.asarray(0.0))
+    x0 = x0 + STATE_UNITS[0] * correction[0]
+    v0 = v0 + STATE_UNITS[1] * correction[1]
+    z0 = initial_bristle(v0, a0, F0, friction, m, offset)
+    return simulate_window(x0, v0, z0, force, friction, m, offset, sample_time, substeps)
+
+
+def simulate_windows(values, data, model, sample_time, substeps, corrections=None):
+    """Simulated positions [m], shape of `data.x`, every window restarted from its data (plus
+    `corrections` of its initial state, shape (windows, 2), in `STATE_UNITS`)."""
+    if corrections is None:
+        corrections = jnp.zeros((data.x.shape[0], 2))
+    run = jax.vmap(_window_positions, in_axes=(None, 0, 0, 0, 0, 0, 0, None, None, None))
+    return run(values, corrections, *(jnp.asarray(a) for a in (
+        data.x0, data.v0, data.a0, data.F0, data.force)), model, sample_time, substeps)
+
+
+def inverse_model_guess(v, a, force, use, model, mass, fit_mass, fit_offset, sliding_speed):
+    """Static parameters (and mass, offset) by linear least squares on the sliding samples."""
+    sliding = use & (np.abs(v) > sliding_speed)
+    if np.count_nonzero(sliding) < 50:
+        raise InputError(f"the trace slides (|v| > {1e3 * sliding_speed:g} mm/s) in only "
+                         f"{np.count_nonzero(sliding)} training samples: too little motion to "
+                         "identify friction")
+    v, a, y, s = v[sliding], a[sliding], force[sliding], np.sign(v[sliding])
+    if not fit_mass:
+        y = y - mass * a
+    base = [s, v] + ([a] if fit_mass else []) + ([np.ones_like(v)] if fit_offset else [])
+    names = ["alpha0", "sigma2"] + (["mass"] if fit_mass else []) + (
+        ["offset"] if fit_offset else [])
+    grid = STRIBECK_GRID if model != "coulomb-viscous" else [None]
+    best = None
+    for v_s in grid:
+        columns = base + ([s * np.exp(-np.square(v / v_s))] if v_s is not None else [])
+        design = np.stack(columns, axis=1)
+        coefficients, *_ = np.linalg.lstsq(design, y, rcond=None)
+        rss = float(np.sum(np.square(design @ coefficients - y)))
+        if best is None or rss < best[0]:
+            best = (rss, coefficients, v_s)
+    _, coefficients, v_s = best
+    guess = dict(zip(names, coefficients))
+    if v_s is not None:
+        guess["alpha1"], guess["v_s"] = coefficients[-1], v_s
+    for name in ("alpha0", "alpha1", "sigma2", "mass"):  # a positive start for the log fit
+        if name in guess and not guess[name] > 0:
+            guess[name] = 1e-3 * max(abs(guess.get("alpha0", 1.0)), 1.0)
+    return {k: float(v) for k, v in guess.items()}
+
+
+def fit_nrmse(simulated, data):
+    """(NRMSE, r.m.s. error [m]) of simulated against measured windows (module docstring)."""
+    error = np.asarray(simulated) - data.x
+    motion = data.x - data.x[:, :1]
+    rms = float(np.sqrt(np.mean(np.square(error[:, 1:]))))
+    norm = float(np.linalg.norm(motion))
+    return (float(np.linalg.norm(error)) / norm if norm > 0 else float("inf")), rms
+
+
+def verdicts(values, stderr, free, settings, resolution, scales):
+    """identifiable (bool) and a reason per free parameter (module docstring, step 3)."""
+    identifiable, reasons = {}, {}
+    for name in free:
+        relative = stderr[name] / abs(values[name]) if values[name] != 0 else np.inf
+        ok = bool(np.isfinite(relative) and relative <= settings.max_relative_stderr)
+        reason = (f"relative standard error {100 * relative:.3g} % "
+                  f"({'within' if ok else 'above'} {100 * settings.max_relative_stderr:g} %)")
+        if name not in LINEAR_PARAMETERS and abs(np.log(values[name] / scales[name])) > (
+                0.99 * np.log(LOG_RANGE)):
+            ok = False
+            reason = (f"it ran to the edge of its range (a factor {LOG_RANGE:g} from the "
+                      "initial guess): the data do not constrain it")
+        if name == "sigma0" and resolution > 0:
+            deflection = (values["alpha0"] + values["alpha1"]) / values["sigma0"]
+            if deflection < resolution:
+                ok = False
+                reason = (f"the bristle deflection at breakaway, (alpha0 + alpha1) / sigma0 = "
+                          f"{1e6 * deflection:.3g} um, is below the encoder resolution "
+                          f"{1e6 * resolution:.3g} um: the position record cannot see it")
+        identifiable[name], reasons[name] = ok, reason
+    return identifiable, reasons
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class FrictionFit:
+    """The result: `values` (every parameter the model uses), `free` (fitted in the final pass),
+    `held` (name -> reason, unidentified and held at the initial guess), `stderr`,
+    `identifiable`, `reasons`, `correlation` (free x free), `fit` (NRMSE etc.), `initial`
+    (the guess), `settings`, `details` (iterations, timings, residual statistics), the
+    measured and simulated windows (`train`, `validation`, `simulated_*`) and the trace's
+    preprocessed `samples` (t, v, a, force, held_out), for the report."""
+
+    values: dict
+    free: tuple
+    held: dict
+    stderr: dict
+    identifiable: dict
+    reasons: dict
+    correlation: np.ndarray
+    fit: dict
+    initial: dict
+    settings: FrictionSettings
+    details: dict
+    train: ShootingData
+    validation: ShootingData | None
+    simulated_train: np.ndarray
+    simulated_validation: np.ndarray | None
+    samples: dict
+
+    def to_json(self, trace_path):
+        """The result JSON (keys of issue 6): params, stderr, identifiable, fit, and context."""
+        names = self.settings.fitted_names()
+        return {
+            "model": self.settings.model,
+            "trace": str(trace_path),
+            "params": {n: self.values[n] for n in names},
+            "stderr": {n: self.stderr.get(n) for n in names},
+            "identifiable": {n: self.identifiable[n] for n in names},
+            "reasons": {n: self.reasons[n] for n in names},
+            "held": self.held,
+            "fixed": {} if self.settings.fit_mass else {"mass": self.settings.mass},
+            "correlation": {"names": list(self.free),
+                            "matrix": np.round(self.correlation, 4).tolist()},
+            "fit": self.fit,
+            "initial": {n: self.initial[n] for n in names},
+            "units": {n: UNITS[n] for n in names},
+            "settings": dataclasses.asdict(self.settings),
+            "details": self.details,
+        }
+
+
+def fit_windows(mapping, start, data, settings, sample_time, progress=None):
+    """Levenberg-Marquardt over `mapping.free` and each window's initial (x0, v0) correction.
+
+    The per-window states are the multiple-shooting unknowns: each enters one window only, so
+    the Jacobian is block-arrow shaped (`least_squares.BlockArrowSystem`); it is computed
+    window by window (`vmap` of `jacfwd`, p + 2 tangents each). With no free parameters this
+    fits the windows' states alone (the validation's predictions).
+
+    **Returns:** (values, `LeastSquaresResult`, corrections (windows, 2), `Uncertainty`).
+    """
+    p, windows = len(mapping.free), data.x.shape[0]
+    measured = jnp.asarray(data.x[:, 1:])
+    inputs = tuple(jnp.asarray(a) for a in (data.x0, data.v0, data.a0, data.F0, data.force))
+    axes = (None, 0, 0, 0, 0, 0, 0, 0)
+
+    def window_residual(theta, correction, x_meas, *window):
+        positions = _window_positions(mapping.values(theta), correction, *window,
+                                      settings.model, sample_time, settings.substeps)
+        return positions[1:] - x_meas
+
+    def residuals(vector):
+        theta, corrections = vector[:p], vector[p:].reshape(windows, 2)
+        return jax.vmap(window_residual, in_axes=axes)(theta, corrections, measured, *inputs)
+
+    blocks = jax.jit(jax.vmap(
+        jax.jacfwd(lambda *a: (window_residual(*a),) * 2, argnums=(0, 1), has_aux=True),
+        in_axes=axes))
+
+    def linearise(vector):
+        theta, corrections = vector[:p], vector[p:].reshape(windows, 2)
+        (J_global, J_local), r = blocks(jnp.asarray(theta), jnp.asarray(corrections),
+                                        measured, *inputs)
+        return BlockArrowSystem(np.asarray(J_global), np.asarray(J_local), np.asarray(r))
+
+    vector0 = np.concatenate([mapping.theta(start), np.zeros(2 * windows)])
+    solution = levenberg_marquardt(residuals, vector0, linearise, settings.max_steps,
+                                   progress=progress)
+    values = {k: float(v) for k, v in mapping.values(jnp.asarray(solution.theta[:p])).items()}
+    corrections = solution.theta[p:].reshape(windows, 2)
+    return values, solution, corrections, gauss_newton_uncertainty(solution.system)
+
+
+def _pass_summary(free, solution):
+    return {"free": list(free), "steps": solution.steps, "converged": solution.converged,
+            "cost": solution.cost, "seconds": round(solution.seconds, 2)}
+
+
+def check_trace_for_friction(trace, params):
+    """Refuse what the mechanics model cannot fit: a pneumatic trace that reaches an end stop."""
+    if trace.p_A is not None:
+        half = 0.5 * float(params.geometry.l)
+        if np.max(np.abs(trace.x)) >= half - 1e-4:
+            raise InputError(f"{trace.path}: the position reaches an end stop (|x| >= "
+                             f"{half - 1e-4:g} m); cut the trace before the stop")
+
+
+def fit_friction(trace, params, settings, initial=None, progress=None):
+    """Identify the friction (and mass, offset) from a `RecordedTrace`; returns `FrictionFit`.
+
+    **Arguments:** `trace`; `params` (`PlantParams`: the geometry for pressure traces, and the
+    default initial guess of the friction parameters); `settings` (`FrictionSettings`);
+    `initial` name -> value overriding the guess; `progress(pass, step, cost)`.
+    """
+    check_trace_for_friction(trace, params)
+    T = trace.sample_time
+    lowpass = settings.pressure_lowpass_hz
+    if lowpass is None:
+        lowpass = metadata_float(trace, "pressure_lowpass_hz", 0.0, low=0.0, high=1e5)
+    resolution = settings.encoder_resolution
+    if resolution is None:
+        resolution = metadata_float(trace, "encoder_resolution_m", None, low=0.0, high=1.0)
+        if resolution is None:
+            resolution = estimate_resolution(trace.x)
+    force = driving_force(trace, params, lowpass)
+    if settings.force_smoothing:
+        force = local_quadratic_fit(force, T, settings.force_smoothing)[0]
+    smooth, v, a = local_quadratic_fit(trace.x, T)
+    held_out = validation_mask(len(trace), T, settings.validation_block,
+                               settings.validation_every)
+    length = window_length(settings.window, T)
+
+    def windows_of(in_set):
+        starts = window_starts(in_set, length)
+        return shooting_data(trace.x, force, v, a, smooth, starts, length) if starts.size else None
+
+    train, validation = windows_of(~held_out), windows_of(held_out)
+    if train is None or train.x.shape[0] < 10:
+        raise InputError(f"{trace.path}: fewer than 10 training windows of {settings.window:g} s; "
+                         "use a longer trace or a shorter --window")
+
+    guess = {n: float(getattr(params.friction, n)) for n in MODEL_PARAMETERS[settings.model]}
+    guess["mass"] = settings.mass if settings.mass is not None else float(params.m)
+    guess["offset"] = 0.0
+    guess.update(initial or {})
+    if settings.init == "inverse":
+        guess.update(inverse_model_guess(v, a, force, ~held_out, settings.model, guess["mass"],
+                                         settings.fit_mass, settings.fit_offset,
+                                         settings.sliding_speed))
+    if not settings.fit_offset:
+        guess["offset"] = 0.0
+    for name in settings.fitted_names():
+        if name not in LINEAR_PARAMETERS and not (np.isfinite(guess[name]) and guess[name] > 0):
+            raise InputError(f"the initial guess of {name} must be positive, got {guess[name]}")
+    scales = {n: (abs(guess[n]) if n not in LINEAR_PARAMETERS else 1.0)
+              for n in settings.fitted_names()}
+    fixed = {"mass": guess["mass"]} if not settings.fit_mass else {}
+    if not settings.fit_offset:
+        fixed["offset"] = 0.0
+
+    def report(stage):
+        return None if progress is None else (lambda step, cost: progress(stage, step, cost))
+
+    free = settings.fitted_names()
+    mapping = ParameterMap(free, fixed, scales)
+    values, solution, corrections, uncertainty = fit_windows(mapping, guess, train, settings, T,
+                                                             report(1))
+    stderr = mapping.physical_stderr(values, uncertainty.stderr)
+    identifiable, reasons = verdicts(values, stderr, free, settings, resolution, scales)
+    passes = [_pass_summary(free, solution)]
+    held = {}
+    kept = tuple(n for n in free if identifiable[n])
+    if kept and len(kept) < len(free):
+        held = {n: f"held at the initial guess {guess[n]:.6g}: in the free fit, {reasons[n]}"
+                for n in free if not identifiable[n]}
+        first = {n: (values[n], stderr[n]) for n in held}
+        mapping = ParameterMap(kept, dict(fixed, **{n: guess[n] for n in held}), scales)
+        values, solution, corrections, uncertainty = fit_windows(mapping, values, train,
+                                                                 settings, T, report(2))
+        stderr = mapping.physical_stderr(values, uncertainty.stderr)
+        identifiable, reasons = verdicts(values, stderr, kept, settings, resolution, scales)
+        for n in held:
+            identifiable[n], reasons[n], stderr[n] = False, held[n], None
+        passes.append(dict(_pass_summary(kept, solution),
+                           free_fit_value_and_stderr_of_held=first))
+        free = kept
+    simulated_train = np.asarray(simulate_windows(values, train, settings.model, T,
+                                                  settings.substeps, jnp.asarray(corrections)))
+    fit = {}
+    fit["train_nrmse"], fit["train_rms_m"] = fit_nrmse(simulated_train, train)
+    simulated_validation = None
+    if validation is not None:
+        states_only = ParameterMap((), values, {})
+        _, checked, states, _ = fit_windows(states_only, values, validation, settings, T)
+        simulated_validation = np.asarray(simulate_windows(
+            values, validation, settings.model, T, settings.substeps, jnp.asarray(states)))
+        fit["validation_nrmse"], fit["validation_rms_m"] = fit_nrmse(simulated_validation,
+                                                                     validation)
+        passes.append(dict(_pass_summary((), checked), role="validation: window states only"))
+    for key in ("train", "validation"):
+        if f"{key}_nrmse" in fit:
+            fit[f"{key}_fit_pct"] = 100.0 * (1.0 - fit[f"{key}_nrmse"])
+    details = {
+        "passes": passes, "windows_train": int(train.x.shape[0]),
+        "windows_validation": 0 if validation is None else int(validation.x.shape[0]),
+        "window_samples": length, "sample_time_s": T,
+        "encoder_resolution_m": resolution, "pressure_lowpass_hz": lowpass,
+        "residual_rho": uncertainty.rho, "stderr_inflation": uncertainty.inflation,
+        "residual_rms_m": float(np.sqrt(uncertainty.s2)),
+    }
+    return FrictionFit(values=values, free=free, held=held, stderr=stderr,
+                       identifiable=identifiable, reasons=reasons,
+                       correlation=uncertainty.correlation, fit=fit, initial=guess,
+                       settings=settings, details=details, train=train, validation=validation,
+                       simulated_train=simulated_train,
+                       simulated_validation=simulated_validation,
+                       samples={"t": trace.t, "v": v, "a": a, "force": force,
+                                "held_out": held_out})

@@ -1,0 +1,112 @@
+"""The Markdown report of a friction fit, with its figures (`servopneu identify friction --report`)."""
+
+import os
+
+import numpy as np
+
+from servopneu_jax.identify.friction_fit import UNITS, friction_from_values
+from servopneu_jax.io.atomic import atomic_write_text
+from servopneu_jax.plant.friction import static_friction_force
+from servopneu_jax.plot.identification_figures import friction_map_figure, residual_figure
+
+
+def steady_friction(values, model):
+    """v -> steady-state friction force [N] (LuGre's sliding steady state is Stribeck's)."""
+    static = "coulomb-viscous" if model == "coulomb-viscous" else "stribeck"
+    friction = friction_from_values(values, model)
+    return lambda v: np.asarray(static_friction_force(np.asarray(v), friction, static))
+
+
+def _number(value):
+    return "-" if value is None else f"{value:.5g}"
+
+
+def parameter_table(document):
+    lines = ["| parameter | value | unit | std. error | rel. | identified | initial guess | verdict |",
+             "|---|---|---|---|---|---|---|---|"]
+    for name, value in document["params"].items():
+        se = document["stderr"][name]
+        relative = "-" if se is None or value == 0 else f"{100 * se / abs(value):.3g} %"
+        identified = "yes" if document["identifiable"][name] else "**no**"
+        lines.append(f"| {name} | {_number(value)} | {UNITS[name]} | {_number(se)} | {relative} "
+                     f"| {identified} | {_number(document['initial'][name])} "
+                     f"| {document['reasons'][name]} |")
+    return "\n".join(lines)
+
+
+def correlation_lines(document, threshold=0.9):
+    names = document["correlation"]["names"]
+    matrix = np.asarray(document["correlation"]["matrix"])
+    pairs = [(names[i], names[j], matrix[i, j]) for i in range(len(names))
+             for j in range(i + 1, len(names)) if abs(matrix[i, j]) >= threshold]
+    if not pairs:
+        return [f"No pair of identified parameters is correlated beyond |r| = {threshold}."]
+    return [f"- {a} / {b}: r = {r:+.3f}" for a, b, r in pairs]
+
+
+def write_friction_report(out_dir, fit, document):
+    """Write `out_dir/report.md`, `residuals.png` and `friction_map.png`."""
+    os.makedirs(out_dir, exist_ok=True)
+    details, settings = document["details"], document["settings"]
+    residual_figure(os.path.join(out_dir, "residuals.png"), fit,
+                    details["encoder_resolution_m"])
+    friction_map_figure(os.path.join(out_dir, "friction_map.png"), fit,
+                        steady_friction(fit.values, fit.settings.model),
+                        steady_friction(fit.initial, fit.settings.model))
+    f = document["fit"]
+    fit_lines = [f"- training windows: {details['windows_train']}, NRMSE {f['train_nrmse']:.4f} "
+                 f"(fit {f['train_fit_pct']:.2f} %), r.m.s. {1e6 * f['train_rms_m']:.3g} um"]
+    if "validation_nrmse" in f:
+        fit_lines.append(f"- held-out windows: {details['windows_validation']}, NRMSE "
+                         f"{f['validation_nrmse']:.4f} (fit {f['validation_fit_pct']:.2f} %), "
+                         f"r.m.s. {1e6 * f['validation_rms_m']:.3g} um")
+    passes = [f"- pass {i + 1}: free {', '.join(p['free']) or '(window states only)'}; "
+              f"{p['steps']} steps, {'converged' if p['converged'] else 'NOT converged'}, "
+              f"cost {p['cost']:.4g}, {p['seconds']} s" for i, p in enumerate(details["passes"])]
+    fixed = ", ".join(f"{k} = {v:g}" for k, v in document["fixed"].items()) or "none"
+    text = "\n".join([
+        f"# Friction identification: {document['model']}",
+        "",
+        f"Trace `{document['trace']}`; {details['windows_train']} training and "
+        f"{details['windows_validation']} held-out shooting windows of "
+        f"{details['window_samples']} samples of {details['sample_time_s']:g} s; encoder "
+        f"resolution {1e6 * details['encoder_resolution_m']:.3g} um; pressure low-pass undone: "
+        f"{details['pressure_lowpass_hz'] or 'none'} Hz; force smoothing +-"
+        f"{settings['force_smoothing']} samples. Held known: {fixed}.",
+        "",
+        "## Parameters",
+        "",
+        parameter_table(document),
+        "",
+        f"A parameter is identified when its relative standard error is at most "
+        f"{100 * settings['max_relative_stderr']:g} % (and, for sigma0, when the bristle "
+        "deflection at breakaway exceeds the encoder resolution). Unidentified parameters are "
+        "held at their initial guess and the others refitted: their value is the guess, not "
+        "a measurement. Standard errors are Gauss-Newton ones, inflated for the residuals' "
+        f"autocorrelation (lag-1 rho = {details['residual_rho']:.3f}, variance x "
+        f"{details['stderr_inflation']:.3g}); they cover the noise, not a model that is wrong.",
+        "",
+        "## Correlations",
+        "",
+        *correlation_lines(document),
+        "",
+        "## Fit",
+        "",
+        "NRMSE = |x_sim - x| / |x - x_start| pooled over the windows (the error relative to the "
+        "motion each window had to predict from its start); fit = 100 (1 - NRMSE) %. Held-out "
+        "windows are predicted with the identified parameters fixed, only their initial states "
+        "estimated.",
+        "",
+        *fit_lines,
+        f"- residual r.m.s. {1e6 * details['residual_rms_m']:.3g} um",
+        "",
+        "## Optimisation",
+        "",
+        *passes,
+        "",
+        "![residuals](residuals.png)",
+        "",
+        "![friction map](friction_map.png)",
+        "",
+    ])
+    atomic_write_text(os.path.join(out_dir, "report.md"), text)

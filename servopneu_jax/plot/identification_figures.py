@@ -1,0 +1,65 @@
+"""Figures of a friction identification: residuals, and the identified friction map."""
+
+import numpy as np
+
+from servopneu_jax.plot.figures import _save, plt
+
+
+def _residual_samples(data, simulated, sample_time):
+    """(time [s], residual [m]) of every window sample after its start."""
+    times = (data.starts[:, None] + np.arange(1, data.x.shape[1])[None, :]) * sample_time
+    return times.ravel(), (np.asarray(simulated) - data.x)[:, 1:].ravel()
+
+
+def residual_figure(path, fit, resolution):
+    """Residual (simulated - measured position) over time, against velocity, and its histogram,
+    for the training and the held-out windows; the encoder's +-q/2 is marked."""
+    T = fit.details["sample_time_s"]
+    samples = fit.samples
+    figure, axes = plt.subplots(1, 3, figsize=(13, 3.8), layout="constrained")
+    sets = [("training", fit.train, fit.simulated_train, "C0")]
+    if fit.validation is not None:
+        sets.append(("validation", fit.validation, fit.simulated_validation, "C3"))
+    for label, data, simulated, colour in sets:
+        t, r = _residual_samples(data, simulated, T)
+        index = np.clip(np.round((t - samples["t"][0]) / T).astype(int), 0, len(samples["v"]) - 1)
+        axes[0].plot(t, 1e6 * r, ".", ms=1, color=colour, label=label)
+        axes[1].plot(1e3 * samples["v"][index], 1e6 * r, ".", ms=1, color=colour)
+        axes[2].hist(1e6 * r, bins=80, histtype="step", color=colour, density=True, label=label)
+    for axis in axes[:2]:
+        for sign in (-1, 1):
+            axis.axhline(sign * 0.5e6 * resolution, color="k", lw=0.6, ls="--")
+        axis.set_ylabel("residual [um]")
+    axes[0].set_xlabel("t [s]")
+    axes[0].legend(markerscale=8, fontsize=8)
+    axes[1].set_xlabel("velocity (local fit) [mm/s]")
+    axes[2].set_xlabel("residual [um]")
+    axes[2].set_ylabel("density")
+    figure.suptitle(f"Friction fit ({fit.settings.model}): position residuals per shooting window "
+                    f"(dashed: +-half an encoder count)")
+    _save(figure, path)
+
+
+def friction_map_figure(path, fit, steady_force, initial_force):
+    """F - m a - offset against v on the training samples (what the friction must have been),
+    the identified steady-state friction map and the initial guess's map."""
+    samples = fit.samples
+    m, offset = fit.values["mass"], fit.values.get("offset", 0.0)
+    use = ~samples["held_out"]
+    v = samples["v"][use]
+    friction = (samples["force"] - m * samples["a"] - offset)[use]
+    figure, axes = plt.subplots(1, 2, figsize=(11, 4), layout="constrained")
+    for axis, limit in zip(axes, (None, 0.05)):
+        shown = slice(None) if limit is None else np.abs(v) < limit
+        axis.plot(1e3 * v[shown], friction[shown], ".", ms=1, color="0.6",
+                  label="F - m a - offset (local-fit a)")
+        top = np.max(np.abs(v)) if limit is None else limit
+        grid = np.linspace(-top, top, 801)
+        grid = grid[grid != 0.0]
+        axis.plot(1e3 * grid, steady_force(grid), color="C0", label="identified (steady state)")
+        axis.plot(1e3 * grid, initial_force(grid), color="C1", ls="--", label="initial guess")
+        axis.set_xlabel("v [mm/s]")
+        axis.set_ylabel("friction force [N]")
+    axes[0].legend(fontsize=8, markerscale=8)
+    axes[1].set_title("low speeds")
+    _save(figure, path)
