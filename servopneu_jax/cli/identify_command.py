@@ -63,7 +63,8 @@ def run_identify_friction(args):
         window=args.window, validation_every=args.validation_every, substeps=args.substeps,
         pressure_lowpass_hz=args.pressure_lowpass_hz, force_smoothing=args.force_smoothing,
         encoder_resolution=args.encoder_resolution, init=args.init,
-        max_relative_stderr=args.max_relative_stderr, max_steps=args.max_steps)
+        max_relative_stderr=args.max_relative_stderr, max_steps=args.max_steps,
+        check_held=args.check_held)
     if args.force_smoothing < 0 or args.force_smoothing > 50:
         raise InputError(f"--force-smoothing must lie in 0..50 samples, got {args.force_smoothing}")
     if args.max_steps < 1:

@@ -201,6 +201,8 @@ def _add_friction_identification(targets):
     friction.add_argument("--force-smoothing", type=int, default=3, metavar="N",
                           help="zero-phase local quadratic smoothing of the driving force over "
                                "+-N samples (0: none; default 3)")
+    friction.add_argument("--no-held-check", dest="check_held", action="store_false",
+                          help="skip the refits with each held parameter halved and doubled")
     friction.add_argument("--encoder-resolution", type=float, metavar="M",
                           help="position quantum [m] (default: metadata encoder_resolution_m, "
                                "else the smallest step in the trace)")

@@ -73,3 +73,35 @@ def record_trace(params, x_ref, v_ref, seed=0, model="full", preset="universal")
     for name in ("alpha0", "alpha1", "v_s", "sigma0", "sigma1", "v_c", "sigma2"):
         metadata[f"true_{name}"] = truth[name]
     return columns, metadata, result
+
+
+def force_driven_trace(values, mass, offset=0.0, duration=20.0, seed=0, resolution=1e-6,
+                       force_noise=0.2, model="lugre", sample_time=SAMPLE_TIME, substeps=10):
+    """Columns and metadata of a force-driven 1-DOF actuator (no pneumatics): the driving
+    force is a sum of slow sines (0.1-2 Hz) whose amplitude crosses the breakaway level, the
+    motion is `identify.mechanics` with friction `values` (names as in the fit JSON), the
+    position is quantised to `resolution` [m] and the recorded force carries white noise of
+    `force_noise` [N] r.m.s.; the true values go into the metadata."""
+    from servopneu_jax.identify.friction_fit import friction_from_values
+    from servopneu_jax.identify.mechanics import simulate_window
+
+    rng = np.random.default_rng(seed)
+    n = int(round(duration / sample_time))
+    t = np.arange(n) * sample_time
+    breakaway = values["alpha0"] + values.get("alpha1", 0.0)
+    frequencies = np.array([0.13, 0.31, 0.77, 1.9])
+    amplitudes = breakaway * np.array([1.2, 0.6, 0.4, 0.2])
+    phases = rng.uniform(0, 2 * np.pi, size=4)
+    force = offset + np.sum(amplitudes[:, None] * np.sin(
+        2 * np.pi * frequencies[:, None] * t[None, :] + phases[:, None]), axis=0)
+    friction = friction_from_values(values, model)
+    x = np.asarray(simulate_window(jnp.asarray(0.0), jnp.asarray(0.0), jnp.asarray(0.0),
+                                   jnp.asarray(force), friction, mass, offset, sample_time,
+                                   substeps))
+    columns = {"t_s": t, "x_m": resolution * np.round(x / resolution),
+               "F_N": force + force_noise * rng.standard_normal(n)}
+    metadata = {"source": "servopneu_jax (identify.excitation.force_driven_trace)",
+                "encoder_resolution_m": resolution, "force_noise_N": force_noise,
+                "true_mass_kg": mass, "true_offset_N": offset, "friction_model": model}
+    metadata.update({f"true_{k}": v for k, v in values.items()})
+    return columns, metadata

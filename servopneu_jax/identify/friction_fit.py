@@ -78,7 +78,8 @@ class FrictionSettings:
     (None: the trace's metadata, else none; 0: none); `encoder_resolution` [m] (None: the
     metadata, else the smallest position step in the trace); `init` 'inverse' (step 1 of the
     module docstring) or 'given' (start from the given guess); `sliding_speed` [m/s] of the
-    inverse model; `max_relative_stderr` of the verdict; `max_steps` of Levenberg-Marquardt.
+    inverse model; `max_relative_stderr` of the verdict; `max_steps` of Levenberg-Marquardt;
+    `check_held`: refit with each held parameter halved and doubled (`held_sensitivity`).
     """
 
     model: str = "lugre"
@@ -96,6 +97,7 @@ class FrictionSettings:
     sliding_speed: float = 5e-4
     max_relative_stderr: float = 0.1
     max_steps: int = 200
+    check_held: bool = True
 
     def __post_init__(self):
         if self.model not in MODEL_PARAMETERS:
@@ -391,6 +393,28 @@ def fit_windows(mapping, start, data, settings, sample_time, progress=None):
     return values, solution, corrections, gauss_newton_uncertainty(solution.system)
 
 
+def held_sensitivity(values, kept, pinned, held, scales, train, settings, sample_time):
+    """name -> (largest relative change, which held change caused it) of each kept parameter
+    over refits with every held parameter halved and doubled.
+
+    Standard errors are conditional on the held values; a parameter that moves more than its
+    tolerance when a held one (which the data cannot pin down) changes by 2x is not identified
+    on its own, however small its standard error.
+    """
+    shifts = {name: (0.0, "") for name in kept}
+    for name in held:
+        for factor in (0.5, 2.0):
+            mapping = ParameterMap(kept, dict(pinned, **{name: pinned[name] * factor}), scales)
+            refit, *_ = fit_windows(mapping, values, train, settings, sample_time)
+            for other in kept:
+                change = abs(refit[other] / values[other] - 1.0) if values[other] else 0.0
+                if other in LINEAR_PARAMETERS:
+                    change = abs(refit[other] - values[other]) / max(abs(values[other]), 1.0)
+                if change > shifts[other][0]:
+                    shifts[other] = (float(change), f"{name} is x{factor:g}")
+    return shifts
+
+
 def _pass_summary(free, solution):
     return {"free": list(free), "steps": solution.steps, "converged": solution.converged,
             "cost": solution.cost, "seconds": round(solution.seconds, 2)}
@@ -484,6 +508,19 @@ def fit_friction(trace, params, settings, initial=None, progress=None):
         passes.append(dict(_pass_summary(kept, solution),
                            free_fit_value_and_stderr_of_held=first))
         free = kept
+        if settings.check_held:
+            pinned = dict(fixed, **{n: guess[n] for n in held})
+            shifts = held_sensitivity(values, kept, pinned, held, scales, train, settings, T)
+            for name, (worst, label) in shifts.items():
+                if worst > settings.max_relative_stderr:
+                    identifiable[name] = False
+                    reasons[name] = (f"{reasons[name]}, but it moves by {100 * worst:.3g} % when "
+                                     f"the held {label}: not identified independently of the "
+                                     "held parameters")
+            details_shifts = {n: {"max_relative_shift": w, "when": label}
+                              for n, (w, label) in shifts.items()}
+            passes.append({"role": "held-parameter check (refits with each held value "
+                                   "halved and doubled)", "shifts": details_shifts})
     simulated_train = np.asarray(simulate_windows(values, train, settings.model, T,
                                                   settings.substeps, jnp.asarray(corrections)))
     fit = {}
