@@ -10,20 +10,18 @@ Levenberg-Marquardt (`servopneu_jax.identify.valve_calibration`), and writes
 `identification/valve/results.md` (target against achieved for every number).
 """
 
-import csv
 import json
 import pathlib
 import sys
-import tomllib
 
 import numpy as np
 
 import servopneu_jax  # noqa: F401  (enables float64)
 from servopneu_jax.identify.valve_calibration import (
-    CalibrationTargets,
-    CalibrationWeights,
+    SLPM_TO_KG_S,
     calibration_report,
     fit_valve_characteristic,
+    load_calibration_study,
     valve_values,
 )
 from servopneu_jax.io.atomic import atomic_write_text
@@ -31,29 +29,6 @@ from servopneu_jax.plant.params import THESIS_VALUES, params_from_values
 
 HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parent.parent
-SLPM_TO_KG_S = 1.2926 / 60000.0  # rho0 [kg/m^3] x (1 L/min in m^3/s)
-
-
-def read_table(name):
-    with open(HERE / name) as handle:
-        rows = [line for line in handle if not line.startswith("#")]
-    return list(csv.DictReader(rows))
-
-
-def load_targets(config):
-    rest = read_table("thesis_rest_pressures.csv")
-    coeff = read_table("thesis_table_2_6.csv")
-    motion = read_table("thesis_table_2_8.csv")
-    column = lambda rows, key: np.array([float(r[key]) for r in rows])  # noqa: E731
-    return CalibrationTargets(
-        rest_u=column(rest, "u_V"), rest_p=column(rest, "p_Pa"),
-        coeff_u=column(coeff, "u_V"), coeff_p=column(coeff, "p_Pa"),
-        G_u=column(coeff, "G_u_kg_per_V_s"), G_p=column(coeff, "G_p_kg_per_Pa_s"),
-        motion_v=column(motion, "v_m_s"), motion_ratio=column(motion, "ratio_pct") / 100.0,
-        motion_u=column(motion, "u_B_V"), motion_C1=column(motion, "C1_m3_per_Pa_s"),
-        motion_p_B=float(config["targets"]["motion_p_B_Pa"]),
-        nominal_flow=float(config["targets"]["nominal_flow_SLPM"]) * SLPM_TO_KG_S,
-    )
 
 
 def results_table(targets, before, after):
@@ -85,11 +60,9 @@ def results_table(targets, before, after):
 
 
 def main():
-    config = tomllib.loads((HERE / "config.toml").read_text())
-    targets = load_targets(config)
-    weights = CalibrationWeights(**config["weights"])
+    targets, weights, start = load_calibration_study(HERE)
     values = dict(THESIS_VALUES)
-    values.update({k: float(v) for k, v in config["initial"].items()})
+    values.update(start)
     initial = params_from_values(values)
     fitted, residuals, steps = fit_valve_characteristic(initial, targets, weights)
     before = {k: np.asarray(v) for k, v in calibration_report(initial, targets).items()}

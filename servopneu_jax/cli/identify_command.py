@@ -39,7 +39,8 @@ def print_friction_summary(document, out):
     print(f"wrote {out}: {document['model']} friction from {document['trace']}")
     for name, value in document["params"].items():
         se = document["stderr"][name]
-        verdict = "identified" if document["identifiable"][name] else "NOT identified (held)"
+        verdict = "identified" if document["identifiable"][name] else (
+            "NOT identified (held)" if name in document["held"] else "NOT identified")
         spread = f" +- {se:.3g}" if se is not None else ""
         print(f"  {name:7s} = {value:.6g}{spread} {document['units'][name]}  {verdict}")
     line = f"  training NRMSE {fit['train_nrmse']:.4f} (r.m.s. {1e6 * fit['train_rms_m']:.3g} um)"
@@ -53,7 +54,7 @@ def run_identify_friction(args):
     from servopneu_jax.cli.commands import NumericalFailure
     from servopneu_jax.cli.main import print_json
     from servopneu_jax.identify.friction_fit import UNITS, FrictionSettings, fit_friction
-    from servopneu_jax.identify.friction_report import write_friction_report
+    from servopneu_jax.identify.reports import write_friction_report
     from servopneu_jax.identify.traces import load_trace
     from servopneu_jax.io.params_toml import load_params
 
@@ -90,5 +91,77 @@ def run_identify_friction(args):
     return 0
 
 
+def print_valve_summary(document, out):
+    print(f"wrote {out}: valve characteristic ({document['kind']}) from {document['source']}")
+    for name, value in document["params"].items():
+        se = document["stderr"][name]
+        spread = f" +- {se:.3g}" if se is not None else ""
+        verdict = "identified" if document["identifiable"][name] else (
+            "NOT identified (held)" if name in document["held"] else "NOT identified")
+        print(f"  {name:8s} = {value:.6g}{spread} {document['units'][name]}  {verdict}")
+    fit = document["fit"]
+    if "train_nrmse" in fit:
+        line = (f"  training NRMSE {fit['train_nrmse']:.4f} (r.m.s. {fit['train_rms_Pa']:.0f} "
+                "Pa)")
+        if "validation_nrmse" in fit:
+            line += (f", held-out NRMSE {fit['validation_nrmse']:.4f} (r.m.s. "
+                     f"{fit['validation_rms_Pa']:.0f} Pa)")
+        print(line)
+    else:
+        print(f"  weighted residual r.m.s. {fit['weighted_rms']:.3g} over {fit['residuals']}")
+
+
+def run_identify_valve(args):
+    from servopneu_jax.cli.commands import NumericalFailure
+    from servopneu_jax.cli.main import print_json
+    from servopneu_jax.identify.reports import write_valve_report
+    from servopneu_jax.identify.traces import load_trace
+    from servopneu_jax.identify.valve_calibration import load_calibration_study
+    from servopneu_jax.identify.valve_fit import (
+        VALVE_PARAMETERS,
+        ValveSettings,
+        fit_valve_tables,
+        fit_valve_trace,
+    )
+    from servopneu_jax.io.params_toml import load_params
+
+    check_output_path(args.out)
+    if args.max_steps < 1:
+        raise InputError(f"--max-steps must be at least 1, got {args.max_steps}")
+    fitted = tuple(n.strip() for n in args.fit.split(",")) if args.fit else VALVE_PARAMETERS
+    settings = ValveSettings(
+        model=args.model, window=args.window, validation_every=args.validation_every,
+        substeps=args.substeps, pressure_lowpass_hz=args.pressure_lowpass_hz, fitted=fitted,
+        max_relative_stderr=args.max_relative_stderr, max_steps=args.max_steps,
+        check_held=args.check_held)
+    params = load_params(args.params)
+    initial = read_initial_guess(args.initial, VALVE_PARAMETERS) if args.initial else None
+    commands = None
+    try:
+        if args.tables:
+            if args.fit:
+                raise InputError("--fit applies to trace fits; --tables fits all ten")
+            targets, weights, _ = load_calibration_study(args.tables)
+            document = fit_valve_tables(params, targets, weights, initial,
+                                        args.max_relative_stderr, args.max_steps)
+        else:
+            trace = load_trace(args.trace, need_commands=True)
+            document, _ = fit_valve_trace(trace, params, settings, initial=initial,
+                                          progress=_progress("valve"))
+            commands = (trace.u_A, trace.u_B)
+    except (FloatingPointError, ArithmeticError) as error:
+        raise NumericalFailure(f"the fit failed: {error}") from None
+    write_json(args.out, document)
+    if args.report:
+        write_valve_report(args.report, document, params, commands)
+    if args.json:
+        print_json(document)
+    else:
+        print_valve_summary(document, args.out)
+    return 0
+
+
 def run_identify_command(args):
-    return run_identify_friction(args)
+    if args.target == "friction":
+        return run_identify_friction(args)
+    return run_identify_valve(args)

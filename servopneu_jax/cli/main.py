@@ -141,6 +141,7 @@ def build_parser():
                                                "trace (see identification/README.md)")
     targets = identify.add_subparsers(dest="target", required=True, metavar="TARGET")
     _add_friction_identification(targets)
+    _add_valve_identification(targets)
 
     bench = sub.add_parser("bench", help="closed-loop throughput (simulated s per s), against "
                                          "SciPy, and the gradient's cost")
@@ -160,8 +161,6 @@ def build_parser():
 
 
 def _add_identification_common(parser):
-    parser.add_argument("--trace", required=True, metavar="CSV",
-                        help="recorded trace (t_s, x_m or x_mm, pressures or F_N, ...)")
     parser.add_argument("--out", required=True, metavar="JSON", help="the fit's result file")
     parser.add_argument("--report", metavar="DIR", help="also write DIR/report.md and figures")
     parser.add_argument("--json", action="store_true", help="also print the result JSON")
@@ -186,6 +185,8 @@ def _add_identification_common(parser):
 def _add_friction_identification(targets):
     friction = targets.add_parser(
         "friction", help="friction (and mass, offset) of m a = F - F_friction - offset")
+    friction.add_argument("--trace", required=True, metavar="CSV",
+                          help="recorded trace (t_s, x_m or x_mm, pressures or F_N, ...)")
     _add_identification_common(friction)
     friction.set_defaults(window=0.01)
     mass = friction.add_mutually_exclusive_group(required=True)
@@ -206,6 +207,27 @@ def _add_friction_identification(targets):
     friction.add_argument("--encoder-resolution", type=float, metavar="M",
                           help="position quantum [m] (default: metadata encoder_resolution_m, "
                                "else the smallest step in the trace)")
+
+
+def _add_valve_identification(targets):
+    valve = targets.add_parser(
+        "valve", help="the valve characteristic C(u) from a trace (chamber mass balance) or "
+                      "from the thesis's steady-state tables")
+    source = valve.add_mutually_exclusive_group(required=True)
+    source.add_argument("--trace", metavar="CSV",
+                        help="recorded trace with t_s, x, pA, pB, uA_V, uB_V")
+    source.add_argument("--tables", metavar="DIR",
+                        help="a calibration folder (config.toml + thesis tables as CSV), "
+                             "e.g. identification/valve")
+    _add_identification_common(valve)
+    valve.set_defaults(window=0.05)
+    valve.add_argument("--model", choices=("full", "reduced"), default="full",
+                       help="chamber model of the mass balance (default full: energy model)")
+    valve.add_argument("--fit", metavar="NAMES",
+                       help="comma-separated parameters to fit (default all ten: "
+                            "C{1,2}_leak, kappa{1,2}, u{1,2}_edge, C{1,2}_gain, C{1,2}_max)")
+    valve.add_argument("--no-held-check", dest="check_held", action="store_false",
+                       help="skip the refits with each held parameter halved and doubled")
 
 
 #: The default held-out grid of `evaluate`: 2-8 kg, the whole usable stroke, 1-150 mm moves

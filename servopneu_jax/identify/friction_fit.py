@@ -31,16 +31,12 @@ Coulomb-viscous). The procedure:
 
 import dataclasses
 
-import jax
 import jax.numpy as jnp
 import numpy as np
 
-from servopneu_jax.identify.least_squares import (
-    BlockArrowSystem,
-    gauss_newton_uncertainty,
-    levenberg_marquardt,
-)
 from servopneu_jax.identify.mechanics import simulate_window
+from servopneu_jax.identify.parameters import ParameterMap, relative_stderr_verdicts
+from servopneu_jax.identify.shooting import WindowProblem, identify_parameters, pooled_nrmse
 from servopneu_jax.identify.traces import (
     driving_force,
     estimate_resolution,
@@ -163,56 +159,6 @@ def shooting_data(x, force, v, a, x_smooth, starts, length):
                         a0=a[starts], F0=force[starts])
 
 
-#: positive parameters stay within this factor of their initial guess (either way)
-LOG_RANGE = 1e3
-
-
-class ParameterMap:
-    """theta <-> physical values: `free` names from theta, every other name held at `held`.
-
-    A positive parameter is value = scale exp(B tanh(theta / B)), B = ln(LOG_RANGE): a log
-    parametrisation near the guess (theta = ln(value / scale)) that keeps the value within a
-    factor 1000 of it, so that a parameter the data do not constrain cannot run off to 0 or
-    infinity (and make the model non-finite) before the verdict catches it. The offset is
-    value = scale theta.
-    """
-
-    def __init__(self, free, held, scales):
-        self.free, self.held, self.scales = tuple(free), dict(held), dict(scales)
-
-    def values(self, theta):
-        bound = np.log(LOG_RANGE)
-        values = {name: jnp.asarray(value, dtype=float) for name, value in self.held.items()}
-        for i, name in enumerate(self.free):
-            if name in LINEAR_PARAMETERS:
-                values[name] = self.scales[name] * theta[i]
-            else:
-                values[name] = self.scales[name] * jnp.exp(bound * jnp.tanh(theta[i] / bound))
-        return values
-
-    def theta(self, values):
-        bound = np.log(LOG_RANGE)
-
-        def one(name):
-            if name in LINEAR_PARAMETERS:
-                return values[name] / self.scales[name]
-            ratio = np.clip(np.log(values[name] / self.scales[name]) / bound, -0.999, 0.999)
-            return bound * np.arctanh(ratio)
-
-        return np.array([one(n) for n in self.free])
-
-    def physical_stderr(self, values, theta_stderr):
-        """First-order (delta-method) standard errors in physical units."""
-        bound, stderr = np.log(LOG_RANGE), {}
-        for name, s, t in zip(self.free, theta_stderr, self.theta(values)):
-            if name in LINEAR_PARAMETERS:
-                stderr[name] = float(self.scales[name] * s)
-            else:
-                slope = 1.0 - np.tanh(t / bound) ** 2  # d ln(value) / d theta
-                stderr[name] = float(abs(values[name]) * slope * s)
-        return stderr
-
-
 #: units of the per-window initial-state corrections (x0 [m], v0 [m/s]) in the fit vector
 STATE_UNITS = np.array([1e-6, 1e-3])
 
@@ -226,16 +172,6 @@ def _window_positions(values, correction, x0, v0, a0, F0, force, model, sample_t
     v0 = v0 + STATE_UNITS[1] * correction[1]
     z0 = initial_bristle(v0, a0, F0, friction, m, offset)
     return simulate_window(x0, v0, z0, force, friction, m, offset, sample_time, substeps)
-
-
-def simulate_windows(values, data, model, sample_time, substeps, corrections=None):
-    """Simulated positions [m], shape of `data.x`, every window restarted from its data (plus
-    `corrections` of its initial state, shape (windows, 2), in `STATE_UNITS`)."""
-    if corrections is None:
-        corrections = jnp.zeros((data.x.shape[0], 2))
-    run = jax.vmap(_window_positions, in_axes=(None, 0, 0, 0, 0, 0, 0, None, None, None))
-    return run(values, corrections, *(jnp.asarray(a) for a in (
-        data.x0, data.v0, data.a0, data.F0, data.force)), model, sample_time, substeps)
 
 
 def inverse_model_guess(v, a, force, use, model, mass, fit_mass, fit_offset, sliding_speed):
@@ -270,36 +206,18 @@ def inverse_model_guess(v, a, force, use, model, mass, fit_mass, fit_offset, sli
     return {k: float(v) for k, v in guess.items()}
 
 
-def fit_nrmse(simulated, data):
-    """(NRMSE, r.m.s. error [m]) of simulated against measured windows (module docstring)."""
-    error = np.asarray(simulated) - data.x
-    motion = data.x - data.x[:, :1]
-    rms = float(np.sqrt(np.mean(np.square(error[:, 1:]))))
-    norm = float(np.linalg.norm(motion))
-    return (float(np.linalg.norm(error)) / norm if norm > 0 else float("inf")), rms
-
-
 def verdicts(values, stderr, free, settings, resolution, scales):
     """identifiable (bool) and a reason per free parameter (module docstring, step 3)."""
-    identifiable, reasons = {}, {}
-    for name in free:
-        relative = stderr[name] / abs(values[name]) if values[name] != 0 else np.inf
-        ok = bool(np.isfinite(relative) and relative <= settings.max_relative_stderr)
-        reason = (f"relative standard error {100 * relative:.3g} % "
-                  f"({'within' if ok else 'above'} {100 * settings.max_relative_stderr:g} %)")
-        if name not in LINEAR_PARAMETERS and abs(np.log(values[name] / scales[name])) > (
-                0.99 * np.log(LOG_RANGE)):
-            ok = False
-            reason = (f"it ran to the edge of its range (a factor {LOG_RANGE:g} from the "
-                      "initial guess): the data do not constrain it")
-        if name == "sigma0" and resolution > 0:
-            deflection = (values["alpha0"] + values["alpha1"]) / values["sigma0"]
-            if deflection < resolution:
-                ok = False
-                reason = (f"the bristle deflection at breakaway, (alpha0 + alpha1) / sigma0 = "
-                          f"{1e6 * deflection:.3g} um, is below the encoder resolution "
-                          f"{1e6 * resolution:.3g} um: the position record cannot see it")
-        identifiable[name], reasons[name] = ok, reason
+    identifiable, reasons = relative_stderr_verdicts(
+        values, stderr, free, settings.max_relative_stderr, scales, LINEAR_PARAMETERS)
+    if "sigma0" in free and resolution > 0:
+        deflection = (values["alpha0"] + values["alpha1"]) / values["sigma0"]
+        if deflection < resolution:
+            identifiable["sigma0"] = False
+            reasons["sigma0"] = (
+                f"the bristle deflection at breakaway, (alpha0 + alpha1) / sigma0 = "
+                f"{1e6 * deflection:.3g} um, is below the encoder resolution "
+                f"{1e6 * resolution:.3g} um: the position record cannot see it")
     return identifiable, reasons
 
 
@@ -351,73 +269,14 @@ class FrictionFit:
         }
 
 
-def fit_windows(mapping, start, data, settings, sample_time, progress=None):
-    """Levenberg-Marquardt over `mapping.free` and each window's initial (x0, v0) correction.
+def window_problem(data, settings, sample_time):
+    """The `shooting.WindowProblem` of the windows in `data`: positions after each start."""
+    def model(values, correction, x0, v0, a0, F0, force):
+        return _window_positions(values, correction, x0, v0, a0, F0, force, settings.model,
+                                 sample_time, settings.substeps)[1:]
 
-    The per-window states are the multiple-shooting unknowns: each enters one window only, so
-    the Jacobian is block-arrow shaped (`least_squares.BlockArrowSystem`); it is computed
-    window by window (`vmap` of `jacfwd`, p + 2 tangents each). With no free parameters this
-    fits the windows' states alone (the validation's predictions).
-
-    **Returns:** (values, `LeastSquaresResult`, corrections (windows, 2), `Uncertainty`).
-    """
-    p, windows = len(mapping.free), data.x.shape[0]
-    measured = jnp.asarray(data.x[:, 1:])
-    inputs = tuple(jnp.asarray(a) for a in (data.x0, data.v0, data.a0, data.F0, data.force))
-    axes = (None, 0, 0, 0, 0, 0, 0, 0)
-
-    def window_residual(theta, correction, x_meas, *window):
-        positions = _window_positions(mapping.values(theta), correction, *window,
-                                      settings.model, sample_time, settings.substeps)
-        return positions[1:] - x_meas
-
-    def residuals(vector):
-        theta, corrections = vector[:p], vector[p:].reshape(windows, 2)
-        return jax.vmap(window_residual, in_axes=axes)(theta, corrections, measured, *inputs)
-
-    blocks = jax.jit(jax.vmap(
-        jax.jacfwd(lambda *a: (window_residual(*a),) * 2, argnums=(0, 1), has_aux=True),
-        in_axes=axes))
-
-    def linearise(vector):
-        theta, corrections = vector[:p], vector[p:].reshape(windows, 2)
-        (J_global, J_local), r = blocks(jnp.asarray(theta), jnp.asarray(corrections),
-                                        measured, *inputs)
-        return BlockArrowSystem(np.asarray(J_global), np.asarray(J_local), np.asarray(r))
-
-    vector0 = np.concatenate([mapping.theta(start), np.zeros(2 * windows)])
-    solution = levenberg_marquardt(residuals, vector0, linearise, settings.max_steps,
-                                   progress=progress)
-    values = {k: float(v) for k, v in mapping.values(jnp.asarray(solution.theta[:p])).items()}
-    corrections = solution.theta[p:].reshape(windows, 2)
-    return values, solution, corrections, gauss_newton_uncertainty(solution.system)
-
-
-def held_sensitivity(values, kept, pinned, held, scales, train, settings, sample_time):
-    """name -> (largest relative change, which held change caused it) of each kept parameter
-    over refits with every held parameter halved and doubled.
-
-    Standard errors are conditional on the held values; a parameter that moves more than its
-    tolerance when a held one (which the data cannot pin down) changes by 2x is not identified
-    on its own, however small its standard error.
-    """
-    shifts = {name: (0.0, "") for name in kept}
-    for name in held:
-        for factor in (0.5, 2.0):
-            mapping = ParameterMap(kept, dict(pinned, **{name: pinned[name] * factor}), scales)
-            refit, *_ = fit_windows(mapping, values, train, settings, sample_time)
-            for other in kept:
-                change = abs(refit[other] / values[other] - 1.0) if values[other] else 0.0
-                if other in LINEAR_PARAMETERS:
-                    change = abs(refit[other] - values[other]) / max(abs(values[other]), 1.0)
-                if change > shifts[other][0]:
-                    shifts[other] = (float(change), f"{name} is x{factor:g}")
-    return shifts
-
-
-def _pass_summary(free, solution):
-    return {"free": list(free), "steps": solution.steps, "converged": solution.converged,
-            "cost": solution.cost, "seconds": round(solution.seconds, 2)}
+    return WindowProblem(model=model, measured=data.x[:, 1:],
+                         inputs=(data.x0, data.v0, data.a0, data.F0, data.force))
 
 
 def check_trace_for_friction(trace, params):
@@ -482,74 +341,35 @@ def fit_friction(trace, params, settings, initial=None, progress=None):
     if not settings.fit_offset:
         fixed["offset"] = 0.0
 
-    def report(stage):
-        return None if progress is None else (lambda step, cost: progress(stage, step, cost))
-
-    free = settings.fitted_names()
-    mapping = ParameterMap(free, fixed, scales)
-    values, solution, corrections, uncertainty = fit_windows(mapping, guess, train, settings, T,
-                                                             report(1))
-    stderr = mapping.physical_stderr(values, uncertainty.stderr)
-    identifiable, reasons = verdicts(values, stderr, free, settings, resolution, scales)
-    passes = [_pass_summary(free, solution)]
-    held = {}
-    kept = tuple(n for n in free if identifiable[n])
-    if kept and len(kept) < len(free):
-        held = {n: f"held at the initial guess {guess[n]:.6g}: in the free fit, {reasons[n]}"
-                for n in free if not identifiable[n]}
-        first = {n: (values[n], stderr[n]) for n in held}
-        mapping = ParameterMap(kept, dict(fixed, **{n: guess[n] for n in held}), scales)
-        values, solution, corrections, uncertainty = fit_windows(mapping, values, train,
-                                                                 settings, T, report(2))
-        stderr = mapping.physical_stderr(values, uncertainty.stderr)
-        identifiable, reasons = verdicts(values, stderr, kept, settings, resolution, scales)
-        for n in held:
-            identifiable[n], reasons[n], stderr[n] = False, held[n], None
-        passes.append(dict(_pass_summary(kept, solution),
-                           free_fit_value_and_stderr_of_held=first))
-        free = kept
-        if settings.check_held:
-            pinned = dict(fixed, **{n: guess[n] for n in held})
-            shifts = held_sensitivity(values, kept, pinned, held, scales, train, settings, T)
-            for name, (worst, label) in shifts.items():
-                if worst > settings.max_relative_stderr:
-                    identifiable[name] = False
-                    reasons[name] = (f"{reasons[name]}, but it moves by {100 * worst:.3g} % when "
-                                     f"the held {label}: not identified independently of the "
-                                     "held parameters")
-            details_shifts = {n: {"max_relative_shift": w, "when": label}
-                              for n, (w, label) in shifts.items()}
-            passes.append({"role": "held-parameter check (refits with each held value "
-                                   "halved and doubled)", "shifts": details_shifts})
-    simulated_train = np.asarray(simulate_windows(values, train, settings.model, T,
-                                                  settings.substeps, jnp.asarray(corrections)))
+    mapping = ParameterMap(settings.fitted_names(), fixed, scales, LINEAR_PARAMETERS)
+    result = identify_parameters(
+        mapping, guess, window_problem(train, settings, T),
+        None if validation is None else window_problem(validation, settings, T),
+        lambda values, stderr, free: verdicts(values, stderr, free, settings, resolution, scales),
+        settings.max_steps, settings.max_relative_stderr, settings.check_held, progress)
     fit = {}
-    fit["train_nrmse"], fit["train_rms_m"] = fit_nrmse(simulated_train, train)
-    simulated_validation = None
+    fit["train_nrmse"], fit["train_rms_m"] = pooled_nrmse(result.train_outputs, train.x[:, 1:],
+                                                          train.x[:, :1])
     if validation is not None:
-        states_only = ParameterMap((), values, {})
-        _, checked, states, _ = fit_windows(states_only, values, validation, settings, T)
-        simulated_validation = np.asarray(simulate_windows(
-            values, validation, settings.model, T, settings.substeps, jnp.asarray(states)))
-        fit["validation_nrmse"], fit["validation_rms_m"] = fit_nrmse(simulated_validation,
-                                                                     validation)
-        passes.append(dict(_pass_summary((), checked), role="validation: window states only"))
+        fit["validation_nrmse"], fit["validation_rms_m"] = pooled_nrmse(
+            result.validation_outputs, validation.x[:, 1:], validation.x[:, :1])
     for key in ("train", "validation"):
         if f"{key}_nrmse" in fit:
             fit[f"{key}_fit_pct"] = 100.0 * (1.0 - fit[f"{key}_nrmse"])
+    uncertainty = result.uncertainty
     details = {
-        "passes": passes, "windows_train": int(train.x.shape[0]),
+        "passes": result.passes, "windows_train": int(train.x.shape[0]),
         "windows_validation": 0 if validation is None else int(validation.x.shape[0]),
         "window_samples": length, "sample_time_s": T,
         "encoder_resolution_m": resolution, "pressure_lowpass_hz": lowpass,
         "residual_rho": uncertainty.rho, "stderr_inflation": uncertainty.inflation,
         "residual_rms_m": float(np.sqrt(uncertainty.s2)),
     }
-    return FrictionFit(values=values, free=free, held=held, stderr=stderr,
-                       identifiable=identifiable, reasons=reasons,
-                       correlation=uncertainty.correlation, fit=fit, initial=guess,
-                       settings=settings, details=details, train=train, validation=validation,
-                       simulated_train=simulated_train,
-                       simulated_validation=simulated_validation,
+    return FrictionFit(values=result.values, free=result.free, held=result.held,
+                       stderr=result.stderr, identifiable=result.identifiable,
+                       reasons=result.reasons, correlation=result.correlation, fit=fit,
+                       initial=guess, settings=settings, details=details, train=train,
+                       validation=validation, simulated_train=result.train_outputs,
+                       simulated_validation=result.validation_outputs,
                        samples={"t": trace.t, "v": v, "a": a, "force": force,
                                 "held_out": held_out})

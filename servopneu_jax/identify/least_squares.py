@@ -201,11 +201,15 @@ class Uncertainty:
     inflation: float
 
 
-def gauss_newton_uncertainty(system):
-    """The Gauss-Newton covariance of the (global) parameters at a solution (module docstring)."""
+def gauss_newton_uncertainty(system, serial=True):
+    """The Gauss-Newton covariance of the (global) parameters at a solution (module docstring).
+
+    `serial`: the residuals are a time series (inflate for their autocorrelation); False for
+    residuals of unrelated quantities (a table of targets), where a lag has no meaning.
+    """
     r = np.asarray(system.residuals)
     s2 = float(np.sum(r * r)) / max(r.size - system.parameter_count(), 1)
-    rho = lag_one_autocorrelation(r)
+    rho = lag_one_autocorrelation(r) if serial else 0.0
     inflation = (1.0 + rho) / (1.0 - rho)
     covariance = s2 * inflation * system.inverse_hessian()
     stderr = np.sqrt(np.diag(covariance))

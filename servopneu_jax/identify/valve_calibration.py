@@ -20,7 +20,10 @@ transient; the residual report shows the consequence.
 
 from __future__ import annotations
 
+import csv
 import dataclasses
+import pathlib
+import tomllib
 
 import equinox as eqx
 import jax
@@ -28,6 +31,7 @@ import jax.numpy as jnp
 import numpy as np
 import optimistix as optx
 
+from servopneu_jax.io.errors import InputError
 from servopneu_jax.plant.equilibrium import (
     chamber_net_flow,
     rest_pressure,
@@ -157,7 +161,14 @@ def calibration_report(params, targets: CalibrationTargets):
 
 def calibration_residuals(theta, params, targets: CalibrationTargets, weights: CalibrationWeights):
     """Weighted residual vector of all calibration targets for unconstrained parameters theta."""
-    fitted = eqx.tree_at(lambda p: p.valve, params, from_unconstrained(theta, params.valve))
+    return calibration_residuals_of_valve(from_unconstrained(theta, params.valve), params,
+                                          targets, weights)
+
+
+def calibration_residuals_of_valve(valve, params, targets: CalibrationTargets,
+                                   weights: CalibrationWeights):
+    """Weighted residual vector of all calibration targets for the characteristic `valve`."""
+    fitted = eqx.tree_at(lambda p: p.valve, params, valve)
     achieved = calibration_report(fitted, targets)
     w = weights
     return jnp.concatenate([
@@ -194,3 +205,47 @@ def valve_values(valve) -> dict[str, float]:
         for name, key in KEY_NAMES.items():
             values[key.format(i=index)] = float(getattr(restriction, name))
     return values
+
+
+SLPM_TO_KG_S = 1.2926 / 60000.0  # rho0 [kg/m^3] x (1 L/min in m^3/s)
+CALIBRATION_FILES = ("config.toml", "thesis_rest_pressures.csv", "thesis_table_2_6.csv",
+                     "thesis_table_2_8.csv")
+
+
+def _read_table(path):
+    with open(path) as handle:
+        rows = [line for line in handle if not line.startswith("#")]
+    return list(csv.DictReader(rows))
+
+
+def load_calibration_study(folder):
+    """(targets, weights, initial values) of a calibration folder such as identification/valve:
+    `config.toml` ([targets], [weights], [initial]) and the thesis tables as CSV."""
+    folder = pathlib.Path(folder)
+    missing = [name for name in CALIBRATION_FILES if not (folder / name).is_file()]
+    if missing:
+        raise InputError(f"{folder}: missing {', '.join(missing)} (a calibration folder holds "
+                         f"{', '.join(CALIBRATION_FILES)})")
+    try:
+        config = tomllib.loads((folder / "config.toml").read_text())
+        rest = _read_table(folder / "thesis_rest_pressures.csv")
+        coeff = _read_table(folder / "thesis_table_2_6.csv")
+        motion = _read_table(folder / "thesis_table_2_8.csv")
+
+        def column(rows, key):
+            return np.array([float(r[key]) for r in rows])
+
+        targets = CalibrationTargets(
+            rest_u=column(rest, "u_V"), rest_p=column(rest, "p_Pa"),
+            coeff_u=column(coeff, "u_V"), coeff_p=column(coeff, "p_Pa"),
+            G_u=column(coeff, "G_u_kg_per_V_s"), G_p=column(coeff, "G_p_kg_per_Pa_s"),
+            motion_v=column(motion, "v_m_s"), motion_ratio=column(motion, "ratio_pct") / 100.0,
+            motion_u=column(motion, "u_B_V"), motion_C1=column(motion, "C1_m3_per_Pa_s"),
+            motion_p_B=float(config["targets"]["motion_p_B_Pa"]),
+            nominal_flow=float(config["targets"]["nominal_flow_SLPM"]) * SLPM_TO_KG_S)
+        weights = CalibrationWeights(**config["weights"])
+        initial = {k: float(v) for k, v in config["initial"].items()}
+    except (KeyError, ValueError, TypeError, tomllib.TOMLDecodeError) as error:
+        raise InputError(f"{folder}: malformed calibration input ({type(error).__name__}: "
+                         f"{error})") from None
+    return targets, weights, initial

@@ -5,6 +5,13 @@ import pathlib
 import tempfile
 
 
+def _default_mode():
+    """0o666 less the process umask: what a plain open() would have given (mkstemp gives 0600)."""
+    umask = os.umask(0)
+    os.umask(umask)
+    return 0o666 & ~umask
+
+
 def atomic_write_text(path, text: str) -> None:
     """Write `text` to `path` through a temporary file in the same folder, then rename it."""
     path = pathlib.Path(path)
@@ -13,6 +20,7 @@ def atomic_write_text(path, text: str) -> None:
     try:
         with os.fdopen(handle, "w") as stream:
             stream.write(text)
+        os.chmod(temporary, _default_mode())
         os.replace(temporary, path)
     except BaseException:
         pathlib.Path(temporary).unlink(missing_ok=True)
@@ -28,6 +36,7 @@ def atomic_write_bytes_via(path, write) -> None:
     os.close(handle)
     try:
         write(temporary)
+        os.chmod(temporary, _default_mode())
         os.replace(temporary, path)
     except BaseException:
         pathlib.Path(temporary).unlink(missing_ok=True)

@@ -6,9 +6,10 @@ from servopneu_jax.plot.figures import _save, plt
 
 
 def _residual_samples(data, simulated, sample_time):
-    """(time [s], residual [m]) of every window sample after its start."""
+    """(time [s], residual [m]) of every window sample after its start; `simulated` (windows,
+    length) holds the predictions after each start."""
     times = (data.starts[:, None] + np.arange(1, data.x.shape[1])[None, :]) * sample_time
-    return times.ravel(), (np.asarray(simulated) - data.x)[:, 1:].ravel()
+    return times.ravel(), (np.asarray(simulated) - data.x[:, 1:]).ravel()
 
 
 def residual_figure(path, fit, resolution):
@@ -62,4 +63,29 @@ def friction_map_figure(path, fit, steady_force, initial_force):
         axis.set_ylabel("friction force [N]")
     axes[0].legend(fontsize=8, markerscale=8)
     axes[1].set_title("low speeds")
+    _save(figure, path)
+
+
+def characteristic_figure(path, fitted, initial, commands=None):
+    """Conductances C1(u) (supply) and C2(u) (exhaust) of the identified and the initial
+    characteristic over 0-10 V; the trace's command histogram below, if given."""
+    from servopneu_jax.plant.valve import restriction_conductance
+
+    u = np.linspace(0.0, 10.0, 1001)
+    rows = 2 if commands is not None else 1
+    figure, axes = plt.subplots(rows, 1, figsize=(8, 3.2 * rows + 0.6), sharex=True,
+                                layout="constrained", squeeze=False)
+    axis = axes[0, 0]
+    for valve, style, label in ((fitted, "-", "identified"), (initial, "--", "initial guess")):
+        for restriction, colour, name in ((valve.supply, "C0", "C1 (supply)"),
+                                          (valve.exhaust, "C3", "C2 (exhaust)")):
+            C = np.asarray(restriction_conductance(u, restriction))
+            axis.semilogy(u, C, style, color=colour, label=f"{name}, {label}")
+    axis.set_ylabel("conductance [m^3/(Pa s)]")
+    axis.legend(fontsize=8)
+    if commands is not None:
+        axes[1, 0].hist(np.concatenate(commands), bins=200, range=(0, 10), color="0.5")
+        axes[1, 0].set_ylabel("samples")
+        axes[1, 0].set_yscale("log")
+    axes[-1, 0].set_xlabel("command u [V]")
     _save(figure, path)

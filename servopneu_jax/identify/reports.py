@@ -1,13 +1,17 @@
-"""The Markdown report of a friction fit, with its figures (`servopneu identify friction --report`)."""
+"""Markdown reports of the identification fits, with their figures (`servopneu identify ... --report`)."""
 
 import os
 
 import numpy as np
 
-from servopneu_jax.identify.friction_fit import UNITS, friction_from_values
+from servopneu_jax.identify.friction_fit import friction_from_values
 from servopneu_jax.io.atomic import atomic_write_text
 from servopneu_jax.plant.friction import static_friction_force
-from servopneu_jax.plot.identification_figures import friction_map_figure, residual_figure
+from servopneu_jax.plot.identification_figures import (
+    characteristic_figure,
+    friction_map_figure,
+    residual_figure,
+)
 
 
 def steady_friction(values, model):
@@ -28,7 +32,7 @@ def parameter_table(document):
         se = document["stderr"][name]
         relative = "-" if se is None or value == 0 else f"{100 * se / abs(value):.3g} %"
         identified = "yes" if document["identifiable"][name] else "**no**"
-        lines.append(f"| {name} | {_number(value)} | {UNITS[name]} | {_number(se)} | {relative} "
+        lines.append(f"| {name} | {_number(value)} | {document['units'][name]} | {_number(se)} | {relative} "
                      f"| {identified} | {_number(document['initial'][name])} "
                      f"| {document['reasons'][name]} |")
     return "\n".join(lines)
@@ -109,4 +113,53 @@ def write_friction_report(out_dir, fit, document):
         "![friction map](friction_map.png)",
         "",
     ])
+    atomic_write_text(os.path.join(out_dir, "report.md"), text)
+
+
+def _fit_and_passes(document):
+    """Markdown lines of the fit quality and the optimisation passes (trace fits)."""
+    f, details = document["fit"], document["details"]
+    unit, scale = ("um", 1e6) if "train_rms_m" in f else ("Pa", 1.0)
+    key = "rms_m" if unit == "um" else "rms_Pa"
+    lines = [f"- training windows: {details['windows_train']}, NRMSE {f['train_nrmse']:.4f} "
+             f"(fit {f['train_fit_pct']:.2f} %), r.m.s. {scale * f['train_' + key]:.3g} {unit}"]
+    if "validation_nrmse" in f:
+        lines.append(f"- held-out windows: {details['windows_validation']}, NRMSE "
+                     f"{f['validation_nrmse']:.4f} (fit {f['validation_fit_pct']:.2f} %), "
+                     f"r.m.s. {scale * f['validation_' + key]:.3g} {unit}")
+    passes = [p for p in details["passes"] if "steps" in p]
+    lines += ["", *[f"- pass {i + 1}: free {', '.join(p['free']) or '(window states only)'}; "
+                    f"{p['steps']} steps, {'converged' if p['converged'] else 'NOT converged'}, "
+                    f"cost {p['cost']:.4g}, {p['seconds']} s" for i, p in enumerate(passes)]]
+    return lines
+
+
+def write_valve_report(out_dir, document, params, commands=None):
+    """Write `out_dir/report.md` and `characteristic.png` of a valve fit (trace or tables);
+    `commands` (u_A, u_B) of a trace are histogrammed under the characteristic."""
+    from servopneu_jax.identify.valve_fit import valve_with_values
+
+    os.makedirs(out_dir, exist_ok=True)
+    fitted = valve_with_values(params.valve, document["params"])
+    initial = valve_with_values(params.valve, document["initial"])
+    characteristic_figure(os.path.join(out_dir, "characteristic.png"), fitted, initial, commands)
+    if document["kind"] == "valve-trace":
+        quality = ["## Fit", "", "NRMSE = |p_sim - p| / |p - p_start| pooled over the windows "
+                   "and both chambers; held-out windows with the parameters fixed, only their "
+                   "start pressures and temperatures estimated.", "", *_fit_and_passes(document)]
+    else:
+        f = document["fit"]
+        quality = ["## Fit", "", f"- {f['residuals']} weighted residuals: r.m.s. "
+                   f"{f['weighted_rms']:.3g}, largest {f['largest_weighted_residual']:.3g} "
+                   "(each residual is (achieved - target) / its scale in config.toml)",
+                   f"- {document['details']['steps']} steps, cost {document['details']['cost']:.6g}"]
+    text = "\n".join([
+        f"# Valve identification ({document['kind']})", "",
+        f"Source: `{document['source']}`.", "", "## Parameters", "", parameter_table(document),
+        "", "Verdicts as for friction: relative standard error at most "
+        f"{100 * document['settings']['max_relative_stderr']:g} %, not at the edge of the "
+        "range, and (trace fits) not moved beyond that by halving or doubling a held "
+        "parameter. The characteristic is identified only where the commands went: see the "
+        "histogram under the curves.", "", "## Correlations", "", *correlation_lines(document),
+        "", *quality, "", "![characteristic](characteristic.png)", ""])
     atomic_write_text(os.path.join(out_dir, "report.md"), text)

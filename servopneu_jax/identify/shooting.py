@@ -1,0 +1,200 @@
+"""Multiple-shooting output-error identification, shared by the friction and the valve fits.
+
+A `WindowProblem` is a model of one shooting window, model(values, correction, *inputs) ->
+the predicted outputs of that window, with `correction` the window's own unknowns (its
+initial state, `local_count` numbers) and `inputs` the window's measured data. `fit_windows`
+solves the least-squares problem over the free parameters and every window's correction with
+the block-arrow Levenberg-Marquardt of `least_squares`. `identify_parameters` is the
+procedure both identifications follow:
+
+1. fit every free parameter (with the windows' corrections);
+2. judge each (`verdicts(values, stderr, free)`); hold the unidentified ones at their initial
+   guess and refit the others, so that an unconstrained parameter cannot bend the rest;
+3. optionally refit with every held parameter halved and doubled (`held_sensitivity`): a
+   kept parameter that then moves by more than `max_relative_stderr` is not identified on its
+   own, whatever its (conditional) standard error says;
+4. predict the held-out windows with the parameters fixed and only their corrections fitted.
+"""
+
+import dataclasses
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from servopneu_jax.identify.least_squares import (
+    BlockArrowSystem,
+    gauss_newton_uncertainty,
+    levenberg_marquardt,
+)
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class WindowProblem:
+    """`model(values, correction, *inputs) -> outputs (n,)` for one window; `measured`
+    (windows, n); `inputs` (arrays with a leading windows axis); `local_count` unknowns per
+    window."""
+
+    model: object
+    measured: np.ndarray
+    inputs: tuple
+    local_count: int = 2
+
+    @property
+    def windows(self):
+        return self.measured.shape[0]
+
+    def predict(self, values, corrections):
+        """Outputs (windows, n) for `values` and the windows' `corrections`."""
+        run = jax.vmap(self.model, in_axes=(None, 0) + (0,) * len(self.inputs))
+        return np.asarray(run(values, jnp.asarray(corrections),
+                              *(jnp.asarray(a) for a in self.inputs)))
+
+
+def fit_windows(mapping, start, problem, max_steps, progress=None):
+    """Levenberg-Marquardt over `mapping.free` and every window's correction (zero at start).
+
+    Each correction enters one window only, so the Jacobian is block-arrow shaped; it is
+    computed window by window (`vmap` of `jacfwd`, p + local_count tangents each). With no free
+    parameters this fits the windows' corrections alone.
+
+    **Returns:** (values, `LeastSquaresResult`, corrections (windows, q), `Uncertainty`).
+    """
+    p, windows, q = len(mapping.free), problem.windows, problem.local_count
+    measured = jnp.asarray(problem.measured)
+    inputs = tuple(jnp.asarray(a) for a in problem.inputs)
+    axes = (None, 0, 0) + (0,) * len(inputs)
+
+    def window_residual(theta, correction, measured_window, *window):
+        return problem.model(mapping.values(theta), correction, *window) - measured_window
+
+    def residuals(vector):
+        theta, corrections = vector[:p], vector[p:].reshape(windows, q)
+        return jax.vmap(window_residual, in_axes=axes)(theta, corrections, measured, *inputs)
+
+    blocks = jax.jit(jax.vmap(
+        jax.jacfwd(lambda *a: (window_residual(*a),) * 2, argnums=(0, 1), has_aux=True),
+        in_axes=axes))
+
+    def linearise(vector):
+        theta, corrections = vector[:p], vector[p:].reshape(windows, q)
+        (J_global, J_local), r = blocks(jnp.asarray(theta), jnp.asarray(corrections),
+                                        measured, *inputs)
+        return BlockArrowSystem(np.asarray(J_global), np.asarray(J_local), np.asarray(r))
+
+    vector0 = np.concatenate([mapping.theta(start), np.zeros(q * windows)])
+    solution = levenberg_marquardt(residuals, vector0, linearise, max_steps, progress=progress)
+    values = {k: float(v) for k, v in mapping.values(jnp.asarray(solution.theta[:p])).items()}
+    corrections = solution.theta[p:].reshape(windows, q)
+    return values, solution, corrections, gauss_newton_uncertainty(solution.system)
+
+
+def held_sensitivity(mapping, values, held, problem, max_steps):
+    """name -> (largest relative change, which held change caused it) of each free parameter of
+    `mapping` over refits with every `held` parameter halved and doubled."""
+    shifts = {name: (0.0, "") for name in mapping.free}
+    for name in held:
+        for factor in (0.5, 2.0):
+            changed = mapping.with_free(mapping.free, dict(mapping.held,
+                                                           **{name: mapping.held[name] * factor}))
+            refit, *_ = fit_windows(changed, values, problem, max_steps)
+            for other in mapping.free:
+                if other in mapping.linear:
+                    change = abs(refit[other] - values[other]) / max(abs(values[other]), 1.0)
+                else:
+                    change = abs(refit[other] / values[other] - 1.0)
+                if change > shifts[other][0]:
+                    shifts[other] = (float(change), f"{name} is x{factor:g}")
+    return shifts
+
+
+def pass_summary(free, solution, **extra):
+    return dict({"free": list(free), "steps": solution.steps, "converged": solution.converged,
+                 "cost": solution.cost, "seconds": round(solution.seconds, 2)}, **extra)
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class ShootingResult:
+    """`values` (every parameter), `free` (fitted in the last pass), `held` (name -> reason),
+    `stderr` (None for held ones), `identifiable`, `reasons`, `correlation` (free x free),
+    `uncertainty` (of the last pass), `passes` (summaries), `train_outputs`,
+    `validation_outputs` (None without held-out windows)."""
+
+    values: dict
+    free: tuple
+    held: dict
+    stderr: dict
+    identifiable: dict
+    reasons: dict
+    correlation: np.ndarray
+    uncertainty: object
+    passes: list
+    train_outputs: np.ndarray
+    validation_outputs: np.ndarray | None
+
+
+def identify_parameters(mapping, guess, train, validation, verdicts, max_steps,
+                        max_relative_stderr, check_held=True, progress=None):
+    """The procedure of the module docstring. `mapping` holds the free names and the fixed
+    values; `guess` the initial values; `verdicts(values, stderr, free) -> (identifiable,
+    reasons)`; `progress(pass, step, cost)`."""
+
+    def report(stage):
+        return None if progress is None else (lambda step, cost: progress(stage, step, cost))
+
+    free = mapping.free
+    values, solution, corrections, uncertainty = fit_windows(mapping, guess, train, max_steps,
+                                                             report(1))
+    stderr = mapping.physical_stderr(values, uncertainty.stderr)
+    identifiable, reasons = verdicts(values, stderr, free)
+    passes = [pass_summary(free, solution)]
+    held = {}
+    kept = tuple(n for n in free if identifiable[n])
+    if kept and len(kept) < len(free):
+        held = {n: f"held at the initial guess {guess[n]:.6g}: in the free fit, {reasons[n]}"
+                for n in free if not identifiable[n]}
+        first = {n: (values[n], stderr[n]) for n in held}
+        mapping = mapping.with_free(kept, dict(mapping.held, **{n: guess[n] for n in held}))
+        values, solution, corrections, uncertainty = fit_windows(mapping, values, train,
+                                                                 max_steps, report(2))
+        stderr = mapping.physical_stderr(values, uncertainty.stderr)
+        identifiable, reasons = verdicts(values, stderr, kept)
+        for n in held:
+            identifiable[n], reasons[n], stderr[n] = False, held[n], None
+        passes.append(pass_summary(kept, solution, free_fit_value_and_stderr_of_held=first))
+        free = kept
+        if check_held:
+            shifts = held_sensitivity(mapping, values, held, train, max_steps)
+            for name, (worst, label) in shifts.items():
+                if worst > max_relative_stderr:
+                    identifiable[name] = False
+                    reasons[name] = (f"{reasons[name]}, but it moves by {100 * worst:.3g} % when "
+                                     f"the held {label}: not identified independently of the "
+                                     "held parameters")
+            passes.append({"role": "held-parameter check (refits with each held value halved "
+                                   "and doubled)",
+                           "shifts": {n: {"max_relative_shift": w, "when": label}
+                                      for n, (w, label) in shifts.items()}})
+    train_outputs = train.predict(values, corrections)
+    validation_outputs = None
+    if validation is not None:
+        states_only = mapping.with_free((), values)
+        _, checked, states, _ = fit_windows(states_only, values, validation, max_steps)
+        validation_outputs = validation.predict(values, states)
+        passes.append(pass_summary((), checked, role="validation: window states only"))
+    return ShootingResult(values=values, free=free, held=held, stderr=stderr,
+                          identifiable=identifiable, reasons=reasons,
+                          correlation=uncertainty.correlation, uncertainty=uncertainty,
+                          passes=passes, train_outputs=train_outputs,
+                          validation_outputs=validation_outputs)
+
+
+def pooled_nrmse(predicted, measured, start):
+    """(NRMSE, r.m.s. error): |predicted - measured| / |measured - start| pooled over windows;
+    `start` (windows, ...) the value at each window's start (broadcast along the window)."""
+    error = np.asarray(predicted) - np.asarray(measured)
+    motion = np.asarray(measured) - np.asarray(start)
+    norm = float(np.linalg.norm(motion))
+    rms = float(np.sqrt(np.mean(np.square(error))))
+    return (float(np.linalg.norm(error)) / norm if norm > 0 else float("inf")), rms
+
