@@ -229,3 +229,65 @@ def test_unknown_initial_guess_key_is_refused(force_trace, tmp_path, run_cli):
                                 "--fit-mass", "--initial", str(guess),
                                 "--out", str(tmp_path / "fit.json"))
     assert status == 2 and "unknown parameter(s) stiction" in stderr
+
+
+# --- valve ------------------------------------------------------------------------------------
+
+def test_valve_trace_fit_recovers_the_metering_edges_and_gains(rig_trace, tmp_path, run_cli,
+                                                                params):
+    """From a guess 20 % (0.2 V) off, on the rig trace (the full energy model made it)."""
+    from servopneu_jax.identify.valve_fit import valve_values
+
+    truth = valve_values(params.valve)
+    names = ("u1_edge", "C1_gain", "u2_edge", "C2_gain")
+    guess = tmp_path / "guess.json"
+    guess.write_text(json.dumps({"u1_edge": truth["u1_edge"] + 0.2, "C1_gain": 1.2 * truth[
+        "C1_gain"], "u2_edge": truth["u2_edge"] - 0.2, "C2_gain": 0.8 * truth["C2_gain"]}))
+    out = tmp_path / "valve.json"
+    status, _, stderr = run_cli("identify", "valve", "--trace", str(rig_trace), "--fit",
+                                ",".join(names), "--initial", str(guess), "--out", str(out),
+                                "--report", str(tmp_path / "report"))
+    assert status == 0, stderr
+    document = json.loads(out.read_text())
+    for name in names:
+        assert document["params"][name] == pytest.approx(truth[name], rel=0.02), name
+        assert document["identifiable"][name] is True
+    assert set(document["fixed"]) == set(truth) - set(names)
+    assert document["fit"]["validation_rms_Pa"] < 400  # the raw sensor noise is 286 Pa
+    assert (tmp_path / "report" / "characteristic.png").exists()
+
+
+def test_valve_tables_through_the_same_api_reproduce_the_shipped_calibration(tmp_path, run_cli,
+                                                                             params):
+    from pathlib import Path
+
+    from servopneu_jax.identify.valve_fit import valve_values
+
+    tables = Path(__file__).resolve().parents[1] / "identification" / "valve"
+    out = tmp_path / "tables.json"
+    status, _, stderr = run_cli("identify", "valve", "--tables", str(tables), "--out", str(out))
+    assert status == 0, stderr
+    document = json.loads(out.read_text())
+    shipped = valve_values(params.valve)
+    for name in ("u2_edge", "C2_gain", "C2_max", "u1_edge", "C1_gain"):
+        assert document["params"][name] == pytest.approx(shipped[name], rel=1e-4), name
+    # the thesis's tables pin the exhaust side only: the supply restriction trades off
+    assert document["identifiable"]["u2_edge"] and not document["identifiable"]["C1_gain"]
+
+
+@pytest.mark.parametrize("args, needle", [
+    (("--fit", "C1_gain,C9_gain"), "unknown valve parameter(s) C9_gain"),
+    (("--tables", "/nonexistent/folder"), "missing config.toml"),
+])
+def test_bad_valve_input_is_refused(tmp_path, run_cli, rig_trace, args, needle):
+    source = () if "--tables" in args else ("--trace", str(rig_trace))
+    out = tmp_path / "valve.json"
+    status, _, stderr = run_cli("identify", "valve", *source, *args, "--out", str(out))
+    assert status == 2 and needle in stderr, stderr
+    assert not out.exists()
+
+
+def test_valve_trace_needs_the_commands(force_trace, tmp_path, run_cli):
+    status, _, stderr = run_cli("identify", "valve", "--trace", str(force_trace),
+                                "--out", str(tmp_path / "v.json"))
+    assert status == 2 and "missing column(s) for uA, uB" in stderr

@@ -253,7 +253,7 @@ def fit_valve_trace(trace, params, settings, initial=None, progress=None):
                "residual_rho": result.uncertainty.rho,
                "stderr_inflation": result.uncertainty.inflation,
                "residual_rms_Pa": float(PRESSURE_UNIT * np.sqrt(result.uncertainty.s2))}
-    document = fit_document("valve-trace", trace.path, result, VALVE_PARAMETERS, guess, fixed,
+    document = fit_document("valve-trace", trace.path, result, settings.fitted, guess, fixed,
                             UNITS, fit, dataclasses.asdict(settings), details)
     return document, result
 
