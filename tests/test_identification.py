@@ -189,11 +189,12 @@ def rig_trace(tmp_path_factory, params):
 
 
 def test_rig_fit_identifies_the_sliding_friction_and_flags_sigma0(rig_trace, tmp_path, run_cli):
-    out = tmp_path / "fit.json"
+    out, report = tmp_path / "fit.json", tmp_path / "report"
     status, _, stderr = run_cli("identify", "friction", "--trace", str(rig_trace), "--mass", "4",
-                                "--out", str(out), "--no-held-check")
+                                "--out", str(out), "--report", str(report))
     assert status == 0, stderr
     document = json.loads(out.read_text())
+    assert "held-parameter check" in (report / "report.md").read_text()
     assert document["params"]["alpha0"] == pytest.approx(19.985, rel=0.02)
     assert document["params"]["sigma2"] == pytest.approx(76.63, rel=0.02)
     assert document["identifiable"]["sigma0"] is False

@@ -128,6 +128,10 @@ def main():
              actuator, ("--fit-mass", "--fit-offset", "--initial",
                         _scaled_guess(folder, ACTUATOR_TRUTH, 3.0)),
              dict(ACTUATOR_TRUTH, mass=2.0, offset=1.5)),
+            ("same, --window 0.02", actuator,
+             ("--fit-mass", "--fit-offset", "--window", "0.02", "--initial",
+              _scaled_guess(folder, ACTUATOR_TRUTH, 3.0)),
+             dict(ACTUATOR_TRUTH, mass=2.0, offset=1.5)),
         ]
         for label, trace, options, truth in runs:
             document, seconds = identify(trace, *options)

@@ -66,10 +66,6 @@ def run_identify_friction(args):
         encoder_resolution=args.encoder_resolution, init=args.init,
         max_relative_stderr=args.max_relative_stderr, max_steps=args.max_steps,
         check_held=args.check_held)
-    if args.force_smoothing < 0 or args.force_smoothing > 50:
-        raise InputError(f"--force-smoothing must lie in 0..50 samples, got {args.force_smoothing}")
-    if args.max_steps < 1:
-        raise InputError(f"--max-steps must be at least 1, got {args.max_steps}")
     params = load_params(args.params)
     initial = read_initial_guess(args.initial, tuple(UNITS)) if args.initial else None
     trace = load_trace(args.trace)
@@ -126,8 +122,6 @@ def run_identify_valve(args):
     from servopneu_jax.io.params_toml import load_params
 
     check_output_path(args.out)
-    if args.max_steps < 1:
-        raise InputError(f"--max-steps must be at least 1, got {args.max_steps}")
     fitted = tuple(n.strip() for n in args.fit.split(",")) if args.fit else VALVE_PARAMETERS
     settings = ValveSettings(
         model=args.model, window=args.window, validation_every=args.validation_every,

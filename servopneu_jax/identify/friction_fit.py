@@ -11,22 +11,24 @@ Coulomb-viscous). The procedure:
    linear in alpha0, alpha1, sigma2 (and m, offset when fitted) for a fixed v_s, which is
    found on a logarithmic grid. The LuGre presliding parameters (sigma0, sigma1, v_c) are not
    seen by a steady map: they start from the given guess (the plant's values by default).
-2. Output-error refinement: the trace is cut into shooting windows (`traces.shooting_windows`);
-   each training window is simulated from the measured state (smoothed position and velocity,
-   bristle deflection from the force balance, `initial_bristle`) and the residual is the
-   simulated minus the measured position at every sample. Levenberg-Marquardt in log space
-   (positivity by reparametrisation; the offset is linear), Jacobians by forward-mode AD.
+2. Output-error refinement by multiple shooting (`shooting.identify_parameters`): the
+   training blocks are cut into windows of `window` seconds (10 ms by default: see
+   identification/README.md for why); each is simulated from its start (smoothed position
+   and velocity plus a fitted correction each, the bristle deflection from the force balance,
+   `initial_bristle`) and the residual is the simulated minus the measured position at every
+   sample. Levenberg-Marquardt (block-arrow, `least_squares`), positive parameters through a
+   bounded log (`parameters.ParameterMap`), the offset linear; Jacobians by forward-mode AD.
 3. Uncertainty and verdicts (`verdicts`): Gauss-Newton standard errors, inflated for the
-   residuals' autocorrelation (`least_squares`). A parameter is identified when its relative
-   standard error is at most `max_relative_stderr` (10 % by default) and, for sigma0, when the
-   bristle deflection at breakaway, (alpha0 + alpha1) / sigma0, is at least the encoder
-   resolution (below it the position record cannot see the presliding spring, whatever a
-   local standard error says). Parameters judged unidentified are then held at their initial
-   guess and the others refitted, so that a wandering, unconstrained parameter cannot bend
-   the identified ones; the result says which were held and why.
-4. Fit quality on the held-out windows: NRMSE = |x_sim - x| / |x - x_window_start| pooled over
-   the windows (the error relative to the motion each restart had to predict) and the fit
-   index 100 (1 - NRMSE) %.
+   residuals' autocorrelation. A parameter is identified when its relative standard error is
+   at most `max_relative_stderr` (10 % by default), it has not run to its range's edge and,
+   for sigma0, when the bristle deflection at breakaway, (alpha0 + alpha1) / sigma0, is at
+   least the encoder resolution (below it the position record cannot see the presliding
+   spring, whatever a local standard error says). Unidentified parameters are held at their
+   initial guess and the others refitted; then each held one is halved and doubled, and a
+   parameter that moves by more than the tolerance is not identified on its own.
+4. Fit quality on the held-out windows (parameters fixed, only the windows' start states
+   fitted): NRMSE = |x_sim - x| / |x - x_window_start| pooled over the windows (the error
+   relative to the motion each window had to predict) and the fit index 100 (1 - NRMSE) %.
 """
 
 import dataclasses
@@ -36,7 +38,7 @@ import numpy as np
 
 from servopneu_jax.identify.mechanics import simulate_window
 from servopneu_jax.identify.parameters import ParameterMap, relative_stderr_verdicts
-from servopneu_jax.identify.shooting import WindowProblem, identify_parameters, pooled_nrmse
+from servopneu_jax.identify.shooting import WindowProblem, fit_summary, identify_parameters
 from servopneu_jax.identify.traces import (
     driving_force,
     estimate_resolution,
@@ -69,13 +71,15 @@ class FrictionSettings:
     """Options of a friction fit (the CLI's flags).
 
     **Fields:** `model`; `mass` [kg], the known moving mass (None when fitted); `fit_mass`;
-    `fit_offset`; `window` [s] of each shooting window; `validation_every` (see
-    `traces.shooting_windows`); `substeps` of the mechanics per sample; `pressure_lowpass_hz`
-    (None: the trace's metadata, else none; 0: none); `encoder_resolution` [m] (None: the
-    metadata, else the smallest position step in the trace); `init` 'inverse' (step 1 of the
-    module docstring) or 'given' (start from the given guess); `sliding_speed` [m/s] of the
-    inverse model; `max_relative_stderr` of the verdict; `max_steps` of Levenberg-Marquardt;
-    `check_held`: refit with each held parameter halved and doubled (`held_sensitivity`).
+    `fit_offset`; `window` [s] of each shooting window; `validation_every`,
+    `validation_block` [s] (see `traces.validation_mask`); `substeps` of the mechanics per
+    sample; `pressure_lowpass_hz` (None: the trace's metadata, else none; 0: none);
+    `force_smoothing` half-width [samples] of the zero-phase smoothing of the force (0: none);
+    `encoder_resolution` [m] (None: the metadata, else the smallest position step in the
+    trace); `init` 'inverse' (step 1 of the module docstring) or 'given' (start from the given
+    guess); `sliding_speed` [m/s] of the inverse model; `max_relative_stderr` of the verdict;
+    `max_steps` of Levenberg-Marquardt; `check_held`: refit with each held parameter halved
+    and doubled (`shooting.held_sensitivity`).
     """
 
     model: str = "lugre"
@@ -109,6 +113,13 @@ class FrictionSettings:
             raise InputError(f"--substeps must lie in 1..100, got {self.substeps}")
         if not 0 < self.max_relative_stderr <= 10:
             raise InputError("--max-relative-stderr must lie in (0, 10]")
+        if not 0 <= self.force_smoothing <= 50:
+            raise InputError(f"--force-smoothing must lie in 0..50 samples, got "
+                             f"{self.force_smoothing}")
+        if not (np.isfinite(self.window) and 0 < self.window <= 10):
+            raise InputError(f"--window must lie in (0, 10] s, got {self.window}")
+        if self.max_steps < 1:
+            raise InputError(f"--max-steps must be at least 1, got {self.max_steps}")
 
     def fitted_names(self):
         """The names fitted in the first pass, in the result's order."""
@@ -347,15 +358,10 @@ def fit_friction(trace, params, settings, initial=None, progress=None):
         None if validation is None else window_problem(validation, settings, T),
         lambda values, stderr, free: verdicts(values, stderr, free, settings, resolution, scales),
         settings.max_steps, settings.max_relative_stderr, settings.check_held, progress)
-    fit = {}
-    fit["train_nrmse"], fit["train_rms_m"] = pooled_nrmse(result.train_outputs, train.x[:, 1:],
-                                                          train.x[:, :1])
-    if validation is not None:
-        fit["validation_nrmse"], fit["validation_rms_m"] = pooled_nrmse(
-            result.validation_outputs, validation.x[:, 1:], validation.x[:, :1])
-    for key in ("train", "validation"):
-        if f"{key}_nrmse" in fit:
-            fit[f"{key}_fit_pct"] = 100.0 * (1.0 - fit[f"{key}_nrmse"])
+    fit = fit_summary(
+        (result.train_outputs, train.x[:, 1:], train.x[:, :1]),
+        None if validation is None else (result.validation_outputs, validation.x[:, 1:],
+                                         validation.x[:, :1]), "rms_m")
     uncertainty = result.uncertainty
     details = {
         "passes": result.passes, "windows_train": int(train.x.shape[0]),

@@ -57,16 +57,6 @@ def write_friction_report(out_dir, fit, document):
     friction_map_figure(os.path.join(out_dir, "friction_map.png"), fit,
                         steady_friction(fit.values, fit.settings.model),
                         steady_friction(fit.initial, fit.settings.model))
-    f = document["fit"]
-    fit_lines = [f"- training windows: {details['windows_train']}, NRMSE {f['train_nrmse']:.4f} "
-                 f"(fit {f['train_fit_pct']:.2f} %), r.m.s. {1e6 * f['train_rms_m']:.3g} um"]
-    if "validation_nrmse" in f:
-        fit_lines.append(f"- held-out windows: {details['windows_validation']}, NRMSE "
-                         f"{f['validation_nrmse']:.4f} (fit {f['validation_fit_pct']:.2f} %), "
-                         f"r.m.s. {1e6 * f['validation_rms_m']:.3g} um")
-    passes = [f"- pass {i + 1}: free {', '.join(p['free']) or '(window states only)'}; "
-              f"{p['steps']} steps, {'converged' if p['converged'] else 'NOT converged'}, "
-              f"cost {p['cost']:.4g}, {p['seconds']} s" for i, p in enumerate(details["passes"])]
     fixed = ", ".join(f"{k} = {v:g}" for k, v in document["fixed"].items()) or "none"
     text = "\n".join([
         f"# Friction identification: {document['model']}",
@@ -101,12 +91,10 @@ def write_friction_report(out_dir, fit, document):
         "windows are predicted with the identified parameters fixed, only their initial states "
         "estimated.",
         "",
-        *fit_lines,
+        *_fit_lines(document),
         f"- residual r.m.s. {1e6 * details['residual_rms_m']:.3g} um",
         "",
-        "## Optimisation",
-        "",
-        *passes,
+        *_optimisation_lines(document),
         "",
         "![residuals](residuals.png)",
         "",
@@ -116,21 +104,33 @@ def write_friction_report(out_dir, fit, document):
     atomic_write_text(os.path.join(out_dir, "report.md"), text)
 
 
-def _fit_and_passes(document):
-    """Markdown lines of the fit quality and the optimisation passes (trace fits)."""
+def _fit_lines(document):
+    """Markdown lines of the fit quality (trace fits)."""
     f, details = document["fit"], document["details"]
-    unit, scale = ("um", 1e6) if "train_rms_m" in f else ("Pa", 1.0)
-    key = "rms_m" if unit == "um" else "rms_Pa"
+    unit, scale, key = ("um", 1e6, "rms_m") if "train_rms_m" in f else ("Pa", 1.0, "rms_Pa")
     lines = [f"- training windows: {details['windows_train']}, NRMSE {f['train_nrmse']:.4f} "
              f"(fit {f['train_fit_pct']:.2f} %), r.m.s. {scale * f['train_' + key]:.3g} {unit}"]
     if "validation_nrmse" in f:
         lines.append(f"- held-out windows: {details['windows_validation']}, NRMSE "
                      f"{f['validation_nrmse']:.4f} (fit {f['validation_fit_pct']:.2f} %), "
                      f"r.m.s. {scale * f['validation_' + key]:.3g} {unit}")
-    passes = [p for p in details["passes"] if "steps" in p]
-    lines += ["", *[f"- pass {i + 1}: free {', '.join(p['free']) or '(window states only)'}; "
-                    f"{p['steps']} steps, {'converged' if p['converged'] else 'NOT converged'}, "
-                    f"cost {p['cost']:.4g}, {p['seconds']} s" for i, p in enumerate(passes)]]
+    return lines
+
+
+def _optimisation_lines(document):
+    """Markdown lines of the passes and of the held-parameter check (trace fits)."""
+    lines = ["## Optimisation", ""]
+    for entry in document["details"]["passes"]:
+        if "steps" in entry:
+            lines.append(f"- {entry.get('role', 'fit')}: free "
+                         f"{', '.join(entry['free']) or '(window states only)'}; "
+                         f"{entry['steps']} steps, "
+                         f"{'converged' if entry['converged'] else 'NOT converged'}, cost "
+                         f"{entry['cost']:.4g}, {entry['seconds']} s")
+        else:
+            shifts = "; ".join(f"{name} {100 * s['max_relative_shift']:.3g} % (when {s['when']})"
+                               for name, s in entry["shifts"].items())
+            lines.append(f"- {entry['role']}: largest shift of each kept parameter: {shifts}")
     return lines
 
 
@@ -146,7 +146,8 @@ def write_valve_report(out_dir, document, params, commands=None):
     if document["kind"] == "valve-trace":
         quality = ["## Fit", "", "NRMSE = |p_sim - p| / |p - p_start| pooled over the windows "
                    "and both chambers; held-out windows with the parameters fixed, only their "
-                   "start pressures and temperatures estimated.", "", *_fit_and_passes(document)]
+                   "start pressures and temperatures estimated.", "", *_fit_lines(document), "",
+                   *_optimisation_lines(document)]
     else:
         f = document["fit"]
         quality = ["## Fit", "", f"- {f['residuals']} weighted residuals: r.m.s. "

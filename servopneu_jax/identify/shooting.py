@@ -198,3 +198,16 @@ def pooled_nrmse(predicted, measured, start):
     rms = float(np.sqrt(np.mean(np.square(error))))
     return (float(np.linalg.norm(error)) / norm if norm > 0 else float("inf")), rms
 
+
+
+def fit_summary(train, validation, rms_key):
+    """The result's `fit`: `train_nrmse`, `train_<rms_key>`, `train_fit_pct` = 100 (1 - NRMSE),
+    and the same for validation; `train`, `validation` are (predicted, measured, start) for
+    `pooled_nrmse`, validation None without held-out windows."""
+    fit = {}
+    for name, triple in (("train", train), ("validation", validation)):
+        if triple is not None:
+            nrmse, rms = pooled_nrmse(*triple)
+            fit.update({f"{name}_nrmse": nrmse, f"{name}_{rms_key}": rms,
+                        f"{name}_fit_pct": 100.0 * (1.0 - nrmse)})
+    return fit

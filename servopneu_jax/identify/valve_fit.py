@@ -28,7 +28,7 @@ import numpy as np
 
 from servopneu_jax.identify.least_squares import gauss_newton_uncertainty, levenberg_marquardt
 from servopneu_jax.identify.parameters import ParameterMap, relative_stderr_verdicts
-from servopneu_jax.identify.shooting import WindowProblem, identify_parameters, pooled_nrmse
+from servopneu_jax.identify.shooting import WindowProblem, fit_summary, identify_parameters
 from servopneu_jax.identify.traces import (
     local_quadratic_fit,
     metadata_float,
@@ -103,6 +103,10 @@ class ValveSettings:
             raise InputError(f"--substeps must lie in 1..100, got {self.substeps}")
         if not 0 < self.max_relative_stderr <= 10:
             raise InputError("--max-relative-stderr must lie in (0, 10]")
+        if not (np.isfinite(self.window) and 0 < self.window <= 10):
+            raise InputError(f"--window must lie in (0, 10] s, got {self.window}")
+        if self.max_steps < 1:
+            raise InputError(f"--max-steps must be at least 1, got {self.max_steps}")
 
 
 def chamber_window(values, correction, p0, x, v, u_A, u_B, params, model, sample_time,
@@ -234,19 +238,13 @@ def fit_valve_trace(trace, params, settings, initial=None, progress=None):
         lambda values, stderr, free: relative_stderr_verdicts(
             values, stderr, free, settings.max_relative_stderr, scales, LINEAR_PARAMETERS),
         settings.max_steps, settings.max_relative_stderr, settings.check_held, progress)
-    fit = {}
-
     def pressure_fit(data, outputs):
         predicted = np.asarray(outputs).reshape(data.p[:, 1:].shape) * PRESSURE_UNIT
-        return pooled_nrmse(predicted, data.p[:, 1:], data.p[:, :1])
+        return predicted, data.p[:, 1:], data.p[:, :1]
 
-    fit["train_nrmse"], fit["train_rms_Pa"] = pressure_fit(train, result.train_outputs)
-    if validation is not None:
-        fit["validation_nrmse"], fit["validation_rms_Pa"] = pressure_fit(
-            validation, result.validation_outputs)
-    for key in ("train", "validation"):
-        if f"{key}_nrmse" in fit:
-            fit[f"{key}_fit_pct"] = 100.0 * (1.0 - fit[f"{key}_nrmse"])
+    fit = fit_summary(pressure_fit(train, result.train_outputs),
+                      None if validation is None else pressure_fit(
+                          validation, result.validation_outputs), "rms_Pa")
     details = {"passes": result.passes, "windows_train": len(train.starts),
                "windows_validation": 0 if validation is None else len(validation.starts),
                "window_samples": length, "sample_time_s": T, "pressure_lowpass_hz": lowpass,
