@@ -52,7 +52,7 @@ def main():
                                                                   guess)),
                 ("reduced (polytropic) model, from the truth", ("--trace", TRACE, "--model",
                                                                  "reduced")),
-                ("full model, --window 0.1", ("--trace", TRACE, "--window", "0.1"))]
+                ("full model, --window 0.05", ("--trace", TRACE, "--window", "0.05"))]
         for label, options in runs:
             document, seconds = identify(*options)
             cells = [f"{100 * (document['params'][n] / truth[n] - 1):+.2f} %"

@@ -220,7 +220,7 @@ def _add_valve_identification(targets):
                         help="a calibration folder (config.toml + thesis tables as CSV), "
                              "e.g. identification/valve")
     _add_identification_common(valve)
-    valve.set_defaults(window=0.05)
+    valve.set_defaults(window=0.1)
     valve.add_argument("--model", choices=("full", "reduced"), default="full",
                        help="chamber model of the mass balance (default full: energy model)")
     valve.add_argument("--fit", metavar="NAMES",

@@ -6,9 +6,10 @@ From a trace (`fit_valve_trace`): the chamber mass and energy balances (the plan
 their rates from the encoder's local quadratic fit) and the valve commands (held over each
 sample), and the simulated chamber pressures are compared with the measured ones (the DAQ's
 low-pass undone). Multiple shooting as for friction (`shooting.identify_parameters`): windows
-of `window` seconds restart from the measured pressures plus a fitted correction each; the
-start temperatures are the polytropic ones of the start pressures (eq 2.43: the energy
-model's temperature is not measured; a decision, documented in identification/README.md).
+of `window` seconds (0.1 s by default) restart from the measured pressures and the polytropic
+temperatures of those pressures (eq 2.43), each corrected by four fitted numbers (the energy
+model's temperature is not measured: starting from the polytropic one alone left 728 Pa
+r.m.s. of model error on the rig trace; identification/README.md).
 Both valves are the same model (Table 2.1), so one characteristic is fitted for both.
 
 From the tables (`fit_valve_tables`): the residuals of `valve_calibration` (Tables 2.4-2.6,
@@ -82,7 +83,7 @@ class ValveSettings:
     `max_relative_stderr`, `max_steps`, `check_held` (as for friction)."""
 
     model: str = "full"
-    window: float = 0.05
+    window: float = 0.1
     validation_every: int = 4
     validation_block: float = 1.0
     substeps: int = 10
