@@ -6,7 +6,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from servopneu_jax.control.presets import build_controller, preset_gains
+from servopneu_jax.control.presets import DEFAULT_PRESETS, build_controller, preset_gains
 from servopneu_jax.io.errors import InputError
 from servopneu_jax.io.gains_json import read_gains_json
 from servopneu_jax.io.trace_csv import write_trace_csv
@@ -35,7 +35,7 @@ def choose_controller(controller, preset, gains_path):
                              f"not for --controller {controller}")
         return kind, gains, f"gains from {gains_path}"
     kind = controller or "two-valve"
-    preset = preset or "universal"
+    preset = preset or DEFAULT_PRESETS[kind]
     return kind, preset_gains(kind, preset), f"{preset} preset"
 
 
@@ -103,7 +103,7 @@ def print_summary(summary, prefix="  "):
 def run_closed_loop_simulation(args, params):
     if not 1 <= args.substeps <= 1000:
         raise InputError(f"--substeps must lie in 1..1000, got {args.substeps}")
-    if args.controller == "classical" and args.strategy != 2:
+    if args.controller in ("classical", "state-feedback") and args.strategy != 2:
         raise InputError("--strategy applies to the two-valve controller only")
     kind, gains, described = choose_controller(args.controller, args.preset, args.gains)
     route = fit_duration(load_route(args.route, args.shape, args.seed), args.duration)

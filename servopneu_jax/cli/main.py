@@ -15,6 +15,10 @@ from servopneu_jax.io.errors import InputError
 
 EXIT_INPUT = 2
 EXIT_NUMERICAL = 3
+#: the controller kinds and preset names (control/presets.py; listed here so that `--help`
+#: needs no JAX import; tests/test_state_feedback.py checks they agree)
+CONTROLLER_CHOICES = ("classical", "two-valve", "state-feedback")
+PRESET_CHOICES = ("universal", "specific", "lqr")
 
 
 def _add_params(parser):
@@ -75,10 +79,10 @@ def build_parser():
                              "(t_s,xref_m[,vref_m_s])")
     source.add_argument("--inputs", metavar="CSV",
                         help="open loop: commands t_s,uA_V,uB_V, each held until the next time")
-    simulate.add_argument("--controller", choices=("classical", "two-valve"),
+    simulate.add_argument("--controller", choices=CONTROLLER_CHOICES,
                           help="closed loop: the controller (default two-valve, or the one "
                                "named in --gains)")
-    simulate.add_argument("--preset", choices=("universal", "specific"),
+    simulate.add_argument("--preset", choices=PRESET_CHOICES,
                           help="closed loop: the thesis's tuning (default universal)")
     simulate.add_argument("--gains", metavar="JSON", help="closed loop: a gains file")
     simulate.add_argument("--shape", choices=("scurve", "step"), default="scurve",
@@ -247,9 +251,9 @@ def _add_scenario_options(parser, masses, positions, amplitudes):
     parser.add_argument("--outside", choices=("mirror", "refuse"), default="mirror",
                         help="a move that would leave the stroke: make it the other way "
                              "(default) or refuse the grid")
-    parser.add_argument("--controller", choices=("classical", "two-valve"),
+    parser.add_argument("--controller", choices=CONTROLLER_CHOICES,
                         help="default two-valve, or the one named in --gains")
-    parser.add_argument("--preset", choices=("universal", "specific"))
+    parser.add_argument("--preset", choices=PRESET_CHOICES)
     parser.add_argument("--gains", metavar="JSON", help="a gains file")
     parser.add_argument("--strategy", type=int, choices=(1, 2), default=2,
                         help="two-valve switching strategy (section 3.3.4)")

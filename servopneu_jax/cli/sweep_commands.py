@@ -57,7 +57,7 @@ def sweep_from_args(args):
     from servopneu_jax.sweep import run_sweep
 
     params = _params(args)
-    if args.controller == "classical" and args.strategy != 2:
+    if args.controller in ("classical", "state-feedback") and args.strategy != 2:
         raise InputError("--strategy applies to the two-valve controller only")
     kind, gains, described = choose_controller(args.controller, args.preset, args.gains)
     settings = {"strategy": args.strategy} if kind == "two-valve" else {}

@@ -3,6 +3,8 @@
 - `classical`: the PI-D of Table 3.1 (one tuning: `universal`).
 - `two-valve`: the developed controller; `universal` = Tables 3.2 and 3.3, `specific` =
   Table 4.4 (S-curves at 4 kg: K_pos = 42 1/s, K_ep = 0.8 V/bar, freeze zone +-0.3 mm).
+- `state-feedback`: LQR on the linearised plant with both valves as inputs (beyond the
+  thesis, `control/state_feedback.py`); `lqr` = the default `LQRWeights` at 4 kg, mid-stroke.
 """
 
 import dataclasses
@@ -11,10 +13,21 @@ import math
 import jax.numpy as jnp
 
 from servopneu_jax.control.classical import ClassicalGains, ClassicalPID
+from servopneu_jax.control.state_feedback import (
+    StateFeedbackController,
+    StateFeedbackGains,
+    lqr_gains,
+)
 from servopneu_jax.control.two_valve import TwoValveController, TwoValveGains
 from servopneu_jax.io.errors import InputError
 
-CONTROLLER_KINDS = ("classical", "two-valve")
+CONTROLLER_KINDS = ("classical", "two-valve", "state-feedback")
+
+
+def _lqr_preset():
+    from servopneu_jax.plant.params import thesis_params, with_mass
+
+    return lqr_gains(with_mass(thesis_params(), 4.0))
 
 PRESETS = {
     "classical": {"universal": ClassicalGains()},
@@ -22,9 +35,12 @@ PRESETS = {
         "universal": TwoValveGains(),
         "specific": TwoValveGains(K_pos=42.0, K_ep=0.8, freeze=3e-4),
     },
+    "state-feedback": {"lqr": _lqr_preset},  # designed on demand (a Riccati solve)
 }
+DEFAULT_PRESETS = {"classical": "universal", "two-valve": "universal", "state-feedback": "lqr"}
 
-GAIN_CLASSES = {"classical": ClassicalGains, "two-valve": TwoValveGains}
+GAIN_CLASSES = {"classical": ClassicalGains, "two-valve": TwoValveGains,
+                "state-feedback": StateFeedbackGains}
 
 
 def check_kind(kind):
@@ -38,13 +54,15 @@ def gain_names(kind):
     return tuple(field.name for field in dataclasses.fields(GAIN_CLASSES[check_kind(kind)]))
 
 
-def preset_gains(kind, preset="universal"):
-    """Gains of a named preset, as float64 arrays."""
+def preset_gains(kind, preset=None):
+    """Gains of a named preset (default: the kind's `DEFAULT_PRESETS`), as float64 arrays."""
     presets = PRESETS[check_kind(kind)]
+    preset = DEFAULT_PRESETS[kind] if preset is None else preset
     if preset not in presets:
         raise InputError(f"the {kind} controller has no preset {preset!r} "
                          f"(available: {', '.join(presets)})")
     gains = presets[preset]
+    gains = gains() if callable(gains) else gains
     return GAIN_CLASSES[kind](**{name: jnp.asarray(getattr(gains, name), dtype=float)
                                  for name in gain_names(kind)})
 
@@ -75,7 +93,10 @@ def gains_to_dict(gains):
 
 
 def build_controller(kind, **settings):
-    """The controller module of a kind (settings: see `ClassicalPID`, `TwoValveController`)."""
+    """The controller module of a kind (settings: see `ClassicalPID`, `TwoValveController`,
+    `StateFeedbackController`)."""
     if check_kind(kind) == "classical":
         return ClassicalPID(**settings)
+    if kind == "state-feedback":
+        return StateFeedbackController(**settings)
     return TwoValveController(**settings)

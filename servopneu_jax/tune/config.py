@@ -26,7 +26,10 @@ from servopneu_jax.io.params_toml import read_toml_document
 
 #: Gains that act through a hard switch (zero AD gradient): held at their start value unless
 #: named in `tuned` (the gradient-free baseline may still move them).
-HARD_SWITCH_GAINS = {"two-valve": ("freeze",), "classical": ("dead_zone",)}
+HARD_SWITCH_GAINS = {"two-valve": ("freeze",), "classical": ("dead_zone",),
+                     "state-feedback": ("freeze",)}
+#: Design constants held unless named in `tuned`: the state feedback's operating point.
+HELD_GAINS = {"state-feedback": ("u_A0", "u_B0", "p_A0", "p_B0")}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -200,4 +203,5 @@ def tuned_names(config):
     kind = config.tune.controller
     if config.tune.tuned:
         return tuple(config.tune.tuned)
-    return tuple(name for name in gain_names(kind) if name not in HARD_SWITCH_GAINS[kind])
+    held = HARD_SWITCH_GAINS[kind] + HELD_GAINS.get(kind, ())
+    return tuple(name for name in gain_names(kind) if name not in held)
