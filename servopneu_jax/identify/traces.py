@@ -26,8 +26,10 @@ from servopneu_jax.io.errors import InputError
 from servopneu_jax.io.trace_csv import read_trace_csv
 
 TRACE_SIGNALS = ("t", "x", "pA", "pB", "F", "uA", "uB")
-#: signals a recorded trace may carry that the identification does not use
-IGNORED_SIGNALS = ("v", "xref", "vref", "TA", "TB", "z")
+#: signals a recorded trace may carry that the identification does not use (the closed-loop
+#: output of `servopneu simulate --route` loads too: its x_m, pA_Pa, pB_Pa are the true ones)
+IGNORED_SIGNALS = ("v", "xref", "vref", "TA", "TB", "z", "xmeas", "pAmeas", "pBmeas", "vhat",
+                   "ahat", "direction")
 
 
 @dataclasses.dataclass(frozen=True, eq=False)

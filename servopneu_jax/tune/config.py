@@ -199,7 +199,8 @@ def read_config(path):
 
 
 def tuned_names(config):
-    """The gains the gradient moves: `tuned`, or every gain but the hard switches."""
+    """The gains the gradient moves: `tuned`, or every gain but the hard switches and the
+    held design constants (`HELD_GAINS`)."""
     kind = config.tune.controller
     if config.tune.tuned:
         return tuple(config.tune.tuned)
