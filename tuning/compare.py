@@ -23,6 +23,11 @@ from servopneu_jax.sweep import evaluate_gains
 from servopneu_jax.tune.config import read_config
 from servopneu_jax.tune.random_search import random_search
 
+def start_label(kind, preset):
+    """The starting gains' row label: the thesis's presets, or the LQR design (beyond it)."""
+    return f"LQR design ({preset})" if kind == "state-feedback" else f"thesis ({preset})"
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("folder")
@@ -40,7 +45,7 @@ def main():
     baseline_gains, report = random_search(config, simulations)
     write_gains_json(folder / "baseline.json", kind, baseline_gains, {"search": report})
     rows = {
-        f"thesis ({config.tune.preset})": preset_gains(kind, config.tune.preset),
+        start_label(kind, config.tune.preset): preset_gains(kind, config.tune.preset),
         f"random search ({report['simulations']} simulations, {report['wall_s']:.0f} s)":
             baseline_gains,
         f"gradient, Adam ({simulations} simulations, {t['wall_s_this_run']:.0f} s)": tuned,

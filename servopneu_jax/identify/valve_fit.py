@@ -117,7 +117,8 @@ def chamber_window(values, correction, p0, x, v, u_A, u_B, params, model, sample
     Heun's method on the model's chamber rates with the position and velocity linear between
     the samples and the commands held; the start is the measured pressures plus `correction`
     [0:2] [kPa], the start temperatures the polytropic ones of those pressures plus
-    `correction` [2:4] [K] (the energy model's temperature is not measured).
+    `correction` [2:4] [K] (the energy model's temperature is not measured; the reduced
+    model's temperatures are algebraic, so there these two corrections have no effect).
     """
     plant = dataclasses.replace(params, valve=valve_with_values(params.valve, values))
     air, h = plant.air, sample_time / substeps
@@ -202,6 +203,10 @@ def fit_valve_trace(trace, params, settings, initial=None, progress=None):
     if trace.p_A is None or trace.u_A is None:
         raise InputError(f"{trace.path}: valve identification needs the chamber pressures "
                          "(pA_*, pB_*) and the commands (uA_V, uB_V)")
+    half = 0.5 * float(params.geometry.l)
+    if np.max(np.abs(trace.x)) > half:
+        raise InputError(f"{trace.path}: the position leaves the stroke [{-half:g}, {half:g}] m "
+                         "of the plant geometry (--params)")
     T = trace.sample_time
     lowpass = settings.pressure_lowpass_hz
     if lowpass is None:
