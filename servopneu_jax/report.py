@@ -15,7 +15,8 @@ from servopneu_jax.plot.closed_loop_figures import (
 from servopneu_jax.reproduce import THESIS_RESULTS, metrics_document
 from servopneu_jax.routes import SWEEP_TARGETS_MM, THESIS_TARGETS_MM
 
-LABELS = {"classical": "classical PI-D", "two_valve": "two-valve"}
+LABELS = {"classical": "classical PI-D", "two_valve": "two-valve",
+          "state_feedback": "state feedback (beyond the thesis)"}
 
 
 def _mm(value):
@@ -42,7 +43,7 @@ def comparison_table(document):
     ]
     for test, by_controller in document.items():
         for key, summary in by_controller.items():
-            thesis = THESIS_RESULTS[test][key]
+            thesis = THESIS_RESULTS[test].get(key)  # none for the state feedback
             if thesis is None:
                 t_os, t_avg, t_ess, t_unstable = None, None, None, None
             else:

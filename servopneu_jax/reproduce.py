@@ -57,7 +57,8 @@ THESIS_RESULTS = {
     "sweep_4kg_specific": {"classical": None, "two_valve": (0.0, None, 0.20e-3, False)},
 }
 
-CONTROLLER_KEYS = {"classical": "classical", "two-valve": "two_valve"}
+CONTROLLER_KEYS = {"classical": "classical", "two-valve": "two_valve",
+                   "state-feedback": "state_feedback"}
 
 
 def _stack(trees):
@@ -107,16 +108,18 @@ def run_batch(kind, params, lanes, seed=0, model="full"):
 
 
 def reproduce_chapter4(params, seed=0, model="full", tests=None):
-    """Run every test with both controllers.
+    """Run every test with the thesis's two controllers and, as an extra column beyond the
+    thesis, the state feedback (its `lqr` preset in every test).
 
-    Returns {test name: {"classical" | "two_valve": (result, moves, summary)}}.
+    Returns {test name: {"classical" | "two_valve" | "state_feedback": (result, moves,
+    summary)}}.
     """
     tests = thesis_tests() if tests is None else tests
     runs = {test.name: {} for test in tests}
-    for kind in ("classical", "two-valve"):
+    for kind in CONTROLLER_KEYS:
         lanes = []
         for test in tests:
-            preset = test.preset if kind == "two-valve" else "universal"
+            preset = test.preset if kind == "two-valve" else None
             lanes.append((test.route.sampled(), test.mass, preset_gains(kind, preset)))
         for test, outcome in zip(tests, run_batch(kind, params, lanes, seed, model)):
             runs[test.name][CONTROLLER_KEYS[kind]] = outcome

@@ -85,7 +85,7 @@ def test_reproduce_writes_report_metrics_and_figures(reproduction):
     assert status == 0
     assert tuple(printed) == TESTS
     for test in TESTS:
-        assert set(printed[test]) == {"classical", "two_valve"}
+        assert set(printed[test]) == {"classical", "two_valve", "state_feedback"}
         for summary in printed[test].values():
             assert {"max_ess_m", "max_overshoot_pct", "avg_overshoot_pct", "unstable"} <= set(summary)
             assert isinstance(summary["unstable"], bool)

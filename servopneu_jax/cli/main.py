@@ -109,7 +109,8 @@ def build_parser():
     simulate.add_argument("--out", required=True, metavar="CSV")
     _add_params(simulate)
 
-    reproduce = sub.add_parser("reproduce", help="the thesis's chapter 4 with both controllers: "
+    reproduce = sub.add_parser("reproduce", help="the thesis's chapter 4 with both controllers "
+                                                 "(and the state feedback beside them): "
                                                  "DIR/report.md, DIR/metrics.json, figures")
     reproduce.add_argument("--out", required=True, metavar="DIR")
     reproduce.add_argument("--json", action="store_true", help="also print metrics.json")
