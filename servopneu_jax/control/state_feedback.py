@@ -15,9 +15,10 @@ error), the commands are
 
 with F the velocity feed-forward that keeps both pressures constant at constant speed
 (`velocity_feedforward`), saturated to 0-10 V, about the forward equilibrium of Table 2.4
-(u_A0 = 4.4 V, u_B0 = 4.428 V, and its rest pressures p_A0, p_B0). Friction at standstill is rejected by the
-integral state; it is frozen while |x_ref - x| < `freeze` (so that the piston, once stuck
-within the band, is not pushed through the stiction again: no hunting) and while a command
+(u_A0 = 4.4 V, u_B0 = 4.428 V, and its rest pressures p_A0, p_B0). Friction at standstill
+is left to the integral state; it runs only while the reference stands still (a move's lag
+would wind it up), and is frozen while |x_ref - x| < `freeze` (so that a piston stuck within
+the band is not pushed through the stiction again, which would hunt) and while a command
 saturates (anti-windup by conditional integration).
 
 `lqr_gains` designs K by discrete LQR on the linearisation at mid-stroke, zero-order-hold
@@ -25,7 +26,7 @@ discretised at 1 kHz and augmented with the integral state, with Bryson-style we
 (`LQRWeights`: the acceptable size of each penalised quantity). The operating point travels
 with the gains (it is part of the design). Not yet in the design: the Kalman filter's and the
 100 Hz pressure filters' dynamics, position scheduling, and friction compensation; measured
-performance and what limits it are in tuning/README.md (issue 7 is open).
+performance and what limits it are in tuning/state_feedback/design.md (issue 7 is open).
 """
 
 import equinox as eqx
