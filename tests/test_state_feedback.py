@@ -89,3 +89,37 @@ def test_tuning_holds_the_operating_point_and_the_freeze_zone():
     assert set(held) == {"freeze", "u_A0", "u_B0", "p_A0", "p_B0"}
     names = set(preset_gains("state-feedback").__dataclass_fields__)
     assert set(held) < names
+
+
+def test_sampled_loop_with_the_estimator_and_filters(params):
+    """closed_loop_matrix equals a step-by-step linear recursion of the loop, and the lqr
+    preset stays stable with the Kalman filter and the pressure filters in it."""
+    from servopneu_jax.control.state_feedback import (
+        closed_loop_matrix,
+        discretise,
+        spectral_radius,
+    )
+    from servopneu_jax.sensors.kalman import KalmanEstimator
+    from servopneu_jax.sensors.measurement import Sensors
+
+    estimator, sensors, T = KalmanEstimator(), Sensors(), 1e-3
+    gains = preset_gains("state-feedback")
+    for mass in (2.0, 4.0, 8.0):
+        linearisation = linearise(with_mass(params, mass), u0=(4.4, 4.428))
+        M = np.asarray(closed_loop_matrix(linearisation, gains, estimator, sensors, T))
+        assert float(spectral_radius(M)) < 1.0
+    A_d, B_d = (np.asarray(a) for a in discretise(linearisation.A, linearisation.B, T))
+    A_f = np.asarray(estimator.matrices()[0])
+    K_f = np.asarray(estimator.steady_state_gain()[0])
+    a, K = float(sensors.filter_pole(T)), np.asarray(gains.matrix())
+    z = np.random.default_rng(0).standard_normal(10) * np.array(
+        [1e-3, 1e-2, 1e3, 1e3, 1e3, 1e3, 1e-3, 1e-2, 1e-1, 1e-4])
+    s, y, m, xi = z[:4], z[4:6], z[6:9], z[9]
+    for _ in range(30):
+        predicted = A_f @ m
+        m = predicted + K_f * (s[0] - predicted[0])
+        u = -K @ np.array([s[0], m[1], y[0], y[1], xi])
+        s, y, xi = A_d @ s + B_d @ u, a * y + (1 - a) * s[2:4], xi + T * s[0]
+    expected = np.concatenate([s, y, m, [xi]])
+    np.testing.assert_allclose(np.linalg.matrix_power(M, 30) @ z, expected, rtol=1e-8,
+                               atol=1e-12 * np.abs(expected).max())

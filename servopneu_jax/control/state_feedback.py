@@ -24,9 +24,11 @@ saturates (anti-windup by conditional integration).
 `lqr_gains` designs K by discrete LQR on the linearisation at mid-stroke, zero-order-hold
 discretised at 1 kHz and augmented with the integral state, with Bryson-style weights
 (`LQRWeights`: the acceptable size of each penalised quantity). The operating point travels
-with the gains (it is part of the design). Not yet in the design: the Kalman filter's and the
-100 Hz pressure filters' dynamics, position scheduling, and friction compensation; measured
-performance and what limits it are in tuning/state_feedback/design.md (issue 7 is open).
+with the gains (it is part of the design). The Kalman filter's and the 100 Hz pressure
+filters' dynamics are not in the design but in its check: `closed_loop_matrix` assembles the
+whole sampled linear loop with them. Not yet there: position scheduling and friction
+compensation; measured performance and what limits it are in tuning/state_feedback/design.md
+(issue 7 is open).
 """
 
 import equinox as eqx
@@ -186,3 +188,42 @@ def velocity_feedforward(linearisation):
     piston moves at constant speed (rows p_A, p_B of the linearisation with dp/dt = 0)."""
     A, B = linearisation.A, linearisation.B
     return jnp.stack([-A[2, 1] / B[2, 0], -A[3, 1] / B[3, 1]])
+
+
+def closed_loop_matrix(linearisation, gains, estimator, sensors, T=1e-3):
+    """The whole sampled linear loop, z_k+1 = M z_k, about the operating point (regulation,
+    x_ref = 0; saturation, quantisation, noise and the freeze zone left out).
+
+    State z_k = (x, v, p_A, p_B of the plant at t_k; the two pressure filters' outputs y_k;
+    the Kalman filter's previous posterior m_k-1 (x, v, a); the integral xi_k): 10 states. At
+    sample k the filter reads x_k, m_k = (I - K_f C) A_f m_k-1 + K_f x_k; the controller uses
+    x_k, the estimated velocity m_k[1], the readings y_k and xi_k; then the plant, the filters
+    (y_k+1 = a y_k + (1 - a) p_k, eq 2.125) and the integral advance. The estimator and the
+    pressure filters are what the LQR design leaves out; `spectral_radius(M)` < 1 says the
+    loop with them is still stable (tests/test_state_feedback.py).
+    """
+    A_d, B_d = discretise(linearisation.A, linearisation.B, T)
+    A_f, C_f, _, _ = estimator.matrices()
+    K_f, _ = estimator.steady_state_gain()
+    a = sensors.filter_pole(T)
+    K = gains.matrix()
+    posterior = (jnp.eye(3) - jnp.outer(K_f, C_f[0])) @ A_f  # m_k from m_k-1
+    # m_k = posterior m_k-1 + K_f x_k; the controller's inputs as rows over z_k
+    n = 10
+    plant, filt, est, integ = slice(0, 4), slice(4, 6), slice(6, 9), 9
+    m_now = jnp.zeros((3, n)).at[:, est].set(posterior).at[:, 0].add(K_f)
+    measured = jnp.zeros((5, n)).at[0, 0].set(1.0).at[1].set(m_now[1]) \
+        .at[2, 4].set(1.0).at[3, 5].set(1.0).at[4, integ].set(1.0)
+    u = -K @ measured  # (2, n)
+    M = jnp.zeros((n, n))
+    M = M.at[plant].set(jnp.zeros((4, n)).at[:, plant].set(A_d) + B_d @ u)
+    M = M.at[filt].set(jnp.zeros((2, n)).at[:, filt].set(a * jnp.eye(2))
+                       .at[:, 2:4].set((1.0 - a) * jnp.eye(2)))
+    M = M.at[est].set(m_now)
+    M = M.at[integ].set(jnp.zeros(n).at[integ].set(1.0).at[0].set(T))
+    return M
+
+
+def spectral_radius(M):
+    """max |eigenvalue| of a square matrix."""
+    return jnp.max(jnp.abs(jnp.linalg.eigvals(M)))
