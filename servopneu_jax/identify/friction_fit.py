@@ -38,15 +38,19 @@ import numpy as np
 
 from servopneu_jax.identify.mechanics import simulate_window
 from servopneu_jax.identify.parameters import ParameterMap, relative_stderr_verdicts
-from servopneu_jax.identify.shooting import WindowProblem, fit_summary, identify_parameters
+from servopneu_jax.identify.shooting import (
+    ShootingResult,
+    WindowProblem,
+    fit_summary,
+    identify_parameters,
+    result_document,
+)
 from servopneu_jax.identify.traces import (
     driving_force,
     estimate_resolution,
     local_quadratic_fit,
     metadata_float,
-    validation_mask,
-    window_length,
-    window_starts,
+    split_windows,
 )
 from servopneu_jax.io.errors import InputError
 from servopneu_jax.plant.friction import stribeck_level
@@ -234,50 +238,28 @@ def verdicts(values, stderr, free, settings, resolution, scales):
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class FrictionFit:
-    """The result: `values` (every parameter the model uses), `free` (fitted in the final pass),
-    `held` (name -> reason, unidentified and held at the initial guess), `stderr`,
-    `identifiable`, `reasons`, `correlation` (free x free), `fit` (NRMSE etc.), `initial`
-    (the guess), `settings`, `details` (iterations, timings, residual statistics), the
-    measured and simulated windows (`train`, `validation`, `simulated_*`) and the trace's
-    preprocessed `samples` (t, v, a, force, held_out), for the report."""
+    """The result: `result` (`shooting.ShootingResult`: values, verdicts, standard errors, the
+    windows' simulated positions), `fit` (NRMSE etc.), `initial` (the guess), `settings`,
+    `details` (iterations, timings, residual statistics), the measured windows (`train`,
+    `validation`) and the trace's preprocessed `samples` (t, v, a, force, held_out), for the
+    report."""
 
-    values: dict
-    free: tuple
-    held: dict
-    stderr: dict
-    identifiable: dict
-    reasons: dict
-    correlation: np.ndarray
+    result: ShootingResult
     fit: dict
     initial: dict
     settings: FrictionSettings
     details: dict
     train: ShootingData
     validation: ShootingData | None
-    simulated_train: np.ndarray
-    simulated_validation: np.ndarray | None
     samples: dict
 
     def to_json(self, trace_path):
         """The result JSON (keys of issue 6): params, stderr, identifiable, fit, and context."""
         names = self.settings.fitted_names()
-        return {
-            "model": self.settings.model,
-            "trace": str(trace_path),
-            "params": {n: self.values[n] for n in names},
-            "stderr": {n: self.stderr.get(n) for n in names},
-            "identifiable": {n: self.identifiable[n] for n in names},
-            "reasons": {n: self.reasons[n] for n in names},
-            "held": self.held,
-            "fixed": {} if self.settings.fit_mass else {"mass": self.settings.mass},
-            "correlation": {"names": list(self.free),
-                            "matrix": np.round(self.correlation, 4).tolist()},
-            "fit": self.fit,
-            "initial": {n: self.initial[n] for n in names},
-            "units": {n: UNITS[n] for n in names},
-            "settings": dataclasses.asdict(self.settings),
-            "details": self.details,
-        }
+        fixed = {} if self.settings.fit_mass else {"mass": self.settings.mass}
+        return {"model": self.settings.model, "trace": str(trace_path),
+                **result_document(self.result, names, self.initial, fixed, UNITS, self.fit,
+                                  dataclasses.asdict(self.settings), self.details)}
 
 
 def window_problem(data, settings, sample_time):
@@ -320,18 +302,9 @@ def fit_friction(trace, params, settings, initial=None, progress=None):
     if settings.force_smoothing:
         force = local_quadratic_fit(force, T, settings.force_smoothing)[0]
     smooth, v, a = local_quadratic_fit(trace.x, T)
-    held_out = validation_mask(len(trace), T, settings.validation_block,
-                               settings.validation_every)
-    length = window_length(settings.window, T)
-
-    def windows_of(in_set):
-        starts = window_starts(in_set, length)
-        return shooting_data(trace.x, force, v, a, smooth, starts, length) if starts.size else None
-
-    train, validation = windows_of(~held_out), windows_of(held_out)
-    if train is None or train.x.shape[0] < 10:
-        raise InputError(f"{trace.path}: fewer than 10 training windows of {settings.window:g} s; "
-                         "use a longer trace or a shorter --window")
+    held_out, train, validation = split_windows(
+        trace, settings, lambda starts, length: shooting_data(trace.x, force, v, a, smooth,
+                                                             starts, length))
 
     guess = {n: float(getattr(params.friction, n)) for n in MODEL_PARAMETERS[settings.model]}
     guess["mass"] = settings.mass if settings.mass is not None else float(params.m)
@@ -366,16 +339,12 @@ def fit_friction(trace, params, settings, initial=None, progress=None):
     details = {
         "passes": result.passes, "windows_train": int(train.x.shape[0]),
         "windows_validation": 0 if validation is None else int(validation.x.shape[0]),
-        "window_samples": length, "sample_time_s": T,
+        "window_samples": train.x.shape[1] - 1, "sample_time_s": T,
         "encoder_resolution_m": resolution, "pressure_lowpass_hz": lowpass,
         "residual_rho": uncertainty.rho, "stderr_inflation": uncertainty.inflation,
         "residual_rms_m": float(np.sqrt(uncertainty.s2)),
     }
-    return FrictionFit(values=result.values, free=result.free, held=result.held,
-                       stderr=result.stderr, identifiable=result.identifiable,
-                       reasons=result.reasons, correlation=result.correlation, fit=fit,
-                       initial=guess, settings=settings, details=details, train=train,
-                       validation=validation, simulated_train=result.train_outputs,
-                       simulated_validation=result.validation_outputs,
+    return FrictionFit(result=result, fit=fit, initial=guess, settings=settings,
+                       details=details, train=train, validation=validation,
                        samples={"t": trace.t, "v": v, "a": a, "force": force,
                                 "held_out": held_out})

@@ -55,7 +55,7 @@ def write_friction_report(out_dir, fit, document):
     residual_figure(os.path.join(out_dir, "residuals.png"), fit,
                     details["encoder_resolution_m"])
     friction_map_figure(os.path.join(out_dir, "friction_map.png"), fit,
-                        steady_friction(fit.values, fit.settings.model),
+                        steady_friction(fit.result.values, fit.settings.model),
                         steady_friction(fit.initial, fit.settings.model))
     fixed = ", ".join(f"{k} = {v:g}" for k, v in document["fixed"].items()) or "none"
     text = "\n".join([

@@ -44,12 +44,6 @@ class WindowProblem:
     def windows(self):
         return self.measured.shape[0]
 
-    def predict(self, values, corrections):
-        """Outputs (windows, n) for `values` and the windows' `corrections`."""
-        run = jax.vmap(self.model, in_axes=(None, 0) + (0,) * len(self.inputs))
-        return np.asarray(run(values, jnp.asarray(corrections),
-                              *(jnp.asarray(a) for a in self.inputs)))
-
 
 def fit_windows(mapping, start, problem, max_steps, progress=None):
     """Levenberg-Marquardt over `mapping.free` and every window's correction (zero at start).
@@ -143,8 +137,7 @@ def identify_parameters(mapping, guess, train, validation, verdicts, max_steps,
         return None if progress is None else (lambda step, cost: progress(stage, step, cost))
 
     free = mapping.free
-    values, solution, corrections, uncertainty = fit_windows(mapping, guess, train, max_steps,
-                                                             report(1))
+    values, solution, _, uncertainty = fit_windows(mapping, guess, train, max_steps, report(1))
     stderr = mapping.physical_stderr(values, uncertainty.stderr)
     identifiable, reasons = verdicts(values, stderr, free)
     passes = [pass_summary(free, solution)]
@@ -155,8 +148,8 @@ def identify_parameters(mapping, guess, train, validation, verdicts, max_steps,
                 for n in free if not identifiable[n]}
         first = {n: (values[n], stderr[n]) for n in held}
         mapping = mapping.with_free(kept, dict(mapping.held, **{n: guess[n] for n in held}))
-        values, solution, corrections, uncertainty = fit_windows(mapping, values, train,
-                                                                 max_steps, report(2))
+        values, solution, _, uncertainty = fit_windows(mapping, values, train, max_steps,
+                                                       report(2))
         stderr = mapping.physical_stderr(values, uncertainty.stderr)
         identifiable, reasons = verdicts(values, stderr, kept)
         for n in held:
@@ -175,12 +168,13 @@ def identify_parameters(mapping, guess, train, validation, verdicts, max_steps,
                                    "and doubled)",
                            "shifts": {n: {"max_relative_shift": w, "when": label}
                                       for n, (w, label) in shifts.items()}})
-    train_outputs = train.predict(values, corrections)
+    # the outputs at the solution are its residuals plus the data: no further simulation
+    train_outputs = np.asarray(train.measured) + solution.system.residuals
     validation_outputs = None
     if validation is not None:
         states_only = mapping.with_free((), values)
-        _, checked, states, _ = fit_windows(states_only, values, validation, max_steps)
-        validation_outputs = validation.predict(values, states)
+        _, checked, _, _ = fit_windows(states_only, values, validation, max_steps)
+        validation_outputs = np.asarray(validation.measured) + checked.system.residuals
         passes.append(pass_summary((), checked, role="validation: window states only"))
     return ShootingResult(values=values, free=free, held=held, stderr=stderr,
                           identifiable=identifiable, reasons=reasons,
@@ -211,3 +205,20 @@ def fit_summary(train, validation, rms_key):
             fit.update({f"{name}_nrmse": nrmse, f"{name}_{rms_key}": rms,
                         f"{name}_fit_pct": 100.0 * (1.0 - nrmse)})
     return fit
+
+
+def result_document(result, names, guess, fixed, units, fit, settings, details):
+    """The keys every trace fit's result JSON shares (issue 6: params, stderr, identifiable,
+    fit, ...) for the parameters `names` of a `ShootingResult`; the caller puts what the fit
+    was of (model and trace, or kind and source) in front."""
+    return {
+        "params": {n: result.values[n] for n in names},
+        "stderr": {n: result.stderr.get(n) for n in names},
+        "identifiable": {n: result.identifiable[n] for n in names},
+        "reasons": {n: result.reasons[n] for n in names},
+        "held": result.held, "fixed": fixed,
+        "correlation": {"names": list(result.free),
+                        "matrix": np.round(result.correlation, 4).tolist()},
+        "fit": fit, "initial": {n: guess[n] for n in names},
+        "units": {n: units[n] for n in names}, "settings": settings, "details": details,
+    }

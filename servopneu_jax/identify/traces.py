@@ -180,3 +180,25 @@ def window_length(window, sample_time):
     if length < 5:
         raise InputError(f"--window {window:g} s is under 5 samples of {sample_time:g} s")
     return length
+
+
+def split_windows(trace, settings, build):
+    """(held-out mask, training windows, validation windows or None) of a trace.
+
+    The trace is split by `validation_mask` (`settings.validation_block`,
+    `settings.validation_every`), windows of `settings.window` seconds are cut in each part
+    (`window_starts`) and `build(starts, length)` makes a part's window data; at least 10
+    training windows are required.
+    """
+    held_out = validation_mask(len(trace), trace.sample_time, settings.validation_block,
+                               settings.validation_every)
+    length = window_length(settings.window, trace.sample_time)
+    parts = []
+    for in_set in (~held_out, held_out):
+        starts = window_starts(in_set, length)
+        parts.append(build(starts, length) if starts.size else None)
+    train, validation = parts
+    if train is None or len(train.starts) < 10:
+        raise InputError(f"{trace.path}: fewer than 10 training windows of {settings.window:g} "
+                         "s; use a longer trace or a shorter --window")
+    return held_out, train, validation

@@ -29,14 +29,17 @@ import numpy as np
 
 from servopneu_jax.identify.least_squares import gauss_newton_uncertainty, levenberg_marquardt
 from servopneu_jax.identify.parameters import ParameterMap, relative_stderr_verdicts
-from servopneu_jax.identify.shooting import WindowProblem, fit_summary, identify_parameters
+from servopneu_jax.identify.shooting import (
+    WindowProblem,
+    fit_summary,
+    identify_parameters,
+    result_document,
+)
 from servopneu_jax.identify.traces import (
     local_quadratic_fit,
     metadata_float,
+    split_windows,
     undo_pressure_lowpass,
-    validation_mask,
-    window_length,
-    window_starts,
 )
 from servopneu_jax.io.errors import InputError
 from servopneu_jax.plant.chambers import polytropic_temperature
@@ -181,25 +184,10 @@ def _windows(p, x, v, u_A, u_B, starts, length):
                         u_A=u_A[index[:, :-1]], u_B=u_B[index[:, :-1]])
 
 
-def fit_document(kind, source, result, names, guess, fixed, units, fit, settings, details):
-    """The result JSON shared by every valve fit (and shaped like the friction fit's)."""
-    return {
-        "kind": kind, "source": str(source),
-        "params": {n: result.values[n] for n in names},
-        "stderr": {n: result.stderr.get(n) for n in names},
-        "identifiable": {n: result.identifiable[n] for n in names},
-        "reasons": {n: result.reasons[n] for n in names},
-        "held": result.held, "fixed": fixed,
-        "correlation": {"names": list(result.free),
-                        "matrix": np.round(result.correlation, 4).tolist()},
-        "fit": fit, "initial": {n: guess[n] for n in names},
-        "units": {n: units[n] for n in names}, "settings": settings, "details": details,
-    }
-
-
 def fit_valve_trace(trace, params, settings, initial=None, progress=None):
     """Identify the valve characteristic from a trace with x, pA, pB, uA, uB; returns the
-    result document (`fit_document`) and the `ShootingResult`."""
+    result document (`shooting.result_document` behind kind and source) and the
+    `ShootingResult`."""
     if trace.p_A is None or trace.u_A is None:
         raise InputError(f"{trace.path}: valve identification needs the chamber pressures "
                          "(pA_*, pB_*) and the commands (uA_V, uB_V)")
@@ -218,19 +206,9 @@ def fit_valve_trace(trace, params, settings, initial=None, progress=None):
             trace.u_B > 10):
         raise InputError(f"{trace.path}: valve commands outside 0-10 V")
     _, v, _ = local_quadratic_fit(trace.x, T)
-    held_out = validation_mask(len(trace), T, settings.validation_block,
-                               settings.validation_every)
-    length = window_length(settings.window, T)
-
-    def windows_of(in_set):
-        starts = window_starts(in_set, length)
-        return _windows(p, trace.x, v, trace.u_A, trace.u_B, starts, length) if starts.size \
-            else None
-
-    train, validation = windows_of(~held_out), windows_of(held_out)
-    if train is None or len(train.starts) < 10:
-        raise InputError(f"{trace.path}: fewer than 10 training windows of {settings.window:g} "
-                         "s; use a longer trace or a shorter --window")
+    _, train, validation = split_windows(
+        trace, settings, lambda starts, length: _windows(p, trace.x, v, trace.u_A, trace.u_B,
+                                                        starts, length))
     guess = dict(valve_values(params.valve), **(initial or {}))
     for name, value in guess.items():
         if name not in LINEAR_PARAMETERS and not value > 0:
@@ -253,12 +231,13 @@ def fit_valve_trace(trace, params, settings, initial=None, progress=None):
                           validation, result.validation_outputs), "rms_Pa")
     details = {"passes": result.passes, "windows_train": len(train.starts),
                "windows_validation": 0 if validation is None else len(validation.starts),
-               "window_samples": length, "sample_time_s": T, "pressure_lowpass_hz": lowpass,
+               "window_samples": train.x.shape[1] - 1, "sample_time_s": T, "pressure_lowpass_hz": lowpass,
                "residual_rho": result.uncertainty.rho,
                "stderr_inflation": result.uncertainty.inflation,
                "residual_rms_Pa": float(PRESSURE_UNIT * np.sqrt(result.uncertainty.s2))}
-    document = fit_document("valve-trace", trace.path, result, settings.fitted, guess, fixed,
-                            UNITS, fit, dataclasses.asdict(settings), details)
+    document = {"kind": "valve-trace", "source": str(trace.path),
+                **result_document(result, settings.fitted, guess, fixed, UNITS, fit,
+                                  dataclasses.asdict(settings), details)}
     return document, result
 
 

@@ -18,9 +18,9 @@ def residual_figure(path, fit, resolution):
     T = fit.details["sample_time_s"]
     samples = fit.samples
     figure, axes = plt.subplots(1, 3, figsize=(13, 3.8), layout="constrained")
-    sets = [("training", fit.train, fit.simulated_train, "C0")]
+    sets = [("training", fit.train, fit.result.train_outputs, "C0")]
     if fit.validation is not None:
-        sets.append(("validation", fit.validation, fit.simulated_validation, "C3"))
+        sets.append(("validation", fit.validation, fit.result.validation_outputs, "C3"))
     for label, data, simulated, colour in sets:
         t, r = _residual_samples(data, simulated, T)
         index = np.clip(np.round((t - samples["t"][0]) / T).astype(int), 0, len(samples["v"]) - 1)
@@ -45,7 +45,8 @@ def friction_map_figure(path, fit, steady_force, initial_force):
     """F - m a - offset against v on the training samples (what the friction must have been),
     the identified steady-state friction map and the initial guess's map."""
     samples = fit.samples
-    m, offset = fit.values["mass"], fit.values.get("offset", 0.0)
+    values = fit.result.values
+    m, offset = values["mass"], values.get("offset", 0.0)
     use = ~samples["held_out"]
     v = samples["v"][use]
     friction = (samples["force"] - m * samples["a"] - offset)[use]
