@@ -3,7 +3,6 @@ against a dense solve, and end-to-end friction fits on simulated recordings."""
 
 import json
 
-import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest

@@ -5,7 +5,6 @@ import json
 
 import jax.numpy as jnp
 import numpy as np
-import pytest
 from scipy.linalg import solve_discrete_are
 
 from servopneu_jax.cli import main as cli_main
