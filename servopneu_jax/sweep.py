@@ -209,11 +209,13 @@ def run_sweep(grid, kind="two-valve", gains=None, params=None, *, seed=0, lanes_
 #: result document built from them is the same on every machine.
 METRIC_SUMMARY_KEYS = ("scenarios", "max_ess_m", "mean_ess_m", "max_overshoot_pct",
                        "unstable_count", "hunting_count", "nonfinite_count", "mirrored_count",
-                       "worst")
+                       "mean_command_tv_V", "worst")
 
 
 def sweep_summary(result):
-    """The summary of a `SweepResult` (SI): worst and mean e_ss, counts, timings."""
+    """The summary of a `SweepResult` (SI): worst and mean e_ss, counts, the command activity
+    (`mean_command_tv_V`: each scenario's total variation sum |du_A| + |du_B|, averaged over
+    the scenarios), timings."""
     rows = result.rows()
     worst = int(np.nanargmax(rows["max_ess_m"]))
     simulated = len(result.grid) * result.grid.profile.duration
@@ -226,6 +228,7 @@ def sweep_summary(result):
         "hunting_count": int(np.sum(rows["hunting_count"] > 0)),
         "nonfinite_count": int(np.sum(np.isfinite(rows["nonfinite_time_s"]))),
         "mirrored_count": int(np.sum(rows["mirrored"])),
+        "mean_command_tv_V": float(np.mean(rows["command_tv_V"])),
         "worst": {"mass_kg": float(rows["mass_kg"][worst]), "x0_m": float(rows["x0_m"][worst]),
                   "amplitude_m": float(rows["amplitude_m"][worst])},
         "compile_s": result.compile_s, "run_s": result.run_s,

@@ -24,8 +24,10 @@ from servopneu_jax.tune.config import read_config
 from servopneu_jax.tune.random_search import random_search
 
 def start_label(kind, preset):
-    """The starting gains' row label: the thesis's presets, or the LQR design (beyond it)."""
-    return f"LQR design ({preset})" if kind == "state-feedback" else f"thesis ({preset})"
+    """The starting gains' row label: the thesis's presets, or a design beyond it."""
+    if kind == "state-feedback":
+        return f"LQR design ({preset})"
+    return f"thesis ({preset})" if kind in ("classical", "two-valve") else f"{kind} ({preset})"
 
 
 def main():
@@ -56,12 +58,13 @@ def main():
                   for name, gains in rows.items()}
     atomic_write_text(folder / "evaluation.json", json.dumps(evaluation, indent=2) + "\n")
     lines = ["| gains | shape | scenarios | max e_ss mm | mean e_ss mm | max overshoot % | "
-             "unstable | hunting |", "|---|---|---|---|---|---|---|---|"]
+             "unstable | hunting | mean command TV V |", "|---|---|---|---|---|---|---|---|---|"]
     for name, shapes in evaluation.items():
         for shape, s in shapes.items():
             lines.append(f"| {name} | {shape} | {s['scenarios']} | {1e3 * s['max_ess_m']:.3f} | "
                          f"{1e3 * s['mean_ess_m']:.3f} | {s['max_overshoot_pct']:.1f} | "
-                         f"{s['unstable_count']} | {s['hunting_count']} |")
+                         f"{s['unstable_count']} | {s['hunting_count']} | "
+                         f"{s['mean_command_tv_V']:.0f} |")
     grid = (f"held-out grid: masses {options.masses}, positions {options.positions}, "
             f"amplitudes {options.amplitudes}, shapes {options.shapes}, noise seed 0")
     atomic_write_text(folder / "results.md", grid + "\n\n" + "\n".join(lines) + "\n")

@@ -6,7 +6,12 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from servopneu_jax.control.presets import DEFAULT_PRESETS, build_controller, preset_gains
+from servopneu_jax.control.presets import (
+    DEFAULT_PRESETS,
+    TWO_VALVE_KINDS,
+    build_controller,
+    preset_gains,
+)
 from servopneu_jax.io.errors import InputError
 from servopneu_jax.io.gains_json import read_gains_json
 from servopneu_jax.io.trace_csv import write_trace_csv
@@ -65,7 +70,7 @@ def closed_loop(params, kind, gains, route, seed, model="full", substeps=10, str
     """Run one closed-loop simulation; raises NumericalFailure if it went non-finite."""
     from servopneu_jax.cli.commands import raise_if_nonfinite
 
-    settings = {"strategy": strategy} if kind == "two-valve" else {}
+    settings = {"strategy": strategy} if kind in TWO_VALVE_KINDS else {}
     controller = build_controller(kind, **settings)
     run = jax.jit(lambda p, g, xr, vr, key: simulate_closed_loop(
         get_model(model), p, controller, g, xr, vr, key, sensors=Sensors(ideal=ideal_sensors),
@@ -103,8 +108,8 @@ def print_summary(summary, prefix="  "):
 def run_closed_loop_simulation(args, params):
     if not 1 <= args.substeps <= 1000:
         raise InputError(f"--substeps must lie in 1..1000, got {args.substeps}")
-    if args.controller in ("classical", "state-feedback") and args.strategy != 2:
-        raise InputError("--strategy applies to the two-valve controller only")
+    if args.controller not in (None,) + TWO_VALVE_KINDS and args.strategy != 2:
+        raise InputError("--strategy applies to the two-valve and scheduled controllers only")
     kind, gains, described = choose_controller(args.controller, args.preset, args.gains)
     route = fit_duration(load_route(args.route, args.shape, args.seed), args.duration)
     if len(route.x_ref) < 2:

@@ -17,8 +17,8 @@ EXIT_INPUT = 2
 EXIT_NUMERICAL = 3
 #: the controller kinds and preset names (control/presets.py; listed here so that `--help`
 #: needs no JAX import; tests/test_state_feedback.py checks they agree)
-CONTROLLER_CHOICES = ("classical", "two-valve", "state-feedback")
-PRESET_CHOICES = ("universal", "specific", "lqr")
+CONTROLLER_CHOICES = ("classical", "two-valve", "state-feedback", "scheduled", "decoupled")
+PRESET_CHOICES = ("universal", "specific", "lqr", "design")
 
 
 def _add_params(parser):

@@ -52,15 +52,16 @@ def sweep_from_args(args):
     start_distributed(args)
 
     from servopneu_jax.cli.commands import _params
+    from servopneu_jax.control.presets import TWO_VALVE_KINDS
     from servopneu_jax.sensors.measurement import Sensors
     from servopneu_jax.sim.integrator import FixedStepIntegrator
     from servopneu_jax.sweep import run_sweep
 
     params = _params(args)
-    if args.controller in ("classical", "state-feedback") and args.strategy != 2:
-        raise InputError("--strategy applies to the two-valve controller only")
+    if args.controller not in (None,) + TWO_VALVE_KINDS and args.strategy != 2:
+        raise InputError("--strategy applies to the two-valve and scheduled controllers only")
     kind, gains, described = choose_controller(args.controller, args.preset, args.gains)
-    settings = {"strategy": args.strategy} if kind == "two-valve" else {}
+    settings = {"strategy": args.strategy} if kind in TWO_VALVE_KINDS else {}
     result = run_sweep(grid, kind, gains, params, seed=args.seed, lanes_per_device=args.chunk,
                        progress=not args.json, model=args.model,
                        sensors=Sensors(ideal=args.ideal_sensors),

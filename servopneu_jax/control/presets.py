@@ -5,6 +5,11 @@
   Table 4.4 (S-curves at 4 kg: K_pos = 42 1/s, K_ep = 0.8 V/bar, freeze zone +-0.3 mm).
 - `state-feedback`: LQR on the linearised plant with both valves as inputs (beyond the
   thesis, `control/state_feedback.py`); `lqr` = the default `LQRWeights` at 4 kg, mid-stroke.
+- `scheduled`: the two-valve controller with five gains scheduled over position and an online
+  payload estimate (`control/scheduled.py`); `universal` = Tables 3.2 and 3.3 with every
+  schedule multiplier 1 (the unscheduled controller).
+- `decoupled`: a force loop and a level loop behind a constant decoupler (`control/decoupled.py`);
+  `design` = `design_gains` at 4 kg, mid-stroke (8 Hz force-loop PD, K_F = 250 1/s).
 """
 
 import dataclasses
@@ -13,6 +18,8 @@ import math
 import jax.numpy as jnp
 
 from servopneu_jax.control.classical import ClassicalGains, ClassicalPID
+from servopneu_jax.control.decoupled import DecoupledController, DecoupledGains, design_gains
+from servopneu_jax.control.scheduled import ScheduledController, ScheduledGains
 from servopneu_jax.control.state_feedback import (
     StateFeedbackController,
     StateFeedbackGains,
@@ -21,13 +28,22 @@ from servopneu_jax.control.state_feedback import (
 from servopneu_jax.control.two_valve import TwoValveController, TwoValveGains
 from servopneu_jax.io.errors import InputError
 
-CONTROLLER_KINDS = ("classical", "two-valve", "state-feedback")
+CONTROLLER_KINDS = ("classical", "two-valve", "state-feedback", "scheduled", "decoupled")
+#: The kinds built on the two-valve controller, which take its switching `strategy`.
+TWO_VALVE_KINDS = ("two-valve", "scheduled")
 
 
 def _lqr_preset():
     from servopneu_jax.plant.params import thesis_params, with_mass
 
     return lqr_gains(with_mass(thesis_params(), 4.0))
+
+
+def _decoupled_preset():
+    from servopneu_jax.plant.params import thesis_params, with_mass
+
+    return design_gains(with_mass(thesis_params(), 4.0))
+
 
 PRESETS = {
     "classical": {"universal": ClassicalGains()},
@@ -36,11 +52,15 @@ PRESETS = {
         "specific": TwoValveGains(K_pos=42.0, K_ep=0.8, freeze=3e-4),
     },
     "state-feedback": {"lqr": _lqr_preset},  # designed on demand (a Riccati solve)
+    "scheduled": {"universal": ScheduledGains()},
+    "decoupled": {"design": _decoupled_preset},
 }
-DEFAULT_PRESETS = {"classical": "universal", "two-valve": "universal", "state-feedback": "lqr"}
+DEFAULT_PRESETS = {"classical": "universal", "two-valve": "universal", "state-feedback": "lqr",
+                   "scheduled": "universal", "decoupled": "design"}
 
 GAIN_CLASSES = {"classical": ClassicalGains, "two-valve": TwoValveGains,
-                "state-feedback": StateFeedbackGains}
+                "state-feedback": StateFeedbackGains, "scheduled": ScheduledGains,
+                "decoupled": DecoupledGains}
 
 
 def check_kind(kind):
@@ -94,9 +114,13 @@ def gains_to_dict(gains):
 
 def build_controller(kind, **settings):
     """The controller module of a kind (settings: see `ClassicalPID`, `TwoValveController`,
-    `StateFeedbackController`)."""
+    `StateFeedbackController`; the scheduled controller takes the two-valve settings)."""
     if check_kind(kind) == "classical":
         return ClassicalPID(**settings)
     if kind == "state-feedback":
         return StateFeedbackController(**settings)
+    if kind == "scheduled":
+        return ScheduledController(two_valve=TwoValveController(**settings))
+    if kind == "decoupled":
+        return DecoupledController(**settings)
     return TwoValveController(**settings)

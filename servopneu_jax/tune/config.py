@@ -1,7 +1,8 @@
 """Tuning configuration: a TOML file with the sections [tune], [scenarios], [objective] and
 [validation]; every key is checked, unknown keys and impossible ranges are refused.
 
-    [tune]        controller, preset (start gains), start_gains (a gains JSON, optional),
+    [tune]        controller, preset (start gains), start_gains (a gains JSON, optional;
+                  a relative path is relative to the configuration file),
                   tuned (gain names; default: all but the hard switches), seed, steps, batch,
                   learning_rate, warmup, clip, lane_clip, validate_every, patience,
                   checkpoint_every
@@ -19,7 +20,9 @@
 
 import dataclasses
 import math
+import os
 
+from servopneu_jax.control.decoupled import DESIGN_CONSTANTS
 from servopneu_jax.control.presets import PRESETS, check_kind, gain_names
 from servopneu_jax.io.errors import InputError
 from servopneu_jax.io.params_toml import read_toml_document
@@ -27,9 +30,12 @@ from servopneu_jax.io.params_toml import read_toml_document
 #: Gains that act through a hard switch (zero AD gradient): held at their start value unless
 #: named in `tuned` (the gradient-free baseline may still move them).
 HARD_SWITCH_GAINS = {"two-valve": ("freeze",), "classical": ("dead_zone",),
-                     "state-feedback": ("freeze",)}
-#: Design constants held unless named in `tuned`: the state feedback's operating point.
-HELD_GAINS = {"state-feedback": ("u_A0", "u_B0", "p_A0", "p_B0")}
+                     "state-feedback": ("freeze",), "scheduled": ("freeze",),
+                     "decoupled": ("freeze",)}
+#: Design constants held unless named in `tuned`: the state feedback's operating point, the
+#: decoupler with its operating point.
+HELD_GAINS = {"state-feedback": ("u_A0", "u_B0", "p_A0", "p_B0"),
+              "decoupled": DESIGN_CONSTANTS}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -194,6 +200,10 @@ def read_config(path):
                          f"(known: {', '.join(SECTIONS)})")
     config = TuneConfig(**{name: _section(document, name, cls, path)
                            for name, cls in SECTIONS.items()})
+    start = config.tune.start_gains
+    if start and not os.path.isabs(start):  # relative to the configuration file
+        start = os.path.join(os.path.dirname(os.path.abspath(path)), start)
+        config = dataclasses.replace(config, tune=dataclasses.replace(config.tune, start_gains=start))
     check_config(config, path)
     return config
 

@@ -9,6 +9,12 @@ on batches of B scenarios simulates S B scenarios; the search spends the same nu
 scenario simulations, (population + 1) B per generation. (A lane's gradient costs about 10
 forward simulations on this machine, benchmarks/RESULTS.md, so in compute the baseline gets
 less; the README's table gives both runs' wall times.)
+
+With `validate_every` = k > 0 the incumbent is also validated (exact metrics on the
+configuration's validation grid, `loop.validate`) every k generations and at the end, and the
+search returns the best validated incumbent rather than the last one: the batch-to-batch
+selection is a noisy random walk, which overfits when many gains move (the scheduling study,
+tuning/scheduled/). Validation simulations are not counted in `simulations`.
 """
 
 import time
@@ -30,7 +36,8 @@ from servopneu_jax.tune.objective import (
 )
 
 
-def random_search(config, simulations, population=7, sigma=0.2, params=None, progress=True):
+def random_search(config, simulations, population=7, sigma=0.2, params=None, progress=True,
+                  validate_every=0):
     """Run the search; returns (gains, a report dict with history and validation)."""
     params = thesis_params() if params is None else params
     kind, t, o = config.tune.controller, config.tune, config.objective
@@ -51,6 +58,9 @@ def random_search(config, simulations, population=7, sigma=0.2, params=None, pro
     rng = np.random.default_rng([t.seed, 99])
     best = np.zeros(len(names))
     history = []
+    validated = ()  # (score, theta, generation) of the best validated incumbent; -1: start
+    if validate_every:
+        validated = (validation_score(validate(config, kind, start, params)), best.copy(), -1)
     bar = Progress(generations, f"random search {kind} ({len(names)} gains)", unit="generations",
                    enabled=progress)
     began = time.perf_counter()
@@ -68,12 +78,24 @@ def random_search(config, simulations, population=7, sigma=0.2, params=None, pro
         history.append({"generation": generation, "objective": float(values[winner]),
                         "incumbent": float(values[0]), "sigma": sigma})
         bar.update(generation + 1, f"J {values[winner]:.3g}")
+        last = generation == generations - 1
+        if validate_every and ((generation + 1) % validate_every == 0 or last):
+            summaries = validate(config, kind, gains_from_theta(jnp.asarray(best), names, start),
+                                 params)
+            score = validation_score(summaries)
+            history[-1]["validation_score"] = score
+            if score < validated[0]:
+                validated = (score, best.copy(), generation)
+    if validate_every:
+        best = validated[1]
     gains = gains_from_theta(jnp.asarray(best), names, start)
     summaries = validate(config, kind, gains, params)
     report = {"method": "random search (1 + lambda)", "population": population,
               "generations": generations,
               "simulations": generations * (population + 1) * t.batch,
               "validation": summaries, "score": validation_score(summaries),
+              "validate_every": validate_every,
+              "selected_generation": validated[2] if validate_every else generations - 1,
               "wall_s": time.perf_counter() - began, "history": history,
               "gains": gains_to_dict(gains)}
     return gains, report

@@ -1,0 +1,29 @@
+"""Gain classes that extend the two-valve gains with more named scalars.
+
+A controller built on the two-valve controller (gain scheduling, fine positioning) keeps its
+gains as one flat module of scalar arrays, so that gains files, presets and the tuning treat
+it as any other controller: every field is a named number.
+"""
+
+import equinox as eqx
+import jax.numpy as jnp
+
+from servopneu_jax.control.two_valve import TwoValveGains
+
+TWO_VALVE_NAMES = tuple(TwoValveGains.__dataclass_fields__)
+
+
+def extended_gains(name, module, extra, doc):
+    """An `eqx.Module` class `name` with the two-valve gains (their defaults: Tables 3.2, 3.3)
+    and the fields of `extra` ({field: default}); `module` is the defining module's name."""
+    names = TWO_VALVE_NAMES + tuple(extra)
+    namespace = {"__annotations__": {field: jnp.ndarray for field in names}, "__doc__": doc,
+                 "__module__": module}
+    namespace.update({field: getattr(TwoValveGains, field) for field in TWO_VALVE_NAMES})
+    namespace.update(extra)
+    return type(name, (eqx.Module,), namespace)
+
+
+def two_valve_part(gains):
+    """The `TwoValveGains` inside extended gains."""
+    return TwoValveGains(**{field: getattr(gains, field) for field in TWO_VALVE_NAMES})

@@ -1,0 +1,88 @@
+"""Online estimate of the moving mass from the pressures and the Kalman acceleration.
+
+The piston's equation of motion (eq 2.5, with friction reduced to two terms)
+
+    p_A A_A - p_B A_B - p_atm A_h = m a + c v + F_c tanh(v / v_0)
+
+is linear in theta = (m, c, F_c): the mass, a viscous and a Coulomb-like friction term that
+keep friction out of the mass estimate. Recursive least squares with exponential forgetting
+(Ljung, System Identification, eqs 11.63) on the regressor phi = (a_hat, v_hat,
+tanh(v_hat / v_0)) and y = the pneumatic force from the pressure readings, both low-passed:
+
+    k = P phi / (lambda + phi' P phi);  theta += k (y - phi' theta);  P = (P - k phi' P) / lambda
+
+Both sides of the regression pass through the same first-order low-pass (20 Hz): the Kalman
+acceleration lags the true one by about 6 ms and the pressure readings by 1.6 ms (their 100 Hz
+filter, eq 2.125); a common filter leaves the linear relation intact and makes the differential
+lag small against the filtered signals' time scale. Measured (RLS as here, thesis route, seed 0;
+tests/test_scheduled.py checks the ordering): true 2 / 4 / 8 kg give 1.54 / 4.06 / 7.93 kg at
+the end of the route (1.39 / 4.00 / 7.92 after its first quarter); without the filter and the
+speed condition, 1.09 / 2.27 / 7.02 kg. At 2 kg the stick-slip moves faster than the Kalman
+filter follows and the estimate stays about 25 % low; the schedule is tuned on the estimate,
+so what it needs is an estimate that grows with the mass, which it does.
+
+The update runs only while |a_f| >= `min_acceleration` and |v_f| >= `min_speed` (the mass
+is visible only while the piston accelerates; at standstill the regressor is noise and
+forgetting would blow P up: conditional updating; below ~0.03 m/s the Stribeck hump, which the
+three terms do not model, correlates with the acceleration). The estimate serves gain
+scheduling (`control/scheduled.py`).
+"""
+
+import equinox as eqx
+import jax.numpy as jnp
+
+from servopneu_jax.plant.params import THESIS_VALUES
+
+
+class MassEstimatorState(eqx.Module):
+    """`theta` = (m [kg], c [N s/m], F_c [N]); `covariance` P, (3, 3); `filtered` the
+    low-passed (phi, y), (4,)."""
+
+    theta: jnp.ndarray
+    covariance: jnp.ndarray
+    filtered: jnp.ndarray
+
+
+class MassEstimator(eqx.Module):
+    """**Fields:** `m_start` the first guess [kg]; `start_sd` = prior standard deviations of
+    (m [kg], c [N s/m], F_c [N]); `forgetting` lambda per sample; `min_acceleration` [m/s^2];
+    `v_0` the Coulomb term's smoothing speed [m/s]; `cutoff_hz` the common low-pass of
+    regressor and force [Hz]; `sample_time` [s]; the cylinder's areas `A_A`, `A_B`, `A_h`
+    [m^2] and `p_atm` [Pa] (Table 2.2, 2.7: what the controller knows from the data sheet)."""
+
+    m_start: float = 4.0
+    start_sd: tuple = (4.0, 200.0, 50.0)
+    forgetting: float = 0.9995
+    min_acceleration: float = 0.5
+    min_speed: float = 0.03
+    v_0: float = 0.01
+    cutoff_hz: float = 20.0
+    sample_time: float = 1e-3
+    A_A: float = THESIS_VALUES["A_A"]
+    A_B: float = THESIS_VALUES["A_B"]
+    A_h: float = THESIS_VALUES["A_h"]
+    p_atm: float = THESIS_VALUES["p_atm"]
+
+    def init(self):
+        return MassEstimatorState(theta=jnp.asarray([self.m_start, 0.0, 0.0]),
+                                  covariance=jnp.diag(jnp.square(jnp.asarray(self.start_sd))),
+                                  filtered=jnp.zeros(4))
+
+    def pneumatic_force(self, p_A, p_B):
+        """p_A A_A - p_B A_B - p_atm A_h [N] (absolute pressures [Pa])."""
+        return p_A * self.A_A - p_B * self.A_B - self.p_atm * self.A_h
+
+    def update(self, state, p_A, p_B, v_hat, a_hat):
+        """One sample of the conditional RLS update; returns the new state."""
+        pole = jnp.exp(-2.0 * jnp.pi * self.cutoff_hz * self.sample_time)
+        raw = jnp.stack([a_hat, v_hat, jnp.tanh(v_hat / self.v_0), self.pneumatic_force(p_A, p_B)])
+        filtered = pole * state.filtered + (1.0 - pole) * raw
+        phi, y = filtered[:3], filtered[3]
+        P = state.covariance
+        P_phi = P @ phi
+        gain = P_phi / (self.forgetting + phi @ P_phi)
+        theta = state.theta + gain * (y - phi @ state.theta)
+        covariance = (P - jnp.outer(gain, P_phi)) / self.forgetting
+        excited = (jnp.abs(phi[0]) >= self.min_acceleration) & (jnp.abs(phi[1]) >= self.min_speed)
+        return MassEstimatorState(theta=jnp.where(excited, theta, state.theta),
+                                  covariance=jnp.where(excited, covariance, P), filtered=filtered)
