@@ -20,9 +20,11 @@ class Progress:
         self.started = time.perf_counter()
 
     def start(self):
+        """Start the clock for the elapsed time and the ETA."""
         self.started = time.perf_counter()
 
     def update(self, done, note=""):
+        """Report `done` of the total, with the elapsed time and the ETA, and an optional note."""
         if not self.enabled:
             return
         elapsed = time.perf_counter() - self.started

@@ -16,7 +16,10 @@ from servopneu_jax.reproduce import THESIS_RESULTS, metrics_document
 from servopneu_jax.routes import SWEEP_TARGETS_MM, THESIS_TARGETS_MM
 
 LABELS = {"classical": "classical PI-D", "two_valve": "two-valve",
-          "state_feedback": "state feedback (beyond the thesis)"}
+          "state_feedback": "state feedback (beyond the thesis)",
+          "scheduled": "payload-scheduled two-valve (beyond the thesis)",
+          "decoupled": "decoupled force/level loops (beyond the thesis)",
+          "fine": "two-valve + fine positioning (beyond the thesis)"}
 
 
 def _mm(value):
@@ -43,7 +46,7 @@ def comparison_table(document):
     ]
     for test, by_controller in document.items():
         for key, summary in by_controller.items():
-            thesis = THESIS_RESULTS[test].get(key)  # none for the state feedback
+            thesis = THESIS_RESULTS[test].get(key)  # none beyond the thesis
             if thesis is None:
                 t_os, t_avg, t_ess, t_unstable = None, None, None, None
             else:
@@ -87,6 +90,8 @@ def draws_table(document):
 
 
 def moves_table(moves):
+    """Markdown table of a route's per-move metrics (targets, overshoot, e_ss, settling,
+    hunting)."""
     lines = ["| from mm | to mm | overshoot % | e_ss mm | settling s | tail p-p mm | hunting | unstable |",
              "|---|---|---|---|---|---|---|---|"]
     for m in moves:

@@ -58,7 +58,13 @@ THESIS_RESULTS = {
 }
 
 CONTROLLER_KEYS = {"classical": "classical", "two-valve": "two_valve",
-                   "state-feedback": "state_feedback"}
+                   "state-feedback": "state_feedback", "scheduled": "scheduled",
+                   "decoupled": "decoupled", "fine": "fine"}
+#: The presets of the columns beyond the thesis (the same in every test): the LQR design, the
+#: payload schedule, the decoupler's design, the thesis's universal gains finished by fine
+#: positioning.
+BEYOND_THESIS_PRESETS = {"state-feedback": "lqr", "scheduled": "payload", "decoupled": "design",
+                         "fine": "universal"}
 
 
 def _stack(trees):
@@ -107,19 +113,19 @@ def run_batch(kind, params, lanes, seed=0, model="full"):
     return out
 
 
-def reproduce_chapter4(params, seed=0, model="full", tests=None):
-    """Run every test with the thesis's two controllers and, as an extra column beyond the
-    thesis, the state feedback (its `lqr` preset in every test).
+def reproduce_chapter4(params, seed=0, model="full", tests=None, kinds=tuple(CONTROLLER_KEYS)):
+    """Run every test with the thesis's two controllers (the test's preset) and, as extra
+    columns beyond the thesis, the controllers of `BEYOND_THESIS_PRESETS` (`kinds`: a subset
+    of `CONTROLLER_KEYS`, default all).
 
-    Returns {test name: {"classical" | "two_valve" | "state_feedback": (result, moves,
-    summary)}}.
+    Returns {test name: {CONTROLLER_KEYS value: (result, moves, summary)}}.
     """
     tests = thesis_tests() if tests is None else tests
     runs = {test.name: {} for test in tests}
-    for kind in CONTROLLER_KEYS:
+    for kind in kinds:
         lanes = []
         for test in tests:
-            preset = test.preset if kind == "two-valve" else None
+            preset = test.preset if kind == "two-valve" else BEYOND_THESIS_PRESETS.get(kind)
             lanes.append((test.route.sampled(), test.mass, preset_gains(kind, preset)))
         for test, outcome in zip(tests, run_batch(kind, params, lanes, seed, model)):
             runs[test.name][CONTROLLER_KEYS[kind]] = outcome

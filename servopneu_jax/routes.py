@@ -77,6 +77,7 @@ class Route:
         return int(round(self.duration / SAMPLE_TIME))
 
     def with_shape(self, shape):
+        """The same route with another move shape ('scurve' or 'step')."""
         return dataclasses.replace(self, shape=shape)
 
     def sampled(self):
@@ -120,6 +121,7 @@ class SampledRoute:
 
 
 def check_inside_stroke(x, limit=ROUTE_LIMIT):
+    """InputError if a position [m] lies outside +-`limit` (the usable stroke)."""
     if not math.isfinite(x) or abs(x) > limit + 1e-12:
         raise InputError(f"route position {x:g} m leaves the usable stroke "
                          f"[{-limit:g}, {limit:g}] m (5 mm from each end stop)")

@@ -37,6 +37,13 @@ def test_equilibrium_and_linearise_json_keys(run_cli):
     assert len(payload["A"]) == 4 and len(payload["B"][0]) == 2
 
 
+def test_linearise_writes_bode_plots(tmp_path, run_cli):
+    bode = tmp_path / "bode.png"
+    status, out, _ = run_cli("linearise", "--x", "0.1", "--bode", str(bode), "--json")
+    assert status == 0 and json.loads(out)["bode_png"] == str(bode)
+    assert bode.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
 def test_valve_csv(tmp_path, run_cli):
     out = tmp_path / "valve.csv"
     assert run_cli("valve", "--out", str(out))[0] == 0

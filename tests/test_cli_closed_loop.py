@@ -32,7 +32,7 @@ def test_closed_loop_simulate_writes_the_trace(tmp_path, run_cli):
 @pytest.mark.parametrize("args, needle", [
     (["--route", "zigzag"], "unknown route"),
     (["--route", "thesis", "--controller", "classical", "--preset", "specific"], "no preset 'specific'"),
-    (["--route", "thesis", "--controller", "classical", "--strategy", "1"], "two-valve and scheduled controllers only"),
+    (["--route", "thesis", "--controller", "classical", "--strategy", "1"], "scheduled, fine controllers only"),
     (["--route", "thesis", "--controller", "classical", "--gains", "GAINS_TWO_VALVE"], "not for --controller classical"),
     (["--route", "thesis", "--gains", "GAINS_MISSING"], "missing K_ep"),
     (["--route", "thesis", "--gains", "GAINS_EXTRA"], "unknown K_i"),
@@ -85,7 +85,8 @@ def test_reproduce_writes_report_metrics_and_figures(reproduction):
     assert status == 0
     assert tuple(printed) == TESTS
     for test in TESTS:
-        assert set(printed[test]) == {"classical", "two_valve", "state_feedback"}
+        assert set(printed[test]) == {"classical", "two_valve", "state_feedback", "scheduled",
+                                      "decoupled", "fine"}
         for summary in printed[test].values():
             assert {"max_ess_m", "max_overshoot_pct", "avg_overshoot_pct", "unstable"} <= set(summary)
             assert isinstance(summary["unstable"], bool)

@@ -14,14 +14,13 @@ import argparse
 import json
 import pathlib
 
-from servopneu_jax.cli.main import HELD_OUT_GRID
 from servopneu_jax.control.presets import preset_gains
 from servopneu_jax.io.atomic import atomic_write_text
 from servopneu_jax.io.gains_json import read_gains_json, write_gains_json
-from servopneu_jax.plant.params import thesis_params
-from servopneu_jax.sweep import evaluate_gains
 from servopneu_jax.tune.config import read_config
+from servopneu_jax.tune.held_out import HELD_OUT_GRID, evaluate_rows, grid_line, table
 from servopneu_jax.tune.random_search import random_search
+
 
 def start_label(kind, preset):
     """The starting gains' row label: the thesis's presets, or a design beyond it."""
@@ -47,28 +46,19 @@ def main():
     baseline_gains, report = random_search(config, simulations)
     write_gains_json(folder / "baseline.json", kind, baseline_gains, {"search": report})
     rows = {
-        start_label(kind, config.tune.preset): preset_gains(kind, config.tune.preset),
+        start_label(kind, config.tune.preset): (kind, preset_gains(kind, config.tune.preset)),
         f"random search ({report['simulations']} simulations, {report['wall_s']:.0f} s)":
-            baseline_gains,
-        f"gradient, Adam ({simulations} simulations, {t['wall_s_this_run']:.0f} s)": tuned,
+            (kind, baseline_gains),
+        f"gradient, Adam ({simulations} simulations, {t['wall_s_this_run']:.0f} s)":
+            (kind, tuned),
     }
-    dwell = config.scenarios.dwell
-    evaluation = {name: evaluate_gains(kind, gains, thesis_params(), *grid_lists,
-                                       options.shapes.split(","), dwell, seed=0)
-                  for name, gains in rows.items()}
+    dwell, shapes = config.scenarios.dwell, options.shapes.split(",")
+    evaluation = evaluate_rows(rows, dwell, shapes, grid_lists)
     atomic_write_text(folder / "evaluation.json", json.dumps(evaluation, indent=2) + "\n")
-    lines = ["| gains | shape | scenarios | max e_ss mm | mean e_ss mm | max overshoot % | "
-             "unstable | hunting | mean command TV V |", "|---|---|---|---|---|---|---|---|---|"]
-    for name, shapes in evaluation.items():
-        for shape, s in shapes.items():
-            lines.append(f"| {name} | {shape} | {s['scenarios']} | {1e3 * s['max_ess_m']:.3f} | "
-                         f"{1e3 * s['mean_ess_m']:.3f} | {s['max_overshoot_pct']:.1f} | "
-                         f"{s['unstable_count']} | {s['hunting_count']} | "
-                         f"{s['mean_command_tv_V']:.0f} |")
-    grid = (f"held-out grid: masses {options.masses}, positions {options.positions}, "
-            f"amplitudes {options.amplitudes}, shapes {options.shapes}, noise seed 0")
-    atomic_write_text(folder / "results.md", grid + "\n\n" + "\n".join(lines) + "\n")
-    print("\n".join(lines))
+    text = table(evaluation)
+    atomic_write_text(folder / "results.md",
+                      grid_line(dwell, grid_lists, shapes) + "\n\n" + text + "\n")
+    print(text)
 
 
 if __name__ == "__main__":

@@ -4,6 +4,8 @@ from servopneu_jax.io.errors import InputError
 
 
 def run_bench_command(args):
+    """`servopneu bench`: run the benchmark of `bench.py` with the CLI's options; prints or
+    returns its JSON."""
     from servopneu_jax import bench
     from servopneu_jax.cli.main import print_json
 

@@ -98,6 +98,7 @@ def write_closed_loop_csv(path, result, metadata):
 
 
 def print_summary(summary, prefix="  "):
+    """Print a route summary (`metrics.summarise` keys) as one line, lengths in mm."""
     print(f"{prefix}{summary['moves']} moves: max e_ss {1e3 * summary['max_ess_m']:.3f} mm "
           f"(mean {1e3 * summary['mean_ess_m']:.3f} mm), max overshoot "
           f"{summary['max_overshoot_pct']:.1f} % (mean {summary['avg_overshoot_pct']:.1f} %), "
@@ -106,10 +107,13 @@ def print_summary(summary, prefix="  "):
 
 
 def run_closed_loop_simulation(args, params):
+    """`servopneu simulate --route ...`: the closed loop at 1 kHz, the trace CSV, the route's
+    metrics."""
     if not 1 <= args.substeps <= 1000:
         raise InputError(f"--substeps must lie in 1..1000, got {args.substeps}")
     if args.controller not in (None,) + TWO_VALVE_KINDS and args.strategy != 2:
-        raise InputError("--strategy applies to the two-valve and scheduled controllers only")
+        raise InputError(f"--strategy applies to the {', '.join(TWO_VALVE_KINDS)} "
+                         "controllers only")
     kind, gains, described = choose_controller(args.controller, args.preset, args.gains)
     route = fit_duration(load_route(args.route, args.shape, args.seed), args.duration)
     if len(route.x_ref) < 2:
@@ -129,6 +133,8 @@ def run_closed_loop_simulation(args, params):
 
 
 def run_reproduce(args, params):
+    """`servopneu reproduce --out DIR`: chapter 4 for every controller, DIR/report.md,
+    metrics.json, figures."""
     from servopneu_jax.cli.main import print_json
     from servopneu_jax.report import diagnosis_findings, diagnosis_section, write_reproduction
     from servopneu_jax.reproduce import diagnosis_studies, noise_draws, reproduce_chapter4
@@ -179,6 +185,8 @@ thing and shows what it does to the result with the thesis's gains:
 
 
 def run_demo(args, params):
+    """`servopneu demo`: the thesis route at 4 kg with the two-valve controller, its metrics
+    and a PNG."""
     from servopneu_jax.plot.closed_loop_figures import controller_signals_figure, trace_from_result
 
     route = thesis_route("scurve").sampled()

@@ -47,6 +47,7 @@ def _params(args):
 
 
 def run_params(args):
+    """`servopneu params --out FILE`: every plant parameter with its unit and source, as TOML."""
     params = _params(args)
     write_params_toml(args.out, values_from_params(params), params.friction.model)
     print(f"wrote {args.out}")
@@ -54,6 +55,7 @@ def run_params(args):
 
 
 def run_valve(args):
+    """`servopneu valve --out FILE`: the valve characteristic on a 10 mV grid, as CSV."""
     params = _params(args)
     if not (0.0 < args.step <= 1.0):
         raise InputError(f"--step must lie in (0, 1] V, got {args.step:g}")
@@ -71,6 +73,8 @@ def run_valve(args):
 
 
 def run_equilibrium(args):
+    """`servopneu equilibrium`: the rest state for held commands (pressures, temperatures, net
+    force)."""
     params = _params(args)
     _check_command("--uA", args.uA)
     _check_command("--uB", args.uB)
@@ -97,6 +101,8 @@ def run_equilibrium(args):
 
 
 def run_linearise(args):
+    """`servopneu linearise`: the 4th-order linear model at a rest point (eqs 2.103-2.110),
+    optionally its Bode plots."""
     params = _params(args)
     _check_finite_number("--x", args.x)
     _check_position("--x", args.x, params)
@@ -115,6 +121,16 @@ def run_linearise(args):
         "pA0_Pa": float(lin.p0[0]), "pB0_Pa": float(lin.p0[1]), "x_m": args.x,
         "mass_kg": float(params.m),
     }
+    if args.bode:
+        from servopneu_jax.plant.equilibrium import transfer_function
+        from servopneu_jax.plot.figures import bode_figure
+
+        pairs = {"x / u_A [m/V]": (0, 0), "v / u_B [m/(s V)] (G22, eq 2.114)": (1, 1),
+                 "p_A / u_A [Pa/V]": (2, 0), "p_B / u_A [Pa/V] (G41, eq 2.115)": (3, 0)}
+        systems = {label: transfer_function(lin.A, lin.B, *pair) for label, pair in pairs.items()}
+        bode_figure(args.bode, systems, np.logspace(-2, 3, 400),
+                    f"Linearised plant at x = {1e3 * args.x:g} mm, m = {float(params.m):g} kg")
+        payload["bode_png"] = args.bode
     if args.json:
         from servopneu_jax.cli.main import print_json
 
@@ -162,6 +178,7 @@ def run_open_loop(params, model_name, state0, u_A, u_B, substeps):
 
 
 def run_simulate(args):
+    """`servopneu simulate`: the open loop from a command CSV, or the closed loop with `--route`."""
     params = _params(args)
     if args.route is not None:
         from servopneu_jax.cli.closed_loop_commands import run_closed_loop_simulation
@@ -215,42 +232,49 @@ def run_simulate(args):
 
 
 def run_demo(args):
+    """`servopneu demo` (see `closed_loop_commands.run_demo`)."""
     from servopneu_jax.cli.closed_loop_commands import run_demo as closed_loop_demo
 
     return closed_loop_demo(args, _params(args))
 
 
 def run_reproduce(args):
+    """`servopneu reproduce` (see `closed_loop_commands.run_reproduce`)."""
     from servopneu_jax.cli.closed_loop_commands import run_reproduce as reproduce
 
     return reproduce(args, _params(args))
 
 
 def run_sweep(args):
+    """`servopneu sweep` (see `sweep_commands.run_sweep_command`)."""
     from servopneu_jax.cli.sweep_commands import run_sweep_command
 
     return run_sweep_command(args)
 
 
 def run_evaluate(args):
+    """`servopneu evaluate` (see `sweep_commands.run_evaluate_command`)."""
     from servopneu_jax.cli.sweep_commands import run_evaluate_command
 
     return run_evaluate_command(args)
 
 
 def run_tune(args):
+    """`servopneu tune` (see `tune_command.run_tune_command`)."""
     from servopneu_jax.cli.tune_command import run_tune_command
 
     return run_tune_command(args)
 
 
 def run_bench(args):
+    """`servopneu bench` (see `bench_command.run_bench_command`)."""
     from servopneu_jax.cli.bench_command import run_bench_command
 
     return run_bench_command(args)
 
 
 def run_identify(args):
+    """`servopneu identify friction|valve` (see `identify_command`)."""
     from servopneu_jax.cli.identify_command import run_identify_command
 
     return run_identify_command(args)

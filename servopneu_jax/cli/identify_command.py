@@ -23,6 +23,7 @@ def read_initial_guess(path, names):
 
 
 def check_output_path(path):
+    """Refuse an output path that is a directory (InputError)."""
     if os.path.isdir(path):
         raise InputError(f"--out {path} is a directory; give a file name")
 
@@ -35,6 +36,7 @@ def _progress(label):
 
 
 def print_friction_summary(document, out):
+    """Print a friction fit's parameters, standard errors, verdicts and fit quality."""
     fit = document["fit"]
     print(f"wrote {out}: {document['model']} friction from {document['trace']}")
     for name, value in document["params"].items():
@@ -51,6 +53,8 @@ def print_friction_summary(document, out):
 
 
 def run_identify_friction(args):
+    """`servopneu identify friction`: load the trace, fit, write the result JSON (and the
+    report)."""
     from servopneu_jax.cli.commands import NumericalFailure
     from servopneu_jax.cli.main import print_json
     from servopneu_jax.identify.friction_fit import UNITS, FrictionSettings, fit_friction
@@ -88,6 +92,7 @@ def run_identify_friction(args):
 
 
 def print_valve_summary(document, out):
+    """Print a valve fit's parameters, standard errors, verdicts and fit quality."""
     print(f"wrote {out}: valve characteristic ({document['kind']}) from {document['source']}")
     for name, value in document["params"].items():
         se = document["stderr"][name]
@@ -108,6 +113,8 @@ def print_valve_summary(document, out):
 
 
 def run_identify_valve(args):
+    """`servopneu identify valve`: fit the valve characteristic to a trace or to the thesis's
+    tables."""
     from servopneu_jax.cli.commands import NumericalFailure
     from servopneu_jax.cli.main import print_json
     from servopneu_jax.identify.reports import write_valve_report
@@ -156,6 +163,7 @@ def run_identify_valve(args):
 
 
 def run_identify_command(args):
+    """`servopneu identify`: dispatch to the friction or the valve fit."""
     if args.target == "friction":
         return run_identify_friction(args)
     return run_identify_valve(args)

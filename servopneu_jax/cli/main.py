@@ -17,8 +17,9 @@ EXIT_INPUT = 2
 EXIT_NUMERICAL = 3
 #: the controller kinds and preset names (control/presets.py; listed here so that `--help`
 #: needs no JAX import; tests/test_state_feedback.py checks they agree)
-CONTROLLER_CHOICES = ("classical", "two-valve", "state-feedback", "scheduled", "decoupled")
-PRESET_CHOICES = ("universal", "specific", "lqr", "design")
+CONTROLLER_CHOICES = ("classical", "two-valve", "state-feedback", "scheduled", "decoupled",
+                      "fine")
+PRESET_CHOICES = ("universal", "specific", "tuned", "lqr", "payload", "design")
 
 
 def _add_params(parser):
@@ -32,6 +33,7 @@ def _add_mass(parser, default=None):
 
 
 def build_parser():
+    """The argparse parser of every `servopneu` command (no JAX import: `--help` is instant)."""
     parser = argparse.ArgumentParser(
         prog="servopneu",
         description="Differentiable simulator of the thesis's two-valve servo-pneumatic system.",
@@ -68,6 +70,9 @@ def build_parser():
                            help="equilibrium command of valve B [V] (Table 2.4: 4.428)")
     _add_mass(linearise)
     linearise.add_argument("--json", action="store_true", help="print JSON")
+    linearise.add_argument("--bode", metavar="PNG", help="also write the Bode plots of x/u_A, "
+                                                         "v/u_B (G22, eq 2.114), p_A/u_A and "
+                                                         "p_B/u_A (G41, eq 2.115)")
     _add_params(linearise)
 
     simulate = sub.add_parser(
@@ -110,7 +115,8 @@ def build_parser():
     _add_params(simulate)
 
     reproduce = sub.add_parser("reproduce", help="the thesis's chapter 4 with both controllers "
-                                                 "(and the state feedback beside them): "
+                                                 "(and the controllers beyond the thesis "
+                                                 "beside them): "
                                                  "DIR/report.md, DIR/metrics.json, figures")
     reproduce.add_argument("--out", required=True, metavar="DIR")
     reproduce.add_argument("--json", action="store_true", help="also print metrics.json")
@@ -324,6 +330,7 @@ def main(argv=None):
 
 
 def print_json(payload):
+    """Print `payload` as indented JSON on stdout."""
     print(json.dumps(payload, indent=2))
 
 

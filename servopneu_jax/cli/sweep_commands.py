@@ -35,6 +35,7 @@ def start_distributed(args):
 
 
 def default_figure_path(out):
+    """The heatmap PNG next to a sweep's CSV: OUT_ess.png."""
     root, _ = os.path.splitext(out)
     return f"{root}_ess.png"
 
@@ -59,7 +60,8 @@ def sweep_from_args(args):
 
     params = _params(args)
     if args.controller not in (None,) + TWO_VALVE_KINDS and args.strategy != 2:
-        raise InputError("--strategy applies to the two-valve and scheduled controllers only")
+        raise InputError(f"--strategy applies to the {', '.join(TWO_VALVE_KINDS)} "
+                         "controllers only")
     kind, gains, described = choose_controller(args.controller, args.preset, args.gains)
     settings = {"strategy": args.strategy} if kind in TWO_VALVE_KINDS else {}
     result = run_sweep(grid, kind, gains, params, seed=args.seed, lanes_per_device=args.chunk,
@@ -70,6 +72,7 @@ def sweep_from_args(args):
 
 
 def write_rows(args, result, kind, described):
+    """Write a sweep's rows as CSV with the run's settings as metadata (atomically)."""
     from servopneu_jax._precision import current_precision
 
     write_trace_csv(args.out, result.rows(), metadata={
@@ -81,6 +84,7 @@ def write_rows(args, result, kind, described):
 
 
 def print_sweep_summary(summary):
+    """Print a sweep summary (`sweep.sweep_summary`): worst and mean e_ss, counts, timings."""
     worst = summary["worst"]
     print(f"  max e_ss {1e3 * summary['max_ess_m']:.3f} mm (at {worst['mass_kg']:g} kg, x0 "
           f"{1e3 * worst['x0_m']:+g} mm, move {1e3 * worst['amplitude_m']:+g} mm), mean "
@@ -94,6 +98,7 @@ def print_sweep_summary(summary):
 
 
 def run_sweep_command(args):
+    """`servopneu sweep`: the closed loop over a scenario grid; CSV rows, heatmaps, summary."""
     import jax
 
     from servopneu_jax.cli.main import print_json
@@ -117,6 +122,7 @@ def run_sweep_command(args):
 
 
 def run_evaluate_command(args):
+    """`servopneu evaluate`: exact metrics of a gains file on a held-out grid, as JSON."""
     import jax
 
     from servopneu_jax.cli.main import print_json

@@ -6,6 +6,7 @@ from servopneu_jax.io.errors import InputError
 
 
 def run_tune_command(args):
+    """`servopneu tune --config FILE --out FILE`: run or resume a tuning (`tune.loop.tune`)."""
     from servopneu_jax.cli.commands import _params
     from servopneu_jax.tune.config import read_config
     from servopneu_jax.tune.loop import tune

@@ -54,6 +54,7 @@ class ClassicalPID(eqx.Module):
     sample_time: float = eqx.field(static=True, default=1e-3)
 
     def init(self):
+        """The controller state at rest (integrator at zero, forward)."""
         return ClassicalState(integral=jnp.asarray(0.0), direction=jnp.asarray(1.0))
 
     def rest_commands(self):

@@ -117,6 +117,7 @@ class DecoupledController(eqx.Module):
     sample_time: float = eqx.field(static=True, default=1e-3)
 
     def init(self):
+        """The controller state at rest (both integrals zero, forward)."""
         zero = jnp.asarray(0.0)
         return DecoupledState(integral=zero, level_integral=zero, direction=jnp.asarray(1.0))
 

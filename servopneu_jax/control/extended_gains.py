@@ -5,6 +5,8 @@ gains as one flat module of scalar arrays, so that gains files, presets and the 
 it as any other controller: every field is a named number.
 """
 
+import dataclasses
+
 import equinox as eqx
 import jax.numpy as jnp
 
@@ -22,6 +24,15 @@ def extended_gains(name, module, extra, doc):
     namespace.update({field: getattr(TwoValveGains, field) for field in TWO_VALVE_NAMES})
     namespace.update(extra)
     return type(name, (eqx.Module,), namespace)
+
+
+def extend_two_valve(kind, gains):
+    """Gains of `kind` (a two-valve kind) with the two-valve values of `gains` and the kind's
+    preset values for the rest (e.g. schedule multipliers 1)."""
+    from servopneu_jax.control.presets import preset_gains
+
+    return dataclasses.replace(preset_gains(kind),
+                               **{field: getattr(gains, field) for field in TWO_VALVE_NAMES})
 
 
 def two_valve_part(gains):

@@ -7,23 +7,34 @@ far: a force ramp that brakes with both valves as soon as the encoder counts mov
 regulating position with the linear law and steers the friction instead:
 
     mode 0, move:   the two-valve controller (section 3.3) drives the valves.
-    enter:          the reference stands still, |v_hat| < `v_rest` and |e| < `band`
-                    (e = x_ref - x): hold (mode 3) if |e| <= `tolerance`, else push.
+    enter:          the reference stands still, |e| < `band` (e = x_ref - x), and the piston
+                    rests (|v_hat| < `v_rest`) or the reference has stood still for
+                    `settle_time` [s]: if it still moves, brake (mode 2, d = sign of v_hat);
+                    else hold (mode 3) if |e| <= `tolerance`, else push. (The two-valve
+                    controller limit-cycles within a few mm of the end stops, where the
+                    auxiliary chamber is mostly dead volume; `settle_time` ends that.)
     mode 1, push:   a force loop on both valves about their equilibrium commands,
                     u_A = u_A0 + k (F_t - F), u_B = u_B0 - k (F_t - F), k = `force_gain`,
-                    F = p_A A_A - p_B A_B from the pressure readings. F_t starts at the force
-                    F_0 that friction held at rest (measured on entry; from hold, the held F_0)
+                    F = p_A A_A - p_B A_B - p_atm A_h from the pressure readings (eq 2.5). F_t starts at the
+                    holding force F_0 = `hold_force` (the external load, 0 N on the thesis's
+                    horizontal axis: the force that needs no friction to hold the piston)
                     and ramps at `ramp` [N/s] towards the error
                     while the piston rests (|v_hat| < `v_rest`), held while it moves. Once the
                     encoder has moved `detect` from the start, the push ends when the remaining
                     error d e (d = sign of e at the start) is at most the predicted stopping
                     distance v_hat^2 / (2 `decel`) + `brake_offset`, or at once if the
                     piston moves `detect` the wrong way.
-    mode 2, brake:  the force loop with gain `brake_gain` back to F_0 (friction held the piston
-                    at F_0, so it holds it there again), until d v_hat <= 0 or `brake_time`.
+    mode 2, brake:  the force loop with gain `brake_gain` back to F_0, until d v_hat <= 0 with the force
+                    within `settled` of F_0, or for at most `brake_time`.
     mode 3, hold:   F_t = F_0 with gain k; when |e| > `tolerance`, the piston rests and the
                     force is back within `settled` [N] of F_0, push again (new direction).
     a new move (the reference changes) returns to mode 0 from any mode.
+
+Decision: F_0 is a setting, not the force measured on entry. A first version held the force
+the piston had stopped under; that force lies anywhere in the stiction band, up to the
+breakaway force, and holding it let the piston creep away (to the stroke end, on the thesis
+route at 4 kg). With F_0 = the load, every push ramps through the whole band (at 400 N/s,
+about 0.1 s to breakaway) but the piston is held without friction's help.
 
 The two-valve controller steps every sample (its state stays current; inside its freeze zone
 its integrators are held anyway), its commands are used in mode 0 only. The law switches on
@@ -41,33 +52,37 @@ from servopneu_jax.plant.params import THESIS_VALUES
 
 ENCODER_COUNT = 5e-6  # [m]
 
+#: Chosen by hand on the thesis route (seed 0) with the universal random-search two-valve gains:
+#: max e_ss 0.157 / 0.018 / 0.018 mm at 2 / 4 / 8 kg (without fine positioning 0.45 / 0.39 /
+#: 0.45 mm); held-out results and a search over them in tuning/fine/.
 FINE_DEFAULTS = {
-    "band": 3e-3, "tolerance": 10e-6, "v_rest": 5e-3, "ramp": 200.0, "force_gain": 0.05,
-    "detect": 0.99 * ENCODER_COUNT, "decel": 5.0, "brake_offset": 5e-6, "brake_gain": 1.0,
-    "brake_time": 0.03, "settled": 2.0,
+    "band": 3e-3, "tolerance": 7.5e-6, "v_rest": 5e-3, "ramp": 400.0, "force_gain": 0.05,
+    "detect": 0.99 * ENCODER_COUNT, "decel": 3.0, "brake_offset": 2e-5, "brake_gain": 0.15,
+    "brake_time": 0.03, "settled": 2.0, "hold_force": 0.0, "settle_time": 0.3,
 }
 
 FineGains = extended_gains(
     "FineGains", __name__, FINE_DEFAULTS,
     "The two-valve gains (`TwoValveGains`) and the fine-positioning settings: `band`, "
-    "`tolerance`, `detect`, `brake_offset` [m]; `v_rest` [m/s]; `ramp` [N/s]; `settled` [N]; "
+    "`tolerance`, `detect`, `brake_offset` [m]; `v_rest` [m/s]; `ramp` [N/s]; `settled`, "
+    "`hold_force` [N]; `settle_time` [s]; "
     "`force_gain` and `brake_gain` [V/N]; `decel` [m/s^2]; `brake_time` [s] (module docstring).")
 
 MOVE, PUSH, BRAKE, HOLD = 0, 1, 2, 3
 
 
 class FineState(eqx.Module):
-    """`two_valve` the move controller's state; `mode` (MOVE .. HOLD); `force_target` F_t and
-    `force_start` F_0 [N]; `x_start` the encoder reading at the push's start [m]; `sense` d
-    (+1 / -1); `brake_elapsed` [s]."""
+    """`two_valve` the move controller's state; `mode` (MOVE .. HOLD); `force_target` F_t [N];
+    `x_start` the encoder reading at the push's start [m]; `sense` d (+1 / -1);
+    `brake_elapsed` [s]; `still` how long the reference has stood still [s]."""
 
     two_valve: TwoValveState
     mode: jnp.ndarray
     force_target: jnp.ndarray
-    force_start: jnp.ndarray
     x_start: jnp.ndarray
     sense: jnp.ndarray
     brake_elapsed: jnp.ndarray
+    still: jnp.ndarray
 
     @property
     def direction(self):
@@ -76,49 +91,57 @@ class FineState(eqx.Module):
 
 
 class FineController(eqx.Module):
-    """**Fields:** `two_valve` the `TwoValveController` of the moves; `areas` (A_A, A_B) [m^2]
-    and `p_atm` [Pa] (Table 2.2, 2.7); `sample_time` [s]."""
+    """**Fields:** `two_valve` the `TwoValveController` of the moves; `areas` (A_A, A_B, A_h)
+    [m^2] and `p_atm` [Pa] (Table 2.2, 2.7: what the controller knows of the cylinder);
+    `sample_time` [s]."""
 
     two_valve: TwoValveController = TwoValveController()
-    areas: tuple = (THESIS_VALUES["A_A"], THESIS_VALUES["A_B"])
+    areas: tuple = (THESIS_VALUES["A_A"], THESIS_VALUES["A_B"], THESIS_VALUES["A_h"])
+    p_atm: float = THESIS_VALUES["p_atm"]
     sample_time: float = eqx.field(static=True, default=1e-3)
 
     def init(self):
+        """The controller state at rest: the two-valve controller's, mode MOVE."""
         zero = jnp.asarray(0.0)
         return FineState(two_valve=self.two_valve.init(), mode=jnp.asarray(MOVE),
-                         force_target=zero, force_start=zero, x_start=zero,
-                         sense=jnp.asarray(1.0),
-                         brake_elapsed=zero)
+                         force_target=zero, x_start=zero, sense=jnp.asarray(1.0),
+                         brake_elapsed=zero, still=zero)
 
     def rest_commands(self):
+        """(u_A, u_B) [V] at rest: the two-valve controller's forward equilibrium (Table 2.4)."""
         return self.two_valve.rest_commands()
 
     def step(self, gains, state, obs):
         """One sample: returns the new state and the valve commands (u_A, u_B) [V]."""
         two_valve, (u_A_move, u_B_move) = self.two_valve.step(two_valve_part(gains),
                                                                state.two_valve, obs)
-        A_A, A_B = self.areas
-        force = obs.p_A * A_A - obs.p_B * A_B
+        A_A, A_B, A_h = self.areas
+        force = obs.p_A * A_A - obs.p_B * A_B - self.p_atm * A_h
         error = obs.x_ref - obs.x
         at_rest = jnp.abs(obs.v_hat) < gains.v_rest
         moving_reference = (obs.v_ref != 0.0) | (obs.x_ref != obs.x_ref_prev)
         mode, sense, x_start = state.mode, state.sense, state.x_start
-        target, force_start, elapsed = state.force_target, state.force_start, state.brake_elapsed
+        target, elapsed = state.force_target, state.brake_elapsed
 
         # transitions, on this sample's readings
-        settled = jnp.abs(force - force_start) < gains.settled
+        still = jnp.where(moving_reference, 0.0, state.still + self.sample_time)
+        settled = jnp.abs(force - gains.hold_force) < gains.settled
+        enter = (mode == MOVE) & (jnp.abs(error) < gains.band) & ~moving_reference & (
+            at_rest | (still >= gains.settle_time))
+        stop_first = enter & ~at_rest
         start = at_rest & (jnp.abs(error) > gains.tolerance) & (
-            ((mode == HOLD) & settled) | ((mode == MOVE) & (jnp.abs(error) < gains.band)))
-        settle = (mode == MOVE) & at_rest & (jnp.abs(error) <= gains.tolerance)
+            ((mode == HOLD) & settled) | enter)
+        settle = enter & at_rest & (jnp.abs(error) <= gains.tolerance)
         travel = sense * (obs.x - x_start)
         stopping = sense * error <= obs.v_hat**2 / (2.0 * gains.decel) + gains.brake_offset
-        brake = (mode == PUSH) & (((travel >= gains.detect) & stopping) | (travel <= -gains.detect))
-        stopped = (mode == BRAKE) & ((sense * obs.v_hat <= 0.0) | (elapsed >= gains.brake_time))
+        brake = ((mode == PUSH) & (((travel >= gains.detect) & stopping)
+                                   | (travel <= -gains.detect))) | stop_first
+        stopped = (mode == BRAKE) & (((sense * obs.v_hat <= 0.0) & settled)
+                                     | (elapsed >= gains.brake_time))
 
-        sense = jnp.where(start, jnp.sign(error), sense)
+        sense = jnp.where(start, jnp.sign(error), jnp.where(stop_first, jnp.sign(obs.v_hat), sense))
         x_start = jnp.where(start, obs.x, x_start)
-        force_start = jnp.where((start & (mode == MOVE)) | settle, force, force_start)
-        target = jnp.where(start | brake | settle, force_start, target)
+        target = jnp.where(start | brake | settle, gains.hold_force, target)
         mode = jnp.where(start, PUSH, jnp.where(settle | stopped, HOLD,
                                                 jnp.where(brake, BRAKE, mode)))
         mode = jnp.where(moving_reference, MOVE, mode)
@@ -132,6 +155,6 @@ class FineController(eqx.Module):
         u_A = jnp.where(mode == MOVE, u_A_move, saturate(u0_A + du))
         u_B = jnp.where(mode == MOVE, u_B_move, saturate(u0_B - du))
         new_state = FineState(two_valve=two_valve, mode=mode, force_target=target,
-                              force_start=force_start, x_start=x_start, sense=sense,
-                              brake_elapsed=elapsed)
+                              x_start=x_start, sense=sense,
+                              brake_elapsed=elapsed, still=still)
         return new_state, (u_A, u_B)

@@ -64,6 +64,7 @@ class MassEstimator(eqx.Module):
     p_atm: float = THESIS_VALUES["p_atm"]
 
     def init(self):
+        """The estimator state before any data: theta = (m_start, 0, 0), P from `start_sd`."""
         return MassEstimatorState(theta=jnp.asarray([self.m_start, 0.0, 0.0]),
                                   covariance=jnp.diag(jnp.square(jnp.asarray(self.start_sd))),
                                   filtered=jnp.zeros(4))

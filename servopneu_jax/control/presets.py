@@ -2,23 +2,31 @@
 
 - `classical`: the PI-D of Table 3.1 (one tuning: `universal`).
 - `two-valve`: the developed controller; `universal` = Tables 3.2 and 3.3, `specific` =
-  Table 4.4 (S-curves at 4 kg: K_pos = 42 1/s, K_ep = 0.8 V/bar, freeze zone +-0.3 mm).
+  Table 4.4 (S-curves at 4 kg: K_pos = 42 1/s, K_ep = 0.8 V/bar, freeze zone +-0.3 mm);
+  `tuned` = the universal random-search tuning (tuning/universal/baseline.json, shipped as
+  data/gains/two_valve_tuned.json).
 - `state-feedback`: LQR on the linearised plant with both valves as inputs (beyond the
   thesis, `control/state_feedback.py`); `lqr` = the default `LQRWeights` at 4 kg, mid-stroke.
 - `scheduled`: the two-valve controller with five gains scheduled over position and an online
   payload estimate (`control/scheduled.py`); `universal` = Tables 3.2 and 3.3 with every
-  schedule multiplier 1 (the unscheduled controller).
+  schedule multiplier 1 (the unscheduled controller); `payload` = the payload schedule found
+  on top of the `tuned` two-valve gains (tuning/scheduled/search_payload.json, shipped as
+  data/gains/scheduled_payload.json).
+- `fine`: the two-valve controller's moves finished by planned slips at standstill
+  (`control/fine_positioning.py`); `universal` = Tables 3.2 and 3.3 with `FINE_DEFAULTS`.
 - `decoupled`: a force loop and a level loop behind a constant decoupler (`control/decoupled.py`);
   `design` = `design_gains` at 4 kg, mid-stroke (8 Hz force-loop PD, K_F = 250 1/s).
 """
 
 import dataclasses
 import math
+from importlib import resources
 
 import jax.numpy as jnp
 
 from servopneu_jax.control.classical import ClassicalGains, ClassicalPID
 from servopneu_jax.control.decoupled import DecoupledController, DecoupledGains, design_gains
+from servopneu_jax.control.fine_positioning import FineController, FineGains
 from servopneu_jax.control.scheduled import ScheduledController, ScheduledGains
 from servopneu_jax.control.state_feedback import (
     StateFeedbackController,
@@ -28,15 +36,27 @@ from servopneu_jax.control.state_feedback import (
 from servopneu_jax.control.two_valve import TwoValveController, TwoValveGains
 from servopneu_jax.io.errors import InputError
 
-CONTROLLER_KINDS = ("classical", "two-valve", "state-feedback", "scheduled", "decoupled")
+CONTROLLER_KINDS = ("classical", "two-valve", "state-feedback", "scheduled", "decoupled", "fine")
 #: The kinds built on the two-valve controller, which take its switching `strategy`.
-TWO_VALVE_KINDS = ("two-valve", "scheduled")
+TWO_VALVE_KINDS = ("two-valve", "scheduled", "fine")
 
 
 def _lqr_preset():
     from servopneu_jax.plant.params import thesis_params, with_mass
 
     return lqr_gains(with_mass(thesis_params(), 4.0))
+
+
+def _packaged(name):
+    """A preset shipped as a gains file in servopneu_jax/data/gains/ (written by a study)."""
+
+    def load():
+        from servopneu_jax.io.gains_json import read_gains_json
+
+        with resources.as_file(resources.files("servopneu_jax.data") / "gains" / name) as path:
+            return read_gains_json(path)[1]
+
+    return load
 
 
 def _decoupled_preset():
@@ -50,20 +70,23 @@ PRESETS = {
     "two-valve": {
         "universal": TwoValveGains(),
         "specific": TwoValveGains(K_pos=42.0, K_ep=0.8, freeze=3e-4),
+        "tuned": _packaged("two_valve_tuned.json"),
     },
     "state-feedback": {"lqr": _lqr_preset},  # designed on demand (a Riccati solve)
-    "scheduled": {"universal": ScheduledGains()},
+    "scheduled": {"universal": ScheduledGains(), "payload": _packaged("scheduled_payload.json")},
     "decoupled": {"design": _decoupled_preset},
+    "fine": {"universal": FineGains()},
 }
 DEFAULT_PRESETS = {"classical": "universal", "two-valve": "universal", "state-feedback": "lqr",
-                   "scheduled": "universal", "decoupled": "design"}
+                   "scheduled": "universal", "decoupled": "design", "fine": "universal"}
 
 GAIN_CLASSES = {"classical": ClassicalGains, "two-valve": TwoValveGains,
                 "state-feedback": StateFeedbackGains, "scheduled": ScheduledGains,
-                "decoupled": DecoupledGains}
+                "decoupled": DecoupledGains, "fine": FineGains}
 
 
 def check_kind(kind):
+    """The controller kind, or InputError naming the known kinds."""
     if kind not in CONTROLLER_KINDS:
         raise InputError(f"unknown controller {kind!r}: use one of {', '.join(CONTROLLER_KINDS)}")
     return kind
@@ -109,6 +132,7 @@ def gains_from_dict(kind, values, where="gains"):
 
 
 def gains_to_dict(gains):
+    """{gain name: float} of a gains module (the `gains` object of a gains file)."""
     return {field.name: float(getattr(gains, field.name)) for field in dataclasses.fields(gains)}
 
 
@@ -123,4 +147,6 @@ def build_controller(kind, **settings):
         return ScheduledController(two_valve=TwoValveController(**settings))
     if kind == "decoupled":
         return DecoupledController(**settings)
+    if kind == "fine":
+        return FineController(two_valve=TwoValveController(**settings))
     return TwoValveController(**settings)

@@ -71,9 +71,11 @@ class ScheduledController(eqx.Module):
     m_heavy: float = 8.0
 
     def init(self):
+        """The controller state at rest: the two-valve controller's and the estimator's."""
         return ScheduledState(two_valve=self.two_valve.init(), mass=self.estimator.init())
 
     def rest_commands(self):
+        """(u_A, u_B) [V] at rest: the two-valve controller's forward equilibrium (Table 2.4)."""
         return self.two_valve.rest_commands()
 
     def mass_estimate(self, state):

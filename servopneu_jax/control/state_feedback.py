@@ -26,9 +26,8 @@ discretised at 1 kHz and augmented with the integral state, with Bryson-style we
 (`LQRWeights`: the acceptable size of each penalised quantity). The operating point travels
 with the gains (it is part of the design). The Kalman filter's and the 100 Hz pressure
 filters' dynamics are not in the design but in its check: `closed_loop_matrix` assembles the
-whole sampled linear loop with them. Not yet there: position scheduling and friction
-compensation; measured performance and what limits it are in tuning/state_feedback/design.md
-(issue 7 is open).
+whole sampled linear loop with them. Measured performance and what limits it:
+tuning/state_feedback/design.md; friction at standstill is handled by `fine_positioning.py`.
 """
 
 import equinox as eqx
@@ -98,6 +97,7 @@ class StateFeedbackController(eqx.Module):
     sample_time: float = eqx.field(static=True, default=1e-3)
 
     def init(self):
+        """The controller state at rest (integral zero)."""
         return StateFeedbackState(integral=jnp.asarray(0.0), direction=jnp.asarray(1.0))
 
     def rest_commands(self):

@@ -104,6 +104,7 @@ class TwoValveController(eqx.Module):
             raise ValueError(f"feedforward must be 'route' or 'position_loop', got {self.feedforward!r}")
 
     def init(self):
+        """The controller state at rest: the integrators at the equilibrium commands, forward."""
         return TwoValveState(integral_fwd=jnp.asarray(self.u_A0_fwd),
                              integral_bwd=jnp.asarray(self.u_B0_bwd),
                              direction=jnp.asarray(1.0))

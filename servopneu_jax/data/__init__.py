@@ -1,0 +1,1 @@
+"""Shipped data: the fitted valve characteristic and the tuned gains presets."""

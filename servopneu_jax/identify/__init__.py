@@ -1,0 +1,1 @@
+"""Identification of friction, mass and valve parameters from recorded traces (issue 6)."""

@@ -169,6 +169,7 @@ class ShootingData:
 
 
 def shooting_data(x, force, v, a, x_smooth, starts, length):
+    """`ShootingData`: each window's positions and forces, and its start x0, v0, a0, F0."""
     index = starts[:, None] + np.arange(length + 1)[None, :]
     return ShootingData(starts=starts, x=x[index], force=force[index], x0=x_smooth[starts], v0=v[starts],
                         a0=a[starts], F0=force[starts])

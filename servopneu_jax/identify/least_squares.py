@@ -58,10 +58,12 @@ class DenseSystem:
     residuals: np.ndarray
 
     def step(self, lam):
+        """The Levenberg-Marquardt step for damping `lam` (dense normal equations)."""
         J, r = self.jacobian, self.residuals
         return np.linalg.solve(_damped(J.T @ J, lam), -(J.T @ r))
 
     def parameter_count(self):
+        """The number of unknowns."""
         return self.jacobian.shape[1]
 
     def inverse_hessian(self):
@@ -93,6 +95,8 @@ class BlockArrowSystem:
         return S, rhs, B, D_inv, g_local
 
     def step(self, lam):
+        """The Levenberg-Marquardt step for damping `lam`, per-window unknowns eliminated
+        (Schur)."""
         S, rhs, B, D_inv, g_local = self._schur(lam)
         delta_global = np.linalg.solve(S, rhs) if S.size else np.zeros(0)
         delta_local = -np.einsum("bij,bj->bi", D_inv,
@@ -100,6 +104,7 @@ class BlockArrowSystem:
         return np.concatenate([delta_global, delta_local.ravel()])
 
     def parameter_count(self):
+        """The number of unknowns: shared plus every window's own."""
         return self.J_global.shape[-1] + self.J_local.shape[0] * self.J_local.shape[-1]
 
     def inverse_hessian(self):

@@ -27,6 +27,7 @@ class ParameterMap:
         return ParameterMap(free, held, self.scales, self.linear)
 
     def values(self, theta):
+        """Physical values {name: value} of the unconstrained vector theta (bounded log map)."""
         bound = np.log(LOG_RANGE)
         values = {name: jnp.asarray(value, dtype=float) for name, value in self.held.items()}
         for i, name in enumerate(self.free):
@@ -37,6 +38,7 @@ class ParameterMap:
         return values
 
     def theta(self, values):
+        """The unconstrained vector theta of physical values {name: value} (inverse of `values`)."""
         bound = np.log(LOG_RANGE)
 
         def one(name):

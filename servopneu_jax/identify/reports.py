@@ -26,6 +26,7 @@ def _number(value):
 
 
 def parameter_table(document):
+    """Markdown table of a fit's parameters: value, standard error, verdict and reason."""
     lines = ["| parameter | value | unit | std. error | rel. | identified | initial guess | verdict |",
              "|---|---|---|---|---|---|---|---|"]
     for name, value in document["params"].items():
@@ -39,6 +40,7 @@ def parameter_table(document):
 
 
 def correlation_lines(document, threshold=0.9):
+    """Markdown lines naming the pairs of fitted parameters correlated beyond `threshold`."""
     names = document["correlation"]["names"]
     matrix = np.asarray(document["correlation"]["matrix"])
     pairs = [(names[i], names[j], matrix[i, j]) for i in range(len(names))

@@ -103,6 +103,7 @@ def held_sensitivity(mapping, values, held, problem, max_steps):
 
 
 def pass_summary(free, solution, **extra):
+    """The record of one fitting pass: free parameters, steps, convergence, cost, seconds."""
     return dict({"free": list(free), "steps": solution.steps, "converged": solution.converged,
                  "cost": solution.cost, "seconds": round(solution.seconds, 2)}, **extra)
 

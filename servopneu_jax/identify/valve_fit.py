@@ -166,6 +166,8 @@ class ValveWindows:
     u_B: np.ndarray
 
     def problem(self, params, settings, sample_time):
+        """The `WindowProblem` of these windows (chamber pressures predicted from the valve
+        values)."""
         model = get_model(settings.model)
 
         def window(values, correction, p0, x, v, u_A, u_B):

@@ -1,0 +1,1 @@
+"""The plant: parameters, geometry, valves, chambers, LuGre friction, equilibria and linearisation."""

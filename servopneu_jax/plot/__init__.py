@@ -1,0 +1,1 @@
+"""Matplotlib figures of the closed loop, sweeps, identification and the linear model."""

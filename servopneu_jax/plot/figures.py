@@ -41,3 +41,26 @@ def velocity_sensitivity_figure(path, v, relative_change_ours, relative_change_t
     axis.legend()
     _save(figure, path)
 
+
+
+def bode_figure(path, systems, frequencies_hz, title):
+    """Bode plot (magnitude in dB of the SI gain, phase in degrees) of transfer functions.
+
+    `systems` {label: (numerator, denominator)}, polynomial coefficients highest power first
+    (as `plant.equilibrium.transfer_function` returns them); `frequencies_hz` the grid [Hz].
+    The phase is unwrapped along the grid."""
+    f = np.asarray(frequencies_hz, dtype=float)
+    s = 2j * np.pi * f
+    figure, (magnitude, phase) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    for label, (numerator, denominator) in systems.items():
+        response = np.polyval(numerator, s) / np.polyval(denominator, s)
+        magnitude.semilogx(f, 20 * np.log10(np.abs(response)), label=label)
+        phase.semilogx(f, np.degrees(np.unwrap(np.angle(response))), label=label)
+    magnitude.set_ylabel("magnitude [dB of the SI gain]")
+    phase.set_ylabel("phase [deg]")
+    phase.set_xlabel("frequency [Hz]")
+    magnitude.set_title(title)
+    for axis in (magnitude, phase):
+        axis.grid(True, which="both", alpha=0.3)
+    magnitude.legend(fontsize=8)
+    _save(figure, path)

@@ -1,0 +1,1 @@
+"""The sensors (encoder, filtered pressures) and the Kalman estimator of chapter 3."""

@@ -1,0 +1,1 @@
+"""Time stepping: the fixed-step integrator, the open and the closed loop."""

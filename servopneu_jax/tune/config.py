@@ -23,15 +23,17 @@ import math
 import os
 
 from servopneu_jax.control.decoupled import DESIGN_CONSTANTS
+from servopneu_jax.control.fine_positioning import FINE_DEFAULTS
 from servopneu_jax.control.presets import PRESETS, check_kind, gain_names
 from servopneu_jax.io.errors import InputError
 from servopneu_jax.io.params_toml import read_toml_document
 
+FINE_SWITCHES = tuple(FINE_DEFAULTS)  # fine positioning: its mode thresholds and force loops
 #: Gains that act through a hard switch (zero AD gradient): held at their start value unless
 #: named in `tuned` (the gradient-free baseline may still move them).
 HARD_SWITCH_GAINS = {"two-valve": ("freeze",), "classical": ("dead_zone",),
                      "state-feedback": ("freeze",), "scheduled": ("freeze",),
-                     "decoupled": ("freeze",)}
+                     "decoupled": ("freeze",), "fine": ("freeze",) + FINE_SWITCHES}
 #: Design constants held unless named in `tuned`: the state feedback's operating point, the
 #: decoupler with its operating point.
 HELD_GAINS = {"state-feedback": ("u_A0", "u_B0", "p_A0", "p_B0"),
@@ -101,6 +103,7 @@ class TuneConfig:
     validation: ValidationSection
 
     def as_dict(self):
+        """The configuration as nested dicts (as written into the gains file and hashed)."""
         return dataclasses.asdict(self)
 
 

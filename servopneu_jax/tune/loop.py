@@ -73,6 +73,7 @@ def validate(config, kind, gains, params):
 
 
 def config_hash(config):
+    """A short hash of the configuration: a checkpoint resumes only the run it was made by."""
     return hashlib.sha256(json.dumps(config.as_dict(), sort_keys=True).encode()).hexdigest()[:16]
 
 
@@ -102,6 +103,7 @@ def _load_checkpoint(path, digest):
 
 
 def start_gains(config):
+    """The tuning's start: the `start_gains` file if given, else the preset."""
     kind = config.tune.controller
     if config.tune.start_gains:
         file_kind, gains, _ = read_gains_json(config.tune.start_gains)

@@ -45,6 +45,7 @@ def soft_max(values, temperature):
 
 
 def smooth_abs(values, floor):
+    """sqrt(x^2 + floor^2): |x| with a finite gradient at 0 (the relaxed objective)."""
     return jnp.sqrt(values**2 + floor**2)
 
 

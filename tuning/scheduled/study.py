@@ -21,13 +21,11 @@ import dataclasses
 import json
 import pathlib
 
-from servopneu_jax.cli.main import HELD_OUT_GRID
-from servopneu_jax.control.presets import gains_from_dict, gains_to_dict, preset_gains
+from servopneu_jax.control.extended_gains import extend_two_valve
 from servopneu_jax.io.atomic import atomic_write_text
 from servopneu_jax.io.gains_json import read_gains_json, write_gains_json
-from servopneu_jax.plant.params import thesis_params
-from servopneu_jax.sweep import evaluate_gains
 from servopneu_jax.tune.config import read_config
+from servopneu_jax.tune.held_out import evaluate_rows, grid_line, table
 from servopneu_jax.tune.random_search import random_search
 
 HERE = pathlib.Path(__file__).resolve().parent
@@ -39,22 +37,8 @@ VARIANTS = {"position": ("xneg", "xpos"), "payload": ("mlight", "mheavy"),
 def write_start():
     """start.json: the unscheduled random-search gains, multipliers 1."""
     kind, gains, _ = read_gains_json(UNSCHEDULED)
-    values = gains_to_dict(preset_gains("scheduled"))
-    values.update(gains_to_dict(gains))
-    write_gains_json(HERE / "start.json", "scheduled", gains_from_dict("scheduled", values),
+    write_gains_json(HERE / "start.json", "scheduled", extend_two_valve("scheduled", gains),
                      {"source": f"tuning/universal/baseline.json ({kind}), multipliers 1"})
-
-
-def table(evaluation):
-    lines = ["| gains | shape | scenarios | max e_ss mm | mean e_ss mm | max overshoot % | "
-             "unstable | hunting | mean command TV V |", "|---|---|---|---|---|---|---|---|---|"]
-    for name, shapes in evaluation.items():
-        for shape, s in shapes.items():
-            lines.append(f"| {name} | {shape} | {s['scenarios']} | {1e3 * s['max_ess_m']:.3f} | "
-                         f"{1e3 * s['mean_ess_m']:.3f} | {s['max_overshoot_pct']:.1f} | "
-                         f"{s['unstable_count']} | {s['hunting_count']} | "
-                         f"{s['mean_command_tv_V']:.0f} |")
-    return "\n".join(lines)
 
 
 def main():
@@ -64,7 +48,7 @@ def main():
     write_start()
     config = read_config(HERE / "config.toml")
     _, start, _ = read_gains_json(HERE / "start.json")
-    rows = {"unscheduled (universal random search, multipliers 1)": start}
+    rows = {"unscheduled (universal random search, multipliers 1)": ("scheduled", start)}
     for variant, knots in VARIANTS.items():
         tuned = tuple(name for name in config.tune.tuned if name.rsplit("_", 1)[1] in knots)
         variant_config = dataclasses.replace(
@@ -74,18 +58,14 @@ def main():
                          {"search": report})
         rows[f"scheduled over {variant} ({len(tuned)} multipliers; random search, "
              f"{report['simulations']} simulations, {report['wall_s']:.0f} s, selected at "
-             f"generation {report['selected_generation']})"] = searched
+             f"generation {report['selected_generation']})"] = ("scheduled", searched)
     if (HERE / "gains.json").exists():
         _, adam, document = read_gains_json(HERE / "gains.json")
         steps = document["tuning"]["steps_done"]
-        rows[f"scheduled, Adam ({steps * config.tune.batch} simulations)"] = adam
-    evaluation = {name: evaluate_gains("scheduled", gains, thesis_params(), *HELD_OUT_GRID,
-                                       ["scurve", "step"], config.scenarios.dwell, seed=0)
-                  for name, gains in rows.items()}
+        rows[f"scheduled, Adam ({steps * config.tune.batch} simulations)"] = ("scheduled", adam)
+    evaluation = evaluate_rows(rows, config.scenarios.dwell)
     atomic_write_text(HERE / "evaluation.json", json.dumps(evaluation, indent=2) + "\n")
-    text = (f"held-out grid: masses {HELD_OUT_GRID[0]}, positions {HELD_OUT_GRID[1]}, "
-            f"amplitudes {HELD_OUT_GRID[2]}, S-curves and steps, dwell "
-            f"{config.scenarios.dwell} s, noise seed 0\n\n{table(evaluation)}\n")
+    text = f"{grid_line(config.scenarios.dwell)}\n\n{table(evaluation)}\n"
     atomic_write_text(HERE / "results.md", text)
     print(text)
 

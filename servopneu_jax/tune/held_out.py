@@ -1,0 +1,38 @@
+"""Held-out evaluation of tuned gains, as the studies under tuning/ report it.
+
+`evaluate_rows` runs `sweep.evaluate_gains` on `servopneu evaluate`'s default held-out grid
+(`HELD_OUT_GRID`: 2-8 kg, the usable stroke, 1-150 mm moves both ways; noise seed 0, which
+neither the training batches nor the validation grid use) for several gain sets; `table`
+writes the Markdown table of the studies' results.md files, the command activity (mean total
+variation of both commands per scenario) beside the errors.
+"""
+
+from servopneu_jax.cli.main import HELD_OUT_GRID  # (masses, positions, amplitudes) lists
+from servopneu_jax.plant.params import thesis_params
+from servopneu_jax.sweep import evaluate_gains
+
+
+def evaluate_rows(rows, dwell, shapes=("scurve", "step"), grid=HELD_OUT_GRID, params=None):
+    """{row label: (kind, gains)} -> {row label: {shape: summary}} on the held-out grid."""
+    params = thesis_params() if params is None else params
+    return {label: evaluate_gains(kind, gains, params, *grid, list(shapes), dwell, seed=0)
+            for label, (kind, gains) in rows.items()}
+
+
+def table(evaluation):
+    """Markdown table of `evaluate_rows`' result (lengths in mm)."""
+    lines = ["| gains | shape | scenarios | max e_ss mm | mean e_ss mm | max overshoot % | "
+             "unstable | hunting | mean command TV V |", "|---|---|---|---|---|---|---|---|---|"]
+    for name, shapes in evaluation.items():
+        for shape, s in shapes.items():
+            lines.append(f"| {name} | {shape} | {s['scenarios']} | {1e3 * s['max_ess_m']:.3f} | "
+                         f"{1e3 * s['mean_ess_m']:.3f} | {s['max_overshoot_pct']:.1f} | "
+                         f"{s['unstable_count']} | {s['hunting_count']} | "
+                         f"{s['mean_command_tv_V']:.0f} |")
+    return "\n".join(lines)
+
+
+def grid_line(dwell, grid=HELD_OUT_GRID, shapes=("scurve", "step")):
+    """The one-line description of the held-out grid that heads a results table."""
+    return (f"held-out grid: masses {grid[0]}, positions {grid[1]}, amplitudes {grid[2]}, "
+            f"shapes {','.join(shapes)}, dwell {dwell} s, noise seed 0")

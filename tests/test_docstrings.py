@@ -1,0 +1,38 @@
+"""Every public module, function, class and method of servopneu_jax has a docstring."""
+
+import importlib
+import inspect
+import pkgutil
+
+import servopneu_jax
+
+
+def _public_names_without_docstring():
+    missing = []
+    for info in pkgutil.walk_packages(servopneu_jax.__path__, "servopneu_jax."):
+        module = importlib.import_module(info.name)
+        if not (module.__doc__ or "").strip():
+            missing.append(f"{info.name} (module)")
+        for name, obj in vars(module).items():
+            if name.startswith("_") or not (inspect.isfunction(obj) or inspect.isclass(obj)):
+                continue
+            if getattr(obj, "__module__", None) != module.__name__:
+                continue  # imported, documented where it is defined
+            if not (obj.__doc__ or "").strip():
+                missing.append(f"{info.name}.{name}")
+            if inspect.isclass(obj):
+                missing += [f"{info.name}.{name}.{attr}" for attr, member in vars(obj).items()
+                            if not attr.startswith("_") and inspect.isfunction(member)
+                            and not (member.__doc__ or "").strip()]
+    return missing
+
+
+def test_every_public_name_has_a_docstring():
+    assert _public_names_without_docstring() == []
+
+
+def test_the_check_sees_a_missing_docstring(monkeypatch):
+    from servopneu_jax.control import presets
+
+    monkeypatch.setattr(presets.check_kind, "__doc__", None)
+    assert "servopneu_jax.control.presets.check_kind" in _public_names_without_docstring()

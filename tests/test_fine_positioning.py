@@ -1,0 +1,81 @@
+"""Fine positioning at standstill (control/fine_positioning.py): the mode sequence by hand, and
+what it does to the steady-state error in the closed loop."""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from servopneu_jax.control.fine_positioning import BRAKE, HOLD, MOVE, PUSH
+from servopneu_jax.control.observation import Observation
+from servopneu_jax.control.presets import build_controller, preset_gains
+from servopneu_jax.metrics import result_metrics
+from servopneu_jax.plant.models import get_model
+from servopneu_jax.plant.params import with_mass
+from servopneu_jax.routes import route_from_targets
+from servopneu_jax.sim.closed_loop import simulate_closed_loop
+
+
+def _obs(x, x_ref, v_hat=0.0, p_A=3.0e5, p_B=3.0e5, moving=False):
+    return Observation(x=jnp.asarray(x), p_A=jnp.asarray(p_A), p_B=jnp.asarray(p_B),
+                       v_hat=jnp.asarray(v_hat), a_hat=jnp.asarray(0.0),
+                       x_ref=jnp.asarray(x_ref), v_ref=jnp.asarray(0.1 if moving else 0.0),
+                       x_ref_prev=jnp.asarray(x_ref - (1e-4 if moving else 0.0)))
+
+
+def test_mode_sequence_by_hand():
+    controller = build_controller("fine")
+    gains = preset_gains("fine")
+    state = controller.init()
+    state, _ = controller.step(gains, state, _obs(0.0, 0.01, v_hat=0.1, moving=True))
+    assert int(state.mode) == MOVE
+    # at rest 0.5 mm short (inside the band, beyond the tolerance): push forward
+    state, (u_A, u_B) = controller.step(gains, state, _obs(0.0095, 0.01))
+    assert int(state.mode) == PUSH and float(state.sense) == 1.0
+    step_force = float(gains.ramp) * 1e-3
+    assert float(state.force_target) == pytest.approx(float(gains.hold_force) + step_force)
+    A_A, A_B, A_h = controller.areas
+    force = 3e5 * (A_A - A_B) - controller.p_atm * A_h
+    du = float(gains.force_gain) * (float(state.force_target) - force)
+    assert float(u_A) == pytest.approx(4.4 + du) and float(u_B) == pytest.approx(4.428 - du)
+    # still at rest: the ramp goes on
+    state, _ = controller.step(gains, state, _obs(0.0095, 0.01))
+    assert float(state.force_target) == pytest.approx(float(gains.hold_force) + 2 * step_force)
+    # broke away, 0.1 mm left at 0.25 m/s: stopping distance 0.25^2 / 6 m > 0.1 mm -> brake
+    state, _ = controller.step(gains, state, _obs(0.0099, 0.01, v_hat=0.25))
+    assert int(state.mode) == BRAKE and float(state.force_target) == float(gains.hold_force)
+    # stopped, but the force is not yet back within `settled` of the holding force: brake on
+    state, _ = controller.step(gains, state, _obs(0.00999, 0.01, v_hat=0.0, p_A=3.1e5))
+    assert int(state.mode) == BRAKE
+    p_A_held = (float(gains.hold_force) + controller.p_atm * A_h + 3e5 * A_B) / A_A
+    state, _ = controller.step(gains, state, _obs(0.00999, 0.01, v_hat=0.0, p_A=p_A_held))
+    assert int(state.mode) == HOLD
+    # within the tolerance: it stays in hold; a new move returns to the two-valve controller
+    state, _ = controller.step(gains, state, _obs(0.009995, 0.01, p_A=p_A_held))
+    assert int(state.mode) == HOLD
+    state, _ = controller.step(gains, state, _obs(0.01, 0.02, v_hat=0.1, moving=True))
+    assert int(state.mode) == MOVE
+
+
+def test_fine_positioning_cuts_the_steady_state_error_to_a_few_counts(params):
+    """Three moves at 2, 4 and 8 kg with the thesis's gains (seed 3): the two-valve controller
+    stops 0.19-0.26 mm off; finished by fine positioning, within 25 um (5 counts)."""
+    route = route_from_targets([0.1, -0.05, 0.08], period=1.5).sampled()
+    masses = jnp.asarray([2.0, 4.0, 8.0])
+    worst = {}
+    for kind in ("two-valve", "fine"):
+        controller, gains = build_controller(kind), preset_gains(kind)
+
+        def lane(mass, controller=controller, gains=gains):
+            return simulate_closed_loop(get_model("full"), with_mass(params, mass), controller,
+                                        gains, route.x_ref, route.v_ref, jax.random.key(3))
+
+        results = jax.jit(jax.vmap(lane))(masses)
+        worst[kind] = []
+        for i in range(len(masses)):
+            single = jax.tree_util.tree_map(lambda leaf: np.asarray(leaf[i]), results)
+            _, summary = result_metrics(single)
+            assert not summary["unstable"] and summary["hunting_count"] == 0
+            worst[kind].append(summary["max_ess_m"])
+    assert max(worst["fine"]) <= 25e-6, worst
+    assert min(worst["two-valve"]) >= 5 * max(worst["fine"]), worst
