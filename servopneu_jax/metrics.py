@@ -179,7 +179,9 @@ def route_summary(moves, nonfinite=False):
 
 
 def result_metrics(result, settings=MetricSettings()):
-    """(per-move list, summary) of one `ClosedLoopResult` (unbatched)."""
+    """(per-move list, summary) of one `ClosedLoopResult` (unbatched); the definitions are in
+    the module docstring. Example: `moves, summary = result_metrics(result)`, then
+    `summary["max_ess_m"]` [m], `summary["hunting_count"]`, `moves[0]["overshoot_pct"]`."""
     x = np.asarray(result.states.x)[1:]
     moves = move_metrics(x, result.x_ref, result.u_A, result.u_B, settings)
     return moves, route_summary(moves, nonfinite=int(result.nonfinite_sample) >= 0)

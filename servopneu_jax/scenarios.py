@@ -112,6 +112,12 @@ def scenario_grid(masses, positions, amplitudes, profile=ScenarioProfile(), outs
     returned `amplitude` column holds the signed move made, `mirrored` says which); "refuse"
     raises. Refused with an `InputError`: empty lists, masses outside MASS_RANGE, zero
     amplitudes, positions outside the usable stroke, and moves that leave it both ways.
+
+    Example (the +10 mm move from +190 mm would leave the stroke: mirrored):
+
+    >>> grid = scenario_grid([2.0, 8.0], [0.0, 0.19], [0.01])
+    >>> len(grid), [float(a) for a in grid.amplitude]
+    (4, [0.01, -0.01, 0.01, -0.01])
     """
     if outside not in ("mirror", "refuse"):
         raise InputError(f"outside must be 'mirror' or 'refuse', got {outside!r}")

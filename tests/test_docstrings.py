@@ -1,10 +1,21 @@
-"""Every public module, function, class and method of servopneu_jax has a docstring."""
+"""Every public module, function, class and method of servopneu_jax has a docstring, and the
+examples in the front-door functions' docstrings run and print what they say."""
 
+import doctest
 import importlib
 import inspect
 import pkgutil
 
+import pytest
+
 import servopneu_jax
+
+#: The functions a new user meets first (README, notebooks): each docstring has an example.
+FRONT_DOOR = ("plant.params.thesis_params", "plant.params.with_mass",
+              "plant.equilibrium.rest_state", "plant.equilibrium.linearise",
+              "sim.open_loop.simulate_open_loop", "sim.closed_loop.simulate_closed_loop",
+              "control.presets.preset_gains", "control.presets.build_controller",
+              "scenarios.scenario_grid")
 
 
 def _public_names_without_docstring():
@@ -36,3 +47,15 @@ def test_the_check_sees_a_missing_docstring(monkeypatch):
 
     monkeypatch.setattr(presets.check_kind, "__doc__", None)
     assert "servopneu_jax.control.presets.check_kind" in _public_names_without_docstring()
+
+
+@pytest.mark.parametrize("name", FRONT_DOOR)
+def test_front_door_examples_run(name):
+    module_name, function_name = name.rsplit(".", 1)
+    module = importlib.import_module(f"servopneu_jax.{module_name}")
+    tests = doctest.DocTestFinder().find(getattr(module, function_name), globs=vars(module))
+    assert sum(len(t.examples) for t in tests) > 0, f"{name} has no example"
+    runner = doctest.DocTestRunner()
+    for test in tests:
+        runner.run(test)
+    assert runner.summarize(verbose=False).failed == 0

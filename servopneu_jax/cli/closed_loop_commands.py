@@ -136,16 +136,31 @@ def run_reproduce(args, params):
     """`servopneu reproduce --out DIR`: chapter 4 for every controller, DIR/report.md,
     metrics.json, figures."""
     from servopneu_jax.cli.main import print_json
+    from servopneu_jax.progress import Progress
     from servopneu_jax.report import diagnosis_findings, diagnosis_section, write_reproduction
-    from servopneu_jax.reproduce import diagnosis_studies, noise_draws, reproduce_chapter4
+    from servopneu_jax.reproduce import (
+        CONTROLLER_KEYS,
+        diagnosis_studies,
+        noise_draws,
+        reproduce_chapter4,
+    )
 
     if os.path.exists(args.out) and not os.path.isdir(args.out):
         raise InputError(f"--out {args.out} exists and is not a directory")
     if not 1 <= args.draws <= 20:
         raise InputError(f"--draws must lie in 1..20, got {args.draws}")
-    runs = reproduce_chapter4(params, seed=args.seed, model=args.model)
+    bar = Progress(len(CONTROLLER_KEYS) + 2, "reproduce", unit="stages", enabled=not args.json)
+    runs = {}
+    for done, kind in enumerate(CONTROLLER_KEYS):
+        bar.update(done, f"chapter 4 tests, {kind} controller")
+        for test, by_kind in reproduce_chapter4(params, seed=args.seed, model=args.model,
+                                                kinds=(kind,)).items():
+            runs.setdefault(test, {}).update(by_kind)
+    bar.update(len(CONTROLLER_KEYS), "two-valve controller under further noise draws")
     draws = noise_draws(params, seed=args.seed, model=args.model, draws=args.draws)
+    bar.update(len(CONTROLLER_KEYS) + 1, "diagnosis studies")
     studies = diagnosis_studies(params, seed=args.seed, model=args.model)
+    bar.update(len(CONTROLLER_KEYS) + 2, "done")
     os.makedirs(args.out, exist_ok=True)
     notes = "\n".join([diagnosis_section(studies, args.out), "Measured:", "",
                         diagnosis_findings(studies), "", DIAGNOSIS_READING])
@@ -157,7 +172,10 @@ def run_reproduce(args, params):
         for test, by_controller in document.items():
             for key, summary in by_controller.items():
                 print_summary(summary, prefix=f"  {test:19s} {key:9s} ")
-        print(f"wrote {os.path.join(args.out, 'report.md')}, metrics.json and figures")
+        figures = sorted(name for name in os.listdir(args.out) if name.endswith(".png"))
+        print(f"wrote {os.path.join(args.out, 'report.md')} (the thesis's tables beside ours, "
+              f"the diagnosis), {os.path.join(args.out, 'metrics.json')} and {len(figures)} "
+              f"figures ({', '.join(figures[:3])}, ...)")
     return 0
 
 

@@ -98,7 +98,13 @@ def gain_names(kind):
 
 
 def preset_gains(kind, preset=None):
-    """Gains of a named preset (default: the kind's `DEFAULT_PRESETS`), as float64 arrays."""
+    """Gains of a named preset (default: the kind's `DEFAULT_PRESETS`), as float64 arrays.
+
+    Example (Table 4.4's specific tuning):
+
+    >>> float(preset_gains("two-valve", "specific").K_pos)
+    42.0
+    """
     presets = PRESETS[check_kind(kind)]
     preset = DEFAULT_PRESETS[kind] if preset is None else preset
     if preset not in presets:
@@ -138,7 +144,13 @@ def gains_to_dict(gains):
 
 def build_controller(kind, **settings):
     """The controller module of a kind (settings: see `ClassicalPID`, `TwoValveController`,
-    `StateFeedbackController`; the scheduled controller takes the two-valve settings)."""
+    `StateFeedbackController`; the scheduled and fine controllers take the two-valve ones).
+
+    Example:
+
+    >>> build_controller("two-valve", strategy=1).strategy
+    1
+    """
     if check_kind(kind) == "classical":
         return ClassicalPID(**settings)
     if kind == "state-feedback":

@@ -82,6 +82,13 @@ def rest_state(u_A, u_B, params, x=0.0, F_ext=0.0):
     Temperatures are T_amb, v = 0 and the bristle deflection z = (F_pneumatic - F_ext) / sigma0
     carries the net force; `holds` is False when that force exceeds alpha0 + alpha1, i.e. no
     rest state exists and the piston would move.
+
+    Example (Table 2.4's forward equilibrium, about 2.8 and 3.0 bar):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> rest = rest_state(4.4, 4.428, thesis_params(), x=0.0)
+    >>> round(float(rest.state.p_A) / 1e5, 2), round(float(rest.state.p_B) / 1e5, 2), bool(rest.holds)
+    (2.75, 3.01, True)
     """
     p_A = rest_pressure(u_A, params)
     p_B = rest_pressure(u_B, params)
@@ -140,6 +147,13 @@ def linearise(params, x=0.0, u0=THESIS_FORWARD_COMMANDS):
 
     **Returns:** `Linearisation`. A and B are `jax.jacfwd` of the reduced right-hand side in
     (x, v, p_A, p_B) and (u_A, u_B), with the polytropic references at the rest pressures.
+
+    Example (the chambers' time constants at mid-stroke, Fig. 2.10):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> lin = linearise(thesis_params(), x=0.0)
+    >>> lin.A.shape, lin.B.shape, [round(float(t), 2) for t in lin.tau]
+    ((4, 4), (4, 2), [1.71, 1.66])
     """
     u0 = jnp.asarray(u0, dtype=float)
     p0 = jnp.stack([rest_pressure(u0[0], params), rest_pressure(u0[1], params)])

@@ -293,7 +293,10 @@ def values_from_params(params: PlantParams) -> dict[str, float]:
 def thesis_params(**overrides) -> PlantParams:
     """The thesis plant with the shipped valve calibration; keyword overrides by TOML key.
 
-    Example: `thesis_params(m=2.0)` is the 2 kg payload case.
+    Example (the 2 kg payload case):
+
+    >>> float(thesis_params(m=2.0).m)
+    2.0
     """
     friction_model = overrides.pop("friction_model", "lugre")
     values = default_values()
@@ -316,5 +319,11 @@ def with_friction_model(params: PlantParams, model: str) -> PlantParams:
 
 
 def with_mass(params: PlantParams, m) -> PlantParams:
-    """A copy of `params` with moving mass m [kg] (a scalar or an array to vmap over)."""
+    """A copy of `params` with moving mass m [kg] (a scalar or an array to vmap over).
+
+    Example:
+
+    >>> float(with_mass(thesis_params(), 8.0).m)
+    8.0
+    """
     return eqx.tree_at(lambda p: p.m, params, jnp.asarray(m, dtype=float))

@@ -96,6 +96,20 @@ def simulate_closed_loop(
 
     **Returns:** `ClosedLoopResult`. Works under `jit`, `vmap` (masses, positions, gains,
     keys) and `grad`; the scan body is checkpointed (bounded reverse-mode memory).
+
+    Example (a 20 mm S-curve with the thesis's two-valve controller at 4 kg):
+
+    >>> import jax
+    >>> from servopneu_jax.control.presets import build_controller, preset_gains
+    >>> from servopneu_jax.plant.models import FullModel
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> from servopneu_jax.routes import route_from_targets
+    >>> route = route_from_targets([0.02], period=1.0).sampled()
+    >>> result = simulate_closed_loop(FullModel(), thesis_params(), build_controller("two-valve"),
+    ...                               preset_gains("two-valve"), route.x_ref, route.v_ref,
+    ...                               jax.random.key(0))
+    >>> abs(float(result.states.x[-1]) - 0.02) < 1e-3
+    True
     """
     x_ref = jnp.asarray(x_ref)
     v_ref = jnp.asarray(v_ref)

@@ -35,6 +35,18 @@ def simulate_open_loop(
 
     Works under `jit`, `vmap` and `grad`; the scan body is checkpointed so that reverse-mode
     memory stays bounded over long horizons (NUMERICS.md).
+
+    Example (valve A opened by 1 V, valve B closed by 1 V, for 0.2 s):
+
+    >>> import jax.numpy as jnp
+    >>> from servopneu_jax.plant.equilibrium import rest_state
+    >>> from servopneu_jax.plant.models import FullModel
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> params = thesis_params()
+    >>> start = rest_state(4.4, 4.428, params).state
+    >>> run = simulate_open_loop(FullModel(), params, start, jnp.full(200, 5.4), jnp.full(200, 3.428))
+    >>> run.states.x.shape, bool(run.states.x[-1] > 0.01)
+    ((201,), True)
     """
     if F_ext is None:
         F_ext = jnp.zeros_like(u_A)
