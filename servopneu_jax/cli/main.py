@@ -32,9 +32,21 @@ def _add_mass(parser, default=None):
                         help="moving mass (payload) [kg]; default 4 kg")
 
 
+class UsageError(Exception):
+    """A command line argparse refuses (unknown option, missing or malformed value)."""
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse, with its errors as one line ("servopneu simulate: error: ...") and exit 2
+    through `main`, instead of the usage block and a SystemExit in the middle of a caller."""
+
+    def error(self, message):
+        raise UsageError(f"{self.prog}: error: {message} (see {self.prog} --help)")
+
+
 def build_parser():
     """The argparse parser of every `servopneu` command (no JAX import: `--help` is instant)."""
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="servopneu",
         description="Differentiable simulator of the thesis's two-valve servo-pneumatic system.",
     )
@@ -289,13 +301,24 @@ def _add_dtype(parser):
 NEGATIVE_LIST = re.compile(r"^-\.?\d.*[,:]")
 
 
+def _negative_value(token):
+    """A list (-0.15,0,0.15), or a number argparse does not see as one (-5e-3, -inf, -nan)."""
+    if NEGATIVE_LIST.match(token):
+        return True
+    try:
+        float(token)
+    except ValueError:
+        return False
+    return token.startswith("-")
+
+
 def join_negative_lists(argv):
-    """`--positions -0.15,0,0.15` as `--positions=-0.15,0,0.15`: argparse takes a value that
-    starts with '-' and is not a plain number for an option."""
+    """`--positions -0.15,0,0.15` as `--positions=-0.15,0,0.15`, `--x -5e-3` as `--x=-5e-3`:
+    argparse takes a value that starts with '-' and is not a plain decimal for an option."""
     joined = []
     for token in argv:
         if joined and joined[-1].startswith("--") and "=" not in joined[-1] \
-                and NEGATIVE_LIST.match(token):
+                and _negative_value(token):
             joined[-1] = f"{joined[-1]}={token}"
         else:
             joined.append(token)
@@ -305,7 +328,11 @@ def join_negative_lists(argv):
 def main(argv=None):
     """Entry point of `servopneu`; returns the exit status."""
     parser = build_parser()
-    args = parser.parse_args(join_negative_lists(sys.argv[1:] if argv is None else list(argv)))
+    try:
+        args = parser.parse_args(join_negative_lists(sys.argv[1:] if argv is None else list(argv)))
+    except UsageError as error:
+        print(error, file=sys.stderr)
+        return EXIT_INPUT
     from servopneu_jax._precision import use_precision
     from servopneu_jax.cli import commands
 
