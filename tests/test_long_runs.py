@@ -17,9 +17,10 @@ SAMPLES = 600_000  # 600 s at 1 kHz
 
 
 def test_600_s_of_closed_loop_stay_finite_and_physical(params):
-    """300 random S-curve moves (1-150 mm, both ways; 600.5 s) with the thesis's two-valve controller and
-    noisy sensors: no non-finite state, the pressures between half an atmosphere and 1.5
-    times the supply, the temperatures within 100 K of ambient, every move ends finite."""
+    """300 random S-curve moves (1-150 mm, both ways; 600.5 s) with the thesis's two-valve
+    controller and noisy sensors: no non-finite state, the pressures between half an
+    atmosphere and 1.5 times the supply, the temperatures within 100 K of ambient, every move
+    ends finite."""
     route = random_route(11, count=300).sampled()
     assert len(route.x_ref) >= SAMPLES
     result = jax.jit(lambda xr, vr: simulate_closed_loop(

@@ -11,14 +11,12 @@ training draws nor the validation grid) and writes DIR/results.md and DIR/evalua
 """
 
 import argparse
-import json
 import pathlib
 
 from servopneu_jax.control.presets import preset_gains
-from servopneu_jax.io.atomic import atomic_write_text
 from servopneu_jax.io.gains_json import read_gains_json, write_gains_json
 from servopneu_jax.tune.config import read_config
-from servopneu_jax.tune.held_out import HELD_OUT_GRID, evaluate_rows, grid_line, table
+from servopneu_jax.tune.held_out import HELD_OUT_GRID, write_results
 from servopneu_jax.tune.random_search import random_search
 
 
@@ -52,13 +50,8 @@ def main():
         f"gradient, Adam ({simulations} simulations, {t['wall_s_this_run']:.0f} s)":
             (kind, tuned),
     }
-    dwell, shapes = config.scenarios.dwell, options.shapes.split(",")
-    evaluation = evaluate_rows(rows, dwell, shapes, grid_lists)
-    atomic_write_text(folder / "evaluation.json", json.dumps(evaluation, indent=2) + "\n")
-    text = table(evaluation)
-    atomic_write_text(folder / "results.md",
-                      grid_line(dwell, grid_lists, shapes) + "\n\n" + text + "\n")
-    print(text)
+    print(write_results(folder, rows, config.scenarios.dwell, options.shapes.split(","),
+                        grid_lists))
 
 
 if __name__ == "__main__":

@@ -1,1 +1,1 @@
-"""Controllers: pure init/step pairs with gains as pytrees (classical, two-valve, beyond the thesis)."""
+"""Controllers: pure init/step pairs, gains as pytrees (classical, two-valve, beyond the thesis)."""

@@ -15,17 +15,17 @@ regulating position with the linear law and steers the friction instead:
                     auxiliary chamber is mostly dead volume; `settle_time` ends that.)
     mode 1, push:   a force loop on both valves about their equilibrium commands,
                     u_A = u_A0 + k (F_t - F), u_B = u_B0 - k (F_t - F), k = `force_gain`,
-                    F = p_A A_A - p_B A_B - p_atm A_h from the pressure readings (eq 2.5). F_t starts at the
-                    holding force F_0 = `hold_force` (the external load, 0 N on the thesis's
-                    horizontal axis: the force that needs no friction to hold the piston)
-                    and ramps at `ramp` [N/s] towards the error
-                    while the piston rests (|v_hat| < `v_rest`), held while it moves. Once the
-                    encoder has moved `detect` from the start, the push ends when the remaining
-                    error d e (d = sign of e at the start) is at most the predicted stopping
+                    F = p_A A_A - p_B A_B - p_atm A_h from the pressure readings (eq 2.5).
+                    F_t starts at the holding force F_0 = `hold_force` (the external load,
+                    0 N on the thesis's horizontal axis: the force that needs no friction to
+                    hold the piston) and ramps at `ramp` [N/s] towards the error while the
+                    piston rests (|v_hat| < `v_rest`), held while it moves. Once the encoder
+                    has moved `detect` from the start, the push ends when the remaining error
+                    d e (d = sign of e at the start) is at most the predicted stopping
                     distance v_hat^2 / (2 `decel`) + `brake_offset`, or at once if the
                     piston moves `detect` the wrong way.
-    mode 2, brake:  the force loop with gain `brake_gain` back to F_0, until d v_hat <= 0 with the force
-                    within `settled` of F_0, or for at most `brake_time`.
+    mode 2, brake:  the force loop with gain `brake_gain` back to F_0, until d v_hat <= 0
+                    with the force within `settled` of F_0, or for at most `brake_time`.
     mode 3, hold:   F_t = F_0 with gain k; when |e| > `tolerance`, the piston rests and the
                     force is back within `settled` [N] of F_0, push again (new direction).
     a new move (the reference changes) returns to mode 0 from any mode.

@@ -90,7 +90,8 @@ class ScheduledController(eqx.Module):
         base = two_valve_part(gains)
         values = {}
         for name in SCHEDULED:
-            factor = (log_quadratic(xi, getattr(gains, f"{name}_xneg"), getattr(gains, f"{name}_xpos"))
+            factor = (log_quadratic(xi, getattr(gains, f"{name}_xneg"),
+                                    getattr(gains, f"{name}_xpos"))
                       + log_quadratic(mu, getattr(gains, f"{name}_mlight"),
                                       getattr(gains, f"{name}_mheavy")))
             values[name] = getattr(base, name) * jnp.exp(factor)

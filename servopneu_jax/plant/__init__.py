@@ -1,1 +1,1 @@
-"""The plant: parameters, geometry, valves, chambers, LuGre friction, equilibria and linearisation."""
+"""The plant: parameters, geometry, valves, chambers, LuGre friction, equilibria, linearisation."""

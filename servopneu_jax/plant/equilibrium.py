@@ -87,7 +87,8 @@ def rest_state(u_A, u_B, params, x=0.0, F_ext=0.0):
 
     >>> from servopneu_jax.plant.params import thesis_params
     >>> rest = rest_state(4.4, 4.428, thesis_params(), x=0.0)
-    >>> round(float(rest.state.p_A) / 1e5, 2), round(float(rest.state.p_B) / 1e5, 2), bool(rest.holds)
+    >>> p_A, p_B = float(rest.state.p_A) / 1e5, float(rest.state.p_B) / 1e5
+    >>> round(p_A, 2), round(p_B, 2), bool(rest.holds)
     (2.75, 3.01, True)
     """
     p_A = rest_pressure(u_A, params)

@@ -44,7 +44,8 @@ def simulate_open_loop(
     >>> from servopneu_jax.plant.params import thesis_params
     >>> params = thesis_params()
     >>> start = rest_state(4.4, 4.428, params).state
-    >>> run = simulate_open_loop(FullModel(), params, start, jnp.full(200, 5.4), jnp.full(200, 3.428))
+    >>> u_A, u_B = jnp.full(200, 5.4), jnp.full(200, 3.428)
+    >>> run = simulate_open_loop(FullModel(), params, start, u_A, u_B)
     >>> run.states.x.shape, bool(run.states.x[-1] > 0.01)
     ((201,), True)
     """

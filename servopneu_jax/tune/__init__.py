@@ -1,1 +1,1 @@
-"""Gain auto-tuning: configuration, relaxed objective, Adam loop, random search, held-out evaluation."""
+"""Gain auto-tuning: configuration, relaxed objective, Adam loop, random search, held-out checks."""

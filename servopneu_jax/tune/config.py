@@ -206,7 +206,8 @@ def read_config(path):
     start = config.tune.start_gains
     if start and not os.path.isabs(start):  # relative to the configuration file
         start = os.path.join(os.path.dirname(os.path.abspath(path)), start)
-        config = dataclasses.replace(config, tune=dataclasses.replace(config.tune, start_gains=start))
+        config = dataclasses.replace(config,
+                                     tune=dataclasses.replace(config.tune, start_gains=start))
     check_config(config, path)
     return config
 

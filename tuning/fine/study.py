@@ -12,14 +12,12 @@ two-valve gains alone, the start, the search; `servopneu evaluate`'s held-out gr
 """
 
 import argparse
-import json
 import pathlib
 
 from servopneu_jax.control.extended_gains import extend_two_valve
-from servopneu_jax.io.atomic import atomic_write_text
 from servopneu_jax.io.gains_json import read_gains_json, write_gains_json
 from servopneu_jax.tune.config import read_config
-from servopneu_jax.tune.held_out import evaluate_rows, grid_line, table
+from servopneu_jax.tune.held_out import write_results
 from servopneu_jax.tune.random_search import random_search
 
 HERE = pathlib.Path(__file__).resolve().parent
@@ -42,11 +40,7 @@ def main():
             f"fine positioning, random search ({report['simulations']} simulations, "
             f"{report['wall_s']:.0f} s, selected at generation {report['selected_generation']})":
                 ("fine", searched)}
-    evaluation = evaluate_rows(rows, config.scenarios.dwell)
-    atomic_write_text(HERE / "evaluation.json", json.dumps(evaluation, indent=2) + "\n")
-    text = f"{grid_line(config.scenarios.dwell)}\n\n{table(evaluation)}\n"
-    atomic_write_text(HERE / "results.md", text)
-    print(text)
+    print(write_results(HERE, rows, config.scenarios.dwell))
 
 
 if __name__ == "__main__":

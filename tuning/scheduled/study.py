@@ -18,14 +18,12 @@ evaluated on `servopneu evaluate`'s held-out grid (S-curves and steps, noise see
 
 import argparse
 import dataclasses
-import json
 import pathlib
 
 from servopneu_jax.control.extended_gains import extend_two_valve
-from servopneu_jax.io.atomic import atomic_write_text
 from servopneu_jax.io.gains_json import read_gains_json, write_gains_json
 from servopneu_jax.tune.config import read_config
-from servopneu_jax.tune.held_out import evaluate_rows, grid_line, table
+from servopneu_jax.tune.held_out import write_results
 from servopneu_jax.tune.random_search import random_search
 
 HERE = pathlib.Path(__file__).resolve().parent
@@ -63,11 +61,7 @@ def main():
         _, adam, document = read_gains_json(HERE / "gains.json")
         steps = document["tuning"]["steps_done"]
         rows[f"scheduled, Adam ({steps * config.tune.batch} simulations)"] = ("scheduled", adam)
-    evaluation = evaluate_rows(rows, config.scenarios.dwell)
-    atomic_write_text(HERE / "evaluation.json", json.dumps(evaluation, indent=2) + "\n")
-    text = f"{grid_line(config.scenarios.dwell)}\n\n{table(evaluation)}\n"
-    atomic_write_text(HERE / "results.md", text)
-    print(text)
+    print(write_results(HERE, rows, config.scenarios.dwell))
 
 
 if __name__ == "__main__":
