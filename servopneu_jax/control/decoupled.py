@@ -35,6 +35,7 @@ import jax.numpy as jnp
 
 from servopneu_jax.control.observation import saturate
 from servopneu_jax.control.state_feedback import OPERATING_COMMANDS, velocity_feedforward
+from servopneu_jax.plant.params import THESIS_VALUES
 
 
 class DecoupledGains(eqx.Module):
@@ -113,7 +114,7 @@ class DecoupledController(eqx.Module):
     """**Fields:** `areas` (A_A, A_B) [m^2] (Table 2.2; what the controller knows of the
     cylinder); `sample_time` [s] (static)."""
 
-    areas: tuple = (8.0425e-4, 6.9115e-4)
+    areas: tuple = (THESIS_VALUES["A_A"], THESIS_VALUES["A_B"])
     sample_time: float = eqx.field(static=True, default=1e-3)
 
     def init(self):

@@ -45,8 +45,8 @@ class MassEstimatorState(eqx.Module):
 
 class MassEstimator(eqx.Module):
     """**Fields:** `m_start` the first guess [kg]; `start_sd` = prior standard deviations of
-    (m [kg], c [N s/m], F_c [N]); `forgetting` lambda per sample; `min_acceleration` [m/s^2];
-    `v_0` the Coulomb term's smoothing speed [m/s]; `cutoff_hz` the common low-pass of
+    (m [kg], c [N s/m], F_c [N]); `forgetting` lambda per sample; `min_acceleration` [m/s^2]
+    and `min_speed` [m/s] (the update's conditions); `v_0` the Coulomb term's smoothing speed [m/s]; `cutoff_hz` the common low-pass of
     regressor and force [Hz]; `sample_time` [s]; the cylinder's areas `A_A`, `A_B`, `A_h`
     [m^2] and `p_atm` [Pa] (Table 2.2, 2.7: what the controller knows from the data sheet)."""
 
