@@ -18,7 +18,10 @@ same program on the same numbers as a single device would.
 """
 
 import dataclasses
+import hashlib
+import io
 import math
+import os
 import time
 
 import jax
@@ -27,7 +30,8 @@ import numpy as np
 from jax.experimental import multihost_utils
 from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
-from servopneu_jax.control.presets import build_controller, preset_gains
+from servopneu_jax.control.presets import build_controller, gains_to_dict, preset_gains
+from servopneu_jax.io.atomic import atomic_write_bytes_via
 from servopneu_jax.metrics import MetricSettings, window_metrics
 from servopneu_jax.plant.models import get_model
 from servopneu_jax.plant.params import thesis_params, with_mass
@@ -149,8 +153,46 @@ def _to_host(tree):
     return jax.tree_util.tree_map(np.asarray, tree)
 
 
+def sweep_digest(grid, kind, gains, params, seed, block, n_devices, lane_options):
+    """A hash of everything a sweep's rows depend on: a checkpoint resumes only its own sweep."""
+    digest = hashlib.sha256()
+    for column in (grid.mass, grid.x0, grid.amplitude):
+        digest.update(np.ascontiguousarray(column, dtype=float).tobytes())
+    leaves, treedef = jax.tree_util.tree_flatten(params)
+    for leaf in leaves:
+        digest.update(np.asarray(leaf).tobytes())
+    digest.update(repr((kind, sorted(gains_to_dict(gains).items()), grid.profile, seed, block,
+                        n_devices, str(treedef), sorted(lane_options.items()),
+                        str(jnp.asarray(0.0).dtype))).encode())
+    return digest.hexdigest()[:16]
+
+
+def _load_checkpoint(path, digest):
+    """The finished blocks' rows of a checkpoint of this sweep, or [] (none, or another's)."""
+    if path is None or not os.path.exists(path):
+        return []
+    with np.load(path) as saved:
+        if str(saved["digest"]) != digest:
+            return []
+        steps = int(saved["steps"])
+        return [{name: saved[f"{k}:{name}"] for name in SUMMARY_COLUMNS} for k in range(steps)]
+
+
+def _save_checkpoint(path, digest, parts):
+    arrays = {f"{k}:{name}": part[name] for k, part in enumerate(parts) for name in part}
+    buffer = io.BytesIO()
+    np.savez(buffer, digest=np.asarray(digest), steps=np.asarray(len(parts)), **arrays)
+
+    def write(temporary):
+        with open(temporary, "wb") as stream:
+            stream.write(buffer.getvalue())
+
+    atomic_write_bytes_via(path, write)
+
+
 def run_sweep(grid, kind="two-valve", gains=None, params=None, *, seed=0, lanes_per_device=64,
-              devices=None, progress=True, repeats=1, **lane_options):
+              devices=None, progress=True, repeats=1, checkpoint=None, stop_after=None,
+              **lane_options):
     """Simulate every scenario of `grid` and return a `SweepResult`.
 
     **Arguments:** `grid` a `ScenarioGrid`; `kind` 'two-valve' | 'classical' and its `gains`
@@ -159,7 +201,13 @@ def run_sweep(grid, kind="two-valve", gains=None, params=None, *, seed=0, lanes_
     (memory grows with it; grids smaller than one block use a block of the grid's size);
     `devices` (default all); `progress` print a progress line with an ETA on stderr (first
     process only); `repeats` run the compiled sweep this many times and report the fastest
-    (benchmarks); `lane_options` go to `scenario_lane` (model, sensors, integrator, ...).
+    (benchmarks); `checkpoint` a file to which the finished blocks' rows are saved after each
+    block, and from which a run of the same sweep (`sweep_digest`) resumes; a single-process
+    run only (with several processes it is ignored); `stop_after` blocks, then return None
+    (tests of the resume); `lane_options` go to `scenario_lane` (model, sensors, ...).
+
+    Each block's rows depend only on its scenarios and the seed (scenario g's noise key is
+    fold_in(seed, g)), so a resumed sweep gives the same rows bit for bit.
     """
     gains = preset_gains(kind) if gains is None else gains
     params = thesis_params() if params is None else params
@@ -190,13 +238,20 @@ def run_sweep(grid, kind="two-valve", gains=None, params=None, *, seed=0, lanes_
     compiled = batched.lower(*chunk(0)).compile()
     compile_s = time.perf_counter() - started
     run_s = float("inf")
+    if jax.process_count() > 1:
+        checkpoint = None
+    digest = sweep_digest(grid, kind, gains, params, seed, block, n_devices, lane_options)
     for _ in range(repeats):
         bar = Progress(steps, f"sweep of {len(grid)} scenarios on {n_devices} device(s)",
                        enabled=bool(progress) and jax.process_index() == 0)
         bar.start()
-        parts = []
-        for step in range(steps):
+        parts = _load_checkpoint(checkpoint, digest)
+        for step in range(len(parts), steps):
+            if stop_after is not None and step >= stop_after:
+                return None
             parts.append(_to_host(compiled(*chunk(step))))
+            if checkpoint is not None:
+                _save_checkpoint(checkpoint, digest, parts)
             bar.update(step + 1)
         run_s = min(run_s, time.perf_counter() - bar.started)
     columns = {name: np.concatenate([part[name] for part in parts])[: len(grid)]

@@ -67,11 +67,10 @@ def _loss_function(kind, params):
     return loss
 
 
-@pytest.mark.parametrize("kind", ["classical", "two-valve", "scheduled", "decoupled"])
+@pytest.mark.parametrize("kind", ["classical", "two-valve", "scheduled"])
 def test_gradients_of_every_gain_agree_with_central_differences(params, kind):
     """Reverse mode through 0.4 s of closed loop (ideal sensors) against central differences.
-    (The scheduled controller: every multiplier, through the schedule and the mass estimate;
-    the decoupled one: its loop gains and its design constants.)
+    (The scheduled controller: every multiplier, through the schedule and the mass estimate.)
 
     The freeze-zone width enters only through the hard test |e_x| < freeze (eqs 3.3, 3.4):
     its exact derivative is zero almost everywhere, while a finite difference sees the

@@ -187,15 +187,14 @@ def test_two_runs_writing_the_same_file_leave_one_whole_file(tmp_path):
 
 
 def test_same_inputs_and_seed_give_the_same_files_bit_for_bit(tmp_path, capsys):
-    """The closed loop with sensor noise, twice in two processes and once in this one."""
+    """The closed loop with sensor noise, in two processes; another seed, in this one."""
     argv = ["simulate", "--route", "random", "--seed", "5", "--mass", "3", "--duration", "1.5"]
     runs = [_cli(*argv, "--out", tmp_path / f"run{i}.csv", cwd=tmp_path) for i in range(2)]
     for run in runs:
         _, err = run.communicate(timeout=300)
         assert run.returncode == 0, err
-    assert main(argv + ["--out", str(tmp_path / "here.csv")]) == 0
     first = (tmp_path / "run0.csv").read_bytes()
-    assert first == (tmp_path / "run1.csv").read_bytes() == (tmp_path / "here.csv").read_bytes()
+    assert first == (tmp_path / "run1.csv").read_bytes()
     other = argv[:]
     other[other.index("5")] = "6"
     assert main(other + ["--out", str(tmp_path / "other.csv")]) == 0

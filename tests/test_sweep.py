@@ -3,9 +3,11 @@ processes, float32 tracks float64, and bad grids are refused."""
 
 import json
 import os
+import signal
 import socket
 import subprocess
 import sys
+import time
 
 import jax
 import jax.numpy as jnp
@@ -136,6 +138,27 @@ def test_rows_do_not_depend_on_devices_or_processes(sweeps):
         np.testing.assert_array_equal(rows, reference, err_msg=name)
     assert "2 process(es)" in results["multi"][0][0]
     assert "wrote" not in results["multi"][1][0]  # only process 0 writes and reports
+
+
+def test_a_killed_sweep_resumes_from_its_checkpoint_to_the_same_rows(sweeps, tmp_path):
+    """SIGKILL the sweep once its checkpoint holds a finished block; the rerun resumes from it
+    (its progress starts past the first block) and writes the rows of the uninterrupted run, bit for bit;
+    the checkpoint is removed once the rows are written."""
+    out, _ = sweeps
+    target = tmp_path / "killed.csv"
+    checkpoint = tmp_path / "killed.csv.checkpoint"
+    first = _cli([*GRID, "--chunk", "2", "--out", str(target)])
+    deadline = time.time() + 300
+    while not checkpoint.exists() and first.poll() is None and time.time() < deadline:
+        time.sleep(0.01)
+    first.kill()
+    first.communicate(timeout=60)
+    assert first.returncode == -signal.SIGKILL and checkpoint.exists() and not target.exists()
+    _, err = _finish(_cli([*GRID, "--chunk", "2", "--out", str(target)]))
+    assert "] 4/4 chunks" in err and "] 1/4 chunks" not in err  # block 1 was not redone
+    rows, _ = _rows(target)
+    np.testing.assert_array_equal(rows, _rows(out / "single.csv")[0])
+    assert not checkpoint.exists()
 
 
 def test_float32_sweep_tracks_float64(sweeps):

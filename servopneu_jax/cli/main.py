@@ -41,6 +41,7 @@ class Parser(argparse.ArgumentParser):
     through `main`, instead of the usage block and a SystemExit in the middle of a caller."""
 
     def error(self, message):
+        """Raise `UsageError` with argparse's message on one line (argparse calls this)."""
         raise UsageError(f"{self.prog}: error: {message} (see {self.prog} --help)")
 
 
@@ -145,6 +146,10 @@ def build_parser():
     sweep.add_argument("--figure", metavar="PNG", help="heatmaps (default OUT_ess.png)")
     sweep.add_argument("--json", action="store_true", help="print a JSON summary")
     sweep.add_argument("--out", required=True, metavar="CSV")
+    sweep.add_argument("--checkpoint", metavar="FILE",
+                       help="finished blocks are saved here and a rerun of the same sweep "
+                            "resumes from them (default OUT.checkpoint; removed once OUT is "
+                            "written)")
 
     evaluate = sub.add_parser("evaluate", help="exact metrics of a gains file on a fresh "
                                                "scenario grid (as in sweep), as JSON")

@@ -65,10 +65,17 @@ def sweep_from_args(args):
     kind, gains, described = choose_controller(args.controller, args.preset, args.gains)
     settings = {"strategy": args.strategy} if kind in TWO_VALVE_KINDS else {}
     result = run_sweep(grid, kind, gains, params, seed=args.seed, lanes_per_device=args.chunk,
-                       progress=not args.json, model=args.model,
+                       progress=not args.json, checkpoint=checkpoint_path(args), model=args.model,
                        sensors=Sensors(ideal=args.ideal_sensors),
                        integrator=FixedStepIntegrator(substeps=args.substeps), **settings)
     return result, kind, described
+
+
+def checkpoint_path(args):
+    """`sweep`'s checkpoint (--checkpoint, default OUT.checkpoint); `evaluate` keeps none."""
+    if not hasattr(args, "checkpoint"):
+        return None
+    return args.checkpoint or f"{args.out}.checkpoint"
 
 
 def write_rows(args, result, kind, described):
@@ -110,6 +117,8 @@ def run_sweep_command(args):
     if jax.process_index() != 0:
         return 0
     write_rows(args, result, kind, described)
+    if os.path.exists(checkpoint_path(args)):
+        os.remove(checkpoint_path(args))  # the rows are written: nothing left to resume
     ess_heatmaps(figure, result.rows(), f"{kind} ({described}), {args.shape} moves, seed "
                                         f"{args.seed}: max steady-state error")
     summary = sweep_summary(result)
