@@ -23,6 +23,7 @@ import io
 import math
 import os
 import time
+import zipfile
 
 import jax
 import jax.numpy as jnp
@@ -32,6 +33,7 @@ from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
 from servopneu_jax.control.presets import build_controller, gains_to_dict, preset_gains
 from servopneu_jax.io.atomic import atomic_write_bytes_via
+from servopneu_jax.io.errors import InputError
 from servopneu_jax.metrics import MetricSettings, window_metrics
 from servopneu_jax.plant.models import get_model
 from servopneu_jax.plant.params import thesis_params, with_mass
@@ -168,14 +170,23 @@ def sweep_digest(grid, kind, gains, params, seed, block, n_devices, lane_options
 
 
 def _load_checkpoint(path, digest):
-    """The finished blocks' rows of a checkpoint of this sweep, or [] (none, or another's)."""
+    """The finished blocks' rows of a checkpoint of this sweep ([] when there is none).
+    An unreadable file or another sweep's checkpoint is refused, not overwritten (as the
+    tuning's checkpoint is)."""
     if path is None or not os.path.exists(path):
         return []
-    with np.load(path) as saved:
-        if str(saved["digest"]) != digest:
-            return []
-        steps = int(saved["steps"])
-        return [{name: saved[f"{k}:{name}"] for name in SUMMARY_COLUMNS} for k in range(steps)]
+    try:
+        with np.load(path) as saved:
+            found, steps = str(saved["digest"]), int(saved["steps"])
+            parts = [{name: saved[f"{k}:{name}"] for name in SUMMARY_COLUMNS}
+                     for k in range(steps)]
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as error:
+        raise InputError(f"{path}: cannot read the sweep checkpoint ({error}); delete it to "
+                         "start afresh") from None
+    if found != digest:
+        raise InputError(f"{path} belongs to another sweep (other grid, gains, plant, seed or "
+                         "options); delete it or give another --checkpoint")
+    return parts
 
 
 def _save_checkpoint(path, digest, parts):
@@ -234,18 +245,19 @@ def run_sweep(grid, kind="two-valve", gains=None, params=None, *, seed=0, lanes_
         part = slice(step * per_step, (step + 1) * per_step)
         return [_global_array(column[part], sharding) for column in host]
 
+    if jax.process_count() > 1:
+        checkpoint = None
+    digest = sweep_digest(grid, kind, gains, params, seed, block, n_devices, lane_options)
+    resumed = _load_checkpoint(checkpoint, digest)  # refused before the compile
     started = time.perf_counter()
     compiled = batched.lower(*chunk(0)).compile()
     compile_s = time.perf_counter() - started
     run_s = float("inf")
-    if jax.process_count() > 1:
-        checkpoint = None
-    digest = sweep_digest(grid, kind, gains, params, seed, block, n_devices, lane_options)
     for _ in range(repeats):
         bar = Progress(steps, f"sweep of {len(grid)} scenarios on {n_devices} device(s)",
                        enabled=bool(progress) and jax.process_index() == 0)
         bar.start()
-        parts = _load_checkpoint(checkpoint, digest)
+        parts = list(resumed)
         for step in range(len(parts), steps):
             if stop_after is not None and step >= stop_after:
                 return None

@@ -192,6 +192,15 @@ def test_bad_sweep_input_is_refused_without_output(tmp_path, run_cli, args, need
     assert "Traceback" not in err and not out.exists()
 
 
+def test_a_checkpoint_that_is_not_this_sweeps_is_refused_and_kept(tmp_path, run_cli):
+    out = tmp_path / "rows.csv"
+    checkpoint = tmp_path / "rows.csv.checkpoint"
+    checkpoint.write_bytes(b"someone's notes")
+    status, _, err = run_cli("sweep", *GRID, "--out", str(out))
+    assert status == 2 and "cannot read the sweep checkpoint" in err, err
+    assert checkpoint.read_bytes() == b"someone's notes" and not out.exists()
+
+
 def test_evaluate_reports_the_issue_keys_for_a_gains_file(tmp_path, run_cli):
     from servopneu_jax.io.gains_json import write_gains_json
 
