@@ -291,3 +291,15 @@ def test_valve_trace_needs_the_commands(force_trace, tmp_path, run_cli):
     status, _, stderr = run_cli("identify", "valve", "--trace", str(force_trace),
                                 "--out", str(tmp_path / "v.json"))
     assert status == 2 and "missing column(s) for uA, uB" in stderr
+
+
+def test_a_non_finite_step_is_rejected_and_the_fit_goes_on():
+    """r(theta) = theta^3 - 1, NaN beyond theta = 2. From 0.1 the Gauss-Newton step (about
+    +33) lands in the NaN region: rejected, the damping grows, and the fit still reaches 1."""
+    def residual(theta):
+        return jnp.where(theta > 2.0, jnp.nan, theta**3 - 1.0)
+
+    result = levenberg_marquardt(residual, np.array([0.1]), max_steps=100, damping=1e-9)
+    assert result.converged and result.theta[0] == pytest.approx(1.0, abs=1e-6)
+    assert len(result.history) - 1 < result.steps  # some steps were rejected
+    assert np.all(np.isfinite(result.history))

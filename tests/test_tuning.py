@@ -141,3 +141,37 @@ def test_tuned_lane_gradient_is_finite_through_the_closed_loop(tmp_path, params)
     moving = {name for name, g in zip(names, np.asarray(grad)) if g != 0.0}
     assert moving == set(names) - {"Ta_P"}
     assert set(terms) == {"ess", "overshoot", "oscillation", "tracking", "activity", "saturation"}
+
+
+def test_a_non_finite_step_is_rejected_and_the_tuning_goes_on(tmp_path, monkeypatch):
+    """Fault injection: the batch objective of step 1 is made NaN (selected by that step's
+    relaxation temperature). The step is rejected (gains and optimiser state kept), counted,
+    and the run finishes its 4 steps with finite gains and a valid JSON file."""
+    from servopneu_jax.tune import loop
+
+    path = tmp_path / "tiny.toml"
+    path.write_text(TINY)
+    config = read_config(path)
+    o = config.objective
+    temperature_1 = o.ess_temperature_start * (o.ess_temperature_end
+                                               / o.ess_temperature_start) ** (1 / 3)
+    real = loop.make_batch_gradient
+
+    def faulty(lane_loss, objective, lane_clip):
+        batch = real(lane_loss, objective, lane_clip)
+
+        def injected(theta, *scenarios_and_temperature):
+            value, gradient, diagnostics = batch(theta, *scenarios_and_temperature)
+            hit = jnp.abs(scenarios_and_temperature[-1] - temperature_1) < 1e-15
+            return jnp.where(hit, jnp.nan, value), gradient, diagnostics
+
+        return injected
+
+    monkeypatch.setattr(loop, "make_batch_gradient", faulty)
+    document = tune(config, tmp_path / "gains.json", progress=False)
+    history = document["tuning"]["history"]
+    assert document["tuning"]["rejected_steps"] == 1 and document["tuning"]["steps_done"] == 4
+    assert [bool(h.get("rejected")) for h in history] == [False, True, False, False]
+    assert all(np.isfinite(v) for v in document["gains"].values())
+    text = (tmp_path / "gains.json").read_text()
+    assert "NaN" not in text and json.loads(text)["tuning"]["history"][1]["objective"] is None

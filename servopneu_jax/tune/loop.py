@@ -168,9 +168,11 @@ def tune(config, out_path, checkpoint_path=None, params=None, progress=True, sto
             state["theta"] = np.asarray(optax.apply_updates(jnp.asarray(state["theta"]),
                                                             updates))
             state["opt_state"] = opt_state
-        else:
+        else:  # rejected: theta and the optimiser state stay; no NaN in the JSON history
             state["rejected"] += 1
             record["rejected"] = True
+            record.update({key: None for key in ("objective", "gradient_norm")
+                           if not math.isfinite(record[key])})
         state["step"] = step + 1
         done_here += 1
         last = state["step"] == t.steps
@@ -188,7 +190,7 @@ def tune(config, out_path, checkpoint_path=None, params=None, progress=True, sto
                 state["stale"] += 1
                 state["stopped"] = state["stale"] >= t.patience
         state["history"].append(record)
-        bar.update(state["step"] - resumed_at, f"J {record['objective']:.3g}"
+        bar.update(state["step"] - resumed_at, f"J {float(value):.3g}"
                    + (f", validation {record['validation_score']:.3g}"
                       if "validation_score" in record else ""))
         if state["step"] % t.checkpoint_every == 0 or "validation_score" in record or last:
