@@ -98,7 +98,7 @@ def write_closed_loop_csv(path, result, metadata):
 
 
 def print_summary(summary, prefix="  "):
-    """Print a route summary (`metrics.summarise` keys) as one line, lengths in mm."""
+    """Print a route summary (`metrics.route_summary` keys) as one line, lengths in mm."""
     print(f"{prefix}{summary['moves']} moves: max e_ss {1e3 * summary['max_ess_m']:.3f} mm "
           f"(mean {1e3 * summary['mean_ess_m']:.3f} mm), max overshoot "
           f"{summary['max_overshoot_pct']:.1f} % (mean {summary['avg_overshoot_pct']:.1f} %), "
