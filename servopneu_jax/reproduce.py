@@ -113,16 +113,19 @@ def run_batch(kind, params, lanes, seed=0, model="full"):
     return out
 
 
-def reproduce_chapter4(params, seed=0, model="full", tests=None, kinds=tuple(CONTROLLER_KEYS)):
+def reproduce_chapter4(params, seed=0, model="full", tests=None, kinds=tuple(CONTROLLER_KEYS),
+                       progress=None):
     """Run every test with the thesis's two controllers (the test's preset) and, as extra
     columns beyond the thesis, the controllers of `BEYOND_THESIS_PRESETS` (`kinds`: a subset
-    of `CONTROLLER_KEYS`, default all).
+    of `CONTROLLER_KEYS`, default all); `progress(done, kind)` before each kind's batch.
 
     Returns {test name: {CONTROLLER_KEYS value: (result, moves, summary)}}.
     """
     tests = thesis_tests() if tests is None else tests
     runs = {test.name: {} for test in tests}
-    for kind in kinds:
+    for done, kind in enumerate(kinds):
+        if progress is not None:
+            progress(done, kind)
         lanes = []
         for test in tests:
             preset = test.preset if kind == "two-valve" else BEYOND_THESIS_PRESETS.get(kind)

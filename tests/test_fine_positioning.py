@@ -34,8 +34,8 @@ def test_mode_sequence_by_hand():
     assert int(state.mode) == PUSH and float(state.sense) == 1.0
     step_force = float(gains.ramp) * 1e-3
     assert float(state.force_target) == pytest.approx(float(gains.hold_force) + step_force)
-    A_A, A_B, A_h = controller.areas
-    force = 3e5 * (A_A - A_B) - controller.p_atm * A_h
+    A_A, A_B, A_h, p_atm = controller.cylinder
+    force = 3e5 * (A_A - A_B) - p_atm * A_h
     du = float(gains.force_gain) * (float(state.force_target) - force)
     assert float(u_A) == pytest.approx(4.4 + du) and float(u_B) == pytest.approx(4.428 - du)
     # still at rest: the ramp goes on
@@ -47,7 +47,7 @@ def test_mode_sequence_by_hand():
     # stopped, but the force is not yet back within `settled` of the holding force: brake on
     state, _ = controller.step(gains, state, _obs(0.00999, 0.01, v_hat=0.0, p_A=3.1e5))
     assert int(state.mode) == BRAKE
-    p_A_held = (float(gains.hold_force) + controller.p_atm * A_h + 3e5 * A_B) / A_A
+    p_A_held = (float(gains.hold_force) + p_atm * A_h + 3e5 * A_B) / A_A
     state, _ = controller.step(gains, state, _obs(0.00999, 0.01, v_hat=0.0, p_A=p_A_held))
     assert int(state.mode) == HOLD
     # within the tolerance: it stays in hold; a new move returns to the two-valve controller

@@ -50,7 +50,8 @@ def test_rls_recovers_mass_and_friction_from_consistent_data():
     truth = np.array([6.0, 70.0, 22.0])
     force = truth[0] * a + truth[1] * v + truth[2] * np.tanh(v / estimator.v_0)
     p_B = np.full_like(t, 3e5)
-    p_A = (force + p_B * estimator.A_B + estimator.p_atm * estimator.A_h) / estimator.A_A
+    A_A, A_B, A_h, p_atm = estimator.cylinder
+    p_A = (force + p_B * A_B + p_atm * A_h) / A_A
 
     def body(state, sample):
         return estimator.update(state, *sample), None

@@ -150,12 +150,11 @@ def run_reproduce(args, params):
     if not 1 <= args.draws <= 20:
         raise InputError(f"--draws must lie in 1..20, got {args.draws}")
     bar = Progress(len(CONTROLLER_KEYS) + 2, "reproduce", unit="stages", enabled=not args.json)
-    runs = {}
-    for done, kind in enumerate(CONTROLLER_KEYS):
+
+    def report(done, kind):
         bar.update(done, f"chapter 4 tests, {kind} controller")
-        for test, by_kind in reproduce_chapter4(params, seed=args.seed, model=args.model,
-                                                kinds=(kind,)).items():
-            runs.setdefault(test, {}).update(by_kind)
+
+    runs = reproduce_chapter4(params, seed=args.seed, model=args.model, progress=report)
     bar.update(len(CONTROLLER_KEYS), "two-valve controller under further noise draws")
     draws = noise_draws(params, seed=args.seed, model=args.model, draws=args.draws)
     bar.update(len(CONTROLLER_KEYS) + 1, "diagnosis studies")

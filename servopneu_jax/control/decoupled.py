@@ -33,9 +33,8 @@ held by the tuning.
 import equinox as eqx
 import jax.numpy as jnp
 
-from servopneu_jax.control.observation import saturate
+from servopneu_jax.control.observation import CYLINDER, saturate
 from servopneu_jax.control.state_feedback import OPERATING_COMMANDS, velocity_feedforward
-from servopneu_jax.plant.params import THESIS_VALUES
 
 
 class DecoupledGains(eqx.Module):
@@ -114,7 +113,7 @@ class DecoupledController(eqx.Module):
     """**Fields:** `areas` (A_A, A_B) [m^2] (Table 2.2; what the controller knows of the
     cylinder); `sample_time` [s] (static)."""
 
-    areas: tuple = (THESIS_VALUES["A_A"], THESIS_VALUES["A_B"])
+    areas: tuple = CYLINDER[:2]
     sample_time: float = eqx.field(static=True, default=1e-3)
 
     def init(self):

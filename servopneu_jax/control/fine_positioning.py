@@ -46,9 +46,8 @@ import equinox as eqx
 import jax.numpy as jnp
 
 from servopneu_jax.control.extended_gains import extended_gains, two_valve_part
-from servopneu_jax.control.observation import saturate
+from servopneu_jax.control.observation import CYLINDER, measured_pneumatic_force, saturate
 from servopneu_jax.control.two_valve import TwoValveController, TwoValveState
-from servopneu_jax.plant.params import THESIS_VALUES
 
 ENCODER_COUNT = 5e-6  # [m]
 
@@ -91,13 +90,12 @@ class FineState(eqx.Module):
 
 
 class FineController(eqx.Module):
-    """**Fields:** `two_valve` the `TwoValveController` of the moves; `areas` (A_A, A_B, A_h)
-    [m^2] and `p_atm` [Pa] (Table 2.2, 2.7: what the controller knows of the cylinder);
+    """**Fields:** `two_valve` the `TwoValveController` of the moves; `cylinder` (A_A, A_B,
+    A_h [m^2], p_atm [Pa]: what the controller knows of the cylinder, `observation.CYLINDER`);
     `sample_time` [s]."""
 
     two_valve: TwoValveController = TwoValveController()
-    areas: tuple = (THESIS_VALUES["A_A"], THESIS_VALUES["A_B"], THESIS_VALUES["A_h"])
-    p_atm: float = THESIS_VALUES["p_atm"]
+    cylinder: tuple = CYLINDER
     sample_time: float = eqx.field(static=True, default=1e-3)
 
     def init(self):
@@ -115,8 +113,7 @@ class FineController(eqx.Module):
         """One sample: returns the new state and the valve commands (u_A, u_B) [V]."""
         two_valve, (u_A_move, u_B_move) = self.two_valve.step(two_valve_part(gains),
                                                                state.two_valve, obs)
-        A_A, A_B, A_h = self.areas
-        force = obs.p_A * A_A - obs.p_B * A_B - self.p_atm * A_h
+        force = measured_pneumatic_force(obs.p_A, obs.p_B, self.cylinder)
         error = obs.x_ref - obs.x
         at_rest = jnp.abs(obs.v_hat) < gains.v_rest
         moving_reference = (obs.v_ref != 0.0) | (obs.x_ref != obs.x_ref_prev)

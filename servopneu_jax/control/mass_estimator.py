@@ -31,7 +31,7 @@ scheduling (`control/scheduled.py`).
 import equinox as eqx
 import jax.numpy as jnp
 
-from servopneu_jax.plant.params import THESIS_VALUES
+from servopneu_jax.control.observation import CYLINDER, measured_pneumatic_force
 
 
 class MassEstimatorState(eqx.Module):
@@ -47,8 +47,8 @@ class MassEstimator(eqx.Module):
     """**Fields:** `m_start` the first guess [kg]; `start_sd` = prior standard deviations of
     (m [kg], c [N s/m], F_c [N]); `forgetting` lambda per sample; `min_acceleration` [m/s^2]
     and `min_speed` [m/s] (the update's conditions); `v_0` the Coulomb term's smoothing speed [m/s]; `cutoff_hz` the common low-pass of
-    regressor and force [Hz]; `sample_time` [s]; the cylinder's areas `A_A`, `A_B`, `A_h`
-    [m^2] and `p_atm` [Pa] (Table 2.2, 2.7: what the controller knows from the data sheet)."""
+    regressor and force [Hz]; `sample_time` [s]; `cylinder` (A_A, A_B, A_h [m^2], p_atm [Pa]),
+    what the controller knows from the data sheet (`observation.CYLINDER`)."""
 
     m_start: float = 4.0
     start_sd: tuple = (4.0, 200.0, 50.0)
@@ -58,10 +58,7 @@ class MassEstimator(eqx.Module):
     v_0: float = 0.01
     cutoff_hz: float = 20.0
     sample_time: float = 1e-3
-    A_A: float = THESIS_VALUES["A_A"]
-    A_B: float = THESIS_VALUES["A_B"]
-    A_h: float = THESIS_VALUES["A_h"]
-    p_atm: float = THESIS_VALUES["p_atm"]
+    cylinder: tuple = CYLINDER
 
     def init(self):
         """The estimator state before any data: theta = (m_start, 0, 0), P from `start_sd`."""
@@ -69,14 +66,10 @@ class MassEstimator(eqx.Module):
                                   covariance=jnp.diag(jnp.square(jnp.asarray(self.start_sd))),
                                   filtered=jnp.zeros(4))
 
-    def pneumatic_force(self, p_A, p_B):
-        """p_A A_A - p_B A_B - p_atm A_h [N] (absolute pressures [Pa])."""
-        return p_A * self.A_A - p_B * self.A_B - self.p_atm * self.A_h
-
     def update(self, state, p_A, p_B, v_hat, a_hat):
         """One sample of the conditional RLS update; returns the new state."""
         pole = jnp.exp(-2.0 * jnp.pi * self.cutoff_hz * self.sample_time)
-        raw = jnp.stack([a_hat, v_hat, jnp.tanh(v_hat / self.v_0), self.pneumatic_force(p_A, p_B)])
+        raw = jnp.stack([a_hat, v_hat, jnp.tanh(v_hat / self.v_0), measured_pneumatic_force(p_A, p_B, self.cylinder)])
         filtered = pole * state.filtered + (1.0 - pole) * raw
         phi, y = filtered[:3], filtered[3]
         P = state.covariance

@@ -7,6 +7,13 @@ encoder, the filtered pressure channels and the Kalman filter.
 import equinox as eqx
 import jax.numpy as jnp
 
+from servopneu_jax.plant.params import THESIS_VALUES
+
+#: What a controller knows of the cylinder (Tables 2.2, 2.7): areas A_A, A_B, A_h [m^2] and
+#: the atmospheric pressure [Pa].
+CYLINDER = (THESIS_VALUES["A_A"], THESIS_VALUES["A_B"], THESIS_VALUES["A_h"],
+            THESIS_VALUES["p_atm"])
+
 
 class Observation(eqx.Module):
     """**Fields (SI):** `x` encoder reading [m]; `p_A`, `p_B` filtered pressure readings
@@ -27,3 +34,10 @@ class Observation(eqx.Module):
 def saturate(u):
     """Valve command limits, 0-10 V (Table 2.1)."""
     return jnp.clip(u, 0.0, 10.0)
+
+
+def measured_pneumatic_force(p_A, p_B, cylinder=CYLINDER):
+    """p_A A_A - p_B A_B - p_atm A_h [N] from pressure readings [Pa abs] (eq 2.5; the plant's
+    own `plant.models.pneumatic_force`, with the areas a controller knows)."""
+    A_A, A_B, A_h, p_atm = cylinder
+    return p_A * A_A - p_B * A_B - p_atm * A_h

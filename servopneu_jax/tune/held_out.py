@@ -7,11 +7,11 @@ writes the Markdown table of the studies' results.md files, the command activity
 variation of both commands per scenario) beside the errors.
 """
 
-import json
 import pathlib
 
 from servopneu_jax.cli.main import HELD_OUT_GRID  # (masses, positions, amplitudes) lists
 from servopneu_jax.io.atomic import atomic_write_text
+from servopneu_jax.io.json_file import write_json
 from servopneu_jax.plant.params import thesis_params
 from servopneu_jax.sweep import evaluate_gains
 
@@ -47,7 +47,7 @@ def write_results(folder, rows, dwell, shapes=("scurve", "step"), grid=HELD_OUT_
     FOLDER/results.md (the grid line and `table`); returns the Markdown."""
     folder = pathlib.Path(folder)
     evaluation = evaluate_rows(rows, dwell, shapes, grid)
-    atomic_write_text(folder / "evaluation.json", json.dumps(evaluation, indent=2) + "\n")
+    write_json(folder / "evaluation.json", evaluation)
     text = f"{grid_line(dwell, grid, shapes)}\n\n{table(evaluation)}\n"
     atomic_write_text(folder / "results.md", text)
     return text

@@ -58,9 +58,10 @@ def random_search(config, simulations, population=7, sigma=0.2, params=None, pro
     rng = np.random.default_rng([t.seed, 99])
     best = np.zeros(len(names))
     history = []
-    validated = ()  # (score, theta, generation) of the best validated incumbent; -1: start
+    validated = ()  # (score, theta, generation, summaries) of the best validated; -1: start
     if validate_every:
-        validated = (validation_score(validate(config, kind, start, params)), best.copy(), -1)
+        first = validate(config, kind, start, params)
+        validated = (validation_score(first), best.copy(), -1, first)
     bar = Progress(generations, f"random search {kind} ({len(names)} gains)", unit="generations",
                    enabled=progress)
     began = time.perf_counter()
@@ -85,11 +86,12 @@ def random_search(config, simulations, population=7, sigma=0.2, params=None, pro
             score = validation_score(summaries)
             history[-1]["validation_score"] = score
             if score < validated[0]:
-                validated = (score, best.copy(), generation)
-    if validate_every:
-        best = validated[1]
+                validated = (score, best.copy(), generation, summaries)
+    if validate_every:  # the selected incumbent's validation is at hand
+        best, summaries = validated[1], validated[3]
     gains = gains_from_theta(jnp.asarray(best), names, start)
-    summaries = validate(config, kind, gains, params)
+    if not validate_every:
+        summaries = validate(config, kind, gains, params)
     report = {"method": "random search (1 + lambda)", "population": population,
               "generations": generations,
               "simulations": generations * (population + 1) * t.batch,
