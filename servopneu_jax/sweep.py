@@ -1,8 +1,9 @@
 """Batched closed-loop sweeps over payload, start position and move amplitude.
 
 One compiled function simulates a block of scenarios (`scenarios.py`) and reduces each to its
-summary metrics on the device (the exact definitions of `metrics.window_metrics`), so only a
-few numbers per scenario come back and memory is bounded by the block, not by the grid.
+summary metrics on the device while it runs (`running_metrics.py`, the definitions of
+`metrics.window_metrics`), so only a few numbers per scenario come back and memory is
+bounded by the block, not by the grid or the duration.
 
 Scale-out uses `jax.sharding`: a one-axis `Mesh` ("scenarios") over `jax.devices()` and
 `NamedSharding(mesh, P("scenarios"))` on the scenario columns; under `jax.distributed`
@@ -34,15 +35,16 @@ from jax.sharding import Mesh, NamedSharding, PartitionSpec
 from servopneu_jax.control.presets import build_controller, gains_to_dict, preset_gains
 from servopneu_jax.io.atomic import atomic_write_bytes_via
 from servopneu_jax.io.errors import InputError
-from servopneu_jax.metrics import MetricSettings, window_metrics
+from servopneu_jax.metrics import MetricSettings
 from servopneu_jax.plant.models import get_model
 from servopneu_jax.plant.params import thesis_params, with_mass
+from servopneu_jax.plant.samples import plant_of_scenario
 from servopneu_jax.progress import Progress
 from servopneu_jax.routes import SAMPLE_TIME
 from servopneu_jax.scenarios import ScenarioProfile, parse_values, scenario_grid
 from servopneu_jax.sensors.kalman import KalmanEstimator
 from servopneu_jax.sensors.measurement import Sensors
-from servopneu_jax.sim.closed_loop import simulate_closed_loop
+from servopneu_jax.sim.closed_loop import closed_loop_summary, simulate_closed_loop
 from servopneu_jax.sim.integrator import FixedStepIntegrator
 
 #: One value per scenario (SI; `unstable` as a bool, `hunting_count` over the two moves,
@@ -55,28 +57,21 @@ SUMMARY_COLUMNS = (
 )
 
 
-def scenario_summary(x, x_ref, u_A, u_B, nonfinite_sample, windows, settings=MetricSettings()):
-    """SUMMARY_COLUMNS of one scenario from its trajectory (jnp; jit- and vmap-safe).
-
-    `x` true positions aligned with `x_ref` (states[1:]), `u_A`, `u_B` the commands, shape
-    (N,); `nonfinite_sample` from the `ClosedLoopResult`; `windows` the profile's two moves.
-    """
-    moves = [window_metrics(x, x_ref, u_A, u_B, window, settings) for window in windows]
-
-    def stacked(key):
-        return jnp.stack([move[key] for move in moves])
-
-    ess = stacked("ess_m")
+def scenario_summary(moves, nonfinite_sample):
+    """SUMMARY_COLUMNS of one scenario from its per-move metrics (`moves`: arrays of shape
+    (moves,) under `metrics.window_metrics`' keys, as `closed_loop_summary` returns them) and
+    its `nonfinite_sample` (jnp; jit- and vmap-safe)."""
+    ess = moves["ess_m"]
     failed = nonfinite_sample >= 0
     return {
         "max_ess_m": jnp.max(ess), "mean_ess_m": jnp.mean(ess),
         "ess_out_m": ess[0], "ess_back_m": ess[-1],
-        "max_overshoot_pct": jnp.max(stacked("overshoot_pct")),
-        "max_settling_time_s": jnp.max(stacked("settling_time_s")),  # NaN if any is NaN
-        "max_tracking_rms_m": jnp.max(stacked("tracking_rms_m")),
-        "command_tv_V": jnp.sum(stacked("command_tv_V")),
-        "hunting_count": jnp.sum(stacked("hunting")),
-        "unstable": jnp.any(stacked("unstable")) | failed,
+        "max_overshoot_pct": jnp.max(moves["overshoot_pct"]),
+        "max_settling_time_s": jnp.max(moves["settling_time_s"]),  # NaN if any is NaN
+        "max_tracking_rms_m": jnp.max(moves["tracking_rms_m"]),
+        "command_tv_V": jnp.sum(moves["command_tv_V"]),
+        "hunting_count": jnp.sum(moves["hunting"]),
+        "unstable": jnp.any(moves["unstable"]) | failed,
         "nonfinite_time_s": jnp.where(failed, nonfinite_sample * SAMPLE_TIME, jnp.nan),
     }
 
@@ -95,9 +90,12 @@ def scenario_lane(kind, gains, params, profile, seed=0, model="full", sensors=Se
                   settings=MetricSettings(), **controller_settings):
     """The per-scenario function (mass [kg], x0 [m], amplitude [m], index) -> summary dict.
 
-    Gains and plant parameters are closed over (one compilation per sweep); the scenario's
-    noise key is `fold_in(key(seed), index)`. `controller_settings` go to `build_controller`
-    (e.g. strategy=1).
+    The scenario is `simulate_scenario`'s closed loop, reduced to its metrics while it runs
+    (`closed_loop_summary`: no trajectory is kept, memory does not grow with the duration).
+    Gains and plant parameters are closed over (one compilation per sweep); `params` may be
+    a `plant.samples.PlantSamples`, and scenario `index` then runs on plant index mod count.
+    The scenario's noise key is `fold_in(key(seed), index)`. `controller_settings` go to
+    `build_controller` (e.g. strategy=1).
     """
     controller = build_controller(kind, **controller_settings)
     unit, unit_rate = (jnp.asarray(a) for a in profile.unit())
@@ -106,11 +104,11 @@ def scenario_lane(kind, gains, params, profile, seed=0, model="full", sensors=Se
     base_key = jax.random.key(seed)
 
     def lane(mass, x0, amplitude, index):
-        result = simulate_scenario(plant, params, controller, gains, mass, x0, amplitude, unit,
-                                   unit_rate, jax.random.fold_in(base_key, index),
-                                   sensors=sensors, estimator=estimator, integrator=integrator)
-        return scenario_summary(result.states.x[1:], result.x_ref, result.u_A, result.u_B,
-                                result.nonfinite_sample, windows, settings)
+        moves, nonfinite_sample = closed_loop_summary(
+            plant, with_mass(plant_of_scenario(params, index), mass), controller, gains, x0, amplitude, unit, unit_rate,
+            jax.random.fold_in(base_key, index), windows,
+            sensors=sensors, estimator=estimator, integrator=integrator, settings=settings)
+        return scenario_summary(moves, nonfinite_sample)
 
     return lane
 

@@ -41,6 +41,17 @@ def test_same_seed_same_trajectory_other_seed_other_noise(params, run_two_valve)
     assert abs(float(a.states.x[-1]) - 0.02) < 3e-4
 
 
+def test_per_sample_noise_keys_are_the_split_keys():
+    """The loop derives sample k's key as fold_in(key, k) inside the scan (no (N,) key array
+    per scenario); under JAX's default partitionable threefry that is split(key, N)[k], the
+    keys earlier versions drew, so recorded results stay bit for bit the same."""
+    key = jax.random.fold_in(jax.random.key(3), 17)
+    split = jax.random.key_data(jax.random.split(key, 3000))
+    folded = jax.random.key_data(jax.vmap(lambda k: jax.random.fold_in(key, k))(
+        jnp.arange(3000)))
+    np.testing.assert_array_equal(split, folded)
+
+
 def test_vmap_over_masses_equals_single_runs(params, run_two_valve):
     gains = preset_gains("two-valve")
     xr, vr = jnp.asarray(SHORT.x_ref), jnp.asarray(SHORT.v_ref)

@@ -10,8 +10,10 @@ from servopneu_jax.control.presets import build_controller, preset_gains
 from servopneu_jax.metrics import result_metrics
 from servopneu_jax.plant.models import FullModel, PlantState, air_masses
 from servopneu_jax.routes import random_route
+from servopneu_jax.scenarios import ScenarioProfile
 from servopneu_jax.sim.closed_loop import simulate_closed_loop
 from servopneu_jax.sim.open_loop import simulate_open_loop
+from servopneu_jax.sweep import scenario_lane
 
 SAMPLES = 600_000  # 600 s at 1 kHz
 
@@ -57,3 +59,20 @@ def test_600_s_of_sealed_chambers_keep_their_air_mass(params):
     assert np.ptp(np.asarray(states.x)) > 0.05  # it did move
     assert np.max(np.abs(np.asarray(m_A) / float(m_A[0]) - 1.0)) < 1e-6
     assert np.max(np.abs(np.asarray(m_B) / float(m_B[0]) - 1.0)) < 1e-6
+
+
+def test_a_summary_only_sweep_lane_holds_nothing_that_grows_with_the_duration(params):
+    """XLA's accounting of the compiled sweep block (4 scenarios): the temporaries of a 2-s and
+    a 30-s dwell are the same size (the metrics are accumulated inside the scan); a lane that
+    stored its trajectory would need about 80 bytes per sample and scenario more."""
+    columns = (jnp.full(4, 4.0), jnp.zeros(4), jnp.full(4, 0.01), jnp.arange(4, dtype=jnp.int32))
+
+    def temporary_bytes(dwell):
+        lane = scenario_lane("two-valve", preset_gains("two-valve"), params,
+                             ScenarioProfile(period=dwell))
+        compiled = jax.jit(jax.vmap(lane)).lower(*columns).compile()
+        return compiled.memory_analysis().temp_size_in_bytes
+
+    short, long = temporary_bytes(2.0), temporary_bytes(30.0)
+    extra_samples = 2 * (30.0 - 2.0) / 1e-3
+    assert long - short < 1e-3 * extra_samples * 4  # under a thousandth of a byte per sample

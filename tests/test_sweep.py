@@ -15,11 +15,12 @@ import numpy as np
 import pytest
 
 from servopneu_jax.control.presets import build_controller, preset_gains
-from servopneu_jax.metrics import result_metrics
+from servopneu_jax.metrics import result_metrics, window_metrics
 from servopneu_jax.plant.models import FullModel
 from servopneu_jax.plant.params import with_mass
+from servopneu_jax.running_metrics import RunningMoveMetrics
 from servopneu_jax.scenarios import ScenarioProfile, scenario_grid
-from servopneu_jax.sim.closed_loop import simulate_closed_loop
+from servopneu_jax.sim.closed_loop import closed_loop_summary, simulate_closed_loop
 from servopneu_jax.sweep import scenario_summary
 
 GRID = ["--masses", "2,8", "--positions", "-0.19,0.1", "--amplitudes", "0.003,-0.04"]
@@ -27,27 +28,68 @@ SCENARIO_COLUMNS = ("mass_kg", "x0_m", "amplitude_m", "max_ess_m", "max_overshoo
                     "unstable", "hunting_count", "nonfinite_time_s")
 
 
-def test_on_device_summary_equals_the_route_metrics(params):
+def test_running_summary_equals_the_route_metrics_of_the_stored_trajectory(params):
+    """The sweep's in-scan reduction (running_metrics) against metrics.py on the same run."""
     profile = ScenarioProfile()
     unit, rate = profile.unit()
     x0, amplitude = 0.05, -0.02
     x_ref, v_ref = jnp.asarray(x0 + amplitude * unit), jnp.asarray(amplitude * rate)
     controller = build_controller("two-valve")
-    result = jax.jit(lambda: simulate_closed_loop(
-        FullModel(), with_mass(params, 3.0), controller, preset_gains("two-valve"), x_ref, v_ref,
-        jax.random.key(3)))()
+    arguments = (FullModel(), with_mass(params, 3.0), controller, preset_gains("two-valve"),
+                 x_ref, v_ref, jax.random.key(3))
+    result = jax.jit(lambda: simulate_closed_loop(*arguments))()
     moves, summary = result_metrics(result)
-    on_device = jax.jit(lambda r: scenario_summary(r.states.x[1:], r.x_ref, r.u_A, r.u_B,
-                                                   r.nonfinite_sample, profile.windows()))(result)
+    running = jax.jit(lambda: scenario_summary(*closed_loop_summary(
+        *arguments[:4], x0, amplitude, unit, rate, arguments[-1], profile.windows())))()
     assert len(moves) == 2
-    for key in ("max_ess_m", "mean_ess_m", "max_overshoot_pct", "max_tracking_rms_m",
-                "command_tv_V"):
-        np.testing.assert_allclose(float(on_device[key]), summary[key], rtol=1e-12)
-    assert float(on_device["ess_out_m"]) == moves[0]["ess_m"]
-    assert float(on_device["ess_back_m"]) == moves[1]["ess_m"]
-    assert bool(on_device["unstable"]) == summary["unstable"]
-    assert int(on_device["hunting_count"]) == summary["hunting_count"]
-    assert float(on_device["max_settling_time_s"]) == summary["max_settling_time_s"]
+    # round-off only: the sums add in another order, and the reference is formed at the
+    # sample (x0 + A unit[k]) rather than as a stored array, which XLA may round differently
+    for key in ("max_tracking_rms_m", "command_tv_V", "max_ess_m", "mean_ess_m",
+                "max_overshoot_pct", "max_settling_time_s"):
+        np.testing.assert_allclose(float(running[key]), summary[key], rtol=1e-12, err_msg=key)
+    np.testing.assert_allclose([float(running["ess_out_m"]), float(running["ess_back_m"])],
+                               [moves[0]["ess_m"], moves[1]["ess_m"]], rtol=1e-12)
+    assert bool(running["unstable"]) == summary["unstable"]
+    assert int(running["hunting_count"]) == summary["hunting_count"]
+    assert summary["command_tv_V"] > 0 and summary["max_overshoot_pct"] > 0
+
+
+@pytest.mark.parametrize("oscillation_m, offset_m, expected", [
+    (0.0, 0.0, (False, False, False)), (3e-5, 0.0, (True, False, False)),
+    (2e-3, 0.0, (True, True, False)), (0.0, 1e-3, (False, False, True))])
+def test_running_metrics_equal_window_metrics_on_synthetic_trajectories(oscillation_m, offset_m,
+                                                                        expected):
+    """Every branch of the in-scan reduction against metrics.window_metrics on stored arrays:
+    a lagging response plus a dwell oscillation and a constant offset; `expected` the
+    (hunting, unstable, unsettled) verdicts of both moves."""
+    profile = ScenarioProfile(period=1.0)
+    unit, _ = profile.unit()
+    x_ref = 0.01 + 0.03 * unit
+    rng = np.random.default_rng(1)
+    t = np.arange(len(unit)) * 1e-3
+    lagged = np.convolve(x_ref, np.full(40, 1 / 40))[: len(unit)]
+    x = lagged + offset_m + oscillation_m * np.sin(2 * np.pi * 7 * t) + 5e-7 * rng.standard_normal(len(t))
+    u = rng.uniform(0, 10, size=(len(t), 2))
+    x_prev = np.concatenate([[x[0]], x[:-1]])
+    running = RunningMoveMetrics.along(jnp.asarray(x_ref), profile.windows())
+
+    def body(acc, sample):
+        k, xk, xp, xr, uk = sample
+        return running.update(acc, k, xk, xp, xr, uk), None
+
+    acc, _ = jax.lax.scan(body, running.init(),
+                          (jnp.arange(len(t)), x, x_prev, jnp.asarray(x_ref), jnp.asarray(u)))
+    got = running.finish(acc)
+    verdicts = set()
+    for i, window in enumerate(profile.windows()):
+        want = window_metrics(x, x_ref, u[:, 0], u[:, 1], window, xp=np)
+        for key in ("ess_m", "overshoot_pct", "settling_time_s", "hunting", "unstable"):
+            np.testing.assert_array_equal(np.asarray(got[key][i]), want[key], err_msg=key)
+        for key in ("tracking_rms_m", "command_tv_V"):
+            np.testing.assert_allclose(float(got[key][i]), want[key], rtol=1e-12)
+        verdicts.add((bool(want["hunting"]), bool(want["unstable"]),
+                      bool(np.isnan(want["settling_time_s"]))))
+    assert verdicts == {expected}
 
 
 def test_grid_order_mirroring_and_profile():

@@ -46,6 +46,26 @@ def _params(args):
     return load_params(args.params, m=mass)
 
 
+def plant_from_args(args, samples=1, seed=0, unidentified_range=3.0):
+    """The plant of a sweep, evaluation or tuning: --params (and --mass), with the fitted
+    parameters of every --plant file on top; with `samples` > 1 a `PlantSamples` of plants
+    drawn from the fits (`identify.fitted_plant`). Returns (plant, a record of what it is for
+    the output files, or None without --plant)."""
+    from servopneu_jax.identify.fitted_plant import fitted_plant, read_fit, sample_plants
+
+    base = _params(args)
+    if not getattr(args, "plant", None):
+        if samples != 1:
+            raise InputError("--plant-samples needs --plant (the fit to draw plants from)")
+        return base, None
+    documents = [read_fit(path) for path in args.plant]
+    record = {"fits": list(args.plant), "samples": int(samples), "seed": int(seed),
+              "unidentified_range": float(unidentified_range)}
+    plants, record["plants"] = sample_plants(documents, base, samples, seed,
+                                             unidentified_range)
+    return (fitted_plant(documents, base) if samples == 1 else plants), record
+
+
 def run_params(args):
     """`servopneu params --out FILE`: every plant parameter with its unit and source, as TOML."""
     params = _params(args)

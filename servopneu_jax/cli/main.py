@@ -27,6 +27,13 @@ def _add_params(parser):
                         help="TOML file with any subset of the plant parameters (see `params`)")
 
 
+def _add_plant(parser):
+    parser.add_argument("--plant", action="append", metavar="FIT.json",
+                        help="an identification result (`identify friction`/`valve --out`): "
+                             "its fitted parameters replace the plant's (on top of --params); "
+                             "repeat for a friction and a valve fit")
+
+
 def _add_mass(parser, default=None):
     parser.add_argument("--mass", type=float, default=default, metavar="KG",
                         help="moving mass (payload) [kg]; default 4 kg")
@@ -164,6 +171,7 @@ def build_parser():
     tune.add_argument("--checkpoint", metavar="FILE",
                       help="checkpoint to write and resume from (default OUT.checkpoint)")
     _add_params(tune)
+    _add_plant(tune)
 
     identify = sub.add_parser("identify", help="fit friction or valve parameters to a recorded "
                                                "trace (see identification/README.md)")
@@ -296,6 +304,13 @@ def _add_scenario_options(parser, masses, positions, amplitudes):
     parser.add_argument("--num-processes", type=int, metavar="N")
     parser.add_argument("--process-id", type=int, metavar="I")
     _add_params(parser)
+    _add_plant(parser)
+    parser.add_argument("--plant-samples", type=int, default=1, metavar="N",
+                        help="with --plant: run scenario g on plant g mod N of N plants drawn "
+                             "from the fit (plant 0 the fitted one; default 1: only it)")
+    parser.add_argument("--unidentified-range", type=float, default=3.0, metavar="R",
+                        help="with --plant-samples: a parameter the fit did not identify "
+                             "spans value/R..value*R (default 3)")
 
 
 def _add_dtype(parser):

@@ -52,13 +52,15 @@ def sweep_from_args(args):
         raise InputError(f"--substeps must lie in 1..1000, got {args.substeps}")
     start_distributed(args)
 
-    from servopneu_jax.cli.commands import _params
+    from servopneu_jax.cli.commands import plant_from_args
     from servopneu_jax.control.presets import TWO_VALVE_KINDS
     from servopneu_jax.sensors.measurement import Sensors
     from servopneu_jax.sim.integrator import FixedStepIntegrator
     from servopneu_jax.sweep import run_sweep
 
-    params = _params(args)
+    if not 1 <= args.plant_samples <= 4096:
+        raise InputError(f"--plant-samples must lie in 1..4096, got {args.plant_samples}")
+    params, _ = plant_from_args(args, args.plant_samples, 0, args.unidentified_range)
     if args.controller not in (None,) + TWO_VALVE_KINDS and args.strategy != 2:
         raise InputError(f"--strategy applies to the {', '.join(TWO_VALVE_KINDS)} "
                          "controllers only")

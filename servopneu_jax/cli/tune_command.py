@@ -7,21 +7,28 @@ from servopneu_jax.io.errors import InputError
 
 def run_tune_command(args):
     """`servopneu tune --config FILE --out FILE`: run or resume a tuning (`tune.loop.tune`)."""
-    from servopneu_jax.cli.commands import _params
+    from servopneu_jax.cli.commands import plant_from_args
     from servopneu_jax.tune.config import read_config
     from servopneu_jax.tune.loop import tune
 
     config = read_config(args.config)
     if os.path.isdir(args.out):
         raise InputError(f"--out {args.out} is a directory")
-    params = _params(args)
+    p = config.plant
+    params, plant = plant_from_args(args, p.samples if args.plant else 1, p.seed,
+                                    p.unidentified_range)
     checkpoint = args.checkpoint or f"{args.out}.checkpoint"
     if os.path.exists(checkpoint):
         print(f"resuming from {checkpoint}")
-    document = tune(config, args.out, checkpoint, params=params, progress=True)
+    if plant:
+        print(f"tuning over {plant['samples']} plant(s) from {', '.join(plant['fits'])}")
+    document = tune(config, args.out, checkpoint, params=params, progress=True,
+                    record={"plant": plant} if plant else None)
     t = document["tuning"]
-    print(f"wrote {args.out}: {document['controller']} gains, best at step {t['best_step']} of "
-          f"{t['steps_done']} ({'stopped early' if t['stopped_early'] else 'all steps'}; "
+    unit = "generation" if t["method"] == "random-search" else "step"
+    print(f"wrote {args.out}: {document['controller']} gains ({t['method']}), best at {unit} "
+          f"{t['best_step']} of {t['steps_done']} "
+          f"({'stopped early' if t['stopped_early'] else 'all done'}; "
           f"{t['rejected_steps']} steps rejected as non-finite)")
     for label, summaries in (("start", t["start_validation"]), ("tuned", t["validation"])):
         for shape, s in summaries.items():

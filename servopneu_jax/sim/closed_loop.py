@@ -16,7 +16,9 @@ import jax
 import jax.numpy as jnp
 
 from servopneu_jax.control.observation import Observation, saturate
+from servopneu_jax.metrics import MetricSettings
 from servopneu_jax.plant.equilibrium import rest_state
+from servopneu_jax.running_metrics import RunningMoveMetrics
 from servopneu_jax.sensors.kalman import KalmanEstimator
 from servopneu_jax.sensors.measurement import Sensors
 from servopneu_jax.sim.finite import keep_last_finite
@@ -111,33 +113,19 @@ def simulate_closed_loop(
     >>> abs(float(result.states.x[-1]) - 0.02) < 1e-3
     True
     """
-    x_ref = jnp.asarray(x_ref)
-    v_ref = jnp.asarray(v_ref)
+    x_ref, v_ref = jnp.asarray(x_ref), jnp.asarray(v_ref)
     if initial_state is None:
         initial_state = initial_rest_state(params, controller, x_ref[0])
-    if F_ext is None:
-        F_ext = jnp.zeros_like(x_ref)
-    T = integrator.sample_time
-    keys = jax.random.split(key, x_ref.shape[0])
+    F_ext = jnp.zeros_like(x_ref) if F_ext is None else jnp.asarray(F_ext)
     x_ref_prev = jnp.concatenate([x_ref[:1], x_ref[:-1]])
+    samples = (x_ref, v_ref, x_ref_prev, F_ext)
 
-    @jax.checkpoint
-    def body(carry, inputs):
-        state, filtered, estimate, control_state, failed_at, index = carry
-        xr, vr, xr_prev, force, sample_key = inputs
-        (u_A, u_B), (filtered, estimate, control_state), (x_read, p_read) = sample_commands(
-            sensors, estimator, controller, gains, state, filtered, estimate, control_state,
-            (xr, vr, xr_prev), sample_key, T)
-        new_state = integrator.step(model, state, u_A, u_B, force, params)
-        state, failed_at = keep_last_finite(new_state, state, failed_at, index)
-        out = (state, x_read, p_read, estimate.mean, u_A, u_B, control_state)
-        return (state, filtered, estimate, control_state, failed_at, index + 1), out
+    def emit(acc, k, state, new_state, x_read, p_read, estimate, u_A, u_B, control_state):
+        return acc, (new_state, x_read, p_read, estimate.mean, u_A, u_B, control_state)
 
-    filtered0, estimate0, control0 = initial_loop_state(sensors, estimator, controller,
-                                                        initial_state)
-    carry0 = (initial_state, filtered0, estimate0, control0, jnp.asarray(-1), jnp.asarray(1))
-    (_, _, _, _, failed_at, _), out = jax.lax.scan(
-        body, carry0, (x_ref, v_ref, x_ref_prev, F_ext, keys))
+    failed_at, _, out = _scan_loop(model, params, controller, gains, samples, x_ref.shape[0],
+                                   lambda k, sample: sample, key, initial_state, sensors,
+                                   estimator, integrator, emit, None)
     states, x_read, p_read, means, u_A, u_B, control_states = out
     states = jax.tree_util.tree_map(
         lambda first, rest: jnp.concatenate([first[None], rest]), initial_state, states)
@@ -146,3 +134,75 @@ def simulate_closed_loop(
         estimates=means, u_A=u_A, u_B=u_B, x_ref=x_ref, v_ref=v_ref,
         controller_states=control_states, nonfinite_sample=failed_at,
     )
+
+
+def closed_loop_summary(
+    model, params, controller, gains, x0, amplitude, unit, unit_rate, key, windows, *,
+    sensors=Sensors(), estimator=KalmanEstimator(), integrator=FixedStepIntegrator(),
+    settings=MetricSettings(),
+):
+    """The per-move metrics of a scenario's closed loop, without keeping its trajectory.
+
+    The same simulation, sample for sample and bit for bit, as `simulate_closed_loop` along
+    x_ref = x0 + amplitude * unit, v_ref = amplitude * unit_rate (`x0` [m], `amplitude` [m];
+    `unit`, `unit_rate` [1/s] the (N,) profile a batch of scenarios shares, from rest at x0,
+    no external force), but each sample only updates a `running_metrics.RunningMoveMetrics`
+    over the static move `windows` ((start, end, next_start), `metrics.find_moves`) and the
+    references are formed at the sample: under `vmap` over x0 and amplitude nothing of length
+    N is held per scenario, so memory does not grow with the duration.
+
+    **Returns:** (per-move metrics, a dict of arrays of shape (moves,) as
+    `RunningMoveMetrics.finish` gives them; `nonfinite_sample` as in `ClosedLoopResult`).
+    """
+    unit, unit_rate = jnp.asarray(unit), jnp.asarray(unit_rate)
+    before, end = RunningMoveMetrics.set_point_samples(windows)
+    running = RunningMoveMetrics(windows, x0 + amplitude * unit[before],
+                                 x0 + amplitude * unit[end], settings)
+
+    def sample_inputs(k, _):
+        x_ref_k = x0 + amplitude * unit[k]
+        return (x_ref_k, amplitude * unit_rate[k],
+                x0 + amplitude * unit[jnp.maximum(k - 1, 0)], jnp.zeros_like(x_ref_k))
+
+    def accumulate(acc, k, state, new_state, x_read, p_read, estimate, u_A, u_B, control_state):
+        x_ref_k = x0 + amplitude * unit[k]
+        return running.update(acc, k, new_state.x, state.x, x_ref_k, jnp.stack([u_A, u_B])), None
+
+    initial_state = initial_rest_state(params, controller, x0 + amplitude * unit[0])
+    failed_at, acc, _ = _scan_loop(model, params, controller, gains, None, unit.shape[0],
+                                   sample_inputs, key, initial_state, sensors, estimator,
+                                   integrator, accumulate, running.init())
+    return running.finish(acc), failed_at
+
+
+def _scan_loop(model, params, controller, gains, samples, length, sample_inputs, key,
+               initial_state, sensors, estimator, integrator, record, acc0):
+    """The scan of the module docstring over `length` samples (`samples`: scanned arrays or
+    None; `sample_inputs(k, slice of samples)` gives sample k's (x_ref, v_ref, x_ref of sample
+    k-1, external force); k is carried, so nothing of length N need exist). The noise
+    key of sample k is fold_in(key, k), which equals jax.random.split(key, N)[k] under JAX's
+    default partitionable threefry (tests/test_closed_loop.py checks it). At each sample
+    `record(acc, k, state, new_state, x_read, p_read, estimate, u_A, u_B, control_state)`
+    returns (acc, what the scan emits) (`state` the plant before the sample's hold,
+    `new_state` after it, kept finite). Returns (nonfinite_sample, final acc, emitted)."""
+    T = integrator.sample_time
+
+    @jax.checkpoint
+    def body(carry, sample):
+        state, filtered, estimate, control_state, failed_at, k, acc = carry
+        xr, vr, xr_prev, force = sample_inputs(k, sample)
+        (u_A, u_B), (filtered, estimate, control_state), (x_read, p_read) = sample_commands(
+            sensors, estimator, controller, gains, state, filtered, estimate, control_state,
+            (xr, vr, xr_prev), jax.random.fold_in(key, k), T)
+        new_state = integrator.step(model, state, u_A, u_B, force, params)
+        new_state, failed_at = keep_last_finite(new_state, state, failed_at, k + 1)
+        acc, out = record(acc, k, state, new_state, x_read, p_read, estimate, u_A, u_B,
+                          control_state)
+        return (new_state, filtered, estimate, control_state, failed_at, k + 1, acc), out
+
+    filtered0, estimate0, control0 = initial_loop_state(sensors, estimator, controller,
+                                                        initial_state)
+    carry0 = (initial_state, filtered0, estimate0, control0, jnp.asarray(-1), jnp.asarray(0),
+              acc0)
+    carry, out = jax.lax.scan(body, carry0, samples, length=length)
+    return carry[4], carry[6], out

@@ -3,9 +3,11 @@
 
     [tune]        controller, preset (start gains), start_gains (a gains JSON, optional;
                   a relative path is relative to the configuration file),
-                  tuned (gain names; default: all but the hard switches), seed, steps, batch,
-                  learning_rate, warmup, clip, lane_clip, validate_every, patience,
-                  checkpoint_every
+                  tuned (gain names; default: all but the hard switches), method ("adam":
+                  the gradient loop, `loop.py`; "random-search": the (1 + population)
+                  search of `random_search.py`, `steps` generations of step size `sigma`),
+                  seed, steps, batch, learning_rate, warmup, clip, lane_clip,
+                  validate_every, patience, checkpoint_every, population, sigma
     [scenarios]   training distribution: masses = [lo, hi] kg, positions = [lo, hi] m,
                   amplitudes = [lo, hi] m (magnitude log-uniform, sign random),
                   step_fraction (share of step moves), dwell [s]
@@ -16,6 +18,9 @@
                   log_losses (each scenario as log(1 + L))
     [validation]  held-out grid: masses, positions, amplitudes (lists as in `sweep`), seed,
                   shapes (["scurve", "step"])
+    [plant]       optional; used with `tune --plant FIT.json` (identify/fitted_plant.py):
+                  samples (plants drawn from the fit, the nominal one first), seed,
+                  unidentified_range (R: an unidentified parameter spans value/R..value*R)
 """
 
 import dataclasses
@@ -28,6 +33,7 @@ from servopneu_jax.control.presets import PRESETS, check_kind, gain_names
 from servopneu_jax.io.errors import InputError
 from servopneu_jax.io.params_toml import read_toml_document
 
+METHODS = ("adam", "random-search")
 FINE_SWITCHES = tuple(FINE_DEFAULTS)  # fine positioning: its mode thresholds and force loops
 #: Gains that act through a hard switch (zero AD gradient): held at their start value unless
 #: named in `tuned` (the gradient-free baseline may still move them).
@@ -56,6 +62,9 @@ class TuneSection:
     validate_every: int = 25
     patience: int = 4
     checkpoint_every: int = 5
+    method: str = "adam"
+    population: int = 7
+    sigma: float = 0.2
 
 
 @dataclasses.dataclass(frozen=True)
@@ -96,11 +105,19 @@ class ValidationSection:
 
 
 @dataclasses.dataclass(frozen=True)
+class PlantSection:
+    samples: int = 16
+    seed: int = 0
+    unidentified_range: float = 3.0
+
+
+@dataclasses.dataclass(frozen=True)
 class TuneConfig:
     tune: TuneSection
     scenarios: ScenarioSection
     objective: ObjectiveSection
     validation: ValidationSection
+    plant: PlantSection = PlantSection()
 
     def as_dict(self):
         """The configuration as nested dicts (as written into the gains file and hashed)."""
@@ -108,7 +125,8 @@ class TuneConfig:
 
 
 SECTIONS = {"tune": TuneSection, "scenarios": ScenarioSection, "objective": ObjectiveSection,
-            "validation": ValidationSection}
+            "validation": ValidationSection, "plant": PlantSection}
+OPTIONAL_SECTIONS = ("plant",)
 
 
 def _coerce(where, name, default, value):
@@ -134,6 +152,8 @@ def _coerce(where, name, default, value):
 
 
 def _section(document, name, cls, path):
+    if name not in document and name in OPTIONAL_SECTIONS:
+        return cls()
     if name not in document:
         raise InputError(f"{path}: missing section [{name}]")
     table = document[name]
@@ -166,11 +186,17 @@ def check_config(config, path):
                         f"controller's gains are {', '.join(names)}")
     for name, low, high in (("steps", 1, 100_000), ("batch", 1, 100_000),
                             ("validate_every", 1, 100_000), ("patience", 1, 1000),
-                            ("checkpoint_every", 1, 100_000), ("warmup", 0, 100_000)):
+                            ("checkpoint_every", 1, 100_000), ("warmup", 0, 100_000),
+                            ("population", 1, 1000)):
         value = getattr(tune, name)
         _check(low <= value <= high, f"{path}: [tune] {name} = {value} must lie in {low}..{high}")
-    for name in ("learning_rate", "clip", "lane_clip"):
+    for name in ("learning_rate", "clip", "lane_clip", "sigma"):
         _check(getattr(tune, name) > 0, f"{path}: [tune] {name} must be > 0")
+    _check(tune.method in METHODS, f"{path}: [tune] method = {tune.method!r} must be one of "
+                                   f"{', '.join(METHODS)}")
+    plant = config.plant
+    _check(1 <= plant.samples <= 4096, f"{path}: [plant] samples must lie in 1..4096")
+    _check(plant.unidentified_range > 1.0, f"{path}: [plant] unidentified_range must be > 1")
     for name, (low, high), bounds in (("masses", scenarios.masses, (0.1, 100.0)),
                                       ("positions", scenarios.positions, (-0.195, 0.195)),
                                       ("amplitudes", scenarios.amplitudes, (1e-6, 0.39))):

@@ -72,14 +72,22 @@ def validate(config, kind, gains, params):
                           config.scenarios.dwell, v.seed)
 
 
-def config_hash(config):
-    """A short hash of the configuration: a checkpoint resumes only the run it was made by."""
-    return hashlib.sha256(json.dumps(config.as_dict(), sort_keys=True).encode()).hexdigest()[:16]
+def config_hash(config, params=None):
+    """A short hash of the configuration and the plant (`params`, a `PlantParams` or
+    `PlantSamples`): a checkpoint resumes only the run it was made by."""
+    digest = hashlib.sha256(json.dumps(config.as_dict(), sort_keys=True).encode())
+    if params is not None:
+        leaves, treedef = jax.tree_util.tree_flatten(params)
+        for leaf in leaves:
+            digest.update(np.asarray(leaf).tobytes())
+        digest.update(str(treedef).encode())
+    return digest.hexdigest()[:16]
 
 
-def _save_checkpoint(path, state):
-    saved = dict(state, theta=np.asarray(state["theta"]),
-                 opt_state=jax.tree_util.tree_map(np.asarray, state["opt_state"]))
+def save_checkpoint(path, state):
+    """Pickle `state` (its JAX arrays as numpy) to `path` atomically."""
+    saved = jax.tree_util.tree_map(
+        lambda leaf: np.asarray(leaf) if isinstance(leaf, jax.Array) else leaf, state)
     payload = pickle.dumps(saved)
 
     def write(temporary):
@@ -89,7 +97,9 @@ def _save_checkpoint(path, state):
     atomic_write_bytes_via(path, write)
 
 
-def _load_checkpoint(path, digest):
+def load_checkpoint(path, digest):
+    """The state a `save_checkpoint` wrote, refused (InputError) if unreadable or if its
+    `config_hash` is not `digest` (another configuration or plant)."""
     try:
         with open(path, "rb") as handle:
             state = pickle.load(handle)
@@ -114,11 +124,16 @@ def start_gains(config):
     return preset_gains(kind, config.tune.preset)
 
 
-def tune(config, out_path, checkpoint_path=None, params=None, progress=True, stop_after=None):
+def tune(config, out_path, checkpoint_path=None, params=None, progress=True, stop_after=None,
+         record=None):
     """Run (or resume) a tuning; writes the gains JSON to `out_path` and returns its document.
 
-    `stop_after`: leave after this many steps of this call (the checkpoint is written), as an
-    interruption would; used by the tests of resume.
+    `config.tune.method` picks the gradient loop below or the random search
+    (`random_search.py`, `steps` generations); `params` a `PlantParams` or a
+    `plant.samples.PlantSamples` (robust tuning over plants). `stop_after`: leave after this
+    many steps (generations) of this call (the checkpoint is written), as an interruption
+    would; used by the tests of resume. `record`: a dict stored under the document's
+    "tuning" (e.g. the plant it was tuned on).
     """
     params = thesis_params() if params is None else params
     kind, t, o = config.tune.controller, config.tune, config.objective
@@ -128,7 +143,10 @@ def tune(config, out_path, checkpoint_path=None, params=None, progress=True, sto
     if zero:
         raise InputError(f"tuned gains must start nonzero (log-parameterised): {zero}")
     checkpoint_path = checkpoint_path or f"{out_path}.checkpoint"
-    digest = config_hash(config)
+    if t.method == "random-search":
+        return _tune_by_search(config, out_path, checkpoint_path, params, progress, stop_after,
+                               record or {})
+    digest = config_hash(config, params)
     schedule = optax.warmup_cosine_decay_schedule(
         0.0, t.learning_rate, max(t.warmup, 1), max(t.steps, t.warmup + 1), 0.1 * t.learning_rate)
     optimiser = optax.chain(optax.clip_by_global_norm(t.clip), optax.adam(schedule))
@@ -136,7 +154,7 @@ def tune(config, out_path, checkpoint_path=None, params=None, progress=True, sto
     batch = jax.jit(make_batch_gradient(lane_loss, o, t.lane_clip))
 
     if os.path.exists(checkpoint_path):
-        state = _load_checkpoint(checkpoint_path, digest)
+        state = load_checkpoint(checkpoint_path, digest)
         state["opt_state"] = jax.tree_util.tree_map(jnp.asarray, state["opt_state"])
     else:
         theta = jnp.zeros(len(names))
@@ -194,9 +212,9 @@ def tune(config, out_path, checkpoint_path=None, params=None, progress=True, sto
                    + (f", validation {record['validation_score']:.3g}"
                       if "validation_score" in record else ""))
         if state["step"] % t.checkpoint_every == 0 or "validation_score" in record or last:
-            _save_checkpoint(checkpoint_path, state)
+            save_checkpoint(checkpoint_path, state)
         if stop_after is not None and done_here >= stop_after:
-            _save_checkpoint(checkpoint_path, state)
+            save_checkpoint(checkpoint_path, state)
             return None
     best = state["best"]
     gains = gains_from_theta(jnp.asarray(best["theta"]), names, start)
@@ -210,8 +228,34 @@ def tune(config, out_path, checkpoint_path=None, params=None, progress=True, sto
             "validation": best["validation"], "start_validation": state["start_validation"],
             "start_score": validation_score(state["start_validation"]),
             "wall_s_this_run": time.perf_counter() - began,
-            "history": state["history"],
+            "history": state["history"], "method": "adam", **(record or {}),
         },
     }
     write_gains_json(out_path, kind, gains, {"tuning": document["tuning"]})
     return document
+
+
+def _tune_by_search(config, out_path, checkpoint_path, params, progress, stop_after, record):
+    """`tune` with `[tune] method = "random-search"`: the same gains document."""
+    from servopneu_jax.tune.random_search import random_search
+
+    t = config.tune
+    gains, report = random_search(
+        config, t.steps * (t.population + 1) * t.batch, t.population, t.sigma, params,
+        progress, validate_every=t.validate_every, checkpoint_path=checkpoint_path,
+        stop_after=stop_after)
+    if gains is None:
+        return None
+    kind = t.controller
+    tuning = {
+        "seed": t.seed, "config": config.as_dict(), "tuned": list(tuned_names(config)),
+        "start_gains": gains_to_dict(start_gains(config)), "steps_done": report["generations"],
+        "stopped_early": False, "rejected_steps": 0,
+        "best_step": report["selected_generation"] + 1, "best_score": report["score"],
+        "validation": report["validation"], "start_validation": report["start_validation"],
+        "start_score": validation_score(report["start_validation"]),
+        "wall_s_this_run": report["wall_s"], "history": report["history"],
+        "method": "random-search", "simulations": report["simulations"], **record,
+    }
+    write_gains_json(out_path, kind, gains, {"tuning": tuning})
+    return {"controller": kind, "gains": gains_to_dict(gains), "tuning": tuning}

@@ -32,6 +32,7 @@ import jax.numpy as jnp
 
 from servopneu_jax.control.presets import build_controller
 from servopneu_jax.plant.models import get_model
+from servopneu_jax.plant.samples import plant_of_scenario
 from servopneu_jax.scenarios import ScenarioProfile
 from servopneu_jax.sensors.measurement import Sensors
 from servopneu_jax.sweep import simulate_scenario
@@ -89,7 +90,11 @@ def gains_from_theta(theta, names, start_gains):
 
 def make_lane_loss(kind, start_gains, names, params, dwell, objective, seed, model="full",
                    sensors=Sensors()):
-    """lane_loss(theta, mass, x0, amplitude, is_step, index, ess_temperature) -> (L, terms)."""
+    """lane_loss(theta, mass, x0, amplitude, is_step, index, ess_temperature) -> (L, terms).
+
+    `params` a `PlantParams`, or a `plant.samples.PlantSamples`: scenario `index` (its global
+    number in the run, `loop.sample_batch`) then runs on plant index mod count, so every batch
+    spreads over the plants (robust tuning, `tuning/from-trace/`)."""
     controller = build_controller(kind)
     scurve = ScenarioProfile("scurve", period=dwell)
     unit_s, rate_s = (jnp.asarray(a) for a in scurve.unit())
@@ -102,7 +107,7 @@ def make_lane_loss(kind, start_gains, names, params, dwell, objective, seed, mod
         gains = gains_from_theta(theta, names, start_gains)
         unit = jnp.where(is_step, unit_step, unit_s)
         rate = jnp.where(is_step, 0.0, rate_s)  # a step's v_ref is 0 (routes.py)
-        result = simulate_scenario(plant, params, controller, gains, mass, x0, amplitude, unit,
+        result = simulate_scenario(plant, plant_of_scenario(params, index), controller, gains, mass, x0, amplitude, unit,
                                    rate, jax.random.fold_in(base_key, index), sensors=sensors)
         moves = ((x0 + amplitude, amplitude), (x0, -amplitude))
         return scenario_loss(result.states.x[1:], result.x_ref, result.u_A, result.u_B,

@@ -17,6 +17,7 @@ selection is a noisy random walk, which overfits when many gains move (the sched
 tuning/scheduled/). Validation simulations are not counted in `simulations`.
 """
 
+import os
 import time
 
 import jax
@@ -27,7 +28,15 @@ from servopneu_jax.control.presets import gains_to_dict
 from servopneu_jax.plant.params import thesis_params
 from servopneu_jax.progress import Progress
 from servopneu_jax.tune.config import tuned_names
-from servopneu_jax.tune.loop import sample_batch, start_gains, validate, validation_score
+from servopneu_jax.tune.loop import (
+    config_hash,
+    load_checkpoint,
+    sample_batch,
+    save_checkpoint,
+    start_gains,
+    validate,
+    validation_score,
+)
 from servopneu_jax.tune.objective import (
     batch_objective,
     compressed_losses,
@@ -37,8 +46,16 @@ from servopneu_jax.tune.objective import (
 
 
 def random_search(config, simulations, population=7, sigma=0.2, params=None, progress=True,
-                  validate_every=0):
-    """Run the search; returns (gains, a report dict with history and validation)."""
+                  validate_every=0, checkpoint_path=None, stop_after=None):
+    """Run the search; returns (gains, a report dict with history and validation).
+
+    `params` the plant (a `PlantParams`, or a `plant.samples.PlantSamples`: each scenario of
+    the batches and of the validation grid then runs on one of the plants, the robust
+    tuning of `tuning/from-trace/`). `checkpoint_path`: the search state is saved there
+    after every generation (`loop.save_checkpoint`) and a run of the same configuration and
+    plant resumes from it, drawing what the uninterrupted run would have; `stop_after`:
+    return (None, None) after this many generations of this call (tests of the resume).
+    """
     params = thesis_params() if params is None else params
     kind, t, o = config.tune.controller, config.tune, config.objective
     names = tuned_names(config)
@@ -55,30 +72,39 @@ def random_search(config, simulations, population=7, sigma=0.2, params=None, pro
 
     candidates = jax.jit(jax.vmap(objective, in_axes=(0, None, None, None, None, None, None)))
     generations = max(1, simulations // ((population + 1) * t.batch))
-    rng = np.random.default_rng([t.seed, 99])
-    best = np.zeros(len(names))
-    history = []
-    validated = ()  # (score, theta, generation, summaries) of the best validated; -1: start
-    if validate_every:
-        first = validate(config, kind, start, params)
-        validated = (validation_score(first), best.copy(), -1, first)
-    bar = Progress(generations, f"random search {kind} ({len(names)} gains)", unit="generations",
-                   enabled=progress)
+    digest = config_hash(config, params) + f"/rs{simulations},{population},{sigma},{validate_every}"
+    if checkpoint_path is not None and os.path.exists(checkpoint_path):
+        state = load_checkpoint(checkpoint_path, digest)
+    else:
+        state = {"config_hash": digest, "generation": 0, "best": np.zeros(len(names)),
+                 "sigma": sigma, "rng": np.random.default_rng([t.seed, 99]).bit_generator.state,
+                 "history": [], "validated": (), "wall_s": 0.0, "start_validation": None}
+        if validate_every:  # (score, theta, generation, summaries) of the best; -1: start
+            first = validate(config, kind, start, params)
+            state["validated"] = (validation_score(first), state["best"].copy(), -1, first)
+            state["start_validation"] = first
+    rng = np.random.default_rng()
+    rng.bit_generator.state = state["rng"]
+    best, history, validated = state["best"], state["history"], state["validated"]
+    resumed_at = state["generation"]
+    bar = Progress(generations - resumed_at, f"random search {kind} ({len(names)} gains, from "
+                   f"generation {resumed_at})", unit="generations", enabled=progress)
     began = time.perf_counter()
-    for generation in range(generations):
+    for generation in range(resumed_at, generations):
         fraction = generation / max(generations - 1, 1)
         temperature = o.ess_temperature_start * (o.ess_temperature_end
                                                  / o.ess_temperature_start) ** fraction
         batch = [jnp.asarray(a) for a in sample_batch(config, generation)]
-        thetas = np.vstack([best, best + sigma * rng.standard_normal((population, len(names)))])
+        thetas = np.vstack([best, best + state["sigma"] * rng.standard_normal(
+            (population, len(names)))])
         values = np.asarray(candidates(jnp.asarray(thetas), *batch, temperature))
         winner = int(np.argmin(values))
         improved = winner != 0
         best = thetas[winner]
-        sigma *= 1.1 if improved else 0.85
+        state["sigma"] *= 1.1 if improved else 0.85
         history.append({"generation": generation, "objective": float(values[winner]),
-                        "incumbent": float(values[0]), "sigma": sigma})
-        bar.update(generation + 1, f"J {values[winner]:.3g}")
+                        "incumbent": float(values[0]), "sigma": state["sigma"]})
+        bar.update(generation + 1 - resumed_at, f"J {values[winner]:.3g}")
         last = generation == generations - 1
         if validate_every and ((generation + 1) % validate_every == 0 or last):
             summaries = validate(config, kind, gains_from_theta(jnp.asarray(best), names, start),
@@ -87,6 +113,14 @@ def random_search(config, simulations, population=7, sigma=0.2, params=None, pro
             history[-1]["validation_score"] = score
             if score < validated[0]:
                 validated = (score, best.copy(), generation, summaries)
+        if checkpoint_path is not None:
+            state.update(generation=generation + 1, best=best, rng=rng.bit_generator.state,
+                         history=history, validated=validated,
+                         wall_s=state["wall_s"] + time.perf_counter() - began)
+            began = time.perf_counter()
+            save_checkpoint(checkpoint_path, state)
+        if stop_after is not None and generation + 1 - resumed_at >= stop_after:
+            return None, None
     if validate_every:  # the selected incumbent's validation is at hand
         best, summaries = validated[1], validated[3]
     gains = gains_from_theta(jnp.asarray(best), names, start)
@@ -98,6 +132,7 @@ def random_search(config, simulations, population=7, sigma=0.2, params=None, pro
               "validation": summaries, "score": validation_score(summaries),
               "validate_every": validate_every,
               "selected_generation": validated[2] if validate_every else generations - 1,
-              "wall_s": time.perf_counter() - began, "history": history,
+              "start_validation": state["start_validation"],
+              "wall_s": state["wall_s"] + time.perf_counter() - began, "history": history,
               "gains": gains_to_dict(gains)}
     return gains, report

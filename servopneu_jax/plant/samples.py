@@ -1,0 +1,35 @@
+"""A batch of plants for robust sweeps and tunings: scenario g runs on plant g mod count.
+
+Made by `identify.fitted_plant.sample_plants` from an identification result (the plants the
+trace cannot tell apart); accepted wherever a sweep or a tuning takes its plant parameters
+(`sweep.scenario_lane`, `tune.objective.make_lane_loss`), through `plant_of_scenario`.
+"""
+
+import equinox as eqx
+import jax
+
+
+class PlantSamples(eqx.Module):
+    """`stacked`: a `PlantParams` whose leaves carry a leading axis of `count` plants (plant 0
+    the nominal one); all share one friction law (a static field)."""
+
+    stacked: object
+    count: int = eqx.field(static=True)
+
+    def pick(self, index):
+        """The plant of scenario `index` (an int or a traced integer): plant index mod count."""
+        return jax.tree_util.tree_map(lambda leaf: leaf[index % self.count], self.stacked)
+
+    def nominal(self):
+        """Plant 0."""
+        return self.pick(0)
+
+
+def plant_of_scenario(params, index):
+    """The plant scenario `index` runs on: `params` itself, or its pick if a `PlantSamples`."""
+    return params.pick(index) if isinstance(params, PlantSamples) else params
+
+
+def nominal_plant(params):
+    """`params` itself, or plant 0 of a `PlantSamples` (what a single run should use)."""
+    return params.nominal() if isinstance(params, PlantSamples) else params
