@@ -105,8 +105,8 @@ def scenario_lane(kind, gains, params, profile, seed=0, model="full", sensors=Se
 
     def lane(mass, x0, amplitude, index):
         moves, nonfinite_sample = closed_loop_summary(
-            plant, with_mass(plant_of_scenario(params, index), mass), controller, gains, x0, amplitude, unit, unit_rate,
-            jax.random.fold_in(base_key, index), windows,
+            plant, with_mass(plant_of_scenario(params, index), mass), controller, gains, x0,
+            amplitude, unit, unit_rate, jax.random.fold_in(base_key, index), windows,
             sensors=sensors, estimator=estimator, integrator=integrator, settings=settings)
         return scenario_summary(moves, nonfinite_sample)
 

@@ -2,6 +2,11 @@
 against a dense solve, and end-to-end friction fits on simulated recordings."""
 
 import json
+import pickle
+import signal
+import subprocess
+import sys
+import time
 
 import jax.numpy as jnp
 import numpy as np
@@ -232,6 +237,49 @@ def test_unknown_initial_guess_key_is_refused(force_trace, tmp_path, run_cli):
 
 
 # --- valve ------------------------------------------------------------------------------------
+
+def test_a_killed_fit_resumes_from_its_checkpoint_to_the_same_result(rig_trace, tmp_path,
+                                                                     run_cli):
+    """SIGKILL `identify friction` in its second solve; the rerun replays the first solve from
+    the checkpoint, continues the second from its saved step, and writes what an
+    uninterrupted fit writes (every number); the checkpoint is then removed."""
+    whole, resumed = tmp_path / "whole.json", tmp_path / "resumed.json"
+    argv = ["identify", "friction", "--trace", str(rig_trace), "--mass", "4"]
+    assert run_cli(*argv, "--out", str(whole))[0] == 0
+    checkpoint = tmp_path / "resumed.json.checkpoint"
+    process = subprocess.Popen([sys.executable, "-m", "servopneu_jax.cli.main", *argv, "--out",
+                                str(resumed)], stdout=subprocess.DEVNULL,
+                               stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 240
+    while time.monotonic() < deadline:
+        assert process.poll() is None, "the fit ended before it could be interrupted"
+        if checkpoint.exists():
+            with open(checkpoint, "rb") as stream:
+                states = pickle.load(stream)["states"]
+            if len(states) >= 2 and states[-1]["steps"] >= 2 and not states[-1]["done"]:
+                break
+        time.sleep(0.1)
+    process.send_signal(signal.SIGKILL)
+    process.wait()
+    assert not resumed.exists()
+    status, printed, err = run_cli(*argv, "--out", str(resumed))
+    assert status == 0, err
+    assert "resuming from" in printed and "2 solve(s) saved" in printed
+    a, b = json.loads(whole.read_text()), json.loads(resumed.read_text())
+    for key in ("params", "stderr", "identifiable", "reasons", "correlation", "fit"):
+        assert a[key] == b[key], key
+    assert not checkpoint.exists()
+
+
+def test_another_fits_checkpoint_is_refused_and_kept(force_trace, tmp_path, run_cli):
+    out = tmp_path / "fit.json"
+    checkpoint = tmp_path / "fit.json.checkpoint"
+    checkpoint.write_bytes(pickle.dumps({"digest": "0123456789abcdef", "states": []}))
+    status, _, err = run_cli("identify", "friction", "--trace", str(force_trace), "--fit-mass",
+                             "--out", str(out))
+    assert status == 2 and "belongs to another identification" in err, err
+    assert checkpoint.exists() and not out.exists()
+
 
 def test_valve_trace_fit_recovers_the_metering_edges_and_gains(rig_trace, tmp_path, run_cli,
                                                                 params):

@@ -1,5 +1,6 @@
 """`servopneu identify friction|valve`: fit model parameters to a recorded trace."""
 
+import dataclasses
 import math
 import os
 import sys
@@ -26,6 +27,19 @@ def check_output_path(path):
     """Refuse an output path that is a directory (InputError)."""
     if os.path.isdir(path):
         raise InputError(f"--out {path} is a directory; give a file name")
+
+
+def open_journal(args, trace, settings, initial, params):
+    """The checkpoint of a trace fit (--checkpoint, default OUT.checkpoint), keyed by the
+    trace's samples, the settings, the initial guess and the plant (`identify.journal`)."""
+    from servopneu_jax.identify.journal import FitJournal, run_digest
+
+    digest = run_digest({k: v for k, v in vars(trace).items() if k != "path"},
+                        dataclasses.asdict(settings), initial, params)
+    journal = FitJournal(args.checkpoint or f"{args.out}.checkpoint", digest)
+    if journal.resumed_solves:
+        print(f"resuming from {journal.path} ({journal.resumed_solves} solve(s) saved)")
+    return journal
 
 
 def _progress(label):
@@ -73,13 +87,15 @@ def run_identify_friction(args):
     params = load_params(args.params)
     initial = read_initial_guess(args.initial, tuple(UNITS)) if args.initial else None
     trace = load_trace(args.trace)
+    journal = open_journal(args, trace, settings, initial, params)
     try:
         fit = fit_friction(trace, params, settings, initial=initial,
-                           progress=_progress("friction"))
+                           progress=_progress("friction"), journal=journal)
     except (FloatingPointError, ArithmeticError) as error:
         raise NumericalFailure(f"the fit failed: {error}") from None
     document = fit.to_json(args.trace)
     write_json(args.out, document)
+    journal.remove()
     if args.report:
         write_friction_report(args.report, fit, document)
     if args.json:
@@ -147,12 +163,15 @@ def run_identify_valve(args):
                                         args.max_relative_stderr, args.max_steps)
         else:
             trace = load_trace(args.trace, need_commands=True)
+            journal = open_journal(args, trace, settings, initial, params)
             document, _ = fit_valve_trace(trace, params, settings, initial=initial,
-                                          progress=_progress("valve"))
+                                          progress=_progress("valve"), journal=journal)
             commands = (trace.u_A, trace.u_B)
     except (FloatingPointError, ArithmeticError) as error:
         raise NumericalFailure(f"the fit failed: {error}") from None
     write_json(args.out, document)
+    if not args.tables:
+        journal.remove()
     if args.report:
         write_valve_report(args.report, document, params, commands)
     if args.json:

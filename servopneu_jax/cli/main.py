@@ -200,6 +200,10 @@ def _add_identification_common(parser):
     parser.add_argument("--out", required=True, metavar="JSON", help="the fit's result file")
     parser.add_argument("--report", metavar="DIR", help="also write DIR/report.md and figures")
     parser.add_argument("--json", action="store_true", help="also print the result JSON")
+    parser.add_argument("--checkpoint", metavar="FILE",
+                        help="trace fits: the solver's state is saved here after every step "
+                             "and a rerun of the same fit resumes from it (default "
+                             "OUT.checkpoint; removed once OUT is written)")
     parser.add_argument("--initial", metavar="JSON",
                         help="initial guess: {name: value} or an earlier result file")
     parser.add_argument("--window", type=float, metavar="S",

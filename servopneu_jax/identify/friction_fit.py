@@ -282,12 +282,13 @@ def check_trace_for_friction(trace, params):
                              f"{half - 1e-4:g} m); cut the trace before the stop")
 
 
-def fit_friction(trace, params, settings, initial=None, progress=None):
+def fit_friction(trace, params, settings, initial=None, progress=None, journal=None):
     """Identify the friction (and mass, offset) from a `RecordedTrace`; returns `FrictionFit`.
 
     **Arguments:** `trace`; `params` (`PlantParams`: the geometry for pressure traces, and the
     default initial guess of the friction parameters); `settings` (`FrictionSettings`);
-    `initial` name -> value overriding the guess; `progress(pass, step, cost)`.
+    `initial` name -> value overriding the guess; `progress(pass, step, cost)`; `journal` a
+    `journal.FitJournal` (checkpoint after every solver step; a rerun resumes) or None.
     """
     check_trace_for_friction(trace, params)
     T = trace.sample_time
@@ -331,7 +332,8 @@ def fit_friction(trace, params, settings, initial=None, progress=None):
         mapping, guess, window_problem(train, settings, T),
         None if validation is None else window_problem(validation, settings, T),
         lambda values, stderr, free: verdicts(values, stderr, free, settings, resolution, scales),
-        settings.max_steps, settings.max_relative_stderr, settings.check_held, progress)
+        settings.max_steps, settings.max_relative_stderr, settings.check_held, progress,
+        journal)
     fit = fit_summary(
         (result.train_outputs, train.x[:, 1:], train.x[:, :1]),
         None if validation is None else (result.validation_outputs, validation.x[:, 1:],

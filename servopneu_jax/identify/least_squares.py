@@ -139,25 +139,42 @@ def dense_linearisation(residual_fn):
 
 
 def levenberg_marquardt(residual_fn, theta0, linearise=None, max_steps=60, rtol=1e-6,
-                        damping=1e-3, progress=None):
+                        damping=1e-3, progress=None, resume=None, on_step=None):
     """Minimise 0.5 |residual_fn(theta)|^2 by Levenberg-Marquardt with Marquardt's scaling.
 
     **Arguments:** `residual_fn` (JAX-traceable, theta -> r, any shape); `theta0`;
     `linearise(theta)` -> a system (`DenseSystem` by default, `BlockArrowSystem` for
     structured problems); `max_steps` (accepted or rejected); `rtol`: converged when an
     accepted step lowers the cost by less than this fraction, or when no step lowers it at
-    any damping; `damping` the initial lambda; `progress(step, cost)` after each step.
+    any damping; `damping` the initial lambda; `progress(step, cost)` after each step;
+    `on_step(state)` after each step with the solver's whole state (a dict: theta, lam,
+    steps, cost, history, converged, done, seconds); `resume` such a state: the solve goes on
+    from it exactly as it would have gone on (a `done` state returns at once, after one
+    linearisation at its theta). The identification checkpoints (`identify/journal.py`)
+    are these states.
     """
     start = time.perf_counter()
     residual = jax.jit(residual_fn)
     linearise = linearise or dense_linearisation(residual_fn)
-    theta = np.asarray(theta0, dtype=float)
-    system = linearise(theta)
-    cost = 0.5 * float(np.sum(np.square(system.residuals)))
-    if not np.isfinite(cost):
-        raise FloatingPointError("the residuals are not finite at the initial guess")
-    history, converged, lam, steps = [cost], False, damping, 0
-    for steps in range(1, max_steps + 1):
+    if resume is not None:
+        theta, lam, first = np.asarray(resume["theta"], dtype=float), resume["lam"], \
+            resume["steps"] + 1
+        cost, history, converged = resume["cost"], list(resume["history"]), resume["converged"]
+        start -= resume["seconds"]
+        system = linearise(theta)
+        if resume["done"]:
+            return LeastSquaresResult(theta=theta, system=system, cost=cost,
+                                      steps=resume["steps"], converged=converged,
+                                      history=tuple(history), seconds=resume["seconds"])
+    else:
+        theta = np.asarray(theta0, dtype=float)
+        system = linearise(theta)
+        cost = 0.5 * float(np.sum(np.square(system.residuals)))
+        if not np.isfinite(cost):
+            raise FloatingPointError("the residuals are not finite at the initial guess")
+        history, converged, lam, first = [cost], False, damping, 1
+    steps = first - 1
+    for steps in range(first, max_steps + 1):
         candidate = theta + system.step(lam)
         cost_new = 0.5 * float(np.sum(np.square(np.asarray(residual(candidate)))))
         linearised = None
@@ -176,6 +193,11 @@ def levenberg_marquardt(residual_fn, theta0, linearise=None, max_steps=60, rtol=
             converged = lam > 1e8
         if progress is not None:
             progress(steps, cost)
+        if on_step is not None:
+            on_step({"theta": theta, "lam": lam, "steps": steps, "cost": cost,
+                     "history": list(history), "converged": converged,
+                     "done": converged or steps == max_steps,
+                     "seconds": time.perf_counter() - start})
         if converged:
             break
     return LeastSquaresResult(theta=theta, system=system, cost=cost, steps=steps,

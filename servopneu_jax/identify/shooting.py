@@ -45,8 +45,9 @@ class WindowProblem:
         return self.measured.shape[0]
 
 
-def fit_windows(mapping, start, problem, max_steps, progress=None):
+def fit_windows(mapping, start, problem, max_steps, progress=None, journal=None):
     """Levenberg-Marquardt over `mapping.free` and every window's correction (zero at start).
+    With a `journal.FitJournal` the solve is checkpointed after every step and resumed.
 
     Each correction enters one window only, so the Jacobian is block-arrow shaped; it is
     computed window by window (`vmap` of `jacfwd`, p + local_count tangents each). With no free
@@ -77,13 +78,14 @@ def fit_windows(mapping, start, problem, max_steps, progress=None):
         return BlockArrowSystem(np.asarray(J_global), np.asarray(J_local), np.asarray(r))
 
     vector0 = np.concatenate([mapping.theta(start), np.zeros(q * windows)])
-    solution = levenberg_marquardt(residuals, vector0, linearise, max_steps, progress=progress)
+    solution = levenberg_marquardt(residuals, vector0, linearise, max_steps, progress=progress,
+                                   **(journal.solve_options() if journal else {}))
     values = {k: float(v) for k, v in mapping.values(jnp.asarray(solution.theta[:p])).items()}
     corrections = solution.theta[p:].reshape(windows, q)
     return values, solution, corrections, gauss_newton_uncertainty(solution.system)
 
 
-def held_sensitivity(mapping, values, held, problem, max_steps):
+def held_sensitivity(mapping, values, held, problem, max_steps, journal=None):
     """name -> (largest relative change, which held change caused it) of each free parameter of
     `mapping` over refits with every `held` parameter halved and doubled."""
     shifts = {name: (0.0, "") for name in mapping.free}
@@ -91,7 +93,7 @@ def held_sensitivity(mapping, values, held, problem, max_steps):
         for factor in (0.5, 2.0):
             changed = mapping.with_free(mapping.free, dict(mapping.held,
                                                            **{name: mapping.held[name] * factor}))
-            refit, *_ = fit_windows(changed, values, problem, max_steps)
+            refit, *_ = fit_windows(changed, values, problem, max_steps, journal=journal)
             for other in mapping.free:
                 if other in mapping.linear:
                     change = abs(refit[other] - values[other]) / max(abs(values[other]), 1.0)
@@ -129,16 +131,18 @@ class ShootingResult:
 
 
 def identify_parameters(mapping, guess, train, validation, verdicts, max_steps,
-                        max_relative_stderr, check_held=True, progress=None):
+                        max_relative_stderr, check_held=True, progress=None, journal=None):
     """The procedure of the module docstring. `mapping` holds the free names and the fixed
     values; `guess` the initial values; `verdicts(values, stderr, free) -> (identifiable,
-    reasons)`; `progress(pass, step, cost)`."""
+    reasons)`; `progress(pass, step, cost)`; `journal` a `journal.FitJournal` (every solve
+    checkpointed; a rerun resumes) or None."""
 
     def report(stage):
         return None if progress is None else (lambda step, cost: progress(stage, step, cost))
 
     free = mapping.free
-    values, solution, _, uncertainty = fit_windows(mapping, guess, train, max_steps, report(1))
+    values, solution, _, uncertainty = fit_windows(mapping, guess, train, max_steps, report(1),
+                                                   journal)
     stderr = mapping.physical_stderr(values, uncertainty.stderr)
     identifiable, reasons = verdicts(values, stderr, free)
     passes = [pass_summary(free, solution)]
@@ -150,7 +154,7 @@ def identify_parameters(mapping, guess, train, validation, verdicts, max_steps,
         first = {n: (values[n], stderr[n]) for n in held}
         mapping = mapping.with_free(kept, dict(mapping.held, **{n: guess[n] for n in held}))
         values, solution, _, uncertainty = fit_windows(mapping, values, train, max_steps,
-                                                       report(2))
+                                                       report(2), journal)
         stderr = mapping.physical_stderr(values, uncertainty.stderr)
         identifiable, reasons = verdicts(values, stderr, kept)
         for n in held:
@@ -158,7 +162,7 @@ def identify_parameters(mapping, guess, train, validation, verdicts, max_steps,
         passes.append(pass_summary(kept, solution, free_fit_value_and_stderr_of_held=first))
         free = kept
         if check_held:
-            shifts = held_sensitivity(mapping, values, held, train, max_steps)
+            shifts = held_sensitivity(mapping, values, held, train, max_steps, journal)
             for name, (worst, label) in shifts.items():
                 if worst > max_relative_stderr:
                     identifiable[name] = False
@@ -174,7 +178,8 @@ def identify_parameters(mapping, guess, train, validation, verdicts, max_steps,
     validation_outputs = None
     if validation is not None:
         states_only = mapping.with_free((), values)
-        _, checked, _, _ = fit_windows(states_only, values, validation, max_steps)
+        _, checked, _, _ = fit_windows(states_only, values, validation, max_steps,
+                                       journal=journal)
         validation_outputs = np.asarray(validation.measured) + checked.system.residuals
         passes.append(pass_summary((), checked, role="validation: window states only"))
     return ShootingResult(values=values, free=free, held=held, stderr=stderr,

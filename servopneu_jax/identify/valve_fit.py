@@ -186,10 +186,10 @@ def _windows(p, x, v, u_A, u_B, starts, length):
                         u_A=u_A[index[:, :-1]], u_B=u_B[index[:, :-1]])
 
 
-def fit_valve_trace(trace, params, settings, initial=None, progress=None):
+def fit_valve_trace(trace, params, settings, initial=None, progress=None, journal=None):
     """Identify the valve characteristic from a trace with x, pA, pB, uA, uB; returns the
     result document (`shooting.result_document` behind kind and source) and the
-    `ShootingResult`."""
+    `ShootingResult`. `journal`: a `journal.FitJournal` (checkpoints, resume) or None."""
     if trace.p_A is None or trace.u_A is None:
         raise InputError(f"{trace.path}: valve identification needs the chamber pressures "
                          "(pA_*, pB_*) and the commands (uA_V, uB_V)")
@@ -223,7 +223,8 @@ def fit_valve_trace(trace, params, settings, initial=None, progress=None):
         None if validation is None else validation.problem(params, settings, T),
         lambda values, stderr, free: relative_stderr_verdicts(
             values, stderr, free, settings.max_relative_stderr, scales, LINEAR_PARAMETERS),
-        settings.max_steps, settings.max_relative_stderr, settings.check_held, progress)
+        settings.max_steps, settings.max_relative_stderr, settings.check_held, progress,
+        journal)
     def pressure_fit(data, outputs):
         predicted = np.asarray(outputs).reshape(data.p[:, 1:].shape) * PRESSURE_UNIT
         return predicted, data.p[:, 1:], data.p[:, :1]

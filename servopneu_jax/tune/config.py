@@ -17,7 +17,8 @@
                   scenario_temperature (soft maximum over scenarios), mean_weight,
                   log_losses (each scenario as log(1 + L))
     [validation]  held-out grid: masses, positions, amplitudes (lists as in `sweep`), seed,
-                  shapes (["scurve", "step"])
+                  shapes (["scurve", "step"]); the score's overshoot_weight (1) and
+                  instability_weight (2) (`loop.validation_score`)
     [plant]       optional; used with `tune --plant FIT.json` (identify/fitted_plant.py):
                   samples (plants drawn from the fit, the nominal one first), seed,
                   unidentified_range (R: an unidentified parameter spans value/R..value*R)
@@ -102,6 +103,8 @@ class ValidationSection:
     amplitudes: str = "0.002,0.02,0.12,-0.001,-0.01,-0.06"
     seed: int = 1000
     shapes: tuple = ("scurve", "step")
+    overshoot_weight: float = 1.0
+    instability_weight: float = 2.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -216,6 +219,8 @@ def check_config(config, path):
                  "ess_temperature_start", "ess_temperature_end", "scenario_temperature"):
         _check(getattr(objective, name) > 0, f"{path}: [objective] {name} must be > 0")
     _check(objective.mean_weight <= 1.0, f"{path}: [objective] mean_weight must lie in 0..1")
+    for name in ("overshoot_weight", "instability_weight"):
+        _check(getattr(config.validation, name) >= 0, f"{path}: [validation] {name} must be >= 0")
     _check(set(config.validation.shapes) <= {"scurve", "step"} and config.validation.shapes,
            f"{path}: [validation] shapes must be a non-empty list of 'scurve', 'step'")
 

@@ -11,8 +11,9 @@ validation on held-out scenarios, early stopping, checkpoints and resume.
   optimiser state stay as they were, and the run continues.
 - Every `validate_every` steps (and at the end) the exact metrics on the validation grid
   (`[validation]`, another noise seed) give the score
-  max e_ss / 0.1 mm + max(0, max overshoot - 1 %) + 2 (unstable + hunting scenarios),
-  maximised over the shapes; the best theta so far is kept, and the run stops after
+  max e_ss / 0.1 mm + w_os max(0, max overshoot - 1 %) + w_u (unstable + hunting scenarios),
+  maximised over the shapes (w_os = `overshoot_weight`, default 1; w_u =
+  `instability_weight`, default 2); the best theta so far is kept, and the run stops after
   `patience` validations without improvement.
 - The checkpoint (pickle, written atomically every `checkpoint_every` steps and after each
   validation) holds theta, the optimiser state, the best result and the history; a run
@@ -39,7 +40,7 @@ from servopneu_jax.plant.params import thesis_params
 from servopneu_jax.progress import Progress
 from servopneu_jax.routes import ROUTE_LIMIT
 from servopneu_jax.sweep import evaluate_gains
-from servopneu_jax.tune.config import tuned_names
+from servopneu_jax.tune.config import ValidationSection, tuned_names
 from servopneu_jax.tune.objective import gains_from_theta, make_batch_gradient, make_lane_loss
 
 
@@ -59,10 +60,13 @@ def sample_batch(config, step):
     return mass, x0, amplitude, is_step, step * n + np.arange(n)
 
 
-def validation_score(summaries):
-    """Lower is better (module docstring); `summaries` {shape: sweep summary}."""
-    return max(s["max_ess_m"] / 1e-4 + max(0.0, s["max_overshoot_pct"] - 1.0)
-               + 2.0 * (s["unstable_count"] + s["hunting_count"]) for s in summaries.values())
+def validation_score(summaries, validation=ValidationSection()):
+    """Lower is better (module docstring); `summaries` {shape: sweep summary}; the weights of
+    the overshoot and of the unstable + hunting count are `validation`'s (defaults 1, 2)."""
+    return max(s["max_ess_m"] / 1e-4
+               + validation.overshoot_weight * max(0.0, s["max_overshoot_pct"] - 1.0)
+               + validation.instability_weight * (s["unstable_count"] + s["hunting_count"])
+               for s in summaries.values())
 
 
 def validate(config, kind, gains, params):
@@ -161,9 +165,10 @@ def tune(config, out_path, checkpoint_path=None, params=None, progress=True, sto
         first = validate(config, kind, start, params)
         state = {"config_hash": digest, "step": 0, "theta": np.zeros(len(names)),
                  "opt_state": optimiser.init(theta), "history": [], "rejected": 0,
-                 "start_validation": first, "best": {"step": 0, "theta": np.zeros(len(names)),
-                                                     "score": validation_score(first),
-                                                     "validation": first},
+                 "start_validation": first,
+                 "best": {"step": 0, "theta": np.zeros(len(names)),
+                          "score": validation_score(first, config.validation),
+                          "validation": first},
                  "stale": 0, "stopped": False}
     resumed_at = state["step"]
     bar = Progress(t.steps - resumed_at, f"tuning {kind} ({len(names)} gains, from step "
@@ -197,7 +202,7 @@ def tune(config, out_path, checkpoint_path=None, params=None, progress=True, sto
         if state["step"] % t.validate_every == 0 or last:
             gains = gains_from_theta(jnp.asarray(state["theta"]), names, start)
             summaries = validate(config, kind, gains, params)
-            score = validation_score(summaries)
+            score = validation_score(summaries, config.validation)
             record["validation_score"] = score
             record["validation"] = summaries
             if score < state["best"]["score"]:
@@ -226,7 +231,7 @@ def tune(config, out_path, checkpoint_path=None, params=None, progress=True, sto
             "stopped_early": bool(state["stopped"]), "rejected_steps": state["rejected"],
             "best_step": best["step"], "best_score": best["score"],
             "validation": best["validation"], "start_validation": state["start_validation"],
-            "start_score": validation_score(state["start_validation"]),
+            "start_score": validation_score(state["start_validation"], config.validation),
             "wall_s_this_run": time.perf_counter() - began,
             "history": state["history"], "method": "adam", **(record or {}),
         },
@@ -253,7 +258,7 @@ def _tune_by_search(config, out_path, checkpoint_path, params, progress, stop_af
         "stopped_early": False, "rejected_steps": 0,
         "best_step": report["selected_generation"] + 1, "best_score": report["score"],
         "validation": report["validation"], "start_validation": report["start_validation"],
-        "start_score": validation_score(report["start_validation"]),
+        "start_score": validation_score(report["start_validation"], config.validation),
         "wall_s_this_run": report["wall_s"], "history": report["history"],
         "method": "random-search", "simulations": report["simulations"], **record,
     }

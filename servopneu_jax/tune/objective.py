@@ -107,8 +107,9 @@ def make_lane_loss(kind, start_gains, names, params, dwell, objective, seed, mod
         gains = gains_from_theta(theta, names, start_gains)
         unit = jnp.where(is_step, unit_step, unit_s)
         rate = jnp.where(is_step, 0.0, rate_s)  # a step's v_ref is 0 (routes.py)
-        result = simulate_scenario(plant, plant_of_scenario(params, index), controller, gains, mass, x0, amplitude, unit,
-                                   rate, jax.random.fold_in(base_key, index), sensors=sensors)
+        result = simulate_scenario(plant, plant_of_scenario(params, index), controller, gains,
+                                   mass, x0, amplitude, unit, rate,
+                                   jax.random.fold_in(base_key, index), sensors=sensors)
         moves = ((x0 + amplitude, amplitude), (x0, -amplitude))
         return scenario_loss(result.states.x[1:], result.x_ref, result.u_A, result.u_B,
                              windows, moves, is_step, ess_temperature, objective)

@@ -81,7 +81,8 @@ def random_search(config, simulations, population=7, sigma=0.2, params=None, pro
                  "history": [], "validated": (), "wall_s": 0.0, "start_validation": None}
         if validate_every:  # (score, theta, generation, summaries) of the best; -1: start
             first = validate(config, kind, start, params)
-            state["validated"] = (validation_score(first), state["best"].copy(), -1, first)
+            state["validated"] = (validation_score(first, config.validation),
+                                  state["best"].copy(), -1, first)
             state["start_validation"] = first
     rng = np.random.default_rng()
     rng.bit_generator.state = state["rng"]
@@ -109,7 +110,7 @@ def random_search(config, simulations, population=7, sigma=0.2, params=None, pro
         if validate_every and ((generation + 1) % validate_every == 0 or last):
             summaries = validate(config, kind, gains_from_theta(jnp.asarray(best), names, start),
                                  params)
-            score = validation_score(summaries)
+            score = validation_score(summaries, config.validation)
             history[-1]["validation_score"] = score
             if score < validated[0]:
                 validated = (score, best.copy(), generation, summaries)
@@ -129,7 +130,8 @@ def random_search(config, simulations, population=7, sigma=0.2, params=None, pro
     report = {"method": "random search (1 + lambda)", "population": population,
               "generations": generations,
               "simulations": generations * (population + 1) * t.batch,
-              "validation": summaries, "score": validation_score(summaries),
+              "validation": summaries,
+              "score": validation_score(summaries, config.validation),
               "validate_every": validate_every,
               "selected_generation": validated[2] if validate_every else generations - 1,
               "start_validation": state["start_validation"],
