@@ -15,7 +15,7 @@ FRONT_DOOR = ("plant.params.thesis_params", "plant.params.with_mass",
               "plant.equilibrium.rest_state", "plant.equilibrium.linearise",
               "sim.open_loop.simulate_open_loop", "sim.closed_loop.simulate_closed_loop",
               "control.presets.preset_gains", "control.presets.build_controller",
-              "scenarios.scenario_grid")
+              "scenarios.scenario_grid", "identify.fitted_plant.sample_plants")
 
 
 def _public_names_without_docstring():

@@ -71,6 +71,17 @@ def test_plants_drawn_from_the_fit_follow_its_errors_and_span_the_unidentified(t
     assert float(plants.pick(401).friction.alpha0) == pytest.approx(table[1]["alpha0"])
 
 
+def test_the_held_parameter_check_widens_the_identified_spread(tmp_path):
+    """A fit whose alpha0 moved 5 % when a held parameter was halved or doubled: its draws
+    spread by the standard error and that shift in quadrature (log-sd 0.064, not 0.04)."""
+    document = dict(FIT, details={"passes": [{"role": "held-parameter check", "shifts": {
+        "alpha0": {"max_relative_shift": 0.05, "when": "sigma0 is x0.5"}}}]})
+    _, table = sample_plants([read_fit(_write_fit(tmp_path, document))], thesis_params(),
+                             count=400, seed=4)
+    log_sd = np.std(np.log([row["alpha0"] for row in table[1:]]))
+    assert log_sd == pytest.approx(np.hypot(1.0 / 25.0, 0.05), rel=0.15)
+
+
 @pytest.mark.parametrize("text, needle", [
     ("not json", "not JSON"),
     (json.dumps({"fit": {}}), "not an identification result"),

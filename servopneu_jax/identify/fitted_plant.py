@@ -11,6 +11,12 @@ a batch of plants drawn from what the trace could and could not pin down (`sampl
   positive except the valve edges u1_edge, u2_edge, drawn normal in volts), jointly with the
   other identified parameters of the same file through the fit's correlation matrix (made
   positive semi-definite by clipping its eigenvalues, since the file rounds it to 4 digits);
+  plus an independent log-normal term of log-standard deviation s, the largest relative
+  shift of that parameter in the fit's held-parameter check (refits with each held
+  parameter halved and doubled, `identify.shooting.held_sensitivity`). The standard errors
+  are conditional on the held values, which the trace could not fix; the check measures how
+  much that matters (measured in tuning/from-trace/: alpha1 and v_s off by 2.7 % and 4.7 %,
+  5-7 standard errors, shifts 2.1 % and 1.7 %);
 - an *unidentified* one (verdict false, or held at its guess) is drawn log-uniformly over
   [value / R, value * R], R = `unidentified_range` (default 3): the trace says nothing
   about it, so the tuning must work over a range of it (a valve edge: uniformly within
@@ -92,6 +98,16 @@ def fitted_plant(documents, base_params):
     return params_from_values(values, model)
 
 
+def held_shifts(document):
+    """name -> the largest relative shift of an identified parameter in the fit's
+    held-parameter check (empty when the fit held nothing or skipped the check)."""
+    shifts = {}
+    for stage in (document.get("details") or {}).get("passes", []):
+        for name, shift in (stage.get("shifts") or {}).items():
+            shifts[name] = max(shifts.get(name, 0.0), float(shift["max_relative_shift"]))
+    return shifts
+
+
 def _unit_draws(document, names, count, rng):
     """Correlated standard-normal draws (count, len(names)) for the identified `names`."""
     correlation = document.get("correlation") or {}
@@ -108,7 +124,20 @@ def _unit_draws(document, names, count, rng):
 
 def sample_plants(documents, base_params, count=16, seed=0, unidentified_range=3.0):
     """`count` plants around the fits (module docstring): a `PlantSamples` and a list of the
-    samples' fitted-parameter values (dicts by name) for the record."""
+    samples' fitted-parameter values (dicts by name) for the record.
+
+    **Arguments:** `documents` (document, friction model) pairs of `read_fit`; `base_params`
+    the plant the fits are put into; `count`; `seed`; `unidentified_range` R (> 1).
+
+    Example (alpha0 identified to +-1 N, sigma0 not identified):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> fit = {"params": {"alpha0": 25.0, "sigma0": 3e7}, "stderr": {"alpha0": 1.0},
+    ...        "identifiable": {"alpha0": True, "sigma0": False}, "held": ["sigma0"]}
+    >>> plants, table = sample_plants([(fit, "lugre")], thesis_params(), count=8)
+    >>> plants.count, table[0]["alpha0"], 1e7 <= min(row["sigma0"] for row in table)
+    (8, 25.0, True)
+    """
     if count < 1:
         raise InputError(f"[plant] samples must be >= 1, got {count}")
     if not (math.isfinite(unidentified_range) and unidentified_range > 1.0):
@@ -124,15 +153,19 @@ def sample_plants(documents, base_params, count=16, seed=0, unidentified_range=3
         held = set(document.get("held") or ())
         known = [name for name in names if identifiable.get(name) and name not in held
                  and isinstance(stderr.get(name), (int, float)) and stderr[name] > 0]
+        shifts = held_shifts(document)
         draws = _unit_draws(document, known, count, rng)
+        structural = rng.standard_normal((count, len(names)))
         spread = rng.uniform(-1.0, 1.0, (count, len(names)))
-        for row, z, u in zip(rows[1:], draws[1:], spread[1:]):
+        for row, z, w, u in zip(rows[1:], draws[1:], structural[1:], spread[1:]):
             for j, name in enumerate(names):
                 value, linear = nominal[name], name in LINEAR_PLANT_PARAMETERS
-                if name in known:
-                    i = known.index(name)
-                    row[name] = (value + stderr[name] * z[i] if linear
-                                 else value * math.exp(stderr[name] / abs(value) * z[i]))
+                if name in known and linear:  # shifts of linear ones: relative to max(|v|, 1)
+                    row[name] = (value + stderr[name] * z[known.index(name)]
+                                 + shifts.get(name, 0.0) * max(abs(value), 1.0) * w[j])
+                elif name in known:
+                    row[name] = value * math.exp(stderr[name] / abs(value) * z[known.index(name)]
+                                                 + shifts.get(name, 0.0) * w[j])
                 elif linear:
                     row[name] = value + UNIDENTIFIED_EDGE_V * u[j]
                 elif value > 0:

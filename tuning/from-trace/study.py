@@ -18,12 +18,16 @@ Intermediate files land in `tuning/from-trace/`; each step is skipped when its o
 (delete a file to redo it), so an interrupted study resumes.
 """
 
+import csv
 import json
 import pathlib
 import re
 import subprocess
 import sys
+import tempfile
 import time
+
+import numpy as np
 
 HERE = pathlib.Path(__file__).resolve().parent
 #: the hidden plant, by TOML key (thesis values in the comments)
@@ -69,21 +73,36 @@ def make_trace():
 
 
 def step(output, *argv):
-    """Run `servopneu argv` unless `output` exists; its wall time (None when skipped)."""
-    if (HERE / output).exists():
-        return None
-    return servopneu(*argv, log=HERE / "study_log.txt")
+    """Run `servopneu argv` unless `output` exists; its wall time [s], kept in timings.json
+    so that a rerun that skips the step still reports it (None if never measured)."""
+    record = HERE / "timings.json"
+    timings = json.loads(record.read_text()) if record.exists() else {}
+    if not (HERE / output).exists():
+        timings[output] = servopneu(*argv, log=HERE / "study_log.txt")
+        record.write_text(json.dumps(timings, indent=1))
+    return timings.get(output)
 
 
 def evaluate(gains, shape):
-    """`servopneu evaluate` of a gains file on the true plant (held-out grid), as JSON."""
+    """`servopneu evaluate` of a gains file on the true plant (held-out grid): its JSON
+    summary, with the 50th, 90th and 99th percentiles of the scenarios' max e_ss [m] (from
+    the rows it writes with --out) added under `ess_percentiles_m`."""
     out = HERE / f"evaluation_{pathlib.Path(gains).stem}_{shape}.json"
     if not out.exists():
-        printed = subprocess.run(
-            [sys.executable, "-m", "servopneu_jax.cli.main", "evaluate", "--gains", gains,
-             "--params", HERE / "true_plant.toml", "--shape", shape, "--dwell", "1.5",
-             "--json"], check=True, capture_output=True, text=True).stdout
-        out.write_text(printed)
+        with tempfile.TemporaryDirectory() as folder:
+            rows = pathlib.Path(folder) / "rows.csv"
+            printed = subprocess.run(
+                [sys.executable, "-m", "servopneu_jax.cli.main", "evaluate", "--gains", gains,
+                 "--params", HERE / "true_plant.toml", "--shape", shape, "--dwell", "1.5",
+                 "--out", rows, "--json"], check=True, capture_output=True, text=True).stdout
+            lines = [line for line in rows.read_text().splitlines() if not line.startswith("#")]
+            records = list(csv.DictReader(lines))
+            ess = np.array([float(record["max_ess_m"]) for record in records])
+        summary = json.loads(printed)
+        summary.pop("csv")
+        summary["ess_percentiles_m"] = {str(q): float(np.percentile(ess, q))
+                                        for q in (50, 90, 99)}
+        out.write_text(json.dumps(summary, indent=1))
     return json.loads(out.read_text())
 
 
@@ -141,14 +160,16 @@ def main():
         "tuned on the true plant": HERE / "gains_true_plant.json",
         "thesis (universal)": thesis,
     }
-    table = ["| gains | shape | scenarios | max e_ss mm | mean e_ss mm | max overshoot % | "
-             "unstable | hunting |", "|---|---|---|---|---|---|---|---|"]
+    table = ["| gains | shape | scenarios | max e_ss mm | e_ss p50 / p90 / p99 mm | mean e_ss mm "
+             "| max overshoot % | unstable | hunting |", "|---|---|---|---|---|---|---|---|---|"]
     results = {}
     for label, gains in rows.items():
         for shape in SHAPES:
             s = evaluate(gains, shape)
             results[(label, shape)] = s
+            p = s["ess_percentiles_m"]
             table.append(f"| {label} | {shape} | {s['scenarios']} | {1e3 * s['max_ess_m']:.3f} | "
+                         f"{1e3 * p['50']:.3f} / {1e3 * p['90']:.3f} / {1e3 * p['99']:.3f} | "
                          f"{1e3 * s['mean_ess_m']:.3f} | {s['max_overshoot_pct']:.1f} | "
                          f"{s['unstable_count']} | {s['hunting_count']} |")
     labels = list(rows)
@@ -164,9 +185,12 @@ def main():
         "## Gains on the true plant", "", *table, "",
         "Max e_ss of the trace-tuned (robust) gains over the true-plant tuning: "
         + ", ".join(f"{shape} {ratio[shape]:.2f}x" for shape in SHAPES)
-        + " (target: at most 1.5x, and at most 0.15 mm).", "",
-        "Wall times [s] (this run; skipped steps blank): "
-        + ", ".join(f"{k} {'' if v is None else f'{v:.0f}'}" for k, v in timings.items()),
+        + " (target: at most 1.5x, and at most 0.15 mm). The worst scenario of every row: "
+        + ", ".join(sorted({f"{w['mass_kg']:g} kg from {1e3 * w['x0_m']:+g} mm, move "
+                            f"{1e3 * w['amplitude_m']:+g} mm" for w in
+                            (r["worst"] for r in results.values())})) + ".", "",
+        "Wall times [s] on this 2-core machine: "
+        + ", ".join(f"{k} {'?' if v is None else f'{v:.0f}'}" for k, v in timings.items()),
         ""])
     (HERE / "results.md").write_text(text)
     print(text)
