@@ -33,7 +33,7 @@ def test_closed_loop_simulate_writes_the_trace(tmp_path, run_cli):
     (["--route", "zigzag"], "unknown route"),
     (["--route", "thesis", "--controller", "classical", "--preset", "specific"], "no preset 'specific'"),
     (["--route", "thesis", "--controller", "classical", "--strategy", "1"],
-     "scheduled, fine controllers only"),
+     "scheduled, fine, volume-scaled controllers only"),
     (["--route", "thesis", "--controller", "classical", "--gains", "GAINS_TWO_VALVE"], "not for --controller classical"),
     (["--route", "thesis", "--gains", "GAINS_MISSING"], "missing K_ep"),
     (["--route", "thesis", "--gains", "GAINS_EXTRA"], "unknown K_i"),

@@ -88,6 +88,37 @@ def test_two_valve_terms_match_the_hand_computation(forward, e_x):
     assert float(inactive) == pytest.approx(u_motion - rest_other, abs=1e-12)
 
 
+@pytest.mark.parametrize("forward", [True, False])
+def test_volume_scaling_scales_each_valve_deviation_by_its_chamber_volume(forward):
+    """At mid-stroke the volume-scaled controller is the two-valve one; at x the deviation
+    of valve A's command from its rest value (and its integrator's step) scales by
+    V_A(x)/V_A(0), valve B's by V_B(x)/V_B(0) (the thesis geometry)."""
+    plain, scaled = TwoValveController(), TwoValveController(volume_scaling=True)
+    gains = preset_gains("two-valve")
+    A_A, A_B, l, V_d = 8.0425e-4, 6.9115e-4, 0.4, 5.15e-5
+    for x in (0.0, -0.19, 0.17):
+        e_x = 1e-3 if forward else -1e-3
+        obs = observation(x=x, x_ref=x + e_x, x_ref_prev=x + e_x - (1e-5 if forward else -1e-5),
+                          p_A=2.9e5, p_B=3.1e5, v_hat=0.03 if forward else -0.03, a_hat=0.3,
+                          v_ref=0.05 if forward else -0.05)
+        state = TwoValveState(integral_fwd=jnp.asarray(4.5), integral_bwd=jnp.asarray(4.6),
+                              direction=jnp.asarray(1.0 if forward else -1.0))
+        (new_p, u_p), (new_s, u_s) = plain.step(gains, state, obs), scaled.step(gains, state, obs)
+        ratio_A = (V_d + A_A * (l / 2 + x)) / (V_d + A_A * l / 2)
+        ratio_B = (V_d + A_B * (l / 2 - x)) / (V_d + A_B * l / 2)
+        assert all(0.0 < float(u) < 10.0 for u in (*u_p, *u_s))  # no saturation
+        if forward:  # A: pressure controller (integrator 4.5 + terms); B: motion (rest 4.428)
+            assert float(u_s[0]) - 4.5 == pytest.approx(ratio_A * (float(u_p[0]) - 4.5))
+            assert float(u_s[1]) - 4.428 == pytest.approx(ratio_B * (float(u_p[1]) - 4.428))
+            step_s, step_p = new_s.integral_fwd - 4.5, new_p.integral_fwd - 4.5
+            assert float(step_s) == pytest.approx(ratio_A * float(step_p))
+        else:  # B: pressure controller (4.6 + terms); A: motion (rest 4.428)
+            assert float(u_s[1]) - 4.6 == pytest.approx(ratio_B * (float(u_p[1]) - 4.6))
+            assert float(u_s[0]) - 4.428 == pytest.approx(ratio_A * (float(u_p[0]) - 4.428))
+        if x == 0.0:
+            assert float(u_s[0]) == float(u_p[0]) and float(u_s[1]) == float(u_p[1])
+
+
 def test_velocity_to_pressure_switch_is_bumpless_and_the_other_is_not():
     """At a reversal, the valve passing from motion to pressure control keeps its command."""
     controller, gains = TwoValveController(), preset_gains("two-valve")

@@ -18,7 +18,7 @@ EXIT_NUMERICAL = 3
 #: the controller kinds and preset names (control/presets.py; listed here so that `--help`
 #: needs no JAX import; tests/test_state_feedback.py checks they agree)
 CONTROLLER_CHOICES = ("classical", "two-valve", "state-feedback", "scheduled", "decoupled",
-                      "fine")
+                      "fine", "volume-scaled")
 PRESET_CHOICES = ("universal", "specific", "tuned", "lqr", "payload", "design")
 
 

@@ -13,6 +13,10 @@ from servopneu_jax.plant.params import THESIS_VALUES
 #: the atmospheric pressure [Pa].
 CYLINDER = (THESIS_VALUES["A_A"], THESIS_VALUES["A_B"], THESIS_VALUES["A_h"],
             THESIS_VALUES["p_atm"])
+#: (A_A [m^2], A_B [m^2], stroke l [m], dead volume V_d [m^3]) of the thesis's cylinder: the
+#: chamber volumes V_A = V_d + A_A (l/2 + x), V_B = V_d + A_B (l/2 - x) a controller knows
+CHAMBER_GEOMETRY = (THESIS_VALUES["A_A"], THESIS_VALUES["A_B"], THESIS_VALUES["l"],
+                    THESIS_VALUES["V_d"])
 
 
 class Observation(eqx.Module):

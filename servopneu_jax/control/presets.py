@@ -14,6 +14,9 @@
   data/gains/scheduled_payload.json).
 - `fine`: the two-valve controller's moves finished by planned slips at standstill
   (`control/fine_positioning.py`); `universal` = Tables 3.2 and 3.3 with `FINE_DEFAULTS`.
+- `volume-scaled`: the two-valve controller with its loop gains held at their mid-stroke
+  values along the stroke (`TwoValveController(volume_scaling=True)`, beyond the thesis,
+  `control/two_valve.py`); `universal`, `specific` = the two-valve presets' gains.
 - `decoupled`: a force loop and a level loop behind a constant decoupler (`control/decoupled.py`);
   `design` = `design_gains` at 4 kg, mid-stroke (8 Hz force-loop PD, K_F = 250 1/s).
 """
@@ -36,9 +39,10 @@ from servopneu_jax.control.state_feedback import (
 from servopneu_jax.control.two_valve import TwoValveController, TwoValveGains
 from servopneu_jax.io.errors import InputError
 
-CONTROLLER_KINDS = ("classical", "two-valve", "state-feedback", "scheduled", "decoupled", "fine")
+CONTROLLER_KINDS = ("classical", "two-valve", "state-feedback", "scheduled", "decoupled", "fine",
+                    "volume-scaled")
 #: The kinds built on the two-valve controller, which take its switching `strategy`.
-TWO_VALVE_KINDS = ("two-valve", "scheduled", "fine")
+TWO_VALVE_KINDS = ("two-valve", "scheduled", "fine", "volume-scaled")
 
 
 def _lqr_preset():
@@ -76,13 +80,16 @@ PRESETS = {
     "scheduled": {"universal": ScheduledGains(), "payload": _packaged("scheduled_payload.json")},
     "decoupled": {"design": _decoupled_preset},
     "fine": {"universal": FineGains()},
+    "volume-scaled": {"universal": TwoValveGains(),
+                      "specific": TwoValveGains(K_pos=42.0, K_ep=0.8, freeze=3e-4)},
 }
 DEFAULT_PRESETS = {"classical": "universal", "two-valve": "universal", "state-feedback": "lqr",
-                   "scheduled": "universal", "decoupled": "design", "fine": "universal"}
+                   "scheduled": "universal", "decoupled": "design", "fine": "universal",
+                   "volume-scaled": "universal"}
 
 GAIN_CLASSES = {"classical": ClassicalGains, "two-valve": TwoValveGains,
                 "state-feedback": StateFeedbackGains, "scheduled": ScheduledGains,
-                "decoupled": DecoupledGains, "fine": FineGains}
+                "decoupled": DecoupledGains, "fine": FineGains, "volume-scaled": TwoValveGains}
 
 
 def check_kind(kind):
@@ -161,4 +168,6 @@ def build_controller(kind, **settings):
         return DecoupledController(**settings)
     if kind == "fine":
         return FineController(two_valve=TwoValveController(**settings))
+    if kind == "volume-scaled":
+        return TwoValveController(volume_scaling=True, **settings)
     return TwoValveController(**settings)

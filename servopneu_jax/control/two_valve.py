@@ -27,6 +27,19 @@ every backward move). Bumpless transfer (eq 3.18): the inactive pressure integra
 every sample to u_int = u_velocity - (u_prop + u_FF + u_pmain), where u_velocity is the
 (saturated) command the active motion controller sends to that valve.
 
+Beyond the thesis, `volume_scaling` (the `volume-scaled` controller kind): both loops act on
+the plant through a chamber's pressure, whose response to a valve command scales as 1/V
+(eqs 2.29-2.32, 2.41: dp/dt = gamma (R T qm - p dV/dt) / V, the valve's mass flow qm set
+by the command). At the stroke ends the small chamber's volume is 3-4 times smaller than at
+mid-stroke (near its dead volume V_d), so a loop tuned at mid-stroke has 3-4 times the gain
+there and limit-cycles (measured: the thesis gains at 2 kg from -185 to -195 mm bang the
+auxiliary valve between 0 and 10 V and stop 3.5 mm short). With `volume_scaling`, every
+command deviation of the pressure controller (its proportional, feed-forward and
+main-pressure terms and its integrator's rate) is multiplied by V_main(x) / V_main(0), and
+the motion controller's deviation u_aux - u_aux0 by V_aux(x) / V_aux(0), x the encoder
+reading and the volumes those of the thesis geometry (`observation.CHAMBER_GEOMETRY`): the
+loop gains are then those at mid-stroke everywhere. At x = 0 both factors are 1.
+
 Decisions on the open choices (FACTS.md), each a setting:
 - K_ep is in V/bar: with Pa its 1.45 would put 14 500 V on a 0.1 bar error.
 - K_pa multiplies the deviation of the main pressure from its equilibrium p_main0 (Tables 2.4,
@@ -41,7 +54,7 @@ Decisions on the open choices (FACTS.md), each a setting:
 import equinox as eqx
 import jax.numpy as jnp
 
-from servopneu_jax.control.observation import saturate
+from servopneu_jax.control.observation import CHAMBER_GEOMETRY, saturate
 
 BAR = 1e5
 
@@ -82,7 +95,9 @@ class TwoValveController(eqx.Module):
     **Fields:** `p_ref` auxiliary pressure reference [Pa]; `u_A0_fwd`, `u_B0_fwd`,
     `p_A0_fwd` the forward equilibrium (Table 2.4); `u_A0_bwd`, `u_B0_bwd`, `p_B0_bwd` the
     backward one (Table 2.5); static: `strategy` 1 or 2, `feedforward` "route" or
-    "position_loop", `bumpless` (eq 3.18 on or off), `sample_time` [s].
+    "position_loop", `bumpless` (eq 3.18 on or off), `sample_time` [s], `volume_scaling`
+    (the loop gains held at their mid-stroke values, module docstring) and the
+    `chamber_geometry` (A_A [m^2], A_B [m^2], l [m], V_d [m^3]) it uses.
     """
 
     p_ref: jnp.ndarray = 3.0 * BAR
@@ -96,6 +111,8 @@ class TwoValveController(eqx.Module):
     feedforward: str = eqx.field(static=True, default="route")
     bumpless: bool = eqx.field(static=True, default=True)
     sample_time: float = eqx.field(static=True, default=1e-3)
+    volume_scaling: bool = eqx.field(static=True, default=False)
+    chamber_geometry: tuple = eqx.field(static=True, default=CHAMBER_GEOMETRY)
 
     def __check_init__(self):
         if self.strategy not in (1, 2):
@@ -136,8 +153,17 @@ class TwoValveController(eqx.Module):
         return (u_aux0 + d * gains.K_vel * (v_cmd - obs.v_hat) + d * gains.K_d * obs.a_hat
                 + gains.K_ep * (self.p_ref - p_aux) / BAR)
 
-    def _integrate(self, gains, integral, u, u_sat, p_aux, e_x):
-        rate = gains.K_P * (self.p_ref - p_aux) / gains.Ti_P + (u_sat - u) / gains.Ta_P
+    def volume_factors(self, x):
+        """(V_A(x) / V_A(0), V_B(x) / V_B(0)) at position x [m] with `volume_scaling`, else
+        (1, 1): the factors on the valve-command deviations of chamber A's and B's valve."""
+        if not self.volume_scaling:
+            return 1.0, 1.0
+        A_A, A_B, l, V_d = self.chamber_geometry
+        return ((V_d + A_A * (0.5 * l + x)) / (V_d + A_A * 0.5 * l),
+                (V_d + A_B * (0.5 * l - x)) / (V_d + A_B * 0.5 * l))
+
+    def _integrate(self, gains, integral, u, u_sat, p_aux, e_x, scale):
+        rate = scale * gains.K_P * (self.p_ref - p_aux) / gains.Ti_P + (u_sat - u) / gains.Ta_P
         frozen = jnp.abs(e_x) < gains.freeze
         return jnp.where(frozen, integral, integral + self.sample_time * rate)
 
@@ -146,21 +172,26 @@ class TwoValveController(eqx.Module):
         d = self.active_direction(state, obs)
         forward = d > 0
         e_x = obs.x_ref - obs.x
+        scale_A, scale_B = self.volume_factors(obs.x)
         # forward pair: pressure on valve A (regulating p_B), motion on valve B
-        rest_fwd = self.pressure_terms(gains, obs, 1.0, obs.p_A, obs.p_B, self.p_A0_fwd)
+        rest_fwd = scale_A * self.pressure_terms(gains, obs, 1.0, obs.p_A, obs.p_B,
+                                                 self.p_A0_fwd)
         u_A_pressure = state.integral_fwd + rest_fwd
-        u_B_motion = saturate(self.motion_command(gains, obs, 1.0, obs.p_B, self.u_B0_fwd))
+        u_B_motion = saturate(self.u_B0_fwd + scale_B * (
+            self.motion_command(gains, obs, 1.0, obs.p_B, self.u_B0_fwd) - self.u_B0_fwd))
         # backward pair: pressure on valve B (regulating p_A), motion on valve A
-        rest_bwd = self.pressure_terms(gains, obs, -1.0, obs.p_B, obs.p_A, self.p_B0_bwd)
+        rest_bwd = scale_B * self.pressure_terms(gains, obs, -1.0, obs.p_B, obs.p_A,
+                                                 self.p_B0_bwd)
         u_B_pressure = state.integral_bwd + rest_bwd
-        u_A_motion = saturate(self.motion_command(gains, obs, -1.0, obs.p_A, self.u_A0_bwd))
+        u_A_motion = saturate(self.u_A0_bwd + scale_A * (
+            self.motion_command(gains, obs, -1.0, obs.p_A, self.u_A0_bwd) - self.u_A0_bwd))
 
         u_A_pressure_sat = saturate(u_A_pressure)
         u_B_pressure_sat = saturate(u_B_pressure)
         integral_fwd = self._integrate(gains, state.integral_fwd, u_A_pressure,
-                                       u_A_pressure_sat, obs.p_B, e_x)
+                                       u_A_pressure_sat, obs.p_B, e_x, scale_A)
         integral_bwd = self._integrate(gains, state.integral_bwd, u_B_pressure,
-                                       u_B_pressure_sat, obs.p_A, e_x)
+                                       u_B_pressure_sat, obs.p_A, e_x, scale_B)
         if self.bumpless:  # eq 3.18 for the inactive pressure controller
             integral_fwd = jnp.where(forward, integral_fwd, u_A_motion - rest_fwd)
             integral_bwd = jnp.where(forward, u_B_motion - rest_bwd, integral_bwd)

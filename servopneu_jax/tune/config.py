@@ -40,7 +40,8 @@ FINE_SWITCHES = tuple(FINE_DEFAULTS)  # fine positioning: its mode thresholds an
 #: named in `tuned` (the gradient-free baseline may still move them).
 HARD_SWITCH_GAINS = {"two-valve": ("freeze",), "classical": ("dead_zone",),
                      "state-feedback": ("freeze",), "scheduled": ("freeze",),
-                     "decoupled": ("freeze",), "fine": ("freeze",) + FINE_SWITCHES}
+                     "decoupled": ("freeze",), "fine": ("freeze",) + FINE_SWITCHES,
+                     "volume-scaled": ("freeze",)}
 #: Design constants held unless named in `tuned`: the state feedback's operating point, the
 #: decoupler with its operating point.
 HELD_GAINS = {"state-feedback": ("u_A0", "u_B0", "p_A0", "p_B0"),

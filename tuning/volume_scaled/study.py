@@ -1,0 +1,80 @@
+"""The two-valve loop with its gains held at their mid-stroke values along the stroke.
+
+    python tuning/volume_scaled/study.py      # about 10 min on 2 cores; writes results.md
+
+Both loops of the two-valve controller act through a chamber pressure whose response to the
+valve scales as 1/V (`control/two_valve.py`, `volume_scaling`); near the stroke ends the small
+chamber makes the mid-stroke tuning 3-4 times too aggressive. This study evaluates, on the
+held-out grid of `servopneu evaluate` (540 S-curves and 540 steps, 2-8 kg, the usable
+stroke, 1-150 mm moves both ways, dwell 1.5 s, noise seed 0, thesis plant), the same gains
+with and without the scaling: the thesis's universal gains, the random-search tuning
+(`two-valve tuned`), and the fine-positioning controller (`fine` universal) on top of each.
+"""
+
+import pathlib
+
+import numpy as np
+
+from servopneu_jax.cli.main import HELD_OUT_GRID
+from servopneu_jax.control.presets import preset_gains
+from servopneu_jax.io.atomic import atomic_write_text
+from servopneu_jax.io.json_file import write_json
+from servopneu_jax.scenarios import ScenarioProfile, parse_values, scenario_grid
+from servopneu_jax.sweep import run_sweep, sweep_summary
+
+HERE = pathlib.Path(__file__).resolve().parent
+DWELL = 1.5
+ROWS = {  # label: (kind, gains, volume_scaling)
+    "two-valve, thesis universal gains": ("two-valve", preset_gains("two-valve"), False),
+    "volume-scaled, thesis universal gains": ("two-valve", preset_gains("two-valve"), True),
+    "two-valve, random-search tuned gains": ("two-valve", preset_gains("two-valve", "tuned"),
+                                             False),
+    "volume-scaled, random-search tuned gains": ("two-valve",
+                                                 preset_gains("two-valve", "tuned"), True),
+    "fine positioning, universal": ("fine", preset_gains("fine"), False),
+    "fine positioning on the volume-scaled loop, universal": ("fine", preset_gains("fine"),
+                                                              True),
+}
+
+
+def evaluate(kind, gains, volume_scaling, shape):
+    """Sweep summary and e_ss percentiles [m] of one row on the held-out grid."""
+    grid = scenario_grid(*(parse_values(values, name) for values, name in
+                           zip(HELD_OUT_GRID, ("masses", "positions", "amplitudes"))),
+                         ScenarioProfile(shape=shape, period=DWELL))
+    result = run_sweep(grid, kind, gains, seed=0, progress=False, volume_scaling=volume_scaling)
+    summary = sweep_summary(result)
+    ess = result.columns["max_ess_m"]
+    summary["ess_percentiles_m"] = {str(q): float(np.percentile(ess, q)) for q in (50, 90, 99)}
+    summary["within_20um"] = float(np.mean(ess <= 2e-5))
+    return summary
+
+
+def main():
+    results, lines = {}, [
+        "| controller, gains | shape | max e_ss mm | e_ss p50 / p90 / p99 mm | share <= 20 um | "
+        "mean e_ss mm | max overshoot % | unstable | hunting | mean command TV V | worst |",
+        "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for label, (kind, gains, scaling) in ROWS.items():
+        for shape in ("scurve", "step"):
+            s = evaluate(kind, gains, scaling, shape)
+            results[f"{label} / {shape}"] = s
+            p, w = s["ess_percentiles_m"], s["worst"]
+            lines.append(
+                f"| {label} | {shape} | {1e3 * s['max_ess_m']:.3f} | {1e3 * p['50']:.3f} / "
+                f"{1e3 * p['90']:.3f} / {1e3 * p['99']:.3f} | {100 * s['within_20um']:.0f} % | "
+                f"{1e3 * s['mean_ess_m']:.3f} | {s['max_overshoot_pct']:.1f} | "
+                f"{s['unstable_count']} | {s['hunting_count']} | {s['mean_command_tv_V']:.0f} | "
+                f"{w['mass_kg']:g} kg, {1e3 * w['x0_m']:+g} mm, {1e3 * w['amplitude_m']:+g} mm |")
+            print(lines[-1], flush=True)
+    write_json(HERE / "evaluation.json", results)
+    text = "\n".join([
+        "held-out grid: masses 2:8:5, positions -0.185:0.185:9, amplitudes "
+        "+-(1, 3, 10, 30, 100, 150) mm, dwell 1.5 s, noise seed 0, thesis plant", "",
+        *lines, ""])
+    atomic_write_text(HERE / "results.md", text)
+    print(text)
+
+
+if __name__ == "__main__":
+    main()
