@@ -34,6 +34,8 @@ def test_closed_loop_simulate_writes_the_trace(tmp_path, run_cli):
     (["--route", "thesis", "--controller", "classical", "--preset", "specific"], "no preset 'specific'"),
     (["--route", "thesis", "--controller", "classical", "--strategy", "1"],
      "scheduled, fine, volume-scaled controllers only"),
+    (["--route", "thesis", "--controller", "decoupled", "--volume-scaling"],
+     "--volume-scaling apply to the two-valve"),
     (["--route", "thesis", "--controller", "classical", "--gains", "GAINS_TWO_VALVE"], "not for --controller classical"),
     (["--route", "thesis", "--gains", "GAINS_MISSING"], "missing K_ep"),
     (["--route", "thesis", "--gains", "GAINS_EXTRA"], "unknown K_i"),

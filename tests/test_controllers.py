@@ -119,6 +119,22 @@ def test_volume_scaling_scales_each_valve_deviation_by_its_chamber_volume(forwar
             assert float(u_s[0]) == float(u_p[0]) and float(u_s[1]) == float(u_p[1])
 
 
+def test_volume_scaling_reaches_every_two_valve_kind_and_no_other():
+    from servopneu_jax.cli.closed_loop_commands import two_valve_settings
+    from servopneu_jax.control.presets import build_controller
+    from servopneu_jax.io.errors import InputError
+
+    assert build_controller("volume-scaled").volume_scaling
+    assert not build_controller("two-valve").volume_scaling
+    fine = build_controller("fine", **two_valve_settings("fine", 2, True))
+    assert fine.two_valve.volume_scaling and fine.two_valve.strategy == 2
+    scheduled = build_controller("scheduled", **two_valve_settings("scheduled", 1, True))
+    assert scheduled.two_valve.volume_scaling and scheduled.two_valve.strategy == 1
+    assert build_controller("volume-scaled", **two_valve_settings("volume-scaled")).volume_scaling
+    with pytest.raises(InputError, match="apply to the two-valve"):
+        two_valve_settings("classical", 2, True)
+
+
 def test_velocity_to_pressure_switch_is_bumpless_and_the_other_is_not():
     """At a reversal, the valve passing from motion to pressure control keeps its command."""
     controller, gains = TwoValveController(), preset_gains("two-valve")

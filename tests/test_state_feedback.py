@@ -57,7 +57,7 @@ def test_state_feedback_runs_through_simulate_with_a_gains_file(tmp_path, run_cl
     status, _, stderr = run_cli("simulate", "--route", "thesis", "--controller", "state-feedback",
                                 "--strategy", "1", "--out", str(tmp_path / "x.csv"))
     assert status == 2
-    assert "--strategy applies to the two-valve, scheduled, fine, volume-scaled controllers only" in stderr
+    assert "--strategy and --volume-scaling apply to the two-valve, scheduled, fine, volume-scaled controllers only" in stderr
     assert json.loads(gains_path.read_text())["controller"] == "state-feedback"
 
 

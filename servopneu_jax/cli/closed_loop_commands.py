@@ -65,13 +65,24 @@ def fit_duration(route, duration):
     return SampledRoute(x_ref=x_ref, v_ref=v_ref, name=route.name)
 
 
-def closed_loop(params, kind, gains, route, seed, model="full", substeps=10, strategy=2,
+def two_valve_settings(kind, strategy=2, volume_scaling=False):
+    """The `build_controller` settings of --strategy and --volume-scaling, which apply to the
+    controllers built on the two-valve one (InputError for another kind)."""
+    if kind not in TWO_VALVE_KINDS:
+        if strategy != 2 or volume_scaling:
+            raise InputError(f"--strategy and --volume-scaling apply to the "
+                             f"{', '.join(TWO_VALVE_KINDS)} controllers only")
+        return {}
+    return {"strategy": strategy, **({"volume_scaling": True} if volume_scaling else {})}
+
+
+def closed_loop(params, kind, gains, route, seed, model="full", substeps=10, settings=None,
                 ideal_sensors=False):
-    """Run one closed-loop simulation; raises NumericalFailure if it went non-finite."""
+    """Run one closed-loop simulation (`settings`: `two_valve_settings`); raises
+    NumericalFailure if it went non-finite."""
     from servopneu_jax.cli.commands import raise_if_nonfinite
 
-    settings = {"strategy": strategy} if kind in TWO_VALVE_KINDS else {}
-    controller = build_controller(kind, **settings)
+    controller = build_controller(kind, **(settings or {}))
     run = jax.jit(lambda p, g, xr, vr, key: simulate_closed_loop(
         get_model(model), p, controller, g, xr, vr, key, sensors=Sensors(ideal=ideal_sensors),
         integrator=FixedStepIntegrator(substeps=substeps)))
@@ -111,18 +122,17 @@ def run_closed_loop_simulation(args, params):
     metrics."""
     if not 1 <= args.substeps <= 1000:
         raise InputError(f"--substeps must lie in 1..1000, got {args.substeps}")
-    if args.controller not in (None,) + TWO_VALVE_KINDS and args.strategy != 2:
-        raise InputError(f"--strategy applies to the {', '.join(TWO_VALVE_KINDS)} "
-                         "controllers only")
     kind, gains, described = choose_controller(args.controller, args.preset, args.gains)
+    settings = two_valve_settings(kind, args.strategy, args.volume_scaling)
     route = fit_duration(load_route(args.route, args.shape, args.seed), args.duration)
     if len(route.x_ref) < 2:
         raise InputError("the route is shorter than two samples")
     result = closed_loop(params, kind, gains, route, args.seed, args.model, args.substeps,
-                         args.strategy, args.ideal_sensors)
+                         settings, args.ideal_sensors)
     moves, summary = result_metrics(result)
     write_closed_loop_csv(args.out, result, {
-        "controller": kind, "gains": described, "route": route.name, "mass_kg": float(params.m),
+        "controller": kind, "gains": described, "volume_scaling": args.volume_scaling,
+        "route": route.name, "mass_kg": float(params.m),
         "seed": args.seed, "model": args.model, "substeps": args.substeps,
     })
     print(f"wrote {args.out} ({len(route.x_ref)} samples, {route.duration:g} s, {kind} "

@@ -114,6 +114,10 @@ def build_parser():
                           help="closed loop: move shape of a named route")
     simulate.add_argument("--strategy", type=int, choices=(1, 2), default=2,
                           help="two-valve switching strategy (section 3.3.4)")
+    simulate.add_argument("--volume-scaling", action="store_true",
+                          help="closed loop: the two-valve loops' gains held at their "
+                               "mid-stroke values (what the volume-scaled kind does; for "
+                               "the scheduled and fine controllers)")
     simulate.add_argument("--ideal-sensors", action="store_true",
                           help="closed loop: exact position and pressures, no noise, no filter")
     simulate.add_argument("--seed", type=int, default=0,
@@ -293,6 +297,10 @@ def _add_scenario_options(parser, masses, positions, amplitudes):
     parser.add_argument("--gains", metavar="JSON", help="a gains file")
     parser.add_argument("--strategy", type=int, choices=(1, 2), default=2,
                         help="two-valve switching strategy (section 3.3.4)")
+    parser.add_argument("--volume-scaling", action="store_true",
+                        help="the two-valve loops' gains held at their mid-stroke values "
+                             "(what the volume-scaled kind does; for the scheduled and fine "
+                             "controllers)")
     parser.add_argument("--shape", choices=("scurve", "step"), default="scurve")
     parser.add_argument("--dwell", type=float, default=2.0, metavar="S",
                         help="time from each move to the next and after the last [s]")

@@ -43,7 +43,7 @@ def default_figure_path(out):
 def sweep_from_args(args):
     """Validate, start jax.distributed if asked, and run the sweep; returns (SweepResult,
     controller kind, a description of its gains)."""
-    from servopneu_jax.cli.closed_loop_commands import choose_controller
+    from servopneu_jax.cli.closed_loop_commands import choose_controller, two_valve_settings
 
     grid = grid_from_args(args)
     if not 1 <= args.chunk <= 1_000_000:
@@ -53,7 +53,6 @@ def sweep_from_args(args):
     start_distributed(args)
 
     from servopneu_jax.cli.commands import plant_from_args
-    from servopneu_jax.control.presets import TWO_VALVE_KINDS
     from servopneu_jax.sensors.measurement import Sensors
     from servopneu_jax.sim.integrator import FixedStepIntegrator
     from servopneu_jax.sweep import run_sweep
@@ -61,11 +60,8 @@ def sweep_from_args(args):
     if not 1 <= args.plant_samples <= 4096:
         raise InputError(f"--plant-samples must lie in 1..4096, got {args.plant_samples}")
     params, _ = plant_from_args(args, args.plant_samples, 0, args.unidentified_range)
-    if args.controller not in (None,) + TWO_VALVE_KINDS and args.strategy != 2:
-        raise InputError(f"--strategy applies to the {', '.join(TWO_VALVE_KINDS)} "
-                         "controllers only")
     kind, gains, described = choose_controller(args.controller, args.preset, args.gains)
-    settings = {"strategy": args.strategy} if kind in TWO_VALVE_KINDS else {}
+    settings = two_valve_settings(kind, args.strategy, args.volume_scaling)
     result = run_sweep(grid, kind, gains, params, seed=args.seed, lanes_per_device=args.chunk,
                        progress=not args.json, checkpoint=checkpoint_path(args), model=args.model,
                        sensors=Sensors(ideal=args.ideal_sensors),
@@ -85,7 +81,8 @@ def write_rows(args, result, kind, described):
     from servopneu_jax._precision import current_precision
 
     write_trace_csv(args.out, result.rows(), metadata={
-        "controller": kind, "gains": described, "seed": args.seed, "shape": args.shape,
+        "controller": kind, "gains": described, "strategy": args.strategy,
+        "volume_scaling": args.volume_scaling, "seed": args.seed, "shape": args.shape,
         "dwell_s": args.dwell, "model": args.model, "substeps": args.substeps,
         "ideal_sensors": args.ideal_sensors, "dtype": current_precision(),
         "scenario": "rest at x0_m, move amplitude_m at 0.5 s, return after dwell_s",

@@ -169,5 +169,5 @@ def build_controller(kind, **settings):
     if kind == "fine":
         return FineController(two_valve=TwoValveController(**settings))
     if kind == "volume-scaled":
-        return TwoValveController(volume_scaling=True, **settings)
+        return TwoValveController(**{**settings, "volume_scaling": True})
     return TwoValveController(**settings)

@@ -18,6 +18,7 @@ Intermediate files land in `tuning/from-trace/`; each step is skipped when its o
 (delete a file to redo it), so an interrupted study resumes.
 """
 
+import argparse
 import csv
 import json
 import pathlib
@@ -72,22 +73,23 @@ def make_trace():
     write_trace_csv(HERE / "trace.csv", columns, metadata)
 
 
-def step(output, *argv):
-    """Run `servopneu argv` unless `output` exists; its wall time [s], kept in timings.json
-    so that a rerun that skips the step still reports it (None if never measured)."""
-    record = HERE / "timings.json"
+def step(folder, output, *argv):
+    """Run `servopneu argv` unless FOLDER/output exists; its wall time [s], kept in
+    FOLDER/timings.json so that a rerun that skips the step still reports it (None if never
+    measured)."""
+    record = folder / "timings.json"
     timings = json.loads(record.read_text()) if record.exists() else {}
-    if not (HERE / output).exists():
-        timings[output] = servopneu(*argv, log=HERE / "study_log.txt")
+    if not (folder / output).exists():
+        timings[output] = servopneu(*argv, log=folder / "study_log.txt")
         record.write_text(json.dumps(timings, indent=1))
     return timings.get(output)
 
 
-def evaluate(gains, shape):
+def evaluate(folder, gains, shape):
     """`servopneu evaluate` of a gains file on the true plant (held-out grid): its JSON
     summary, with the 50th, 90th and 99th percentiles of the scenarios' max e_ss [m] (from
     the rows it writes with --out) added under `ess_percentiles_m`."""
-    out = HERE / f"evaluation_{pathlib.Path(gains).stem}_{shape}.json"
+    out = folder / f"evaluation_{pathlib.Path(gains).stem}_{shape}.json"
     if not out.exists():
         with tempfile.TemporaryDirectory() as folder:
             rows = pathlib.Path(folder) / "rows.csv"
@@ -126,46 +128,56 @@ def fit_lines():
 
 
 def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--controller", default="two-valve",
+                        help="the controller kind tuned (default two-valve; another kind's "
+                             "tunings and results go to tuning/from-trace/KIND/)")
+    kind = parser.parse_args().controller
+    folder = HERE if kind == "two-valve" else HERE / kind
+    folder.mkdir(exist_ok=True)
     if not (HERE / "trace.csv").exists():
         make_trace()
     timings = {
-        "identify friction": step("fit_friction.json", "identify", "friction", "--trace",
+        "identify friction": step(HERE, "fit_friction.json", "identify", "friction", "--trace",
                                   HERE / "trace.csv", "--mass", TRACE_MASS, "--out",
                                   HERE / "fit_friction.json"),
-        "identify valve": step("fit_valve.json", "identify", "valve", "--trace",
+        "identify valve": step(HERE, "fit_valve.json", "identify", "valve", "--trace",
                                HERE / "trace.csv", "--out", HERE / "fit_valve.json"),
     }
     fits = ["--plant", HERE / "fit_friction.json", "--plant", HERE / "fit_valve.json"]
-    nominal_config = HERE / "config_nominal.toml"
-    nominal_config.write_text(re.sub(r"^samples = \d+", "samples = 1",
-                                     (HERE / "config.toml").read_text(), flags=re.M))
+    base = re.sub(r'^controller = "[a-z-]+"', f'controller = "{kind}"',
+                  (HERE / "config.toml").read_text(), flags=re.M)
+    config, nominal_config = folder / "config_robust.toml", folder / "config_nominal.toml"
+    config.write_text(base)
+    nominal_config.write_text(re.sub(r"^samples = \d+", "samples = 1", base, flags=re.M))
     timings["tune from the trace"] = step(
-        "gains_from_trace.json", "tune", "--config", HERE / "config.toml", *fits, "--out",
-        HERE / "gains_from_trace.json")
+        folder, "gains_from_trace.json", "tune", "--config", config, *fits, "--out",
+        folder / "gains_from_trace.json")
     timings["tune on the nominal fit"] = step(
-        "gains_nominal_fit.json", "tune", "--config", nominal_config, *fits, "--out",
-        HERE / "gains_nominal_fit.json")
+        folder, "gains_nominal_fit.json", "tune", "--config", nominal_config, *fits, "--out",
+        folder / "gains_nominal_fit.json")
     timings["tune on the true plant"] = step(
-        "gains_true_plant.json", "tune", "--config", HERE / "config.toml", "--params",
-        HERE / "true_plant.toml", "--out", HERE / "gains_true_plant.json")
-    thesis = HERE / "gains_thesis.json"
+        folder, "gains_true_plant.json", "tune", "--config", config, "--params",
+        HERE / "true_plant.toml", "--out", folder / "gains_true_plant.json")
+    thesis = folder / "gains_thesis.json"
     if not thesis.exists():
         from servopneu_jax.control.presets import preset_gains
         from servopneu_jax.io.gains_json import write_gains_json
 
-        write_gains_json(thesis, "two-valve", preset_gains("two-valve", "universal"))
+        write_gains_json(thesis, kind, preset_gains(kind, "universal"))
     rows = {
-        "from the 20-s trace (robust, 24 plants from the fits)": HERE / "gains_from_trace.json",
-        "from the 20-s trace (nominal fitted plant only)": HERE / "gains_nominal_fit.json",
-        "tuned on the true plant": HERE / "gains_true_plant.json",
-        "thesis (universal)": thesis,
+        "from the 20-s trace (robust, 24 plants from the fits)":
+            folder / "gains_from_trace.json",
+        "from the 20-s trace (nominal fitted plant only)": folder / "gains_nominal_fit.json",
+        "tuned on the true plant": folder / "gains_true_plant.json",
+        "thesis (universal gains)": thesis,
     }
     table = ["| gains | shape | scenarios | max e_ss mm | e_ss p50 / p90 / p99 mm | mean e_ss mm "
              "| max overshoot % | unstable | hunting |", "|---|---|---|---|---|---|---|---|---|"]
     results = {}
     for label, gains in rows.items():
         for shape in SHAPES:
-            s = evaluate(gains, shape)
+            s = evaluate(folder, gains, shape)
             results[(label, shape)] = s
             p = s["ess_percentiles_m"]
             table.append(f"| {label} | {shape} | {s['scenarios']} | {1e3 * s['max_ess_m']:.3f} | "
@@ -176,8 +188,9 @@ def main():
     ratio = {shape: results[(labels[0], shape)]["max_ess_m"]
              / results[(labels[2], shape)]["max_ess_m"] for shape in SHAPES}
     text = "\n".join([
-        "# From a 20-s trace to gains: results", "",
-        "Made by `python tuning/from-trace/study.py` (see README.md). All rows are evaluated "
+        f"# From a 20-s trace to gains, {kind} controller: results", "",
+        f"Made by `python tuning/from-trace/study.py --controller {kind}` (see README.md). "
+        "All rows are evaluated "
         "on the hidden true plant with `servopneu evaluate --params true_plant.toml` on the "
         "held-out grid (2-8 kg, the usable stroke, 1-150 mm moves both ways, dwell 1.5 s, "
         "noise seed 0).", "",
@@ -192,7 +205,7 @@ def main():
         "Wall times [s] on this 2-core machine: "
         + ", ".join(f"{k} {'?' if v is None else f'{v:.0f}'}" for k, v in timings.items()),
         ""])
-    (HERE / "results.md").write_text(text)
+    (folder / "results.md").write_text(text)
     print(text)
 
 

@@ -8,7 +8,7 @@ chamber makes the mid-stroke tuning 3-4 times too aggressive. This study evaluat
 held-out grid of `servopneu evaluate` (540 S-curves and 540 steps, 2-8 kg, the usable
 stroke, 1-150 mm moves both ways, dwell 1.5 s, noise seed 0, thesis plant), the same gains
 with and without the scaling: the thesis's universal gains, the random-search tuning
-(`two-valve tuned`), and the fine-positioning controller (`fine` universal) on top of each.
+(`two-valve tuned`), and the fine-positioning controller (FINE_DEFAULTS) on top of each.
 """
 
 import pathlib
@@ -16,6 +16,7 @@ import pathlib
 import numpy as np
 
 from servopneu_jax.cli.main import HELD_OUT_GRID
+from servopneu_jax.control.extended_gains import extend_two_valve
 from servopneu_jax.control.presets import preset_gains
 from servopneu_jax.io.atomic import atomic_write_text
 from servopneu_jax.io.json_file import write_json
@@ -24,6 +25,8 @@ from servopneu_jax.sweep import run_sweep, sweep_summary
 
 HERE = pathlib.Path(__file__).resolve().parent
 DWELL = 1.5
+#: the fine-positioning study's start (tuning/fine/): FINE_DEFAULTS on the tuned two-valve gains
+FINE_ON_TUNED = extend_two_valve("fine", preset_gains("two-valve", "tuned"))
 ROWS = {  # label: (kind, gains, volume_scaling)
     "two-valve, thesis universal gains": ("two-valve", preset_gains("two-valve"), False),
     "volume-scaled, thesis universal gains": ("two-valve", preset_gains("two-valve"), True),
@@ -31,9 +34,12 @@ ROWS = {  # label: (kind, gains, volume_scaling)
                                              False),
     "volume-scaled, random-search tuned gains": ("two-valve",
                                                  preset_gains("two-valve", "tuned"), True),
-    "fine positioning, universal": ("fine", preset_gains("fine"), False),
-    "fine positioning on the volume-scaled loop, universal": ("fine", preset_gains("fine"),
-                                                              True),
+    "fine positioning, thesis universal gains": ("fine", preset_gains("fine"), False),
+    "fine positioning on the volume-scaled loop, thesis universal gains": (
+        "fine", preset_gains("fine"), True),
+    "fine positioning, random-search tuned gains": ("fine", FINE_ON_TUNED, False),
+    "fine positioning on the volume-scaled loop, random-search tuned gains": (
+        "fine", FINE_ON_TUNED, True),
 }
 
 
