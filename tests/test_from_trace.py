@@ -89,6 +89,10 @@ def test_the_held_parameter_check_widens_the_identified_spread(tmp_path):
     (json.dumps({"params": {"alpha0": 10.0, "beta": 1.0}, "model": "lugre"}), "unknown"),
     (json.dumps({"params": {"alpha0": -1.0}, "model": "lugre"}), "must be >= 0"),
     (json.dumps({"params": {"alpha0": 10.0}, "model": "dahl"}), "friction model"),
+    (json.dumps({"params": {"alpha0": 10.0}, "model": "lugre",
+                 "correlation": {"names": ["alpha0"], "matrix": [[1.0, 0.2]]}}), "square"),
+    (json.dumps({"params": {"alpha0": 10.0}, "model": "lugre", "stderr": [1.0]}),
+     "'stderr' must be an object"),
 ])
 def test_a_file_that_is_not_a_usable_fit_is_refused(tmp_path, text, needle):
     path = tmp_path / "bad.json"

@@ -69,6 +69,20 @@ def read_fit(path):
         message = check_value(name, document["params"][name])
         if message:
             raise InputError(f"--plant {path}: {message}")
+    for key in ("stderr", "identifiable", "correlation", "details"):
+        if document.get(key) is not None and not isinstance(document[key], dict):
+            raise InputError(f"--plant {path}: '{key}' must be an object")
+    correlation = document.get("correlation") or {}
+    if correlation:
+        try:
+            matrix = np.asarray(correlation["matrix"], dtype=float)
+            ok = (matrix.shape == (len(correlation["names"]),) * 2
+                  and bool(np.all(np.isfinite(matrix))))
+        except (KeyError, TypeError, ValueError):
+            ok = False
+        if not ok:
+            raise InputError(f"--plant {path}: 'correlation' must hold 'names' and a finite "
+                             "square 'matrix' of as many rows")
     model = None
     if any(name in MODEL_PARAMETERS["lugre"] for name in names):
         model = document.get("model")

@@ -143,13 +143,15 @@ def closed_loop_summary(
 ):
     """The per-move metrics of a scenario's closed loop, without keeping its trajectory.
 
-    The same simulation, sample for sample and bit for bit, as `simulate_closed_loop` along
+    The same simulation, sample for sample, as `simulate_closed_loop` along
     x_ref = x0 + amplitude * unit, v_ref = amplitude * unit_rate (`x0` [m], `amplitude` [m];
     `unit`, `unit_rate` [1/s] the (N,) profile a batch of scenarios shares, from rest at x0,
     no external force), but each sample only updates a `running_metrics.RunningMoveMetrics`
     over the static move `windows` ((start, end, next_start), `metrics.find_moves`) and the
     references are formed at the sample: under `vmap` over x0 and amplitude nothing of length
-    N is held per scenario, so memory does not grow with the duration.
+    N is held per scenario, so memory does not grow with the duration. (Formed at the
+    sample, a reference can differ from the stored array's by round-off; the metrics agree
+    to 1e-12 relative, `tests/test_sweep.py`.)
 
     **Returns:** (per-move metrics, a dict of arrays of shape (moves,) as
     `RunningMoveMetrics.finish` gives them; `nonfinite_sample` as in `ClosedLoopResult`).
