@@ -302,14 +302,17 @@ def sweep_summary(result):
     }
 
 
-def evaluate_gains(kind, gains, params, masses, positions, amplitudes, shapes, dwell, seed):
+def evaluate_gains(kind, gains, params, masses, positions, amplitudes, shapes, dwell, seed,
+                   **lane_options):
     """Exact metrics of `gains` on the grid masses x positions x amplitudes (lists as in
-    `scenarios.parse_values`), one sweep per shape: {shape: METRIC_SUMMARY_KEYS}."""
+    `scenarios.parse_values`), one sweep per shape: {shape: METRIC_SUMMARY_KEYS};
+    `lane_options` go to `run_sweep` (e.g. volume_scaling=True)."""
     lists = [parse_values(values, name) for values, name in
              ((masses, "masses"), (positions, "positions"), (amplitudes, "amplitudes"))]
     summaries = {}
     for shape in shapes:
         grid = scenario_grid(*lists, ScenarioProfile(shape=shape, period=dwell))
-        summary = sweep_summary(run_sweep(grid, kind, gains, params, seed=seed, progress=False))
+        summary = sweep_summary(run_sweep(grid, kind, gains, params, seed=seed, progress=False,
+                                          **lane_options))
         summaries[shape] = {key: summary[key] for key in METRIC_SUMMARY_KEYS}
     return summaries

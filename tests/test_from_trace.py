@@ -177,3 +177,27 @@ def test_an_interrupted_random_search_resumes_to_the_same_result(tmp_path):
     assert [h["objective"] for h in resumed["tuning"]["history"]] == \
         [h["objective"] for h in whole["tuning"]["history"]]
     assert resumed["tuning"]["validation"] == whole["tuning"]["validation"]
+
+
+def test_a_tuning_on_the_volume_scaled_loop_records_it_and_the_gains_file_carries_it(tmp_path):
+    """`[tune] volume_scaling = true` for the fine controller: the gains file says so under
+    "settings", and the commands that read the file build the controller with it."""
+    from servopneu_jax.cli.closed_loop_commands import choose_controller, two_valve_settings
+    from servopneu_jax.control.presets import build_controller
+
+    path = tmp_path / "search.toml"
+    path.write_text(SEARCH.replace("[plant]\nsamples = 3\n", "").replace(
+        "[tune]\n", "[tune]\ncontroller = 'fine'\nvolume_scaling = true\n").replace(
+        "steps = 3", "steps = 1"))
+    out = tmp_path / "fine.json"
+    tune(read_config(path), out, progress=False)
+    assert json.loads(out.read_text())["settings"] == {"volume_scaling": True}
+    kind, _, _, recorded = choose_controller(None, None, str(out))
+    assert kind == "fine" and recorded == {"volume_scaling": True}
+    settings = two_valve_settings(kind, 2, recorded["volume_scaling"])
+    assert build_controller(kind, **settings).two_valve.volume_scaling
+    document = json.loads(out.read_text())
+    for bad in ({"volume_scaling": 1}, {"gain_scaling": True}, ["volume_scaling"]):
+        (tmp_path / "bad.json").write_text(json.dumps(dict(document, settings=bad)))
+        with pytest.raises(InputError, match='"settings" must be an object'):
+            choose_controller(None, None, str(tmp_path / "bad.json"))

@@ -111,6 +111,8 @@ def test_an_interrupted_tuning_resumes_to_the_same_result(tmp_path):
     (lambda t: "steps = [", "not valid TOML"),
     (lambda t: t.replace("[tune]\n", "[tune]\nmethod = 'cmaes'\n"), "method = 'cmaes' must be"),
     (lambda t: t + "[plant]\nsamples = 0\n", "[plant] samples must lie in"),
+    (lambda t: t.replace("[tune]\n", "[tune]\ncontroller = 'classical'\nvolume_scaling = true\n"),
+     "volume_scaling applies to the two-valve"),
     (lambda t: t + "[plant]\nunidentified_range = 0.5\n", "unidentified_range must be > 1"),
 ])
 def test_bad_tuning_config_is_refused(tmp_path, run_cli, edit, needle):

@@ -13,7 +13,7 @@ from servopneu_jax.control.presets import (
     preset_gains,
 )
 from servopneu_jax.io.errors import InputError
-from servopneu_jax.io.gains_json import read_gains_json
+from servopneu_jax.io.gains_json import gains_settings, read_gains_json
 from servopneu_jax.io.trace_csv import write_trace_csv
 from servopneu_jax.metrics import result_metrics
 from servopneu_jax.plant.models import get_model
@@ -30,18 +30,20 @@ from servopneu_jax.sim.integrator import FixedStepIntegrator
 
 
 def choose_controller(controller, preset, gains_path):
-    """(kind, gains, description) from --controller / --preset / --gains, checked for conflicts."""
+    """(kind, gains, description, the gains file's recorded settings) from --controller /
+    --preset / --gains, checked for conflicts."""
     if gains_path is not None:
         if preset is not None:
             raise InputError("give either --preset or --gains, not both")
-        kind, gains, _ = read_gains_json(gains_path)
+        kind, gains, document = read_gains_json(gains_path)
         if controller is not None and controller != kind:
             raise InputError(f"{gains_path} holds gains for the {kind} controller, "
                              f"not for --controller {controller}")
-        return kind, gains, f"gains from {gains_path}"
+        return kind, gains, f"gains from {gains_path}", gains_settings(document, kind,
+                                                                        gains_path)
     kind = controller or "two-valve"
     preset = preset or DEFAULT_PRESETS[kind]
-    return kind, preset_gains(kind, preset), f"{preset} preset"
+    return kind, preset_gains(kind, preset), f"{preset} preset", {}
 
 
 def load_route(name_or_path, shape, seed):
@@ -122,8 +124,10 @@ def run_closed_loop_simulation(args, params):
     metrics."""
     if not 1 <= args.substeps <= 1000:
         raise InputError(f"--substeps must lie in 1..1000, got {args.substeps}")
-    kind, gains, described = choose_controller(args.controller, args.preset, args.gains)
-    settings = two_valve_settings(kind, args.strategy, args.volume_scaling)
+    kind, gains, described, recorded = choose_controller(args.controller, args.preset,
+                                                         args.gains)
+    settings = two_valve_settings(kind, args.strategy,
+                                  args.volume_scaling or recorded.get("volume_scaling", False))
     route = fit_duration(load_route(args.route, args.shape, args.seed), args.duration)
     if len(route.x_ref) < 2:
         raise InputError("the route is shorter than two samples")
@@ -131,7 +135,8 @@ def run_closed_loop_simulation(args, params):
                          settings, args.ideal_sensors)
     moves, summary = result_metrics(result)
     write_closed_loop_csv(args.out, result, {
-        "controller": kind, "gains": described, "volume_scaling": args.volume_scaling,
+        "controller": kind, "gains": described,
+        "volume_scaling": settings.get("volume_scaling", kind == "volume-scaled"),
         "route": route.name, "mass_kg": float(params.m),
         "seed": args.seed, "model": args.model, "substeps": args.substeps,
     })

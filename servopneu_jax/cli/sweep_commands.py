@@ -42,7 +42,7 @@ def default_figure_path(out):
 
 def sweep_from_args(args):
     """Validate, start jax.distributed if asked, and run the sweep; returns (SweepResult,
-    controller kind, a description of its gains)."""
+    controller kind, a description of its gains, the controller settings)."""
     from servopneu_jax.cli.closed_loop_commands import choose_controller, two_valve_settings
 
     grid = grid_from_args(args)
@@ -60,13 +60,15 @@ def sweep_from_args(args):
     if not 1 <= args.plant_samples <= 4096:
         raise InputError(f"--plant-samples must lie in 1..4096, got {args.plant_samples}")
     params, _ = plant_from_args(args, args.plant_samples, 0, args.unidentified_range)
-    kind, gains, described = choose_controller(args.controller, args.preset, args.gains)
-    settings = two_valve_settings(kind, args.strategy, args.volume_scaling)
+    kind, gains, described, recorded = choose_controller(args.controller, args.preset,
+                                                         args.gains)
+    settings = two_valve_settings(kind, args.strategy,
+                                  args.volume_scaling or recorded.get("volume_scaling", False))
     result = run_sweep(grid, kind, gains, params, seed=args.seed, lanes_per_device=args.chunk,
                        progress=not args.json, checkpoint=checkpoint_path(args), model=args.model,
                        sensors=Sensors(ideal=args.ideal_sensors),
                        integrator=FixedStepIntegrator(substeps=args.substeps), **settings)
-    return result, kind, described
+    return result, kind, described, settings
 
 
 def checkpoint_path(args):
@@ -76,13 +78,14 @@ def checkpoint_path(args):
     return args.checkpoint or f"{args.out}.checkpoint"
 
 
-def write_rows(args, result, kind, described):
+def write_rows(args, result, kind, described, settings):
     """Write a sweep's rows as CSV with the run's settings as metadata (atomically)."""
     from servopneu_jax._precision import current_precision
 
     write_trace_csv(args.out, result.rows(), metadata={
         "controller": kind, "gains": described, "strategy": args.strategy,
-        "volume_scaling": args.volume_scaling, "seed": args.seed, "shape": args.shape,
+        "volume_scaling": settings.get("volume_scaling", kind == "volume-scaled"),
+        "seed": args.seed, "shape": args.shape,
         "dwell_s": args.dwell, "model": args.model, "substeps": args.substeps,
         "ideal_sensors": args.ideal_sensors, "dtype": current_precision(),
         "scenario": "rest at x0_m, move amplitude_m at 0.5 s, return after dwell_s",
@@ -112,10 +115,10 @@ def run_sweep_command(args):
     from servopneu_jax.sweep import sweep_summary
 
     figure = args.figure or default_figure_path(args.out)
-    result, kind, described = sweep_from_args(args)
+    result, kind, described, settings = sweep_from_args(args)
     if jax.process_index() != 0:
         return 0
-    write_rows(args, result, kind, described)
+    write_rows(args, result, kind, described, settings)
     if os.path.exists(checkpoint_path(args)):
         os.remove(checkpoint_path(args))  # the rows are written: nothing left to resume
     ess_heatmaps(figure, result.rows(), f"{kind} ({described}), {args.shape} moves, seed "
@@ -136,13 +139,13 @@ def run_evaluate_command(args):
     from servopneu_jax.cli.main import print_json
     from servopneu_jax.sweep import sweep_summary
 
-    result, kind, described = sweep_from_args(args)
+    result, kind, described, settings = sweep_from_args(args)
     if jax.process_index() != 0:
         return 0
     summary = {**sweep_summary(result), "controller": kind, "gains": described,
                "shape": args.shape, "seed": args.seed}
     if args.out:
-        write_rows(args, result, kind, described)
+        write_rows(args, result, kind, described, settings)
         summary["csv"] = args.out
     if args.json:
         print_json(summary)

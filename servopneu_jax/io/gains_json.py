@@ -27,6 +27,27 @@ def read_gains_json(path):
     return kind, gains_from_dict(kind, document["gains"], where=str(path)), document
 
 
+#: controller settings a gains file may record under "settings" (what it was tuned with)
+GAINS_FILE_SETTINGS = ("volume_scaling",)
+
+
+def gains_settings(document, kind, path):
+    """The controller settings a gains file records ({"volume_scaling": bool} or {}),
+    checked: an object of known settings, for a kind built on the two-valve controller."""
+    from servopneu_jax.control.presets import TWO_VALVE_KINDS
+
+    settings = document.get("settings", {})
+    if not isinstance(settings, dict) or any(
+            key not in GAINS_FILE_SETTINGS or not isinstance(value, bool)
+            for key, value in settings.items()):
+        raise InputError(f'{path}: "settings" must be an object of '
+                         f'{", ".join(GAINS_FILE_SETTINGS)} (true or false)')
+    if settings and kind not in TWO_VALVE_KINDS:
+        raise InputError(f'{path}: "settings" apply to the {", ".join(TWO_VALVE_KINDS)} '
+                         "controllers only")
+    return settings
+
+
 def write_gains_json(path, kind, gains, extra=None):
     """Write a gains file atomically; `extra` top-level keys are added (not overriding)."""
     document = {"controller": check_kind(kind), "gains": gains_to_dict(gains)}

@@ -7,7 +7,9 @@
                   the gradient loop, `loop.py`; "random-search": the (1 + population)
                   search of `random_search.py`, `steps` generations of step size `sigma`),
                   seed, steps, batch, learning_rate, warmup, clip, lane_clip,
-                  validate_every, patience, checkpoint_every, population, sigma
+                  validate_every, patience, checkpoint_every, population, sigma,
+                  volume_scaling (the two-valve kinds on the volume-scaled loop,
+                  `control/two_valve.py`; written into the gains file's "settings")
     [scenarios]   training distribution: masses = [lo, hi] kg, positions = [lo, hi] m,
                   amplitudes = [lo, hi] m (magnitude log-uniform, sign random),
                   step_fraction (share of step moves), dwell [s]
@@ -30,7 +32,7 @@ import os
 
 from servopneu_jax.control.decoupled import DESIGN_CONSTANTS
 from servopneu_jax.control.fine_positioning import FINE_DEFAULTS
-from servopneu_jax.control.presets import PRESETS, check_kind, gain_names
+from servopneu_jax.control.presets import PRESETS, TWO_VALVE_KINDS, check_kind, gain_names
 from servopneu_jax.io.errors import InputError
 from servopneu_jax.io.params_toml import read_toml_document
 
@@ -67,6 +69,7 @@ class TuneSection:
     method: str = "adam"
     population: int = 7
     sigma: float = 0.2
+    volume_scaling: bool = False
 
 
 @dataclasses.dataclass(frozen=True)
@@ -196,6 +199,9 @@ def check_config(config, path):
         _check(low <= value <= high, f"{path}: [tune] {name} = {value} must lie in {low}..{high}")
     for name in ("learning_rate", "clip", "lane_clip", "sigma"):
         _check(getattr(tune, name) > 0, f"{path}: [tune] {name} must be > 0")
+    _check(not tune.volume_scaling or kind in TWO_VALVE_KINDS,
+           f"{path}: [tune] volume_scaling applies to the {', '.join(TWO_VALVE_KINDS)} "
+           "controllers only")
     _check(tune.method in METHODS, f"{path}: [tune] method = {tune.method!r} must be one of "
                                    f"{', '.join(METHODS)}")
     plant = config.plant
@@ -242,6 +248,12 @@ def read_config(path):
                                      tune=dataclasses.replace(config.tune, start_gains=start))
     check_config(config, path)
     return config
+
+
+def controller_settings(config):
+    """The `build_controller` settings of a tuning ({"volume_scaling": True} or {}), which the
+    tuned gains file records under "settings" (`io.gains_json.gains_settings`)."""
+    return {"volume_scaling": True} if config.tune.volume_scaling else {}
 
 
 def tuned_names(config):

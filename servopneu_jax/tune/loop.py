@@ -40,7 +40,7 @@ from servopneu_jax.plant.params import thesis_params
 from servopneu_jax.progress import Progress
 from servopneu_jax.routes import ROUTE_LIMIT
 from servopneu_jax.sweep import evaluate_gains
-from servopneu_jax.tune.config import ValidationSection, tuned_names
+from servopneu_jax.tune.config import ValidationSection, controller_settings, tuned_names
 from servopneu_jax.tune.objective import gains_from_theta, make_batch_gradient, make_lane_loss
 
 
@@ -73,7 +73,13 @@ def validate(config, kind, gains, params):
     """Exact metrics of `gains` on the validation grid, per shape."""
     v = config.validation
     return evaluate_gains(kind, gains, params, v.masses, v.positions, v.amplitudes, v.shapes,
-                          config.scenarios.dwell, v.seed)
+                          config.scenarios.dwell, v.seed, **controller_settings(config))
+
+
+def settings_record(config):
+    """The gains file's "settings" entry of a tuning ({} when the controller has none)."""
+    settings = controller_settings(config)
+    return {"settings": settings} if settings else {}
 
 
 def config_hash(config, params=None):
@@ -154,7 +160,8 @@ def tune(config, out_path, checkpoint_path=None, params=None, progress=True, sto
     schedule = optax.warmup_cosine_decay_schedule(
         0.0, t.learning_rate, max(t.warmup, 1), max(t.steps, t.warmup + 1), 0.1 * t.learning_rate)
     optimiser = optax.chain(optax.clip_by_global_norm(t.clip), optax.adam(schedule))
-    lane_loss = make_lane_loss(kind, start, names, params, config.scenarios.dwell, o, t.seed)
+    lane_loss = make_lane_loss(kind, start, names, params, config.scenarios.dwell, o, t.seed,
+                               **controller_settings(config))
     batch = jax.jit(make_batch_gradient(lane_loss, o, t.lane_clip))
 
     if os.path.exists(checkpoint_path):
@@ -236,7 +243,8 @@ def tune(config, out_path, checkpoint_path=None, params=None, progress=True, sto
             "history": state["history"], "method": "adam", **(record or {}),
         },
     }
-    write_gains_json(out_path, kind, gains, {"tuning": document["tuning"]})
+    write_gains_json(out_path, kind, gains, {"tuning": document["tuning"],
+                                             **settings_record(config)})
     return document
 
 
@@ -262,5 +270,5 @@ def _tune_by_search(config, out_path, checkpoint_path, params, progress, stop_af
         "wall_s_this_run": report["wall_s"], "history": report["history"],
         "method": "random-search", "simulations": report["simulations"], **record,
     }
-    write_gains_json(out_path, kind, gains, {"tuning": tuning})
+    write_gains_json(out_path, kind, gains, {"tuning": tuning, **settings_record(config)})
     return {"controller": kind, "gains": gains_to_dict(gains), "tuning": tuning}

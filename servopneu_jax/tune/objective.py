@@ -89,13 +89,14 @@ def gains_from_theta(theta, names, start_gains):
 
 
 def make_lane_loss(kind, start_gains, names, params, dwell, objective, seed, model="full",
-                   sensors=Sensors()):
+                   sensors=Sensors(), **controller_settings):
     """lane_loss(theta, mass, x0, amplitude, is_step, index, ess_temperature) -> (L, terms).
 
     `params` a `PlantParams`, or a `plant.samples.PlantSamples`: scenario `index` (its global
     number in the run, `loop.sample_batch`) then runs on plant index mod count, so every batch
-    spreads over the plants (robust tuning, `tuning/from-trace/`)."""
-    controller = build_controller(kind)
+    spreads over the plants (robust tuning, `tuning/from-trace/`). `controller_settings` go
+    to `build_controller` (e.g. volume_scaling=True)."""
+    controller = build_controller(kind, **controller_settings)
     scurve = ScenarioProfile("scurve", period=dwell)
     unit_s, rate_s = (jnp.asarray(a) for a in scurve.unit())
     unit_step, _ = (jnp.asarray(a) for a in ScenarioProfile("step", period=dwell).unit())

@@ -27,7 +27,7 @@ import numpy as np
 from servopneu_jax.control.presets import gains_to_dict
 from servopneu_jax.plant.params import thesis_params
 from servopneu_jax.progress import Progress
-from servopneu_jax.tune.config import tuned_names
+from servopneu_jax.tune.config import controller_settings, tuned_names
 from servopneu_jax.tune.loop import (
     config_hash,
     load_checkpoint,
@@ -60,7 +60,8 @@ def random_search(config, simulations, population=7, sigma=0.2, params=None, pro
     kind, t, o = config.tune.controller, config.tune, config.objective
     names = tuned_names(config)
     start = start_gains(config)
-    lane_loss = make_lane_loss(kind, start, names, params, config.scenarios.dwell, o, t.seed)
+    lane_loss = make_lane_loss(kind, start, names, params, config.scenarios.dwell, o, t.seed,
+                               **controller_settings(config))
     per_lane = jax.vmap(lambda theta, *lane: lane_loss(theta, *lane)[0],
                         in_axes=(None, 0, 0, 0, 0, 0, None))
 
