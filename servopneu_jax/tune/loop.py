@@ -1,5 +1,7 @@
 """The tuning loop: optax Adam on log-gains, mini-batches resampled each step, exact
-validation on held-out scenarios, early stopping, checkpoints and resume.
+validation on held-out scenarios, early stopping, checkpoints and resume. (`tune` with
+`[tune] method = "random-search"` runs `random_search.py` instead and writes the same gains
+document.)
 
 - Parameterisation: gain = start * exp(theta) for each tuned gain (sign and positivity kept;
   steps are relative changes); the others stay at their start value.

@@ -73,7 +73,8 @@ def random_search(config, simulations, population=7, sigma=0.2, params=None, pro
 
     candidates = jax.jit(jax.vmap(objective, in_axes=(0, None, None, None, None, None, None)))
     generations = max(1, simulations // ((population + 1) * t.batch))
-    digest = config_hash(config, params) + f"/rs{simulations},{population},{sigma},{validate_every}"
+    digest = (config_hash(config, params)
+              + f"/rs{simulations},{population},{sigma},{validate_every}")
     if checkpoint_path is not None and os.path.exists(checkpoint_path):
         state = load_checkpoint(checkpoint_path, digest)
     else:

@@ -132,8 +132,13 @@ def main():
     parser.add_argument("--controller", default="two-valve",
                         help="the controller kind tuned (default two-valve; another kind's "
                              "tunings and results go to tuning/from-trace/KIND/)")
-    kind = parser.parse_args().controller
-    folder = HERE if kind == "two-valve" else HERE / kind
+    parser.add_argument("--volume-scaling", action="store_true",
+                        help="tune the controller on the volume-scaled loop ([tune] "
+                             "volume_scaling; results in tuning/from-trace/KIND-volume-scaled/)")
+    options = parser.parse_args()
+    kind = options.controller
+    name = kind + ("-volume-scaled" if options.volume_scaling else "")
+    folder = HERE if name == "two-valve" else HERE / name
     folder.mkdir(exist_ok=True)
     if not (HERE / "trace.csv").exists():
         make_trace()
@@ -145,7 +150,9 @@ def main():
                                HERE / "trace.csv", "--out", HERE / "fit_valve.json"),
     }
     fits = ["--plant", HERE / "fit_friction.json", "--plant", HERE / "fit_valve.json"]
-    base = re.sub(r'^controller = "[a-z-]+"', f'controller = "{kind}"',
+    base = re.sub(r'^controller = "[a-z-]+"',
+                  f'controller = "{kind}"' + ("\nvolume_scaling = true" if options.volume_scaling
+                                              else ""),
                   (HERE / "config.toml").read_text(), flags=re.M)
     config, nominal_config = folder / "config_robust.toml", folder / "config_nominal.toml"
     config.write_text(base)
@@ -164,7 +171,9 @@ def main():
         from servopneu_jax.control.presets import preset_gains
         from servopneu_jax.io.gains_json import write_gains_json
 
-        write_gains_json(thesis, kind, preset_gains(kind, "universal"))
+        write_gains_json(thesis, kind, preset_gains(kind, "universal"),
+                         {"settings": {"volume_scaling": True}} if options.volume_scaling
+                         else None)
     rows = {
         "from the 20-s trace (robust, 24 plants from the fits)":
             folder / "gains_from_trace.json",
@@ -188,8 +197,9 @@ def main():
     ratio = {shape: results[(labels[0], shape)]["max_ess_m"]
              / results[(labels[2], shape)]["max_ess_m"] for shape in SHAPES}
     text = "\n".join([
-        f"# From a 20-s trace to gains, {kind} controller: results", "",
-        f"Made by `python tuning/from-trace/study.py --controller {kind}` (see README.md). "
+        f"# From a 20-s trace to gains, {name} controller: results", "",
+        f"Made by `python tuning/from-trace/study.py --controller {kind}"
+        f"{' --volume-scaling' if options.volume_scaling else ''}` (see README.md). "
         "All rows are evaluated "
         "on the hidden true plant with `servopneu evaluate --params true_plant.toml` on the "
         "held-out grid (2-8 kg, the usable stroke, 1-150 mm moves both ways, dwell 1.5 s, "
