@@ -19,7 +19,8 @@ LABELS = {"classical": "classical PI-D", "two_valve": "two-valve",
           "state_feedback": "state feedback (beyond the thesis)",
           "scheduled": "payload-scheduled two-valve (beyond the thesis)",
           "decoupled": "decoupled force/level loops (beyond the thesis)",
-          "fine": "two-valve + fine positioning (beyond the thesis)"}
+          "fine": "two-valve + fine positioning (beyond the thesis)",
+          "volume_scaled": "volume-scaled two-valve (beyond the thesis)"}
 
 
 def _mm(value):

@@ -59,12 +59,12 @@ THESIS_RESULTS = {
 
 CONTROLLER_KEYS = {"classical": "classical", "two-valve": "two_valve",
                    "state-feedback": "state_feedback", "scheduled": "scheduled",
-                   "decoupled": "decoupled", "fine": "fine"}
+                   "decoupled": "decoupled", "fine": "fine", "volume-scaled": "volume_scaled"}
 #: The presets of the columns beyond the thesis (the same in every test): the LQR design, the
 #: payload schedule, the decoupler's design, the thesis's universal gains finished by fine
-#: positioning.
+#: positioning; the volume-scaled loop takes each test's thesis preset, as the two-valve one.
 BEYOND_THESIS_PRESETS = {"state-feedback": "lqr", "scheduled": "payload", "decoupled": "design",
-                         "fine": "universal"}
+                         "fine": "universal", "volume-scaled": "universal"}
 
 
 def _stack(trees):
@@ -128,7 +128,8 @@ def reproduce_chapter4(params, seed=0, model="full", tests=None, kinds=tuple(CON
             progress(done, kind)
         lanes = []
         for test in tests:
-            preset = test.preset if kind == "two-valve" else BEYOND_THESIS_PRESETS.get(kind)
+            preset = (test.preset if kind in ("two-valve", "volume-scaled")
+                      else BEYOND_THESIS_PRESETS.get(kind))
             lanes.append((test.route.sampled(), test.mass, preset_gains(kind, preset)))
         for test, outcome in zip(tests, run_batch(kind, params, lanes, seed, model)):
             runs[test.name][CONTROLLER_KEYS[kind]] = outcome

@@ -89,7 +89,7 @@ def test_reproduce_writes_report_metrics_and_figures(reproduction):
     assert tuple(printed) == TESTS
     for test in TESTS:
         assert set(printed[test]) == {"classical", "two_valve", "state_feedback", "scheduled",
-                                      "decoupled", "fine"}
+                                      "decoupled", "fine", "volume_scaled"}
         for summary in printed[test].values():
             assert {"max_ess_m", "max_overshoot_pct", "avg_overshoot_pct", "unstable"} <= set(summary)
             assert isinstance(summary["unstable"], bool)
