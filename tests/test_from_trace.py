@@ -157,10 +157,13 @@ def test_tune_and_evaluate_from_a_fit_on_the_command_line(tmp_path, run_cli):
     write_params_toml(true_plant, values_from_params(thesis_params(alpha0=24.0)))
     grid = ["--masses", "4", "--positions", "0", "--amplitudes", "0.01", "--dwell", "0.8",
             "--json"]
-    for plant_option in (["--params", str(true_plant)], ["--plant", str(fit)]):
+    for plant_option, plant, fits in ((["--params", str(true_plant)], str(true_plant), []),
+                                      (["--plant", str(fit)], "thesis", [str(fit)])):
         status, printed, err = run_cli("evaluate", "--gains", str(out), *grid, *plant_option)
         assert status == 0, err
-        assert json.loads(printed)["scenarios"] == 1
+        summary = json.loads(printed)
+        assert summary["scenarios"] == 1 and summary["plant"] == plant
+        assert summary["fits"] == fits and summary["volume_scaling"] is False
     status, _, err = run_cli("evaluate", "--gains", str(out), *grid, "--plant-samples", "2")
     assert status == 2 and "--plant-samples needs --plant" in err
 

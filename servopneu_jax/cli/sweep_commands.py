@@ -143,7 +143,9 @@ def run_evaluate_command(args):
     if jax.process_index() != 0:
         return 0
     summary = {**sweep_summary(result), "controller": kind, "gains": described,
-               "shape": args.shape, "seed": args.seed}
+               "volume_scaling": settings.get("volume_scaling", kind == "volume-scaled"),
+               "plant": args.params or "thesis", "fits": args.plant or [],
+               "plant_samples": args.plant_samples, "shape": args.shape, "seed": args.seed}
     if args.out:
         write_rows(args, result, kind, described, settings)
         summary["csv"] = args.out
