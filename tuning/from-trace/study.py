@@ -154,9 +154,14 @@ def main():
                   f'controller = "{kind}"' + ("\nvolume_scaling = true" if options.volume_scaling
                                               else ""),
                   (HERE / "config.toml").read_text(), flags=re.M)
+    header = (f"# Written by tuning/from-trace/study.py --controller {kind}"
+              f"{' --volume-scaling' if options.volume_scaling else ''} from config.toml"
+              " (its comments below).\n")
     config, nominal_config = folder / "config_robust.toml", folder / "config_nominal.toml"
-    config.write_text(base)
-    nominal_config.write_text(re.sub(r"^samples = \d+", "samples = 1", base, flags=re.M))
+    config.write_text(header + base)
+    nominal_config.write_text(header + re.sub(r"^samples = \d+.*$",
+                                              "samples = 1              # the fitted plant alone",
+                                              base, flags=re.M))
     timings["tune from the trace"] = step(
         folder, "gains_from_trace.json", "tune", "--config", config, *fits, "--out",
         folder / "gains_from_trace.json")
