@@ -51,7 +51,15 @@ class MetricSettings:
 
 
 def find_moves(x_ref, tolerance=1e-12):
-    """List of (start, end, next_start) sample indices of the moves in x_ref."""
+    """List of (start, end, next_start) sample indices of the moves in x_ref [m], shape (N,)
+    (module docstring: a move runs from the first changing sample to the last; its window
+    to the next move's start or the end).
+
+    Example (a ramp up over samples 2-3, a step back at sample 6):
+
+    >>> find_moves([0.0, 0.0, 0.01, 0.02, 0.02, 0.02, 0.0, 0.0])
+    [(2, 3, 6), (6, 6, 8)]
+    """
     x_ref = np.asarray(x_ref)
     changing = np.abs(np.diff(x_ref)) > tolerance  # changing[k]: x_ref[k+1] != x_ref[k]
     moves, k, n = [], 0, len(x_ref)

@@ -129,8 +129,16 @@ def check_inside_stroke(x, limit=ROUTE_LIMIT):
 
 def route_from_targets(targets_m, x0=0.0, period=2.0, lead=0.5, shape="scurve", name="route",
                        tail=None):
-    """Moves `period` [s] apart, the first at `lead` [s]; the run ends `tail` (= period) after
-    the last move starts."""
+    """A `Route` from rest at `x0` [m] through `targets_m` [m]: moves `period` [s] apart, the
+    first at `lead` [s], each a 0.6-s minimum-jerk S-curve or a step (`shape`); the run ends
+    `tail` (= period) after the last move starts.
+
+    Example (out 20 mm and back, sampled at 1 kHz):
+
+    >>> route = route_from_targets([0.02, 0.0], period=1.0).sampled()
+    >>> len(route.x_ref), float(max(route.x_ref)), float(route.x_ref[-1])
+    (2500, 0.02, 0.0)
+    """
     times = tuple(lead + period * i for i in range(len(targets_m)))
     tail = period if tail is None else tail
     return Route(x0=x0, times=times, targets=tuple(targets_m), shape=shape,

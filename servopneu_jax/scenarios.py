@@ -29,7 +29,14 @@ MAX_SCENARIOS = 10_000_000
 
 
 def parse_values(text, name):
-    """Parse `a,b,c` or `start:stop:count` (inclusive, evenly spaced) into a float array."""
+    """Parse `a,b,c` or `start:stop:count` (inclusive, evenly spaced) into a float array;
+    `name` names the option in the InputError of a malformed list.
+
+    Example:
+
+    >>> parse_values("2:8:4", "masses"), parse_values("0.01,-0.02", "amplitudes")
+    (array([2., 4., 6., 8.]), array([ 0.01, -0.02]))
+    """
     text = str(text).strip()
     if not text:
         raise InputError(f"--{name} is empty")

@@ -15,7 +15,9 @@ FRONT_DOOR = ("plant.params.thesis_params", "plant.params.with_mass",
               "plant.equilibrium.rest_state", "plant.equilibrium.linearise",
               "sim.open_loop.simulate_open_loop", "sim.closed_loop.simulate_closed_loop",
               "control.presets.preset_gains", "control.presets.build_controller",
-              "scenarios.scenario_grid", "identify.fitted_plant.sample_plants")
+              "scenarios.scenario_grid", "identify.fitted_plant.sample_plants",
+              "metrics.find_moves", "scenarios.parse_values", "plant.geometry.chamber_volumes",
+              "routes.route_from_targets")
 
 
 def _public_names_without_docstring():

@@ -10,7 +10,16 @@ import jax.numpy as jnp
 
 
 def chamber_volumes(x, geometry):
-    """Chamber volumes (V_A, V_B) in m^3 at piston position x [m] (eqs 2.70-2.71 for any x)."""
+    """Chamber volumes (V_A, V_B) in m^3 at piston position x [m] (eqs 2.70-2.71 for any x).
+
+    Example (mid-stroke, and 5 mm from the A-side end: chamber A is mostly dead volume):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> [round(1e6 * float(v), 1) for v in chamber_volumes(0.0, thesis_params().geometry)]
+    [212.4, 189.7]
+    >>> [round(1e6 * float(v), 1) for v in chamber_volumes(-0.195, thesis_params().geometry)]
+    [55.5, 324.5]
+    """
     half = 0.5 * geometry.l
     return (
         geometry.V_d + geometry.A_A * (half + x),
