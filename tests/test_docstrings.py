@@ -17,7 +17,8 @@ FRONT_DOOR = ("plant.params.thesis_params", "plant.params.with_mass",
               "control.presets.preset_gains", "control.presets.build_controller",
               "scenarios.scenario_grid", "identify.fitted_plant.sample_plants",
               "metrics.find_moves", "scenarios.parse_values", "plant.geometry.chamber_volumes",
-              "routes.route_from_targets")
+              "routes.route_from_targets", "control.presets.gain_names",
+              "plant.params.values_from_params")
 
 
 def _public_names_without_docstring():

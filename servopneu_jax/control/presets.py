@@ -100,7 +100,14 @@ def check_kind(kind):
 
 
 def gain_names(kind):
-    """The gain names of a controller kind, in their table order."""
+    """The gain names of a controller kind, in their table order (Tables 3.1-3.3; the
+    fields of its gains module, which a gains file must name exactly).
+
+    Example:
+
+    >>> gain_names("two-valve")
+    ('K_P', 'Ti_P', 'K_v', 'K_pa', 'Ta_P', 'freeze', 'K_pos', 'K_vel', 'K_d', 'K_ep')
+    """
     return tuple(field.name for field in dataclasses.fields(GAIN_CLASSES[check_kind(kind)]))
 
 

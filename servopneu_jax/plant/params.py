@@ -280,7 +280,15 @@ def params_from_values(values: dict[str, float], friction_model: str = "lugre") 
 
 
 def values_from_params(params: PlantParams) -> dict[str, float]:
-    """Inverse of `params_from_values`: the key -> float mapping of a (scalar) `PlantParams`."""
+    """Inverse of `params_from_values`: the key -> float mapping of a (scalar) `PlantParams`
+    (SI, the keys of `PARAMETER_SPECS`, as `servopneu params` writes them).
+
+    Example:
+
+    >>> values = values_from_params(thesis_params())
+    >>> values["alpha0"], values["m"], len(values)
+    (19.985, 4.0, 42)
+    """
     values = {}
     for spec in PARAMETER_SPECS:
         node = params
