@@ -75,7 +75,18 @@ def two_valve_settings(kind, strategy=2, volume_scaling=False):
             raise InputError(f"--strategy and --volume-scaling apply to the "
                              f"{', '.join(TWO_VALVE_KINDS)} controllers only")
         return {}
-    return {"strategy": strategy, **({"volume_scaling": True} if volume_scaling else {})}
+    return {"strategy": strategy,
+            **({"volume_scaling": True} if volume_scaling or kind == "volume-scaled" else {})}
+
+
+def controller_from_args(args):
+    """(kind, gains, description, `build_controller` settings) of --controller / --preset /
+    --gains / --strategy / --volume-scaling, the gains file's recorded settings included."""
+    kind, gains, described, recorded = choose_controller(args.controller, args.preset,
+                                                         args.gains)
+    settings = two_valve_settings(kind, args.strategy,
+                                  args.volume_scaling or recorded.get("volume_scaling", False))
+    return kind, gains, described, settings
 
 
 def closed_loop(params, kind, gains, route, seed, model="full", substeps=10, settings=None,
@@ -124,10 +135,7 @@ def run_closed_loop_simulation(args, params):
     metrics."""
     if not 1 <= args.substeps <= 1000:
         raise InputError(f"--substeps must lie in 1..1000, got {args.substeps}")
-    kind, gains, described, recorded = choose_controller(args.controller, args.preset,
-                                                         args.gains)
-    settings = two_valve_settings(kind, args.strategy,
-                                  args.volume_scaling or recorded.get("volume_scaling", False))
+    kind, gains, described, settings = controller_from_args(args)
     route = fit_duration(load_route(args.route, args.shape, args.seed), args.duration)
     if len(route.x_ref) < 2:
         raise InputError("the route is shorter than two samples")
@@ -136,7 +144,7 @@ def run_closed_loop_simulation(args, params):
     moves, summary = result_metrics(result)
     write_closed_loop_csv(args.out, result, {
         "controller": kind, "gains": described,
-        "volume_scaling": settings.get("volume_scaling", kind == "volume-scaled"),
+        "volume_scaling": settings.get("volume_scaling", False),
         "route": route.name, "mass_kg": float(params.m),
         "seed": args.seed, "model": args.model, "substeps": args.substeps,
     })

@@ -51,7 +51,7 @@ def plant_from_args(args, samples=1, seed=0, unidentified_range=3.0):
     parameters of every --plant file on top; with `samples` > 1 a `PlantSamples` of plants
     drawn from the fits (`identify.fitted_plant`). Returns (plant, a record of what it is for
     the output files, or None without --plant)."""
-    from servopneu_jax.identify.fitted_plant import fitted_plant, read_fit, sample_plants
+    from servopneu_jax.identify.fitted_plant import read_fit, sample_plants
 
     base = _params(args)
     if not getattr(args, "plant", None):
@@ -63,7 +63,7 @@ def plant_from_args(args, samples=1, seed=0, unidentified_range=3.0):
               "unidentified_range": float(unidentified_range)}
     plants, record["plants"] = sample_plants(documents, base, samples, seed,
                                              unidentified_range)
-    return (fitted_plant(documents, base) if samples == 1 else plants), record
+    return (plants.nominal() if samples == 1 else plants), record
 
 
 def run_params(args):

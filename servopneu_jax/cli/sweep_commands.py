@@ -43,7 +43,7 @@ def default_figure_path(out):
 def sweep_from_args(args):
     """Validate, start jax.distributed if asked, and run the sweep; returns (SweepResult,
     controller kind, a description of its gains, the controller settings)."""
-    from servopneu_jax.cli.closed_loop_commands import choose_controller, two_valve_settings
+    from servopneu_jax.cli.closed_loop_commands import controller_from_args
 
     grid = grid_from_args(args)
     if not 1 <= args.chunk <= 1_000_000:
@@ -60,10 +60,7 @@ def sweep_from_args(args):
     if not 1 <= args.plant_samples <= 4096:
         raise InputError(f"--plant-samples must lie in 1..4096, got {args.plant_samples}")
     params, _ = plant_from_args(args, args.plant_samples, 0, args.unidentified_range)
-    kind, gains, described, recorded = choose_controller(args.controller, args.preset,
-                                                         args.gains)
-    settings = two_valve_settings(kind, args.strategy,
-                                  args.volume_scaling or recorded.get("volume_scaling", False))
+    kind, gains, described, settings = controller_from_args(args)
     result = run_sweep(grid, kind, gains, params, seed=args.seed, lanes_per_device=args.chunk,
                        progress=not args.json, checkpoint=checkpoint_path(args), model=args.model,
                        sensors=Sensors(ideal=args.ideal_sensors),
@@ -84,7 +81,7 @@ def write_rows(args, result, kind, described, settings):
 
     write_trace_csv(args.out, result.rows(), metadata={
         "controller": kind, "gains": described, "strategy": args.strategy,
-        "volume_scaling": settings.get("volume_scaling", kind == "volume-scaled"),
+        "volume_scaling": settings.get("volume_scaling", False),
         "seed": args.seed, "shape": args.shape,
         "dwell_s": args.dwell, "model": args.model, "substeps": args.substeps,
         "ideal_sensors": args.ideal_sensors, "dtype": current_precision(),
@@ -143,7 +140,7 @@ def run_evaluate_command(args):
     if jax.process_index() != 0:
         return 0
     summary = {**sweep_summary(result), "controller": kind, "gains": described,
-               "volume_scaling": settings.get("volume_scaling", kind == "volume-scaled"),
+               "volume_scaling": settings.get("volume_scaling", False),
                "plant": args.params or "thesis", "fits": args.plant or [],
                "plant_samples": args.plant_samples, "shape": args.shape, "seed": args.seed}
     if args.out:

@@ -4,6 +4,8 @@ Never the true plant state: the closed loop (`sim/closed_loop.py`) builds this f
 encoder, the filtered pressure channels and the Kalman filter.
 """
 
+from typing import NamedTuple
+
 import equinox as eqx
 import jax.numpy as jnp
 
@@ -13,10 +15,20 @@ from servopneu_jax.plant.params import THESIS_VALUES
 #: the atmospheric pressure [Pa].
 CYLINDER = (THESIS_VALUES["A_A"], THESIS_VALUES["A_B"], THESIS_VALUES["A_h"],
             THESIS_VALUES["p_atm"])
-#: (A_A [m^2], A_B [m^2], stroke l [m], dead volume V_d [m^3]) of the thesis's cylinder: the
-#: chamber volumes V_A = V_d + A_A (l/2 + x), V_B = V_d + A_B (l/2 - x) a controller knows
-CHAMBER_GEOMETRY = (THESIS_VALUES["A_A"], THESIS_VALUES["A_B"], THESIS_VALUES["l"],
-                    THESIS_VALUES["V_d"])
+class ChamberGeometry(NamedTuple):
+    """What a controller knows of the chambers (Table 2.2, section 2.1): areas `A_A`, `A_B`
+    [m^2], stroke `l` [m], dead volume `V_d` [m^3]; `plant.geometry.chamber_volumes` takes
+    it as it takes the plant's `Geometry`."""
+
+    A_A: float
+    A_B: float
+    l: float
+    V_d: float
+
+
+#: the thesis's cylinder
+CHAMBER_GEOMETRY = ChamberGeometry(THESIS_VALUES["A_A"], THESIS_VALUES["A_B"],
+                                   THESIS_VALUES["l"], THESIS_VALUES["V_d"])
 
 
 class Observation(eqx.Module):

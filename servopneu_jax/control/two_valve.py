@@ -55,6 +55,7 @@ import equinox as eqx
 import jax.numpy as jnp
 
 from servopneu_jax.control.observation import CHAMBER_GEOMETRY, saturate
+from servopneu_jax.plant.geometry import chamber_volumes
 
 BAR = 1e5
 
@@ -97,7 +98,7 @@ class TwoValveController(eqx.Module):
     backward one (Table 2.5); static: `strategy` 1 or 2, `feedforward` "route" or
     "position_loop", `bumpless` (eq 3.18 on or off), `sample_time` [s], `volume_scaling`
     (the loop gains held at their mid-stroke values, module docstring) and the
-    `chamber_geometry` (A_A [m^2], A_B [m^2], l [m], V_d [m^3]) it uses.
+    `chamber_geometry` (`observation.ChamberGeometry`) it uses.
     """
 
     p_ref: jnp.ndarray = 3.0 * BAR
@@ -158,9 +159,9 @@ class TwoValveController(eqx.Module):
         (1, 1): the factors on the valve-command deviations of chamber A's and B's valve."""
         if not self.volume_scaling:
             return 1.0, 1.0
-        A_A, A_B, l, V_d = self.chamber_geometry
-        return ((V_d + A_A * (0.5 * l + x)) / (V_d + A_A * 0.5 * l),
-                (V_d + A_B * (0.5 * l - x)) / (V_d + A_B * 0.5 * l))
+        (V_A, V_B), (V_A0, V_B0) = (chamber_volumes(position, self.chamber_geometry)
+                                    for position in (x, 0.0))
+        return V_A / V_A0, V_B / V_B0
 
     def _integrate(self, gains, integral, u, u_sat, p_aux, e_x, scale):
         rate = scale * gains.K_P * (self.p_ref - p_aux) / gains.Ti_P + (u_sat - u) / gains.Ta_P

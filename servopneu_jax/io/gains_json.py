@@ -5,7 +5,12 @@
 Other top-level keys (e.g. the tuning configuration and seed) are kept but not used here.
 """
 
-from servopneu_jax.control.presets import check_kind, gains_from_dict, gains_to_dict
+from servopneu_jax.control.presets import (
+    TWO_VALVE_KINDS,
+    check_kind,
+    gains_from_dict,
+    gains_to_dict,
+)
 from servopneu_jax.io.errors import InputError
 from servopneu_jax.io.json_file import read_json_object, write_json
 
@@ -34,8 +39,6 @@ GAINS_FILE_SETTINGS = ("volume_scaling",)
 def gains_settings(document, kind, path):
     """The controller settings a gains file records ({"volume_scaling": bool} or {}),
     checked: an object of known settings, for a kind built on the two-valve controller."""
-    from servopneu_jax.control.presets import TWO_VALVE_KINDS
-
     settings = document.get("settings", {})
     if not isinstance(settings, dict) or any(
             key not in GAINS_FILE_SETTINGS or not isinstance(value, bool)

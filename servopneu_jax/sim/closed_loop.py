@@ -120,7 +120,8 @@ def simulate_closed_loop(
     x_ref_prev = jnp.concatenate([x_ref[:1], x_ref[:-1]])
     samples = (x_ref, v_ref, x_ref_prev, F_ext)
 
-    def emit(acc, k, state, new_state, x_read, p_read, estimate, u_A, u_B, control_state):
+    def emit(acc, k, x_ref_k, state, new_state, x_read, p_read, estimate, u_A, u_B,
+             control_state):
         return acc, (new_state, x_read, p_read, estimate.mean, u_A, u_B, control_state)
 
     failed_at, _, out = _scan_loop(model, params, controller, gains, samples, x_ref.shape[0],
@@ -166,8 +167,8 @@ def closed_loop_summary(
         return (x_ref_k, amplitude * unit_rate[k],
                 x0 + amplitude * unit[jnp.maximum(k - 1, 0)], jnp.zeros_like(x_ref_k))
 
-    def accumulate(acc, k, state, new_state, x_read, p_read, estimate, u_A, u_B, control_state):
-        x_ref_k = x0 + amplitude * unit[k]
+    def accumulate(acc, k, x_ref_k, state, new_state, x_read, p_read, estimate, u_A, u_B,
+                   control_state):
         return running.update(acc, k, new_state.x, state.x, x_ref_k, jnp.stack([u_A, u_B])), None
 
     initial_state = initial_rest_state(params, controller, x0 + amplitude * unit[0])
@@ -184,8 +185,8 @@ def _scan_loop(model, params, controller, gains, samples, length, sample_inputs,
     k-1, external force); k is carried, so nothing of length N need exist). The noise
     key of sample k is fold_in(key, k), which equals jax.random.split(key, N)[k] under JAX's
     default partitionable threefry (tests/test_closed_loop.py checks it). At each sample
-    `record(acc, k, state, new_state, x_read, p_read, estimate, u_A, u_B, control_state)`
-    returns (acc, what the scan emits) (`state` the plant before the sample's hold,
+    `record(acc, k, x_ref, state, new_state, x_read, p_read, estimate, u_A, u_B,
+    control_state)` returns (acc, what the scan emits) (`state` the plant before the sample's hold,
     `new_state` after it, kept finite). Returns (nonfinite_sample, final acc, emitted)."""
     T = integrator.sample_time
 
@@ -198,7 +199,7 @@ def _scan_loop(model, params, controller, gains, samples, length, sample_inputs,
             (xr, vr, xr_prev), jax.random.fold_in(key, k), T)
         new_state = integrator.step(model, state, u_A, u_B, force, params)
         new_state, failed_at = keep_last_finite(new_state, state, failed_at, k + 1)
-        acc, out = record(acc, k, state, new_state, x_read, p_read, estimate, u_A, u_B,
+        acc, out = record(acc, k, xr, state, new_state, x_read, p_read, estimate, u_A, u_B,
                           control_state)
         return (new_state, filtered, estimate, control_state, failed_at, k + 1, acc), out
 
