@@ -14,6 +14,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from servopneu_jax.control.presets import build_controller, preset_gains
+from servopneu_jax.io.errors import InputError
 from servopneu_jax.metrics import result_metrics
 from servopneu_jax.plant.models import get_model
 from servopneu_jax.plant.params import with_mass
@@ -65,6 +66,25 @@ CONTROLLER_KEYS = {"classical": "classical", "two-valve": "two_valve",
 #: positioning; the volume-scaled loop takes each test's thesis preset, as the two-valve one.
 BEYOND_THESIS_PRESETS = {"state-feedback": "lqr", "scheduled": "payload", "decoupled": "design",
                          "fine": "universal", "volume-scaled": "universal"}
+
+
+def beyond_thesis_kinds(text):
+    """The kinds of `reproduce --beyond TEXT`: 'all', 'none' or a comma-separated subset of
+    BEYOND_THESIS_PRESETS, in the order given; anything else is an `InputError`.
+
+    >>> beyond_thesis_kinds("fine, volume-scaled"), beyond_thesis_kinds("none")
+    (('fine', 'volume-scaled'), ())
+    """
+    if text.strip() == "all":
+        return tuple(BEYOND_THESIS_PRESETS)
+    if text.strip() == "none":
+        return ()
+    kinds = tuple(name.strip() for name in text.split(","))
+    unknown = [name for name in kinds if name not in BEYOND_THESIS_PRESETS]
+    if unknown or len(set(kinds)) != len(kinds):
+        raise InputError(f"--beyond takes 'all', 'none' or distinct names among "
+                         f"{', '.join(BEYOND_THESIS_PRESETS)}; got {text!r}")
+    return kinds
 
 
 def _stack(trees):

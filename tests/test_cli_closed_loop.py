@@ -5,9 +5,10 @@ import json
 import pytest
 
 from servopneu_jax.cli.main import main
-from servopneu_jax.control.presets import gains_to_dict, preset_gains
+from servopneu_jax.control.presets import PRESETS, gains_to_dict, preset_gains
 from servopneu_jax.io.gains_json import write_gains_json
 from servopneu_jax.io.trace_csv import read_trace_csv
+from servopneu_jax.reproduce import BEYOND_THESIS_PRESETS, CONTROLLER_KEYS, beyond_thesis_kinds
 
 TESTS = ("step_4kg", "scurve_2kg", "scurve_4kg", "scurve_6kg", "scurve_8kg", "sweep_4kg",
          "sweep_4kg_specific")
@@ -79,8 +80,26 @@ def reproduction(tmp_path_factory):
 
     buffer = io.StringIO()
     with contextlib.redirect_stdout(buffer):
-        status = main(["reproduce", "--out", str(out), "--json", "--draws", "2"])
+        # one column beyond the thesis: the others run the same loop (each kind's preset is
+        # checked below; every kind has its own closed-loop test)
+        status = main(["reproduce", "--out", str(out), "--json", "--draws", "2",
+                       "--beyond", "fine"])
     return status, json.loads(buffer.getvalue()), out
+
+
+def test_every_column_beyond_the_thesis_has_its_preset():
+    for kind, preset in BEYOND_THESIS_PRESETS.items():
+        assert preset in PRESETS[kind], kind
+    assert beyond_thesis_kinds("all") == tuple(BEYOND_THESIS_PRESETS)
+    assert set(CONTROLLER_KEYS) == {"classical", "two-valve", *BEYOND_THESIS_PRESETS}
+
+
+@pytest.mark.parametrize("beyond", ["lqr", "fine,fine", ""])
+def test_reproduce_refuses_unknown_columns_before_running(tmp_path, run_cli, beyond):
+    out = tmp_path / "report"
+    status, _, err = run_cli("reproduce", "--out", str(out), "--beyond", beyond)
+    assert status == 2 and "--beyond takes" in err, err
+    assert "Traceback" not in err and not out.exists()
 
 
 def test_reproduce_writes_report_metrics_and_figures(reproduction):
@@ -88,8 +107,7 @@ def test_reproduce_writes_report_metrics_and_figures(reproduction):
     assert status == 0
     assert tuple(printed) == TESTS
     for test in TESTS:
-        assert set(printed[test]) == {"classical", "two_valve", "state_feedback", "scheduled",
-                                      "decoupled", "fine", "volume_scaled"}
+        assert set(printed[test]) == {"classical", "two_valve", "fine"}
         for summary in printed[test].values():
             assert {"max_ess_m", "max_overshoot_pct", "avg_overshoot_pct", "unstable"} <= set(summary)
             assert isinstance(summary["unstable"], bool)

@@ -162,7 +162,7 @@ def run_reproduce(args, params):
     from servopneu_jax.progress import Progress
     from servopneu_jax.report import diagnosis_findings, diagnosis_section, write_reproduction
     from servopneu_jax.reproduce import (
-        CONTROLLER_KEYS,
+        beyond_thesis_kinds,
         diagnosis_studies,
         noise_draws,
         reproduce_chapter4,
@@ -172,17 +172,19 @@ def run_reproduce(args, params):
         raise InputError(f"--out {args.out} exists and is not a directory")
     if not 1 <= args.draws <= 20:
         raise InputError(f"--draws must lie in 1..20, got {args.draws}")
-    bar = Progress(len(CONTROLLER_KEYS) + 2, "reproduce", unit="stages", enabled=not args.json)
+    kinds = ("classical", "two-valve", *beyond_thesis_kinds(args.beyond))
+    bar = Progress(len(kinds) + 2, "reproduce", unit="stages", enabled=not args.json)
 
     def report(done, kind):
         bar.update(done, f"chapter 4 tests, {kind} controller")
 
-    runs = reproduce_chapter4(params, seed=args.seed, model=args.model, progress=report)
-    bar.update(len(CONTROLLER_KEYS), "two-valve controller under further noise draws")
+    runs = reproduce_chapter4(params, seed=args.seed, model=args.model, kinds=kinds,
+                              progress=report)
+    bar.update(len(kinds), "two-valve controller under further noise draws")
     draws = noise_draws(params, seed=args.seed, model=args.model, draws=args.draws)
-    bar.update(len(CONTROLLER_KEYS) + 1, "diagnosis studies")
+    bar.update(len(kinds) + 1, "diagnosis studies")
     studies = diagnosis_studies(params, seed=args.seed, model=args.model)
-    bar.update(len(CONTROLLER_KEYS) + 2, "done")
+    bar.update(len(kinds) + 2, "done")
     os.makedirs(args.out, exist_ok=True)
     notes = "\n".join([diagnosis_section(studies, args.out), "Measured:", "",
                         diagnosis_findings(studies), "", DIAGNOSIS_READING])

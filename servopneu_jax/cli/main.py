@@ -148,6 +148,11 @@ def build_parser():
     reproduce.add_argument("--draws", type=int, default=3, metavar="N",
                            help="noise draws of the two-valve step and S-curve tests, for their "
                                 "spread (1: the main run only; default 3)")
+    reproduce.add_argument("--beyond", default="all", metavar="KINDS",
+                           help="the columns beyond the thesis: 'all' (default), 'none' or a "
+                                "comma-separated list of state-feedback, scheduled, decoupled, "
+                                "fine, volume-scaled (the thesis's classical and two-valve "
+                                "columns are always run)")
     reproduce.add_argument("--model", choices=("full", "reduced"), default="full")
     _add_params(reproduce)
 
