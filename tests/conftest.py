@@ -1,5 +1,8 @@
 """Shared fixtures: float64, the thesis plant, and compiled simulators reused across tests."""
 
+import os
+import pathlib
+
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -10,6 +13,17 @@ from servopneu_jax.cli.main import main
 from servopneu_jax.plant.models import FullModel, ReducedModel
 from servopneu_jax.plant.params import thesis_params
 from servopneu_jax.sim.open_loop import simulate_open_loop
+
+# JAX's persistent compilation cache, shared by the xdist workers and by the processes the tests
+# start (the environment variable: killed CLI runs, notebook kernels): a computation compiled
+# twice (the same HLO: a resumed tuning, the same sweep from two tests) is compiled once. It
+# changes no result (the same executable is loaded), it only saves time (the suite: 13 min ->
+# 9 min from an empty cache). SERVOPNEU_TEST_JAX_CACHE moves it, "off" disables it.
+_CACHE = os.environ.get("SERVOPNEU_TEST_JAX_CACHE",
+                        str(pathlib.Path(__file__).resolve().parents[1] / ".jax_cache"))
+if _CACHE != "off":
+    os.environ["JAX_COMPILATION_CACHE_DIR"] = _CACHE
+    jax.config.update("jax_compilation_cache_dir", _CACHE)
 
 
 @pytest.fixture(scope="session")
