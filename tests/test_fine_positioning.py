@@ -1,6 +1,8 @@
 """Fine positioning at standstill (control/fine_positioning.py): the mode sequence by hand, and
 what it does to the steady-state error in the closed loop."""
 
+import dataclasses
+
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -57,9 +59,52 @@ def test_mode_sequence_by_hand():
     assert int(state.mode) == MOVE
 
 
+def test_a_push_after_the_first_starts_from_the_preloaded_breakaway_force():
+    """The first push ramps from F_0; the force target at its brake is the breakaway force B;
+    the next push (after the hold) starts at F_0 + d preload B, d its direction."""
+    controller = build_controller("fine")
+    gains = preset_gains("fine")
+    A_A, A_B, A_h, p_atm = controller.cylinder
+    p_A_held = (float(gains.hold_force) + p_atm * A_h + 3e5 * A_B) / A_A
+    state = controller.init()
+    state, _ = controller.step(gains, state, _obs(0.0, 0.01, v_hat=0.1, moving=True))
+    for _ in range(3):  # enter, push and ramp for three samples
+        state, _ = controller.step(gains, state, _obs(0.0095, 0.01, p_A=p_A_held))
+    assert int(state.mode) == PUSH and float(state.breakaway) == 0.0
+    breakaway = float(state.force_target)
+    state, _ = controller.step(gains, state, _obs(0.0095 + 2 * gains.detect, 0.01, v_hat=0.25))
+    assert int(state.mode) == BRAKE and float(state.breakaway) == pytest.approx(breakaway)
+    state, _ = controller.step(gains, state, _obs(0.0101, 0.01, p_A=p_A_held))
+    assert int(state.mode) == HOLD  # stopped 0.1 mm past the target: push back
+    state, _ = controller.step(gains, state, _obs(0.0101, 0.01, p_A=p_A_held))
+    assert int(state.mode) == PUSH and float(state.sense) == -1.0
+    expected = float(gains.hold_force) - float(gains.preload) * breakaway - float(gains.ramp) * 1e-3
+    assert float(state.force_target) == pytest.approx(expected)
+
+
+@pytest.mark.parametrize("force_scaling", [0.0, 0.5, 1.0])
+def test_force_loop_deviations_scale_with_the_chamber_volumes(force_scaling):
+    """On the volume-scaled loop the push's command deviations are multiplied by
+    1 + force_scaling (V(x) / V(0) - 1), each valve by its chamber's factor."""
+    controller = build_controller("fine", volume_scaling=True)
+    gains = dataclasses.replace(preset_gains("fine"), force_scaling=jnp.asarray(force_scaling))
+    x = -0.15
+    state = controller.init()
+    state, _ = controller.step(gains, state, _obs(x, x + 0.01, v_hat=0.1, moving=True))
+    state, (u_A, u_B) = controller.step(gains, state, _obs(x, x + 5e-4))
+    assert int(state.mode) == PUSH
+    A_A, A_B, A_h, p_atm = controller.cylinder
+    du = float(gains.force_gain) * (float(state.force_target) - (3e5 * (A_A - A_B) - p_atm * A_h))
+    factor_A, factor_B = (float(f) for f in controller.two_valve.volume_factors(x))
+    assert factor_A < 0.5 < 1.0 < factor_B  # chamber A nearly at its dead volume
+    assert float(u_A) == pytest.approx(4.4 + (1 + force_scaling * (factor_A - 1)) * du)
+    assert float(u_B) == pytest.approx(4.428 - (1 + force_scaling * (factor_B - 1)) * du)
+
+
 def test_fine_positioning_cuts_the_steady_state_error_to_a_few_counts(params):
     """Three moves at 2, 4 and 8 kg with the thesis's gains (seed 3): the two-valve controller
-    stops 0.19-0.26 mm off; finished by fine positioning, within 25 um (5 counts)."""
+    stops 0.19-0.26 mm off; finished by fine positioning (FINE_DEFAULTS), measured 4.5-7.0 um
+    (the first settings, preset `first`: 7.7-22.5 um): asserted within 10 um (2 counts)."""
     route = route_from_targets([0.1, -0.05, 0.08], period=1.5).sampled()
     masses = jnp.asarray([2.0, 4.0, 8.0])
     worst = {}
@@ -77,5 +122,5 @@ def test_fine_positioning_cuts_the_steady_state_error_to_a_few_counts(params):
             _, summary = result_metrics(single)
             assert not summary["unstable"] and summary["hunting_count"] == 0
             worst[kind].append(summary["max_ess_m"])
-    assert max(worst["fine"]) <= 25e-6, worst
+    assert max(worst["fine"]) <= 10e-6, worst
     assert min(worst["two-valve"]) >= 5 * max(worst["fine"]), worst

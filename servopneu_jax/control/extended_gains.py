@@ -26,12 +26,13 @@ def extended_gains(name, module, extra, doc):
     return type(name, (eqx.Module,), namespace)
 
 
-def extend_two_valve(kind, gains):
-    """Gains of `kind` (a two-valve kind) with the two-valve values of `gains` and the kind's
-    preset values for the rest (e.g. schedule multipliers 1)."""
+def extend_two_valve(kind, gains, preset=None):
+    """Gains of `kind` (a two-valve kind) with the two-valve values of `gains` and the values of
+    the kind's `preset` (default: its default preset) for the rest (e.g. schedule multipliers 1,
+    the fine-positioning settings)."""
     from servopneu_jax.control.presets import preset_gains
 
-    return dataclasses.replace(preset_gains(kind),
+    return dataclasses.replace(preset_gains(kind, preset),
                                **{field: getattr(gains, field) for field in TWO_VALVE_NAMES})
 
 

@@ -1,4 +1,4 @@
-"""Fine positioning at standstill: the two-valve controller's moves, finished by planned slips.
+"""Fine positioning at standstill: the two-valve controller's moves, finished by force pushes.
 
 Why: through stick-slip the PID family stops where the friction catches the piston, 0.1-1 mm
 from the target (tuning/universal, tuning/state_feedback). Yet one breakaway need not move
@@ -16,25 +16,43 @@ regulating position with the linear law and steers the friction instead:
     mode 1, push:   a force loop on both valves about their equilibrium commands,
                     u_A = u_A0 + k (F_t - F), u_B = u_B0 - k (F_t - F), k = `force_gain`,
                     F = p_A A_A - p_B A_B - p_atm A_h from the pressure readings (eq 2.5).
-                    F_t starts at the holding force F_0 = `hold_force` (the external load,
-                    0 N on the thesis's horizontal axis: the force that needs no friction to
-                    hold the piston) and ramps at `ramp` [N/s] towards the error while the
-                    piston rests (|v_hat| < `v_rest`), held while it moves. Once the encoder
-                    has moved `detect` from the start, the push ends when the remaining error
-                    d e (d = sign of e at the start) is at most the predicted stopping
-                    distance v_hat^2 / (2 `decel`) + `brake_offset`, or at once if the
-                    piston moves `detect` the wrong way.
+                    F_t starts at F_0 + d `preload` B (d = sign of e at the start, F_0 =
+                    `hold_force` the external load, 0 N on the thesis's horizontal axis: the
+                    force that needs no friction to hold the piston; B = |F_t - F_0| when the
+                    last push braked, its breakaway force, 0 before the first push) and ramps
+                    at `ramp` [N/s] towards the error while the piston rests (|v_hat| <
+                    `v_rest`), held while it moves. Once the encoder has moved `detect` from
+                    the start, the push ends when the remaining error d e is at most the
+                    predicted stopping distance v_hat^2 / (2 `decel`) + `brake_offset`, or at
+                    once if the piston moves `detect` the wrong way.
+    force loops:    on the volume-scaled loop (`TwoValveController(volume_scaling=True)`)
+                    each valve's deviation k (F_t - F) is multiplied by 1 + `force_scaling`
+                    (V(x) / V(0) - 1) of its chamber, as the move controller's are: the force
+                    loop's gain then stays at its mid-stroke value along the stroke.
     mode 2, brake:  the force loop with gain `brake_gain` back to F_0, until d v_hat <= 0
                     with the force within `settled` of F_0, or for at most `brake_time`.
     mode 3, hold:   F_t = F_0 with gain k; when |e| > `tolerance`, the piston rests and the
                     force is back within `settled` [N] of F_0, push again (new direction).
     a new move (the reference changes) returns to mode 0 from any mode.
 
+Why these defaults (tuning/micro_steps/, chosen on a development grid disjoint from the
+held-out one): below the breakaway force the piston moves by pre-sliding (the LuGre bristles,
+eqs 2.7-2.9): a push braked as soon as the encoder has moved two counts advances it 5-6 um and
+it does not slip. `brake_offset` = 0.1 mm makes every push that starts within 0.1 mm of the
+target such a micro-step; `detect` = two counts (one count fires on the bristles' sub-um
+creep when the piston rests on a count edge); `preload` = 0.8 starts each push near the
+force that moved the piston last time instead of ramping 0.1 s from F_0 (without it a
+micro-step takes 0.13 s and a dwell of 1.5 s ends before the error is gone); the scaled
+force loops end the stroke-end rebounds (near the end stop the small chamber made the brake
+push the piston back 70-100 um). The first settings (`FIRST_FINE_SETTINGS`) planned one
+slip per push and hunted at 2 kg, where a slip travels 0.1-0.2 mm.
+
 Decision: F_0 is a setting, not the force measured on entry. A first version held the force
 the piston had stopped under; that force lies anywhere in the stiction band, up to the
 breakaway force, and holding it let the piston creep away (to the stroke end, on the thesis
-route at 4 kg). With F_0 = the load, every push ramps through the whole band (at 400 N/s,
-about 0.1 s to breakaway) but the piston is held without friction's help.
+route at 4 kg). With F_0 = the load, the first push ramps through the whole band (at
+400 N/s, about 0.1 s to breakaway; the later ones start at `preload` B) but the piston is held
+without friction's help.
 
 The two-valve controller steps every sample (its state stays current; inside its freeze zone
 its integrators are held anyway), its commands are used in mode 0 only. The law switches on
@@ -51,20 +69,29 @@ from servopneu_jax.control.two_valve import TwoValveController, TwoValveState
 
 ENCODER_COUNT = 5e-6  # [m]
 
-#: Chosen by hand on the thesis route (seed 0) with the universal random-search two-valve gains:
-#: max e_ss 0.157 / 0.018 / 0.018 mm at 2 / 4 / 8 kg (without fine positioning 0.45 / 0.39 /
-#: 0.45 mm); held-out results and a search over them in tuning/fine/.
+#: Chosen on the development grid of tuning/micro_steps/ (disjoint from the held-out grid) on
+#: the volume-scaled loop with the universal random-search two-valve gains (module docstring);
+#: held-out results there. Units in `FineGains`' docstring; `preload` and `force_scaling` are
+#: fractions.
 FINE_DEFAULTS = {
     "band": 3e-3, "tolerance": 7.5e-6, "v_rest": 5e-3, "ramp": 400.0, "force_gain": 0.05,
-    "detect": 0.99 * ENCODER_COUNT, "decel": 3.0, "brake_offset": 2e-5, "brake_gain": 0.15,
-    "brake_time": 0.03, "settled": 2.0, "hold_force": 0.0, "settle_time": 0.3,
+    "detect": 1.99 * ENCODER_COUNT, "decel": 2.0, "brake_offset": 1e-4, "brake_gain": 0.15,
+    "brake_time": 0.03, "settled": 2.0, "hold_force": 0.0, "settle_time": 0.3, "preload": 0.8,
+    "force_scaling": 1.0,
 }
+
+#: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
+#: offset, decel 3 m/s^2, every push ramped from F_0, unscaled force loops. The studies
+#: tuning/fine/, tuning/volume_scaled/ and tuning/from-trace/ used them (preset `first`; their
+#: gains files hold them).
+FIRST_FINE_SETTINGS = {**FINE_DEFAULTS, "detect": 0.99 * ENCODER_COUNT, "decel": 3.0,
+                       "brake_offset": 2e-5, "preload": 0.0, "force_scaling": 0.0}
 
 FineGains = extended_gains(
     "FineGains", __name__, FINE_DEFAULTS,
     "The two-valve gains (`TwoValveGains`) and the fine-positioning settings: `band`, "
     "`tolerance`, `detect`, `brake_offset` [m]; `v_rest` [m/s]; `ramp` [N/s]; `settled`, "
-    "`hold_force` [N]; `settle_time` [s]; "
+    "`hold_force` [N]; `settle_time` [s]; `preload`, `force_scaling` (fractions); "
     "`force_gain` and `brake_gain` [V/N]; `decel` [m/s^2]; `brake_time` [s] (module docstring).")
 
 MOVE, PUSH, BRAKE, HOLD = 0, 1, 2, 3
@@ -73,7 +100,8 @@ MOVE, PUSH, BRAKE, HOLD = 0, 1, 2, 3
 class FineState(eqx.Module):
     """`two_valve` the move controller's state; `mode` (MOVE .. HOLD); `force_target` F_t [N];
     `x_start` the encoder reading at the push's start [m]; `sense` d (+1 / -1);
-    `brake_elapsed` [s]; `still` how long the reference has stood still [s]."""
+    `brake_elapsed` [s]; `still` how long the reference has stood still [s]; `breakaway` B,
+    |F_t - F_0| when the last push braked [N]."""
 
     two_valve: TwoValveState
     mode: jnp.ndarray
@@ -82,6 +110,7 @@ class FineState(eqx.Module):
     sense: jnp.ndarray
     brake_elapsed: jnp.ndarray
     still: jnp.ndarray
+    breakaway: jnp.ndarray
 
     @property
     def direction(self):
@@ -103,7 +132,7 @@ class FineController(eqx.Module):
         zero = jnp.asarray(0.0)
         return FineState(two_valve=self.two_valve.init(), mode=jnp.asarray(MOVE),
                          force_target=zero, x_start=zero, sense=jnp.asarray(1.0),
-                         brake_elapsed=zero, still=zero)
+                         brake_elapsed=zero, still=zero, breakaway=zero)
 
     def rest_commands(self):
         """(u_A, u_B) [V] at rest: the two-valve controller's forward equilibrium (Table 2.4)."""
@@ -138,7 +167,11 @@ class FineController(eqx.Module):
 
         sense = jnp.where(start, jnp.sign(error), jnp.where(stop_first, jnp.sign(obs.v_hat), sense))
         x_start = jnp.where(start, obs.x, x_start)
-        target = jnp.where(start | brake | settle, gains.hold_force, target)
+        breakaway = jnp.where(brake & (mode == PUSH), jnp.abs(target - gains.hold_force),
+                              state.breakaway)
+        target = jnp.where(brake | settle, gains.hold_force, target)
+        target = jnp.where(start, gains.hold_force + jnp.sign(error) * gains.preload * breakaway,
+                           target)
         mode = jnp.where(start, PUSH, jnp.where(settle | stopped, HOLD,
                                                 jnp.where(brake, BRAKE, mode)))
         mode = jnp.where(moving_reference, MOVE, mode)
@@ -149,9 +182,11 @@ class FineController(eqx.Module):
         # commands
         u0_A, u0_B = self.two_valve.rest_commands()
         du = jnp.where(mode == BRAKE, gains.brake_gain, gains.force_gain) * (target - force)
-        u_A = jnp.where(mode == MOVE, u_A_move, saturate(u0_A + du))
-        u_B = jnp.where(mode == MOVE, u_B_move, saturate(u0_B - du))
+        scale_A, scale_B = (1.0 + gains.force_scaling * (factor - 1.0)
+                            for factor in self.two_valve.volume_factors(obs.x))
+        u_A = jnp.where(mode == MOVE, u_A_move, saturate(u0_A + scale_A * du))
+        u_B = jnp.where(mode == MOVE, u_B_move, saturate(u0_B - scale_B * du))
         new_state = FineState(two_valve=two_valve, mode=mode, force_target=target,
                               x_start=x_start, sense=sense,
-                              brake_elapsed=elapsed, still=still)
+                              brake_elapsed=elapsed, still=still, breakaway=breakaway)
         return new_state, (u_A, u_B)

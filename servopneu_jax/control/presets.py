@@ -13,7 +13,8 @@
   on top of the `tuned` two-valve gains (tuning/scheduled/search_payload.json, shipped as
   data/gains/scheduled_payload.json).
 - `fine`: the two-valve controller's moves finished by planned slips at standstill
-  (`control/fine_positioning.py`); `universal` = Tables 3.2 and 3.3 with `FINE_DEFAULTS`.
+  (`control/fine_positioning.py`); `universal` = Tables 3.2 and 3.3 with `FINE_DEFAULTS`;
+  `first` = the same with `FIRST_FINE_SETTINGS` (the settings of the first studies).
 - `volume-scaled`: the two-valve controller with its loop gains held at their mid-stroke
   values along the stroke (`TwoValveController(volume_scaling=True)`, beyond the thesis,
   `control/two_valve.py`); `universal`, `specific` = the two-valve presets' gains.
@@ -29,7 +30,11 @@ import jax.numpy as jnp
 
 from servopneu_jax.control.classical import ClassicalGains, ClassicalPID
 from servopneu_jax.control.decoupled import DecoupledController, DecoupledGains, design_gains
-from servopneu_jax.control.fine_positioning import FineController, FineGains
+from servopneu_jax.control.fine_positioning import (
+    FIRST_FINE_SETTINGS,
+    FineController,
+    FineGains,
+)
 from servopneu_jax.control.scheduled import ScheduledController, ScheduledGains
 from servopneu_jax.control.state_feedback import (
     StateFeedbackController,
@@ -79,7 +84,7 @@ PRESETS = {
     "state-feedback": {"lqr": _lqr_preset},  # designed on demand (a Riccati solve)
     "scheduled": {"universal": ScheduledGains(), "payload": _packaged("scheduled_payload.json")},
     "decoupled": {"design": _decoupled_preset},
-    "fine": {"universal": FineGains()},
+    "fine": {"universal": FineGains(), "first": FineGains(**FIRST_FINE_SETTINGS)},
     "volume-scaled": {"universal": TwoValveGains(),
                       "specific": TwoValveGains(K_pos=42.0, K_ep=0.8, freeze=3e-4)},
 }

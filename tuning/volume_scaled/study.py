@@ -8,7 +8,8 @@ chamber makes the mid-stroke tuning 3-4 times too aggressive. This study evaluat
 held-out grid of `servopneu evaluate` (540 S-curves and 540 steps, 2-8 kg, the usable
 stroke, 1-150 mm moves both ways, dwell 1.5 s, noise seed 0, thesis plant), the same gains
 with and without the scaling: the thesis's universal gains, the random-search tuning
-(`two-valve tuned`), and the fine-positioning controller (FINE_DEFAULTS) on top of each.
+(`two-valve tuned`), and the fine-positioning controller (its first settings, preset `first`:
+`FIRST_FINE_SETTINGS`; the defaults have changed since, tuning/micro_steps/) on top of each.
 """
 
 import pathlib
@@ -25,8 +26,8 @@ from servopneu_jax.sweep import run_sweep, sweep_summary
 
 HERE = pathlib.Path(__file__).resolve().parent
 DWELL = 1.5
-#: the fine-positioning study's start (tuning/fine/): FINE_DEFAULTS on the tuned two-valve gains
-FINE_ON_TUNED = extend_two_valve("fine", preset_gains("two-valve", "tuned"))
+#: the fine-positioning study's start (tuning/fine/): its first settings on the tuned two-valve gains
+FINE_ON_TUNED = extend_two_valve("fine", preset_gains("two-valve", "tuned"), "first")
 ROWS = {  # label: (kind, gains, volume_scaling)
     "two-valve, thesis universal gains": ("two-valve", preset_gains("two-valve"), False),
     "volume-scaled, thesis universal gains": ("two-valve", preset_gains("two-valve"), True),
@@ -34,9 +35,9 @@ ROWS = {  # label: (kind, gains, volume_scaling)
                                              False),
     "volume-scaled, random-search tuned gains": ("two-valve",
                                                  preset_gains("two-valve", "tuned"), True),
-    "fine positioning, thesis universal gains": ("fine", preset_gains("fine"), False),
+    "fine positioning, thesis universal gains": ("fine", preset_gains("fine", "first"), False),
     "fine positioning on the volume-scaled loop, thesis universal gains": (
-        "fine", preset_gains("fine"), True),
+        "fine", preset_gains("fine", "first"), True),
     "fine positioning, random-search tuned gains": ("fine", FINE_ON_TUNED, False),
     "fine positioning on the volume-scaled loop, random-search tuned gains": (
         "fine", FINE_ON_TUNED, True),
