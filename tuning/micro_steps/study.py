@@ -1,0 +1,137 @@
+"""Fine positioning by micro-steps: how FINE_DEFAULTS were chosen, and what they give held out.
+
+    python tuning/micro_steps/study.py      # about 5 min on 2 cores: results.md, evaluation.json
+
+1. Development grid (the choice): masses 2.25, 4.25, 7.25 kg, positions -175, -60, 60, 175 mm,
+   moves +-(2, 5, 20, 60, 120) mm, S-curves, dwell 1.5 s, noise seed 1: no mass, position,
+   move or seed of the held-out grid. Fine positioning on the volume-scaled loop with the
+   universal random-search two-valve gains, from the first settings (`FIRST_FINE_SETTINGS`)
+   to `FINE_DEFAULTS`, and each default changed back alone.
+2. Held-out grid (the measurement, once, after the choice): `servopneu evaluate`'s grid
+   (540 S-curves and 540 steps, 2-8 kg, the usable stroke, 1-150 mm, dwell 1.5 s, seed 0),
+   FINE_DEFAULTS on the volume-scaled loop (the tuned and the thesis's two-valve gains) and on
+   the unscaled one; `gains.json` is the first row's gains file.
+"""
+
+import pathlib
+
+import numpy as np
+
+from servopneu_jax.cli.main import HELD_OUT_GRID
+from servopneu_jax.control.extended_gains import extend_two_valve
+from servopneu_jax.control.fine_positioning import ENCODER_COUNT, FINE_DEFAULTS, FIRST_FINE_SETTINGS
+from servopneu_jax.control.presets import gains_from_dict, gains_to_dict, preset_gains
+from servopneu_jax.io.atomic import atomic_write_text
+from servopneu_jax.io.gains_json import write_gains_json
+from servopneu_jax.io.json_file import write_json
+from servopneu_jax.scenarios import ScenarioProfile, parse_values, scenario_grid
+from servopneu_jax.sweep import run_sweep, sweep_summary
+
+HERE = pathlib.Path(__file__).resolve().parent
+DWELL = 1.5
+DEVELOPMENT_GRID = ("2.25,4.25,7.25", "-0.175,-0.06,0.06,0.175",
+                    "0.002,0.005,0.02,0.06,0.12,-0.002,-0.005,-0.02,-0.06,-0.12")
+DEVELOPMENT_SEED = 1
+TUNED = extend_two_valve("fine", preset_gains("two-valve", "tuned"))
+
+
+def with_settings(gains, **settings):
+    """`gains` with some fine-positioning settings replaced."""
+    return gains_from_dict("fine", {**gains_to_dict(gains), **settings})
+
+
+#: label: settings on top of FINE_DEFAULTS (the two-valve part: the tuned gains)
+DEVELOPMENT_ROWS = {
+    "first settings (FIRST_FINE_SETTINGS)": FIRST_FINE_SETTINGS,
+    "first + scaled force loops": {**FIRST_FINE_SETTINGS, "force_scaling": 1.0},
+    "... + 0.1 mm brake offset": {**FIRST_FINE_SETTINGS, "force_scaling": 1.0,
+                                  "brake_offset": 1e-4},
+    "... + two-count detection": {**FIRST_FINE_SETTINGS, "force_scaling": 1.0,
+                                  "brake_offset": 1e-4, "detect": 1.99 * ENCODER_COUNT},
+    "... + preload 0.8": {**FIRST_FINE_SETTINGS, "force_scaling": 1.0, "brake_offset": 1e-4,
+                          "detect": 1.99 * ENCODER_COUNT, "preload": 0.8},
+    "... + decel 2 m/s^2 = FINE_DEFAULTS": {},
+    "FINE_DEFAULTS, unscaled force loops": {"force_scaling": 0.0},
+    "FINE_DEFAULTS, no preload": {"preload": 0.0},
+    "FINE_DEFAULTS, preload 0.7": {"preload": 0.7},
+    "FINE_DEFAULTS, preload 0.9": {"preload": 0.9},
+    "FINE_DEFAULTS, one-count detection": {"detect": 0.99 * ENCODER_COUNT},
+    "FINE_DEFAULTS, brake offset 20 um": {"brake_offset": 2e-5},
+    "FINE_DEFAULTS, brake offset 50 um": {"brake_offset": 5e-5},
+    "FINE_DEFAULTS, brake offset 0.2 mm": {"brake_offset": 2e-4},
+    "FINE_DEFAULTS, decel 3 m/s^2": {"decel": 3.0},
+}
+HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
+    "FINE_DEFAULTS on the volume-scaled loop, random-search tuned gains": (TUNED, True),
+    "FINE_DEFAULTS on the volume-scaled loop, thesis universal gains": (preset_gains("fine"),
+                                                                       True),
+    "FINE_DEFAULTS on the unscaled loop, random-search tuned gains": (TUNED, False),
+}
+HEADER = ("| fine-positioning settings | shape | max e_ss mm | e_ss p50 / p90 / p99 mm | "
+          "share <= 20 um | mean e_ss mm | overshoot > 1 % | max overshoot % | unstable | "
+          "hunting | mean command TV V | worst |\n|---|---|---|---|---|---|---|---|---|---|---|---|")
+
+
+def evaluate(gains, grid, seed, volume_scaling=True):
+    """Sweep summary plus e_ss percentiles and overshoot counts of one row."""
+    result = run_sweep(grid, "fine", gains, seed=seed, progress=False,
+                       volume_scaling=volume_scaling)
+    summary = sweep_summary(result)
+    ess, overshoot = result.columns["max_ess_m"], result.columns["max_overshoot_pct"]
+    summary["ess_percentiles_m"] = {str(q): float(np.percentile(ess, q)) for q in (50, 90, 99)}
+    summary["within_20um"] = float(np.mean(ess <= 2e-5))
+    summary["overshoot_over_1pct"] = int(np.sum(overshoot > 1.0))
+    return summary
+
+
+def line(label, shape, s):
+    p, w = s["ess_percentiles_m"], s["worst"]
+    return (f"| {label} | {shape} | {1e3 * s['max_ess_m']:.3f} | {1e3 * p['50']:.3f} / "
+            f"{1e3 * p['90']:.3f} / {1e3 * p['99']:.3f} | {100 * s['within_20um']:.1f} % | "
+            f"{1e3 * s['mean_ess_m']:.4f} | {s['overshoot_over_1pct']} / {s['scenarios']} | "
+            f"{s['max_overshoot_pct']:.1f} | {s['unstable_count']} | {s['hunting_count']} | "
+            f"{s['mean_command_tv_V']:.0f} | {w['mass_kg']:g} kg, {1e3 * w['x0_m']:+g} mm, "
+            f"{1e3 * w['amplitude_m']:+g} mm |")
+
+
+def grid_of(lists, shape):
+    return scenario_grid(*(parse_values(values, name) for values, name in
+                           zip(lists, ("masses", "positions", "amplitudes"))),
+                         ScenarioProfile(shape=shape, period=DWELL))
+
+
+def main():
+    results = {"development": {}, "held_out": {}}
+    development = [HEADER]
+    grid = grid_of(DEVELOPMENT_GRID, "scurve")
+    for label, settings in DEVELOPMENT_ROWS.items():
+        s = evaluate(with_settings(TUNED, **settings), grid, DEVELOPMENT_SEED)
+        results["development"][label] = s
+        development.append(line(label, "scurve", s))
+        print(development[-1], flush=True)
+    held_out = [HEADER]
+    for label, (gains, scaling) in HELD_OUT_ROWS.items():
+        for shape in ("scurve", "step"):
+            s = evaluate(gains, grid_of(HELD_OUT_GRID, shape), 0, scaling)
+            results["held_out"][f"{label} / {shape}"] = s
+            held_out.append(line(label, shape, s))
+            print(held_out[-1], flush=True)
+    write_gains_json(HERE / "gains.json", "fine", TUNED,
+                     {"source": "FINE_DEFAULTS on the two-valve random-search tuning "
+                                "(tuning/universal/baseline.json), tuning/micro_steps/",
+                      "settings": {"volume_scaling": True}})
+    write_json(HERE / "evaluation.json", results)
+    text = "\n".join([
+        f"Development grid (the choice): masses {DEVELOPMENT_GRID[0]}, positions "
+        f"{DEVELOPMENT_GRID[1]}, amplitudes {DEVELOPMENT_GRID[2]}, S-curves, dwell {DWELL} s, "
+        f"noise seed {DEVELOPMENT_SEED}; volume-scaled loop, random-search tuned two-valve gains",
+        "", *development, "",
+        f"Held-out grid (the measurement): masses {HELD_OUT_GRID[0]}, positions "
+        f"{HELD_OUT_GRID[1]}, amplitudes {HELD_OUT_GRID[2]}, dwell {DWELL} s, noise seed 0, "
+        "thesis plant", "", *held_out, ""])
+    atomic_write_text(HERE / "results.md", text)
+    print(text)
+
+
+if __name__ == "__main__":
+    main()
