@@ -135,9 +135,14 @@ def main():
     parser.add_argument("--volume-scaling", action="store_true",
                         help="tune the controller on the volume-scaled loop ([tune] "
                              "volume_scaling; results in tuning/from-trace/KIND-volume-scaled/)")
+    parser.add_argument("--preset",
+                        help="the preset the tuning starts from and the thesis row's settings "
+                             "(default universal; a preset named here puts the results in "
+                             "tuning/from-trace/KIND-PRESET[-volume-scaled]/)")
     options = parser.parse_args()
-    kind = options.controller
-    name = kind + ("-volume-scaled" if options.volume_scaling else "")
+    kind, preset = options.controller, options.preset or "universal"
+    name = (kind + (f"-{options.preset}" if options.preset else "")
+            + ("-volume-scaled" if options.volume_scaling else ""))
     folder = HERE if name == "two-valve" else HERE / name
     folder.mkdir(exist_ok=True)
     if not (HERE / "trace.csv").exists():
@@ -154,9 +159,11 @@ def main():
                   f'controller = "{kind}"' + ("\nvolume_scaling = true" if options.volume_scaling
                                               else ""),
                   (HERE / "config.toml").read_text(), flags=re.M)
-    header = (f"# Written by tuning/from-trace/study.py --controller {kind}"
-              f"{' --volume-scaling' if options.volume_scaling else ''} from config.toml"
-              " (its comments below).\n")
+    base = re.sub(r'^preset = "[a-z-]+"', f'preset = "{preset}"', base, flags=re.M)
+    flags = (f"--controller {kind}{' --volume-scaling' if options.volume_scaling else ''}"
+             f"{f' --preset {options.preset}' if options.preset else ''}")
+    header = (f"# Written by tuning/from-trace/study.py {flags} from config.toml "
+              "(its comments below).\n")
     config, nominal_config = folder / "config_robust.toml", folder / "config_nominal.toml"
     config.write_text(header + base)
     nominal_config.write_text(header + re.sub(r"^samples = \d+.*$",
@@ -176,7 +183,7 @@ def main():
         from servopneu_jax.control.presets import preset_gains
         from servopneu_jax.io.gains_json import write_gains_json
 
-        write_gains_json(thesis, kind, preset_gains(kind, "universal"),
+        write_gains_json(thesis, kind, preset_gains(kind, preset),
                          {"settings": {"volume_scaling": True}} if options.volume_scaling
                          else None)
     rows = {
@@ -203,8 +210,7 @@ def main():
              / results[(labels[2], shape)]["max_ess_m"] for shape in SHAPES}
     text = "\n".join([
         f"# From a 20-s trace to gains, {name} controller: results", "",
-        f"Made by `python tuning/from-trace/study.py --controller {kind}"
-        f"{' --volume-scaling' if options.volume_scaling else ''}` (see README.md). "
+        f"Made by `python tuning/from-trace/study.py {flags}` (see README.md). "
         "All rows are evaluated "
         "on the hidden true plant with `servopneu evaluate --params true_plant.toml` on the "
         "held-out grid (2-8 kg, the usable stroke, 1-150 mm moves both ways, dwell 1.5 s, "

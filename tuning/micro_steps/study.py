@@ -19,7 +19,7 @@ import numpy as np
 
 from servopneu_jax.cli.main import HELD_OUT_GRID
 from servopneu_jax.control.extended_gains import extend_two_valve
-from servopneu_jax.control.fine_positioning import ENCODER_COUNT, FINE_DEFAULTS, FIRST_FINE_SETTINGS
+from servopneu_jax.control.fine_positioning import ENCODER_COUNT, FIRST_FINE_SETTINGS
 from servopneu_jax.control.presets import gains_from_dict, gains_to_dict, preset_gains
 from servopneu_jax.io.atomic import atomic_write_text
 from servopneu_jax.io.gains_json import write_gains_json
@@ -69,7 +69,7 @@ HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
 }
 HEADER = ("| fine-positioning settings | shape | max e_ss mm | e_ss p50 / p90 / p99 mm | "
           "share <= 20 um | mean e_ss mm | overshoot > 1 % | max overshoot % | unstable | "
-          "hunting | mean command TV V | worst |\n|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "hunting | mean command TV V | worst |\n" + "|---" * 12 + "|")
 
 
 def evaluate(gains, grid, seed, volume_scaling=True):
