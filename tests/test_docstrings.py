@@ -1,5 +1,6 @@
-"""Every public module, function, class and method of servopneu_jax has a docstring, and the
-examples in the front-door functions' docstrings run and print what they say."""
+"""Every public module, function, class and method of servopneu_jax has a docstring, the
+front-door functions' docstrings have examples, and every example in the package runs and
+prints what it says."""
 
 import doctest
 import importlib
@@ -52,13 +53,28 @@ def test_the_check_sees_a_missing_docstring(monkeypatch):
     assert "servopneu_jax.control.presets.check_kind" in _public_names_without_docstring()
 
 
+def _modules_with_examples():
+    names = []
+    for info in pkgutil.walk_packages(servopneu_jax.__path__, "servopneu_jax."):
+        module = importlib.import_module(info.name)
+        if any(test.examples for test in doctest.DocTestFinder().find(module)):
+            names.append(info.name)
+    return names
+
+
+@pytest.mark.parametrize("module_name", _modules_with_examples())
+def test_every_docstring_example_runs(module_name):
+    """Every example in the package's docstrings (not only the front door's) runs as printed."""
+    module = importlib.import_module(module_name)
+    runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS)
+    for test in doctest.DocTestFinder().find(module):
+        runner.run(test)
+    assert runner.summarize(verbose=False).failed == 0
+
+
 @pytest.mark.parametrize("name", FRONT_DOOR)
-def test_front_door_examples_run(name):
+def test_front_door_functions_have_examples(name):
     module_name, function_name = name.rsplit(".", 1)
     module = importlib.import_module(f"servopneu_jax.{module_name}")
     tests = doctest.DocTestFinder().find(getattr(module, function_name), globs=vars(module))
     assert sum(len(t.examples) for t in tests) > 0, f"{name} has no example"
-    runner = doctest.DocTestRunner()
-    for test in tests:
-        runner.run(test)
-    assert runner.summarize(verbose=False).failed == 0

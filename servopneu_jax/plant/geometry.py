@@ -28,7 +28,14 @@ def chamber_volumes(x, geometry):
 
 
 def chamber_volume_rates(v, geometry):
-    """Volume rates (dV_A/dt, dV_B/dt) in m^3/s for piston velocity v [m/s]."""
+    """Volume rates (dV_A/dt, dV_B/dt) in m^3/s for piston velocity v [m/s].
+
+    Example (extending at 0.1 m/s: A grows by A_A v, B shrinks by A_B v; in cm^3/s):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> [round(1e6 * float(r), 1) for r in chamber_volume_rates(0.1, thesis_params().geometry)]
+    [80.4, -69.1]
+    """
     return geometry.A_A * v, -geometry.A_B * v
 
 
@@ -40,6 +47,12 @@ def heat_transfer_areas(x, geometry):
     A_qA = pi D_p (l/2 + x) + 2 A_A; chamber B is the annulus between bore and rod,
     A_qB = pi (D_p + D_h) (l/2 - x) + 2 A_B. The dead volume (ports, tubing) adds no area.
     D_p and D_h follow from the areas: D = sqrt(4 A / pi).
+
+    Example (mid-stroke, in cm^2):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> [round(1e4 * float(a), 1) for a in heat_transfer_areas(0.0, thesis_params().geometry)]
+    [217.1, 290.3]
     """
     half = 0.5 * geometry.l
     bore_perimeter = jnp.sqrt(4.0 * jnp.pi * geometry.A_A)
@@ -55,6 +68,15 @@ def clamp_to_stroke(x, v, geometry):
     Returns (x, v). At a stop the velocity component pointing out of the stroke is set to zero,
     so a piston pushed against a stop rests there and leaves it as soon as the net force
     points back into the stroke.
+
+    Example (the 400-mm stroke ends at +-0.2 m; moving out of it stops, back into it does not):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> geometry = thesis_params().geometry
+    >>> [float(a) for a in clamp_to_stroke(0.25, 0.3, geometry)]
+    [0.2, 0.0]
+    >>> [float(a) for a in clamp_to_stroke(0.25, -0.3, geometry)]
+    [0.2, -0.3]
     """
     half = 0.5 * geometry.l
     above = x >= half

@@ -32,7 +32,19 @@ def _smooth_ramp(d, width):
 
 
 def restriction_conductance(u, restriction):
-    """Sonic conductance C(u) [m^3/(Pa s)] of one restriction at command u [V] (see module doc)."""
+    """Sonic conductance C(u) [m^3/(Pa s)] of one restriction at command u [V] (see module doc).
+
+
+    Example (the fitted characteristic: R1 closed to its leakage at 0 V and open at 10 V, R2
+    the reverse; near 5 V both leak, 4-6e-10 m^3/(Pa s)):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> params = thesis_params()
+    >>> [f"{float(restriction_conductance(u, params.valve.supply)):.2e}" for u in (0.0, 5.0, 10.0)]
+    ['5.34e-11', '4.30e-10', '2.38e-08']
+    >>> [f"{float(restriction_conductance(u, params.valve.exhaust)):.2e}" for u in (0.0, 5.0, 10.0)]
+    ['2.38e-08', '5.55e-10', '5.54e-10']
+    """
     d = (u - restriction.u_edge) * restriction.direction
     leakage = restriction.C_leak * jnp.exp(
         -restriction.leak_slope * _smooth_ramp(-d, restriction.width)
@@ -47,6 +59,13 @@ def iso6358_mass_flow(C, b, p_up, T_up, p_down, rho0):
     m = C p_up rho0 sqrt(293.15 / T_up) Y, Y = 1 when choked (p_down / p_up <= b), else
     Y = sqrt(1 - ((p_down / p_up - b) / (1 - b))^2). The square root is guarded so that the
     gradient stays finite at p_down = p_up, where the flow vanishes.
+
+    Example (C = 1e-8 m^3/(Pa s) from 7 bar to 1 bar: choked, 9.05 g/s; none at equal pressures):
+
+    >>> round(float(iso6358_mass_flow(1e-8, 0.5, 7e5, 293.15, 1e5, 1.2926)), 7)
+    0.0090482
+    >>> float(iso6358_mass_flow(1e-8, 0.5, 7e5, 293.15, 7e5, 1.2926)) < 1e-15
+    True
     """
     ratio = p_down / p_up
     q = jnp.clip((ratio - b) / (1.0 - b), 0.0, 1.0)
@@ -59,6 +78,11 @@ def restriction_mass_flow(C, b, p_1, T_1, p_2, T_2, rho0):
 
     Flow runs from the higher to the lower pressure and always takes the temperature of its
     true upstream side (erratum of eqs 2.22/2.24, FACTS.md): positive from 1 to 2.
+
+    Example (the same restriction seen from its downstream side: the flow is negative):
+
+    >>> round(float(restriction_mass_flow(1e-8, 0.5, 1e5, 293.15, 7e5, 293.15, 1.2926)), 7)
+    -0.0090482
     """
     forward = p_1 >= p_2
     p_up = jnp.where(forward, p_1, p_2)
@@ -74,6 +98,16 @@ def valve_mass_flows(u, p, T, valve, air):
     m1 > 0 flows from the supply into the chamber (R1), m2 > 0 from the chamber to the exhaust
     (R2); negative values are the reverse flows of eqs 2.22 and 2.24. The net flow into the
     chamber is m1 - m2 (eq 2.19).
+
+    Example (a chamber at 3 bar: fully open at 10 V it fills, at 0 V it exhausts; the closed
+    restriction leaks):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> params = thesis_params()
+    >>> [f"{float(m):.2e}" for m in valve_mass_flows(10.0, 3e5, 293.15, params.valve, params.air)]
+    ['2.15e-02', '2.15e-04']
+    >>> [f"{float(m):.2e}" for m in valve_mass_flows(0.0, 3e5, 293.15, params.valve, params.air)]
+    ['4.84e-05', '9.23e-03']
     """
     C1 = restriction_conductance(u, valve.supply)
     C2 = restriction_conductance(u, valve.exhaust)
@@ -90,6 +124,14 @@ def chamber_streams(m1, m2, air):
     on its own: in-flow carries its upstream temperature (T_s from the supply, T_amb from the
     exhaust), out-flow the chamber's T. The thesis's eqs 2.35-2.38 book only the net flow and
     use m_out < 0 (erratum, FACTS.md); we use magnitudes per stream.
+
+    Example (2 g/s from the supply while 0.1 g/s flows back in through the exhaust at
+    T_amb = 293.15 K: both are in-streams, nothing leaves):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> params = thesis_params()
+    >>> [round(float(a), 4) for a in chamber_streams(2e-3, -1e-4, params.air)]
+    [0.0021, 0.6156, 0.0]
     """
     supply_in = jnp.maximum(m1, 0.0)
     exhaust_in = jnp.maximum(-m2, 0.0)
