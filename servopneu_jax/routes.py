@@ -121,7 +121,17 @@ class SampledRoute:
 
 
 def check_inside_stroke(x, limit=ROUTE_LIMIT):
-    """InputError if a position [m] lies outside +-`limit` (the usable stroke)."""
+    """InputError if a position [m] lies outside +-`limit` (the usable stroke).
+
+
+    Example:
+
+    >>> check_inside_stroke(0.19)
+    >>> check_inside_stroke(0.199)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    servopneu_jax.io.errors.InputError: route position 0.199 m leaves the usable stroke ...
+    """
     if not math.isfinite(x) or abs(x) > limit + 1e-12:
         raise InputError(f"route position {x:g} m leaves the usable stroke "
                          f"[{-limit:g}, {limit:g}] m (5 mm from each end stop)")
@@ -146,13 +156,29 @@ def route_from_targets(targets_m, x0=0.0, period=2.0, lead=0.5, shape="scurve", 
 
 
 def thesis_route(shape="scurve"):
-    """12 moves of 2-150 mm around mid-stroke (THESIS_TARGETS_MM), 2 s apart: 24.5 s."""
+    """12 moves of 2-150 mm around mid-stroke (THESIS_TARGETS_MM), 2 s apart: 24.5 s.
+
+
+    Example:
+
+    >>> route = thesis_route()
+    >>> len(route.targets), route.duration, route.targets[:3]
+    (12, 24.5, (0.05, 0.15, 0.148))
+    """
     return route_from_targets([t * 1e-3 for t in THESIS_TARGETS_MM], shape=shape,
                               name=f"thesis-{shape}")
 
 
 def sweep_route(shape="scurve"):
-    """Full-stroke sweep (SWEEP_TARGETS_MM) from mid-stroke: 21 moves, 42.5 s."""
+    """Full-stroke sweep (SWEEP_TARGETS_MM) from mid-stroke: 21 moves, 42.5 s.
+
+
+    Example (to the usable stroke's end, -195 mm, first):
+
+    >>> route = sweep_route()
+    >>> len(route.targets), route.duration, route.targets[0]
+    (21, 42.5, -0.195)
+    """
     return route_from_targets([t * 1e-3 for t in SWEEP_TARGETS_MM], shape=shape,
                               name=f"sweep-{shape}")
 
@@ -172,7 +198,15 @@ def random_route(seed, count=10, shape="scurve", smallest=1e-3, largest=0.15):
 
 
 def step_route(amplitude, x0=0.0, duration=2.0, start=0.2, shape="step"):
-    """One move of `amplitude` [m] from x0 at `start` [s]."""
+    """One move of `amplitude` [m] from x0 at `start` [s].
+
+
+    Example (sampled at 1 kHz: the set-point jumps at sample 200):
+
+    >>> sampled = step_route(0.01).sampled()
+    >>> len(sampled.x_ref), float(sampled.x_ref[199]), float(sampled.x_ref[200])
+    (2000, 0.0, 0.01)
+    """
     return Route(x0=x0, times=(start,), targets=(x0 + amplitude,), shape=shape,
                  duration=duration, name=f"{shape}-{amplitude * 1e3:g}mm")
 
@@ -181,7 +215,18 @@ NAMED_ROUTES = {"thesis": thesis_route, "sweep": sweep_route}
 
 
 def named_route(name, shape="scurve", seed=0):
-    """`thesis`, `sweep` or `random` (from `seed`), as a `Route`."""
+    """`thesis`, `sweep` or `random` (from `seed`), as a `Route`.
+
+
+    Example:
+
+    >>> named_route("thesis", shape="step").shape
+    'step'
+    >>> named_route("zigzag")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    servopneu_jax.io.errors.InputError: unknown route 'zigzag': use one of thesis, sweep, ...
+    """
     if name == "random":
         return random_route(seed, shape=shape)
     if name not in NAMED_ROUTES:

@@ -48,12 +48,29 @@ class Observation(eqx.Module):
 
 
 def saturate(u):
-    """Valve command limits, 0-10 V (Table 2.1)."""
+    """Valve command limits, 0-10 V (Table 2.1).
+
+
+    Example:
+
+    >>> [float(u) for u in saturate(jnp.array([-1.0, 4.4, 12.0]))]
+    [0.0, 4.4, 10.0]
+    """
     return jnp.clip(u, 0.0, 10.0)
 
 
 def measured_pneumatic_force(p_A, p_B, cylinder=CYLINDER):
     """p_A A_A - p_B A_B - p_atm A_h [N] from pressure readings [Pa abs] (eq 2.5; the plant's
-    own `plant.models.pneumatic_force`, with the areas a controller knows)."""
+    own `plant.models.pneumatic_force`, with the areas a controller knows).
+
+
+    Example (both chambers at 3 bar: the larger piston face wins by 22.6 N; the forward
+    equilibrium pressures of Table 2.4, 2.8 and 3.36 bar, pull back):
+
+    >>> round(float(measured_pneumatic_force(3e5, 3e5)), 2)
+    22.62
+    >>> round(float(measured_pneumatic_force(2.8e5, 3.36e5)), 2)
+    -18.35
+    """
     A_A, A_B, A_h, p_atm = cylinder
     return p_A * A_A - p_B * A_B - p_atm * A_h

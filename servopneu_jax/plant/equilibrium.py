@@ -54,6 +54,15 @@ def rest_pressure(u, params, T=None):
 
     Solved on [p_atm, p_s] by `solve_increasing` (the net flow falls monotonically with p), so
     the result carries the implicit-function gradient with respect to u and params.
+
+    Example (the forward equilibrium commands of Table 2.4, 4.4 V on valve A and 4.428 V on
+    valve B; with the fitted characteristic the pressures are 2.75 and 3.01 bar, where the
+    thesis prints 2.8 and 3.36 bar):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> params = thesis_params()
+    >>> [round(float(rest_pressure(u, params)) / 1e5, 2) for u in (4.4, 4.428)]
+    [2.75, 3.01]
     """
     air = params.air
     T = air.T_amb if T is None else T
@@ -62,7 +71,16 @@ def rest_pressure(u, params, T=None):
 
 
 def command_for_pressure(p_target, params):
-    """Valve command [V] whose rest pressure is p_target [Pa] (solved on 0..10 V)."""
+    """Valve command [V] whose rest pressure is p_target [Pa] (solved on 0..10 V).
+
+
+    Example (the command that holds a chamber at 3 bar):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> params = thesis_params()
+    >>> round(float(command_for_pressure(3e5, params)), 3)
+    4.426
+    """
     return solve_increasing(
         lambda u: rest_pressure(u, params) - p_target, jnp.asarray(0.0), jnp.asarray(10.0)
     )

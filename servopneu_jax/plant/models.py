@@ -47,7 +47,16 @@ STATE_FIELDS = ("x", "v", "p_A", "p_B", "T_A", "T_B", "z")
 
 
 def pneumatic_force(p_A, p_B, params):
-    """Net pneumatic force on the piston [N] (eqs 2.2-2.4): p_A A_A - p_B A_B - p_atm A_h."""
+    """Net pneumatic force on the piston [N] (eqs 2.2-2.4): p_A A_A - p_B A_B - p_atm A_h.
+
+
+    Example (both chambers at 3 bar):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> params = thesis_params()
+    >>> round(float(pneumatic_force(3e5, 3e5, params)), 2)
+    22.62
+    """
     g = params.geometry
     return p_A * g.A_A - p_B * g.A_B - params.air.p_atm * g.A_h
 

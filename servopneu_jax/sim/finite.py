@@ -5,7 +5,14 @@ import jax.numpy as jnp
 
 
 def is_finite(tree):
-    """True when every leaf of `tree` is finite."""
+    """True when every leaf of `tree` is finite.
+
+
+    Example:
+
+    >>> bool(is_finite({"x": jnp.ones(2), "p": jnp.array(jnp.nan)}))
+    False
+    """
     leaves = jax.tree_util.tree_leaves(tree)
     return jnp.all(jnp.stack([jnp.all(jnp.isfinite(leaf)) for leaf in leaves]))
 
