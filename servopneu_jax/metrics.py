@@ -148,6 +148,15 @@ def move_metrics(x, x_ref, u_A, u_B, settings=MetricSettings()):
 
     `x` true positions at the samples (N,) (states[1:] of a result: the position after each
     held command, aligned with x_ref), `x_ref` (N,), `u_A`, `u_B` (N,).
+
+    Example (a 10 mm step at 0.1 s; the piston jumps 0.5 mm past and settles 0.1 mm past):
+
+    >>> import numpy as np
+    >>> x_ref = np.r_[np.zeros(100), np.full(900, 0.01)]
+    >>> x = np.r_[np.zeros(100), np.full(100, 0.0105), np.full(800, 0.0101)]
+    >>> move = move_metrics(x, x_ref, np.zeros(1000), np.zeros(1000))[0]
+    >>> round(move["overshoot_pct"], 3), round(1e3 * move["ess_m"], 3), move["hunting"]
+    (5.0, 0.1, False)
     """
     results = []
     for window in find_moves(x_ref):
@@ -163,7 +172,18 @@ def move_metrics(x, x_ref, u_A, u_B, settings=MetricSettings()):
 
 
 def route_summary(moves, nonfinite=False):
-    """Max and mean over moves, plus the instability and hunting verdicts of the route."""
+    """Max and mean over moves, plus the instability and hunting verdicts of the route.
+
+
+    Example (the step of `move_metrics`' example):
+
+    >>> import numpy as np
+    >>> x_ref = np.r_[np.zeros(100), np.full(900, 0.01)]
+    >>> x = np.r_[np.zeros(100), np.full(100, 0.0105), np.full(800, 0.0101)]
+    >>> summary = route_summary(move_metrics(x, x_ref, np.zeros(1000), np.zeros(1000)))
+    >>> summary["moves"], round(1e3 * summary["max_ess_m"], 3), summary["unstable"]
+    (1, 0.1, False)
+    """
     if not moves:
         return {"moves": 0, "unstable": bool(nonfinite)}
 

@@ -29,7 +29,16 @@ def extended_gains(name, module, extra, doc):
 def extend_two_valve(kind, gains, preset=None):
     """Gains of `kind` (a two-valve kind) with the two-valve values of `gains` and the values of
     the kind's `preset` (default: its default preset) for the rest (e.g. schedule multipliers 1,
-    the fine-positioning settings)."""
+    the fine-positioning settings).
+
+
+    Example (the thesis's specific two-valve gains finished by fine positioning):
+
+    >>> from servopneu_jax.control.presets import preset_gains
+    >>> gains = extend_two_valve("fine", preset_gains("two-valve", "specific"))
+    >>> float(gains.K_pos), float(gains.preload)
+    (42.0, 0.8)
+    """
     from servopneu_jax.control.presets import preset_gains
 
     return dataclasses.replace(preset_gains(kind, preset),
@@ -37,5 +46,14 @@ def extend_two_valve(kind, gains, preset=None):
 
 
 def two_valve_part(gains):
-    """The `TwoValveGains` inside extended gains."""
+    """The `TwoValveGains` inside extended gains.
+
+
+    Example:
+
+    >>> from servopneu_jax.control.presets import preset_gains
+    >>> part = two_valve_part(preset_gains("fine"))
+    >>> type(part).__name__, float(part.K_pos)
+    ('TwoValveGains', 35.0)
+    """
     return TwoValveGains(**{field: getattr(gains, field) for field in TWO_VALVE_NAMES})

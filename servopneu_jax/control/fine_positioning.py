@@ -44,7 +44,9 @@ creep when the piston rests on a count edge); `preload` = 0.8 starts each push n
 force that moved the piston last time instead of ramping 0.1 s from F_0 (without it a
 micro-step takes 0.13 s and a dwell of 1.5 s ends before the error is gone); the scaled
 force loops end the stroke-end rebounds (near the end stop the small chamber made the brake
-push the piston back 70-100 um). The first settings (`FIRST_FINE_SETTINGS`) planned one
+push the piston back 70-100 um); `brake_gain` = 0.25 V/N brakes the first, long push of a
+move harder (on the development grid it overshot by more than 1 % in 37 of 120 S-curves
+with 0.15 V/N, 14 with 0.25). The first settings (`FIRST_FINE_SETTINGS`) planned one
 slip per push and hunted at 2 kg, where a slip travels 0.1-0.2 mm.
 
 Decision: F_0 is a setting, not the force measured on entry. A first version held the force
@@ -75,17 +77,21 @@ ENCODER_COUNT = 5e-6  # [m]
 #: fractions.
 FINE_DEFAULTS = {
     "band": 3e-3, "tolerance": 7.5e-6, "v_rest": 5e-3, "ramp": 400.0, "force_gain": 0.05,
-    "detect": 1.99 * ENCODER_COUNT, "decel": 2.0, "brake_offset": 1e-4, "brake_gain": 0.15,
+    "detect": 1.99 * ENCODER_COUNT, "decel": 2.0, "brake_offset": 1e-4, "brake_gain": 0.25,
     "brake_time": 0.03, "settled": 2.0, "hold_force": 0.0, "settle_time": 0.3, "preload": 0.8,
     "force_scaling": 1.0,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
-#: offset, decel 3 m/s^2, every push ramped from F_0, unscaled force loops. The studies
+#: offset, decel 3 m/s^2, brake gain 0.15 V/N, every push ramped from F_0, unscaled force loops. The studies
 #: tuning/fine/, tuning/volume_scaled/ and tuning/from-trace/ used them (preset `first`; their
 #: gains files hold them).
-FIRST_FINE_SETTINGS = {**FINE_DEFAULTS, "detect": 0.99 * ENCODER_COUNT, "decel": 3.0,
-                       "brake_offset": 2e-5, "preload": 0.0, "force_scaling": 0.0}
+FIRST_FINE_SETTINGS = {
+    "band": 3e-3, "tolerance": 7.5e-6, "v_rest": 5e-3, "ramp": 400.0, "force_gain": 0.05,
+    "detect": 0.99 * ENCODER_COUNT, "decel": 3.0, "brake_offset": 2e-5, "brake_gain": 0.15,
+    "brake_time": 0.03, "settled": 2.0, "hold_force": 0.0, "settle_time": 0.3, "preload": 0.0,
+    "force_scaling": 0.0,
+}
 
 FineGains = extended_gains(
     "FineGains", __name__, FINE_DEFAULTS,

@@ -98,7 +98,14 @@ GAIN_CLASSES = {"classical": ClassicalGains, "two-valve": TwoValveGains,
 
 
 def check_kind(kind):
-    """The controller kind, or InputError naming the known kinds."""
+    """The controller kind, or InputError naming the known kinds.
+
+
+    Example:
+
+    >>> check_kind("fine")
+    'fine'
+    """
     if kind not in CONTROLLER_KINDS:
         raise InputError(f"unknown controller {kind!r}: use one of {', '.join(CONTROLLER_KINDS)}")
     return kind
@@ -136,7 +143,18 @@ def preset_gains(kind, preset=None):
 
 
 def gains_from_dict(kind, values, where="gains"):
-    """Gains from a {name: number} mapping; missing or extra names are refused."""
+    """Gains from a {name: number} mapping; missing or extra names are refused.
+
+
+    Example:
+
+    >>> float(gains_from_dict("classical", gains_to_dict(preset_gains("classical"))).K)
+    85.0
+    >>> gains_from_dict("classical", {"K_p": 1})  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    servopneu_jax.io.errors.InputError: gains: the classical controller's gains are ...
+    """
     names = gain_names(kind)
     missing = [n for n in names if n not in values]
     extra = [n for n in values if n not in names]
@@ -157,7 +175,14 @@ def gains_from_dict(kind, values, where="gains"):
 
 
 def gains_to_dict(gains):
-    """{gain name: float} of a gains module (the `gains` object of a gains file)."""
+    """{gain name: float} of a gains module (the `gains` object of a gains file).
+
+
+    Example (Table 3.1):
+
+    >>> gains_to_dict(preset_gains("classical"))
+    {'K': 85.0, 'K_d': 3.9, 'T_i': 0.12, 'T_a': 0.04, 'dead_zone': 0.003}
+    """
     return {field.name: float(getattr(gains, field.name)) for field in dataclasses.fields(gains)}
 
 

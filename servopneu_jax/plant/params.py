@@ -208,14 +208,31 @@ def shipped_valve_values() -> dict[str, float]:
 
 
 def default_values() -> dict[str, float]:
-    """Every parameter's default value by TOML key: thesis numbers plus the fitted valve."""
+    """Every parameter's default value by TOML key: thesis numbers plus the fitted valve.
+
+
+    Example (Table 2.3's Coulomb level [N] and the piston area [m^2] of the 32-mm bore):
+
+    >>> values = default_values()
+    >>> values["alpha0"], values["A_A"]
+    (19.985, 0.00080425)
+    """
     values = dict(THESIS_VALUES)
     values.update(shipped_valve_values())
     return values
 
 
 def check_value(key: str, value) -> str | None:
-    """Return a message if `value` is not valid for parameter `key`, else None."""
+    """Return a message if `value` is not valid for parameter `key`, else None.
+
+
+    Example:
+
+    >>> check_value("l", -1)
+    "parameter 'l' = -1 m must be > 0"
+    >>> check_value("l", 0.4) is None
+    True
+    """
     spec = SPEC_BY_KEY[key]
     try:
         number = float(value)

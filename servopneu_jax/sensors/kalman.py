@@ -27,7 +27,16 @@ _DOUBLING_STEPS = 40
 
 
 def transition_matrix(T):
-    """A of eq 3.11 for sample time T [s]."""
+    """A of eq 3.11 for sample time T [s].
+
+
+    The state is (x, v, a): constant acceleration over one sample.
+
+    Example:
+
+    >>> transition_matrix(1e-3).tolist()
+    [[1.0, 0.001, 5e-07], [0.0, 1.0, 0.001], [0.0, 0.0, 1.0]]
+    """
     return jnp.array([[1.0, T, 0.5 * T * T], [0.0, 1.0, T], [0.0, 0.0, 1.0]])
 
 

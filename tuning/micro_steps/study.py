@@ -3,10 +3,11 @@
     python tuning/micro_steps/study.py      # about 5 min on 2 cores: results.md, evaluation.json
 
 1. Development grid (the choice): masses 2.25, 4.25, 7.25 kg, positions -175, -60, 60, 175 mm,
-   moves +-(2, 5, 20, 60, 120) mm, S-curves, dwell 1.5 s, noise seed 1: no mass, position,
+   moves +-(2, 5, 20, 60, 120) mm, dwell 1.5 s, noise seed 1: no mass, position,
    move or seed of the held-out grid. Fine positioning on the volume-scaled loop with the
    universal random-search two-valve gains, from the first settings (`FIRST_FINE_SETTINGS`)
-   to `FINE_DEFAULTS`, and each default changed back alone.
+   to `FINE_DEFAULTS`, and each default changed alone (S-curves; the last brake gain also on
+   steps).
 2. Held-out grid (the measurement, once, after the choice): `servopneu evaluate`'s grid
    (540 S-curves and 540 steps, 2-8 kg, the usable stroke, 1-150 mm, dwell 1.5 s, seed 0),
    FINE_DEFAULTS on the volume-scaled loop (the tuned and the thesis's two-valve gains) and on
@@ -50,7 +51,10 @@ DEVELOPMENT_ROWS = {
                                   "brake_offset": 1e-4, "detect": 1.99 * ENCODER_COUNT},
     "... + preload 0.8": {**FIRST_FINE_SETTINGS, "force_scaling": 1.0, "brake_offset": 1e-4,
                           "detect": 1.99 * ENCODER_COUNT, "preload": 0.8},
-    "... + decel 2 m/s^2 = FINE_DEFAULTS": {},
+    "... + decel 2 m/s^2": {"brake_gain": 0.15},
+    "... + brake gain 0.25 V/N = FINE_DEFAULTS": {},
+    "FINE_DEFAULTS, brake gain 0.2 V/N": {"brake_gain": 0.2},
+    "FINE_DEFAULTS, brake gain 0.3 V/N": {"brake_gain": 0.3},
     "FINE_DEFAULTS, unscaled force loops": {"force_scaling": 0.0},
     "FINE_DEFAULTS, no preload": {"preload": 0.0},
     "FINE_DEFAULTS, preload 0.7": {"preload": 0.7},
@@ -61,6 +65,9 @@ DEVELOPMENT_ROWS = {
     "FINE_DEFAULTS, brake offset 0.2 mm": {"brake_offset": 2e-4},
     "FINE_DEFAULTS, decel 3 m/s^2": {"decel": 3.0},
 }
+#: the same on the development grid's steps
+DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N (before)": {"brake_gain": 0.15},
+                         "FINE_DEFAULTS": {}}
 HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
     "FINE_DEFAULTS on the volume-scaled loop, random-search tuned gains": (TUNED, True),
     "FINE_DEFAULTS on the volume-scaled loop, thesis universal gains": (preset_gains("fine"),
@@ -103,12 +110,13 @@ def grid_of(lists, shape):
 def main():
     results = {"development": {}, "held_out": {}}
     development = [HEADER]
-    grid = grid_of(DEVELOPMENT_GRID, "scurve")
-    for label, settings in DEVELOPMENT_ROWS.items():
-        s = evaluate(with_settings(TUNED, **settings), grid, DEVELOPMENT_SEED)
-        results["development"][label] = s
-        development.append(line(label, "scurve", s))
-        print(development[-1], flush=True)
+    for shape, rows in (("scurve", DEVELOPMENT_ROWS), ("step", DEVELOPMENT_STEP_ROWS)):
+        grid = grid_of(DEVELOPMENT_GRID, shape)
+        for label, settings in rows.items():
+            s = evaluate(with_settings(TUNED, **settings), grid, DEVELOPMENT_SEED)
+            results["development"][f"{label} / {shape}"] = s
+            development.append(line(label, shape, s))
+            print(development[-1], flush=True)
     held_out = [HEADER]
     for label, (gains, scaling) in HELD_OUT_ROWS.items():
         for shape in ("scurve", "step"):
@@ -123,7 +131,7 @@ def main():
     write_json(HERE / "evaluation.json", results)
     text = "\n".join([
         f"Development grid (the choice): masses {DEVELOPMENT_GRID[0]}, positions "
-        f"{DEVELOPMENT_GRID[1]}, amplitudes {DEVELOPMENT_GRID[2]}, S-curves, dwell {DWELL} s, "
+        f"{DEVELOPMENT_GRID[1]}, amplitudes {DEVELOPMENT_GRID[2]}, dwell {DWELL} s, "
         f"noise seed {DEVELOPMENT_SEED}; volume-scaled loop, random-search tuned two-valve gains",
         "", *development, "",
         f"Held-out grid (the measurement): masses {HELD_OUT_GRID[0]}, positions "
