@@ -1,6 +1,6 @@
 """Fine positioning by micro-steps: how FINE_DEFAULTS were chosen, and what they give held out.
 
-    python tuning/micro_steps/study.py      # about 5 min on 2 cores: results.md, evaluation.json
+    python tuning/micro_steps/study.py      # 3-4 min on 2 cores: results.md, evaluation.json, gains.json
 
 1. Development grid (the choice): masses 2.25, 4.25, 7.25 kg, positions -175, -60, 60, 175 mm,
    moves +-(2, 5, 20, 60, 120) mm, dwell 1.5 s, noise seed 1: no mass, position,
