@@ -51,6 +51,14 @@ class Route:
     """A start position `x0` [m], moves (`times` [s], `targets` [m]) and their `shape`.
 
     `duration` [s] is the simulated time; `move_time` [s] the S-curve duration; `name` a label.
+
+    Example (one 50 mm S-curve at 0.2 s, sampled at 1 kHz; the minimum-jerk profile's peak
+    speed is 1.875 A / move_time):
+
+    >>> route = Route(x0=0.0, times=(0.2,), targets=(0.05,), shape="scurve", duration=1.0)
+    >>> sampled = route.sampled()
+    >>> len(sampled.x_ref), float(sampled.x_ref[-1]), round(float(max(sampled.v_ref)), 4)
+    (1000, 0.05, 0.1562)
     """
 
     x0: float

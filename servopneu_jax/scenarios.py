@@ -63,7 +63,15 @@ def parse_values(text, name):
 @dataclasses.dataclass(frozen=True)
 class ScenarioProfile:
     """The shared unit reference: `shape` ('scurve' | 'step'), `lead` [s] before the first
-    move, `period` [s] from one move to the next and after the last."""
+    move, `period` [s] from one move to the next and after the last.
+
+    Example (the default: a move at 0.5 s, the return 2 s later; each move's (start, end,
+    next start) sample indices):
+
+    >>> profile = ScenarioProfile()
+    >>> profile.duration, profile.windows()
+    (4.5, ((501, 1100, 2501), (2501, 3100, 4500)))
+    """
 
     shape: str = "scurve"
     lead: float = 0.5

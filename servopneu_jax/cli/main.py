@@ -351,7 +351,14 @@ def _negative_value(token):
 
 def join_negative_lists(argv):
     """`--positions -0.15,0,0.15` as `--positions=-0.15,0,0.15`, `--x -5e-3` as `--x=-5e-3`:
-    argparse takes a value that starts with '-' and is not a plain decimal for an option."""
+    argparse takes a value that starts with '-' and is not a plain decimal for an option.
+
+
+    Example:
+
+    >>> join_negative_lists(["sweep", "--positions", "-0.15,0,0.15", "--out", "a.csv"])
+    ['sweep', '--positions=-0.15,0,0.15', '--out', 'a.csv']
+    """
     joined = []
     for token in argv:
         if joined and joined[-1].startswith("--") and "=" not in joined[-1] \

@@ -83,9 +83,9 @@ FINE_DEFAULTS = {
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
-#: offset, decel 3 m/s^2, brake gain 0.15 V/N, every push ramped from F_0, unscaled force loops. The studies
-#: tuning/fine/, tuning/volume_scaled/ and tuning/from-trace/ used them (preset `first`; their
-#: gains files hold them).
+#: offset, decel 3 m/s^2, brake gain 0.15 V/N, every push ramped from F_0, unscaled force
+#: loops. The studies tuning/fine/, tuning/volume_scaled/ and tuning/from-trace/ used them
+#: (preset `first`; their gains files hold them).
 FIRST_FINE_SETTINGS = {
     "band": 3e-3, "tolerance": 7.5e-6, "v_rest": 5e-3, "ramp": 400.0, "force_gain": 0.05,
     "detect": 0.99 * ENCODER_COUNT, "decel": 3.0, "brake_offset": 2e-5, "brake_gain": 0.15,

@@ -16,7 +16,20 @@ from servopneu_jax.io.json_file import read_json_object, write_json
 
 
 def read_gains_json(path):
-    """(controller kind, gains, whole document) from a gains JSON file."""
+    """(controller kind, gains, whole document) from a gains JSON file.
+
+
+    Example (a round trip through a file of Table 4.4's gains):
+
+    >>> import pathlib, tempfile
+    >>> from servopneu_jax.control.presets import preset_gains
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "gains.json"
+    >>> write_gains_json(path, "two-valve", preset_gains("two-valve", "specific"),
+    ...                  {"source": "Table 4.4"})
+    >>> kind, gains, document = read_gains_json(path)
+    >>> kind, float(gains.K_pos), document["source"]
+    ('two-valve', 42.0, 'Table 4.4')
+    """
     document = read_json_object(path)
     if "controller" not in document or "gains" not in document:
         raise InputError(f'{path}: a gains file is an object with "controller" and "gains"')

@@ -7,7 +7,16 @@ from servopneu_jax.io.errors import InputError
 
 
 def read_json_object(path):
-    """The JSON object in `path` (a dict); InputError naming the file for anything else."""
+    """The JSON object in `path` (a dict); InputError naming the file for anything else.
+
+
+    Example:
+
+    >>> read_json_object("no/such/file.json")
+    Traceback (most recent call last):
+    ...
+    servopneu_jax.io.errors.InputError: no/such/file.json: no such file
+    """
     try:
         with open(path) as handle:
             document = json.load(handle)
