@@ -82,6 +82,28 @@ def test_a_push_after_the_first_starts_from_the_preloaded_breakaway_force():
     assert float(state.force_target) == pytest.approx(expected)
 
 
+@pytest.mark.parametrize("onward", [True, False])
+def test_an_onward_push_does_not_wait_for_the_force_to_settle(onward):
+    """From hold, a push in the direction of the last one starts once the force is within
+    `resettle` of F_0; a push the other way waits until it is within `settled`."""
+    controller = build_controller("fine")
+    gains = preset_gains("fine")
+    A_A, A_B, A_h, p_atm = controller.cylinder
+    state = controller.init()
+    state, _ = controller.step(gains, state, _obs(0.0, 0.01, v_hat=0.1, moving=True))
+    state, _ = controller.step(gains, state, _obs(0.0095, 0.01))  # push forward
+    state, _ = controller.step(gains, state, _obs(0.0095 + 2 * gains.detect, 0.01, v_hat=0.25))
+    assert int(state.mode) == BRAKE
+    state, _ = controller.step(gains, state, _obs(0.00996, 0.01, v_hat=0.0))  # brake time
+    state = dataclasses.replace(state, mode=jnp.asarray(HOLD))
+    # the force 10 N from F_0: beyond `settled` (2 N), within `resettle` (30 N)
+    p_A = (float(gains.hold_force) + 10.0 + p_atm * A_h + 3e5 * A_B) / A_A
+    x = 0.00996 if onward else 0.01004  # still short of the target, or past it
+    state, _ = controller.step(gains, state, _obs(x, 0.01, p_A=p_A))
+    assert float(gains.settled) < 10.0 < float(gains.resettle)
+    assert int(state.mode) == (PUSH if onward else HOLD)
+
+
 @pytest.mark.parametrize("force_scaling", [0.0, 0.5, 1.0])
 def test_force_loop_deviations_scale_with_the_chamber_volumes(force_scaling):
     """On the volume-scaled loop the push's command deviations are multiplied by
@@ -104,8 +126,8 @@ def test_force_loop_deviations_scale_with_the_chamber_volumes(force_scaling):
 def test_fine_positioning_cuts_the_steady_state_error_to_a_few_counts(params):
     """Three moves at 2, 4 and 8 kg with the thesis's gains (seed 3): the two-valve controller
     stops 0.19-0.26 mm off; finished by fine positioning (FINE_DEFAULTS, the unscaled loop),
-    measured 12.8 / 18.7 / 5.5 um (the first settings, preset `first`: 17.9 / 22.5 / 7.7 um):
-    asserted within 25 um (5 counts)."""
+    measured 6.4 / 5.3 / 6.7 um (the first settings, preset `first`: 17.9 / 22.5 / 7.7 um):
+    asserted within 10 um (2 counts)."""
     route = route_from_targets([0.1, -0.05, 0.08], period=1.5).sampled()
     masses = jnp.asarray([2.0, 4.0, 8.0])
     worst = {}
@@ -123,5 +145,5 @@ def test_fine_positioning_cuts_the_steady_state_error_to_a_few_counts(params):
             _, summary = result_metrics(single)
             assert not summary["unstable"] and summary["hunting_count"] == 0
             worst[kind].append(summary["max_ess_m"])
-    assert max(worst["fine"]) <= 25e-6, worst
+    assert max(worst["fine"]) <= 10e-6, worst
     assert min(worst["two-valve"]) >= 5 * max(worst["fine"]), worst

@@ -32,7 +32,8 @@ regulating position with the linear law and steers the friction instead:
     mode 2, brake:  the force loop with gain `brake_gain` back to F_0, until d v_hat <= 0
                     with the force within `settled` of F_0, or for at most `brake_time`.
     mode 3, hold:   F_t = F_0 with gain k; when |e| > `tolerance`, the piston rests and the
-                    force is back within `settled` [N] of F_0, push again (new direction).
+                    force is back within `settled` [N] of F_0 (within `resettle` [N] if the
+                    push goes the same way as the last), push again.
     a new move (the reference changes) returns to mode 0 from any mode.
 
 Why these defaults (tuning/micro_steps/, chosen on a development grid disjoint from the
@@ -46,8 +47,11 @@ micro-step takes 0.13 s and a dwell of 1.5 s ends before the error is gone); the
 force loops end the stroke-end rebounds (near the end stop the small chamber made the brake
 push the piston back 70-100 um); `brake_gain` = 0.25 V/N brakes the first, long push of a
 move harder (on the development grid it overshot by more than 1 % in 37 of 120 S-curves
-with 0.15 V/N, 14 with 0.25). The first settings (`FIRST_FINE_SETTINGS`) planned one
-slip per push and hunted at 2 kg, where a slip travels 0.1-0.2 mm.
+with 0.15 V/N, 14 with 0.25); `resettle` = 30 N starts the next micro-step in the same
+direction as soon as the brake has stopped the piston, instead of waiting 30-40 ms for the
+force to return within 2 N of F_0 (a micro-step cycle 70 -> about 35 ms: 100 um of
+micro-steps took 1.4 s, longer than some dwells). The first settings (`FIRST_FINE_SETTINGS`)
+planned one slip per push and hunted at 2 kg, where a slip travels 0.1-0.2 mm.
 
 Decision: F_0 is a setting, not the force measured on entry. A first version held the force
 the piston had stopped under; that force lies anywhere in the stiction band, up to the
@@ -79,7 +83,7 @@ FINE_DEFAULTS = {
     "band": 3e-3, "tolerance": 7.5e-6, "v_rest": 5e-3, "ramp": 400.0, "force_gain": 0.05,
     "detect": 1.99 * ENCODER_COUNT, "decel": 2.0, "brake_offset": 1e-4, "brake_gain": 0.25,
     "brake_time": 0.03, "settled": 2.0, "hold_force": 0.0, "settle_time": 0.3, "preload": 0.8,
-    "force_scaling": 1.0,
+    "force_scaling": 1.0, "resettle": 30.0,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
@@ -90,14 +94,14 @@ FIRST_FINE_SETTINGS = {
     "band": 3e-3, "tolerance": 7.5e-6, "v_rest": 5e-3, "ramp": 400.0, "force_gain": 0.05,
     "detect": 0.99 * ENCODER_COUNT, "decel": 3.0, "brake_offset": 2e-5, "brake_gain": 0.15,
     "brake_time": 0.03, "settled": 2.0, "hold_force": 0.0, "settle_time": 0.3, "preload": 0.0,
-    "force_scaling": 0.0,
+    "force_scaling": 0.0, "resettle": 2.0,
 }
 
 FineGains = extended_gains(
     "FineGains", __name__, FINE_DEFAULTS,
     "The two-valve gains (`TwoValveGains`) and the fine-positioning settings: `band`, "
     "`tolerance`, `detect`, `brake_offset` [m]; `v_rest` [m/s]; `ramp` [N/s]; `settled`, "
-    "`hold_force` [N]; `settle_time` [s]; `preload`, `force_scaling` (fractions); "
+    "`hold_force`, `resettle` [N]; `settle_time` [s]; `preload`, `force_scaling` (fractions); "
     "`force_gain` and `brake_gain` [V/N]; `decel` [m/s^2]; `brake_time` [s] (module docstring).")
 
 MOVE, PUSH, BRAKE, HOLD = 0, 1, 2, 3
@@ -161,8 +165,11 @@ class FineController(eqx.Module):
         enter = (mode == MOVE) & (jnp.abs(error) < gains.band) & ~moving_reference & (
             at_rest | (still >= gains.settle_time))
         stop_first = enter & ~at_rest
+        onward = jnp.sign(error) == sense  # the next push goes the same way as the last
+        resettled = jnp.abs(force - gains.hold_force) < jnp.where(onward, gains.resettle,
+                                                                  gains.settled)
         start = at_rest & (jnp.abs(error) > gains.tolerance) & (
-            ((mode == HOLD) & settled) | enter)
+            ((mode == HOLD) & resettled) | enter)
         settle = enter & at_rest & (jnp.abs(error) <= gains.tolerance)
         travel = sense * (obs.x - x_start)
         stopping = sense * error <= obs.v_hat**2 / (2.0 * gains.decel) + gains.brake_offset

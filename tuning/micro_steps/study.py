@@ -6,7 +6,7 @@
    moves +-(2, 5, 20, 60, 120) mm, dwell 1.5 s, noise seed 1: no mass, position,
    move or seed of the held-out grid. Fine positioning on the volume-scaled loop with the
    universal random-search two-valve gains, from the first settings (`FIRST_FINE_SETTINGS`)
-   to `FINE_DEFAULTS`, and each default changed alone (S-curves; the last brake gain also on
+   to `FINE_DEFAULTS`, and each default changed alone (S-curves; the last two changes also on
    steps).
 2. Held-out grid (the measurement, once, after the choice): `servopneu evaluate`'s grid
    (540 S-curves and 540 steps, 2-8 kg, the usable stroke, 1-150 mm, dwell 1.5 s, seed 0),
@@ -51,8 +51,10 @@ DEVELOPMENT_ROWS = {
                                   "brake_offset": 1e-4, "detect": 1.99 * ENCODER_COUNT},
     "... + preload 0.8": {**FIRST_FINE_SETTINGS, "force_scaling": 1.0, "brake_offset": 1e-4,
                           "detect": 1.99 * ENCODER_COUNT, "preload": 0.8},
-    "... + decel 2 m/s^2": {"brake_gain": 0.15},
-    "... + brake gain 0.25 V/N = FINE_DEFAULTS": {},
+    "... + decel 2 m/s^2": {"brake_gain": 0.15, "resettle": 2.0},
+    "... + brake gain 0.25 V/N": {"resettle": 2.0},
+    "... + onward pushes without waiting (resettle 30 N) = FINE_DEFAULTS": {},
+    "FINE_DEFAULTS, resettle 10 N": {"resettle": 10.0},
     "FINE_DEFAULTS, brake gain 0.2 V/N": {"brake_gain": 0.2},
     "FINE_DEFAULTS, brake gain 0.3 V/N": {"brake_gain": 0.3},
     "FINE_DEFAULTS, unscaled force loops": {"force_scaling": 0.0},
@@ -66,7 +68,9 @@ DEVELOPMENT_ROWS = {
     "FINE_DEFAULTS, decel 3 m/s^2": {"decel": 3.0},
 }
 #: the same on the development grid's steps
-DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N (before)": {"brake_gain": 0.15},
+DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {"brake_gain": 0.15,
+                                                                "resettle": 2.0},
+                         "brake gain 0.25 V/N, resettle 2 N": {"resettle": 2.0},
                          "FINE_DEFAULTS": {}}
 HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
     "FINE_DEFAULTS on the volume-scaled loop, random-search tuned gains": (TUNED, True),
