@@ -19,7 +19,7 @@ EXIT_NUMERICAL = 3
 #: needs no JAX import; tests/test_state_feedback.py checks they agree)
 CONTROLLER_CHOICES = ("classical", "two-valve", "state-feedback", "scheduled", "decoupled",
                       "fine", "volume-scaled")
-PRESET_CHOICES = ("universal", "specific", "tuned", "lqr", "payload", "design")
+PRESET_CHOICES = ("universal", "specific", "tuned", "lqr", "payload", "design", "first")
 
 
 def _add_params(parser):
