@@ -206,7 +206,17 @@ def levenberg_marquardt(residual_fn, theta0, linearise=None, max_steps=60, rtol=
 
 
 def lag_one_autocorrelation(r):
-    """rho = sum r_k r_k+1 / sum r_k^2 along the last axis (pooled), clipped to [0, 0.999]."""
+    """rho = sum r_k r_k+1 / sum r_k^2 along the last axis (pooled), clipped to [0, 0.999].
+
+
+    Example (a constant residual is strongly correlated, an alternating one not at all):
+
+    >>> import numpy as np
+    >>> lag_one_autocorrelation(np.ones(5))
+    0.8
+    >>> lag_one_autocorrelation(np.array([1.0, -1.0, 1.0, -1.0]))
+    0.0
+    """
     r = np.asarray(r)
     r = r.reshape(-1, r.shape[-1]) if r.ndim > 1 else r[None]
     denominator = float(np.sum(r * r))

@@ -39,7 +39,14 @@ SIGNALS = {
 
 
 def parse_column_name(name):
-    """Split 'pA_bar' into ('pA', 'bar'); None if the name is not a known signal and unit."""
+    """Split 'pA_bar' into ('pA', 'bar'); None if the name is not a known signal and unit.
+
+
+    Example:
+
+    >>> parse_column_name("pA_bar"), parse_column_name("pA_psi")
+    (('pA', 'bar'), None)
+    """
     for signal, units in SIGNALS.items():
         for unit in units:
             if name == f"{signal}_{unit}":

@@ -41,7 +41,17 @@ def transition_matrix(T):
 
 
 def white_jerk_covariance(jerk_psd, T):
-    """Q: covariance of one sample of a white-jerk process of spectral density jerk_psd."""
+    """Q: covariance of one sample of a white-jerk process of spectral density jerk_psd.
+
+
+    Q = q [[T^5/20, T^4/8, T^3/6], [T^4/8, T^3/3, T^2/2], [T^3/6, T^2/2, T]] for the state
+    (x, v, a) of eq 3.11, q [m^2/s^5].
+
+    Example (the acceleration row at q = 1, T = 1 ms):
+
+    >>> [f"{value:.3g}" for value in white_jerk_covariance(1.0, 1e-3)[2].tolist()]
+    ['1.67e-10', '5e-07', '0.001']
+    """
     return jerk_psd * jnp.array([
         [T**5 / 20.0, T**4 / 8.0, T**3 / 6.0],
         [T**4 / 8.0, T**3 / 3.0, T**2 / 2.0],
