@@ -174,7 +174,6 @@ def move_metrics(x, x_ref, u_A, u_B, settings=MetricSettings()):
 def route_summary(moves, nonfinite=False):
     """Max and mean over moves, plus the instability and hunting verdicts of the route.
 
-
     Example (the step of `move_metrics`' example):
 
     >>> import numpy as np

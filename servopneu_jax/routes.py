@@ -131,7 +131,6 @@ class SampledRoute:
 def check_inside_stroke(x, limit=ROUTE_LIMIT):
     """InputError if a position [m] lies outside +-`limit` (the usable stroke).
 
-
     Example:
 
     >>> check_inside_stroke(0.19)
@@ -166,7 +165,6 @@ def route_from_targets(targets_m, x0=0.0, period=2.0, lead=0.5, shape="scurve", 
 def thesis_route(shape="scurve"):
     """12 moves of 2-150 mm around mid-stroke (THESIS_TARGETS_MM), 2 s apart: 24.5 s.
 
-
     Example:
 
     >>> route = thesis_route()
@@ -179,7 +177,6 @@ def thesis_route(shape="scurve"):
 
 def sweep_route(shape="scurve"):
     """Full-stroke sweep (SWEEP_TARGETS_MM) from mid-stroke: 21 moves, 42.5 s.
-
 
     Example (to the usable stroke's end, -195 mm, first):
 
@@ -208,7 +205,6 @@ def random_route(seed, count=10, shape="scurve", smallest=1e-3, largest=0.15):
 def step_route(amplitude, x0=0.0, duration=2.0, start=0.2, shape="step"):
     """One move of `amplitude` [m] from x0 at `start` [s].
 
-
     Example (sampled at 1 kHz: the set-point jumps at sample 200):
 
     >>> sampled = step_route(0.01).sampled()
@@ -224,7 +220,6 @@ NAMED_ROUTES = {"thesis": thesis_route, "sweep": sweep_route}
 
 def named_route(name, shape="scurve", seed=0):
     """`thesis`, `sweep` or `random` (from `seed`), as a `Route`.
-
 
     Example:
 

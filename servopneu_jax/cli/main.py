@@ -353,7 +353,6 @@ def join_negative_lists(argv):
     """`--positions -0.15,0,0.15` as `--positions=-0.15,0,0.15`, `--x -5e-3` as `--x=-5e-3`:
     argparse takes a value that starts with '-' and is not a plain decimal for an option.
 
-
     Example:
 
     >>> join_negative_lists(["sweep", "--positions", "-0.15,0,0.15", "--out", "a.csv"])

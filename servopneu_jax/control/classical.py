@@ -44,7 +44,6 @@ class ClassicalState(eqx.Module):
 def dead_zone(e, width):
     """Zero inside [-width, width], e -+ width outside (continuous).
 
-
     Example (the +-3 mm integrator dead zone of Table 3.1):
 
     >>> [round(float(e), 6) for e in dead_zone(jnp.array([-5e-3, 1e-3, 4e-3]), 3e-3)]

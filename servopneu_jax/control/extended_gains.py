@@ -31,7 +31,6 @@ def extend_two_valve(kind, gains, preset=None):
     the kind's `preset` (default: its default preset) for the rest (e.g. schedule multipliers 1,
     the fine-positioning settings).
 
-
     Example (the thesis's specific two-valve gains finished by fine positioning):
 
     >>> from servopneu_jax.control.presets import preset_gains
@@ -47,7 +46,6 @@ def extend_two_valve(kind, gains, preset=None):
 
 def two_valve_part(gains):
     """The `TwoValveGains` inside extended gains.
-
 
     Example:
 

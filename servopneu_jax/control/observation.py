@@ -50,7 +50,6 @@ class Observation(eqx.Module):
 def saturate(u):
     """Valve command limits, 0-10 V (Table 2.1).
 
-
     Example:
 
     >>> [float(u) for u in saturate(jnp.array([-1.0, 4.4, 12.0]))]
@@ -62,7 +61,6 @@ def saturate(u):
 def measured_pneumatic_force(p_A, p_B, cylinder=CYLINDER):
     """p_A A_A - p_B A_B - p_atm A_h [N] from pressure readings [Pa abs] (eq 2.5; the plant's
     own `plant.models.pneumatic_force`, with the areas a controller knows).
-
 
     Example (both chambers at 3 bar: the larger piston face wins by 22.6 N; the forward
     equilibrium pressures of Table 2.4, 2.8 and 3.36 bar, pull back):

@@ -100,7 +100,6 @@ GAIN_CLASSES = {"classical": ClassicalGains, "two-valve": TwoValveGains,
 def check_kind(kind):
     """The controller kind, or InputError naming the known kinds.
 
-
     Example:
 
     >>> check_kind("fine")
@@ -145,7 +144,6 @@ def preset_gains(kind, preset=None):
 def gains_from_dict(kind, values, where="gains"):
     """Gains from a {name: number} mapping; missing or extra names are refused.
 
-
     Example:
 
     >>> float(gains_from_dict("classical", gains_to_dict(preset_gains("classical"))).K)
@@ -176,7 +174,6 @@ def gains_from_dict(kind, values, where="gains"):
 
 def gains_to_dict(gains):
     """{gain name: float} of a gains module (the `gains` object of a gains file).
-
 
     Example (Table 3.1):
 

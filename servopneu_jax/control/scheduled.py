@@ -45,7 +45,6 @@ ScheduledGains = extended_gains(
 def log_quadratic(s, at_minus, at_plus):
     """ln r(s) through ln r(-1) = ln at_minus, ln r(0) = 0, ln r(1) = ln at_plus (s in [-1, 1]).
 
-
     Example (a multiplier 0.5 at one end, 1 at the middle, 2 at the other: geometric between):
 
     >>> [round(float(jnp.exp(log_quadratic(s, 0.5, 2.0))), 3) for s in (-1.0, 0.0, 0.5, 1.0)]

@@ -208,7 +208,6 @@ def levenberg_marquardt(residual_fn, theta0, linearise=None, max_steps=60, rtol=
 def lag_one_autocorrelation(r):
     """rho = sum r_k r_k+1 / sum r_k^2 along the last axis (pooled), clipped to [0, 0.999].
 
-
     Example (a constant residual is strongly correlated, an alternating one not at all):
 
     >>> import numpy as np

@@ -64,7 +64,6 @@ class ParameterMap:
 def at_range_edge(value, scale):
     """True when a positive parameter sits at the edge of its range (99 % of the way).
 
-
     Example (a positive parameter may move a factor LOG_RANGE = 1000 from its initial guess):
 
     >>> bool(at_range_edge(2.0, 1.0)), bool(at_range_edge(1000.0, 1.0))

@@ -18,7 +18,6 @@ from servopneu_jax.io.json_file import read_json_object, write_json
 def read_gains_json(path):
     """(controller kind, gains, whole document) from a gains JSON file.
 
-
     Example (a round trip through a file of Table 4.4's gains):
 
     >>> import pathlib, tempfile

@@ -9,7 +9,6 @@ from servopneu_jax.io.errors import InputError
 def read_json_object(path):
     """The JSON object in `path` (a dict); InputError naming the file for anything else.
 
-
     Example:
 
     >>> read_json_object("no/such/file.json")

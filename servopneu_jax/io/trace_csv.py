@@ -41,7 +41,6 @@ SIGNALS = {
 def parse_column_name(name):
     """Split 'pA_bar' into ('pA', 'bar'); None if the name is not a known signal and unit.
 
-
     Example:
 
     >>> parse_column_name("pA_bar"), parse_column_name("pA_psi")

@@ -73,7 +73,6 @@ def rest_pressure(u, params, T=None):
 def command_for_pressure(p_target, params):
     """Valve command [V] whose rest pressure is p_target [Pa] (solved on 0..10 V).
 
-
     Example (the command that holds a chamber at 3 bar):
 
     >>> from servopneu_jax.plant.params import thesis_params

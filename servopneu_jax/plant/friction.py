@@ -106,7 +106,6 @@ def static_friction_force(v, friction, model):
     'stribeck': g(v) sign(v) + sigma2 v; 'coulomb-viscous': alpha0 sign(v) + sigma2 v;
     'viscous': k_a v (the linearisation's friction, eq 2.58).
 
-
     Example (at 0.1 m/s; k_a = 57.81 N s/m is the linearisation's viscous coefficient):
 
     >>> from servopneu_jax.plant.params import thesis_params

@@ -49,7 +49,6 @@ STATE_FIELDS = ("x", "v", "p_A", "p_B", "T_A", "T_B", "z")
 def pneumatic_force(p_A, p_B, params):
     """Net pneumatic force on the piston [N] (eqs 2.2-2.4): p_A A_A - p_B A_B - p_atm A_h.
 
-
     Example (both chambers at 3 bar):
 
     >>> from servopneu_jax.plant.params import thesis_params

@@ -210,7 +210,6 @@ def shipped_valve_values() -> dict[str, float]:
 def default_values() -> dict[str, float]:
     """Every parameter's default value by TOML key: thesis numbers plus the fitted valve.
 
-
     Example (Table 2.3's Coulomb level [N] and the piston area [m^2] of the 32-mm bore):
 
     >>> values = default_values()
@@ -224,7 +223,6 @@ def default_values() -> dict[str, float]:
 
 def check_value(key: str, value) -> str | None:
     """Return a message if `value` is not valid for parameter `key`, else None.
-
 
     Example:
 

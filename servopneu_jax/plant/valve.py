@@ -34,7 +34,6 @@ def _smooth_ramp(d, width):
 def restriction_conductance(u, restriction):
     """Sonic conductance C(u) [m^3/(Pa s)] of one restriction at command u [V] (see module doc).
 
-
     Example (the fitted characteristic: R1 closed to its leakage at 0 V and open at 10 V, R2
     the reverse; near 5 V both leak, 4-6e-10 m^3/(Pa s)):
 

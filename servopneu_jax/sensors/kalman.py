@@ -29,7 +29,6 @@ _DOUBLING_STEPS = 40
 def transition_matrix(T):
     """A of eq 3.11 for sample time T [s].
 
-
     The state is (x, v, a): constant acceleration over one sample.
 
     Example:
@@ -42,7 +41,6 @@ def transition_matrix(T):
 
 def white_jerk_covariance(jerk_psd, T):
     """Q: covariance of one sample of a white-jerk process of spectral density jerk_psd.
-
 
     Q = q [[T^5/20, T^4/8, T^3/6], [T^4/8, T^3/3, T^2/2], [T^3/6, T^2/2, T]] for the state
     (x, v, a) of eq 3.11, q [m^2/s^5].

@@ -7,7 +7,6 @@ import jax.numpy as jnp
 def is_finite(tree):
     """True when every leaf of `tree` is finite.
 
-
     Example:
 
     >>> bool(is_finite({"x": jnp.ones(2), "p": jnp.array(jnp.nan)}))

@@ -43,7 +43,6 @@ SS_SAMPLES = 100  # the 0.1 s e_ss window of metrics.MetricSettings
 def soft_max(values, temperature):
     """temperature * logsumexp(values / temperature): smooth, >= max(values).
 
-
     Example (at 0.01 the relaxation adds at most 0.01 ln 3 to the exact max 0.5):
 
     >>> round(float(soft_max(jnp.array([0.1, 0.5, 0.2]), 0.01)), 6)
@@ -54,7 +53,6 @@ def soft_max(values, temperature):
 
 def smooth_abs(values, floor):
     """sqrt(x^2 + floor^2): |x| with a finite gradient at 0 (the relaxed objective).
-
 
     Example:
 
