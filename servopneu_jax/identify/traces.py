@@ -138,7 +138,16 @@ def driving_force(trace, params, pressure_lowpass_hz=None):
 def local_quadratic_fit(x, sample_time, half_width=10):
     """Smoothed position [m], velocity [m/s] and acceleration [m/s^2] per sample from a local
     quadratic least-squares fit of x over +-half_width samples (Savitzky-Golay; the edges by
-    odd reflection)."""
+    odd reflection).
+
+    Example (x = t^2 + 0.01 t sampled at 1 kHz: at t = 25 ms, v = 0.06 m/s and a = 2 m/s^2):
+
+    >>> import numpy as np
+    >>> t = np.arange(50) * 1e-3
+    >>> _, v, a = local_quadratic_fit(t**2 + 0.01 * t, 1e-3, half_width=5)
+    >>> round(float(v[25]), 6), round(float(a[25]), 6)
+    (0.06, 2.0)
+    """
     offsets = np.arange(-half_width, half_width + 1) * sample_time
     design = np.stack([np.ones_like(offsets), offsets, offsets**2], axis=1)
     weights = np.linalg.pinv(design)  # rows: the coefficients' weights over the window
@@ -148,7 +157,14 @@ def local_quadratic_fit(x, sample_time, half_width=10):
 
 
 def estimate_resolution(x):
-    """The position quantum [m]: the smallest step the position makes (0 if none)."""
+    """The position quantum [m]: the smallest step the position makes (0 if none).
+
+    Example (a 5-um encoder):
+
+    >>> import numpy as np
+    >>> estimate_resolution(np.array([0.0, 5e-6, 5e-6, 1.5e-5]))
+    5e-06
+    """
     steps = np.abs(np.diff(x))
     steps = steps[steps > 1e-12]
     return float(np.min(steps)) if steps.size else 0.0
@@ -156,7 +172,15 @@ def estimate_resolution(x):
 
 def validation_mask(n_samples, sample_time, block=1.0, validation_every=4):
     """True for the samples of held-out blocks: the trace is cut into blocks of `block` [s] and
-    every `validation_every`-th one (the 4th, 8th, ...) is held out; 0 holds none out."""
+    every `validation_every`-th one (the 4th, 8th, ...) is held out; 0 holds none out.
+
+    Example (8 s at 1 kHz: the 4th and the 8th second are held out):
+
+    >>> import numpy as np
+    >>> mask = validation_mask(8000, 1e-3)
+    >>> int(mask.sum()), [int(k) for k in np.nonzero(mask)[0][[0, 999, 1000]]]
+    (2000, [3000, 3999, 7000])
+    """
     if validation_every < 0 or validation_every == 1:
         raise InputError("--validation-every must be 0 (no validation) or at least 2")
     if not block > 0:
@@ -168,14 +192,27 @@ def validation_mask(n_samples, sample_time, block=1.0, validation_every=4):
 
 
 def window_starts(in_set, length):
-    """Starts of consecutive windows of `length` + 1 samples lying wholly where `in_set`."""
+    """Starts of consecutive windows of `length` + 1 samples lying wholly where `in_set`.
+
+    Example (windows of 4 samples; sample 10 is not in the set):
+
+    >>> import numpy as np
+    >>> window_starts(np.array([True] * 10 + [False] + [True] * 10), 3).tolist()
+    [0, 3, 6, 12, 15]
+    """
     outside = np.concatenate([[0], np.cumsum(~np.asarray(in_set))])
     starts = np.arange(0, len(in_set) - length, length)
     return starts[outside[starts + length + 1] - outside[starts] == 0]
 
 
 def window_length(window, sample_time):
-    """Samples per shooting window of `window` [s] (at least 5)."""
+    """Samples per shooting window of `window` [s] (at least 5).
+
+    Example:
+
+    >>> window_length(0.02, 1e-3)
+    20
+    """
     length = int(round(window / sample_time))
     if length < 5:
         raise InputError(f"--window {window:g} s is under 5 samples of {sample_time:g} s")
