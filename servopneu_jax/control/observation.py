@@ -18,7 +18,14 @@ CYLINDER = (THESIS_VALUES["A_A"], THESIS_VALUES["A_B"], THESIS_VALUES["A_h"],
 class ChamberGeometry(NamedTuple):
     """What a controller knows of the chambers (Table 2.2, section 2.1): areas `A_A`, `A_B`
     [m^2], stroke `l` [m], dead volume `V_d` [m^3]; `plant.geometry.chamber_volumes` takes
-    it as it takes the plant's `Geometry`."""
+    it as it takes the plant's `Geometry`.
+
+    Example (the thesis geometry, `CHAMBER_GEOMETRY`: the chambers at mid-stroke, in cm^3):
+
+    >>> from servopneu_jax.plant.geometry import chamber_volumes
+    >>> [round(1e6 * float(v), 1) for v in chamber_volumes(0.0, CHAMBER_GEOMETRY)]
+    [212.4, 189.7]
+    """
 
     A_A: float
     A_B: float

@@ -81,7 +81,14 @@ class CalibrationWeights:
 
 
 def to_unconstrained(valve):
-    """Map the fitted fields of both restrictions to an unconstrained vector (logs of positives)."""
+    """Map the fitted fields of both restrictions to an unconstrained vector (logs of positives).
+
+    Example (5 fitted fields per restriction, both restrictions):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> to_unconstrained(thesis_params().valve).shape
+    (10,)
+    """
     values = []
     for restriction in (valve.supply, valve.exhaust):
         for name in FITTED_FIELDS:
@@ -91,7 +98,16 @@ def to_unconstrained(valve):
 
 
 def from_unconstrained(theta, valve):
-    """Inverse of `to_unconstrained`: the valve characteristic with the fitted fields of theta."""
+    """Inverse of `to_unconstrained`: the valve characteristic with the fitted fields of theta.
+
+    Example (the round trip gives the characteristic back):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> valve = thesis_params().valve
+    >>> back = from_unconstrained(to_unconstrained(valve), valve)
+    >>> abs(float(back.supply.C_gain) / float(valve.supply.C_gain) - 1.0) < 1e-12
+    True
+    """
     restrictions = []
     for k, restriction in enumerate((valve.supply, valve.exhaust)):
         chunk = theta[k * len(FITTED_FIELDS):(k + 1) * len(FITTED_FIELDS)]
