@@ -9,11 +9,14 @@ variation of both commands per scenario) beside the errors.
 
 import pathlib
 
+import numpy as np
+
 from servopneu_jax.cli.main import HELD_OUT_GRID  # (masses, positions, amplitudes) lists
 from servopneu_jax.io.atomic import atomic_write_text
 from servopneu_jax.io.json_file import write_json
 from servopneu_jax.plant.params import thesis_params
-from servopneu_jax.sweep import evaluate_gains
+from servopneu_jax.scenarios import ScenarioProfile, parse_values, scenario_grid
+from servopneu_jax.sweep import evaluate_gains, sweep_summary
 
 
 def evaluate_rows(rows, dwell, shapes=("scurve", "step"), grid=HELD_OUT_GRID, params=None):
@@ -51,3 +54,20 @@ def write_results(folder, rows, dwell, shapes=("scurve", "step"), grid=HELD_OUT_
     text = f"{grid_line(dwell, grid, shapes)}\n\n{table(evaluation)}\n"
     atomic_write_text(folder / "results.md", text)
     return text
+
+
+def grid_of(shape, dwell, grid=HELD_OUT_GRID):
+    """The `ScenarioGrid` of (masses, positions, amplitudes) lists `grid` (default the held-out
+    one), moves of `shape` and `dwell` [s]."""
+    return scenario_grid(*(parse_values(values, name) for values, name in
+                           zip(grid, ("masses", "positions", "amplitudes"))),
+                         ScenarioProfile(shape=shape, period=dwell))
+
+
+def distribution_summary(result):
+    """`sweep_summary` of a `SweepResult` with the spread of the scenarios' max e_ss:
+    `ess_percentiles_m` (50th, 90th, 99th [m]) and `within_20um` (the share at most 20 um)."""
+    ess = result.columns["max_ess_m"]
+    return {**sweep_summary(result),
+            "ess_percentiles_m": {str(q): float(np.percentile(ess, q)) for q in (50, 90, 99)},
+            "within_20um": float(np.mean(ess <= 2e-5))}

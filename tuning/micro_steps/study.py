@@ -25,8 +25,8 @@ from servopneu_jax.control.presets import gains_from_dict, gains_to_dict, preset
 from servopneu_jax.io.atomic import atomic_write_text
 from servopneu_jax.io.gains_json import write_gains_json
 from servopneu_jax.io.json_file import write_json
-from servopneu_jax.scenarios import ScenarioProfile, parse_values, scenario_grid
-from servopneu_jax.sweep import run_sweep, sweep_summary
+from servopneu_jax.sweep import run_sweep
+from servopneu_jax.tune.held_out import distribution_summary, grid_of
 
 HERE = pathlib.Path(__file__).resolve().parent
 DWELL = 1.5
@@ -87,12 +87,8 @@ def evaluate(gains, grid, seed, volume_scaling=True):
     """Sweep summary plus e_ss percentiles and overshoot counts of one row."""
     result = run_sweep(grid, "fine", gains, seed=seed, progress=False,
                        volume_scaling=volume_scaling)
-    summary = sweep_summary(result)
-    ess, overshoot = result.columns["max_ess_m"], result.columns["max_overshoot_pct"]
-    summary["ess_percentiles_m"] = {str(q): float(np.percentile(ess, q)) for q in (50, 90, 99)}
-    summary["within_20um"] = float(np.mean(ess <= 2e-5))
-    summary["overshoot_over_1pct"] = int(np.sum(overshoot > 1.0))
-    return summary
+    overshoot = result.columns["max_overshoot_pct"]
+    return {**distribution_summary(result), "overshoot_over_1pct": int(np.sum(overshoot > 1.0))}
 
 
 def line(label, shape, s):
@@ -105,17 +101,11 @@ def line(label, shape, s):
             f"{1e3 * w['amplitude_m']:+g} mm |")
 
 
-def grid_of(lists, shape):
-    return scenario_grid(*(parse_values(values, name) for values, name in
-                           zip(lists, ("masses", "positions", "amplitudes"))),
-                         ScenarioProfile(shape=shape, period=DWELL))
-
-
 def main():
     results = {"development": {}, "held_out": {}}
     development = [HEADER]
     for shape, rows in (("scurve", DEVELOPMENT_ROWS), ("step", DEVELOPMENT_STEP_ROWS)):
-        grid = grid_of(DEVELOPMENT_GRID, shape)
+        grid = grid_of(shape, DWELL, DEVELOPMENT_GRID)
         for label, settings in rows.items():
             s = evaluate(with_settings(TUNED, **settings), grid, DEVELOPMENT_SEED)
             results["development"][f"{label} / {shape}"] = s
@@ -124,7 +114,7 @@ def main():
     held_out = [HEADER]
     for label, (gains, scaling) in HELD_OUT_ROWS.items():
         for shape in ("scurve", "step"):
-            s = evaluate(gains, grid_of(HELD_OUT_GRID, shape), 0, scaling)
+            s = evaluate(gains, grid_of(shape, DWELL), 0, scaling)
             results["held_out"][f"{label} / {shape}"] = s
             held_out.append(line(label, shape, s))
             print(held_out[-1], flush=True)

@@ -14,15 +14,12 @@ with and without the scaling: the thesis's universal gains, the random-search tu
 
 import pathlib
 
-import numpy as np
-
-from servopneu_jax.cli.main import HELD_OUT_GRID
 from servopneu_jax.control.extended_gains import extend_two_valve
 from servopneu_jax.control.presets import preset_gains
 from servopneu_jax.io.atomic import atomic_write_text
 from servopneu_jax.io.json_file import write_json
-from servopneu_jax.scenarios import ScenarioProfile, parse_values, scenario_grid
-from servopneu_jax.sweep import run_sweep, sweep_summary
+from servopneu_jax.sweep import run_sweep
+from servopneu_jax.tune.held_out import distribution_summary, grid_of
 
 HERE = pathlib.Path(__file__).resolve().parent
 DWELL = 1.5
@@ -46,15 +43,8 @@ ROWS = {  # label: (kind, gains, volume_scaling)
 
 def evaluate(kind, gains, volume_scaling, shape):
     """Sweep summary and e_ss percentiles [m] of one row on the held-out grid."""
-    grid = scenario_grid(*(parse_values(values, name) for values, name in
-                           zip(HELD_OUT_GRID, ("masses", "positions", "amplitudes"))),
-                         ScenarioProfile(shape=shape, period=DWELL))
-    result = run_sweep(grid, kind, gains, seed=0, progress=False, volume_scaling=volume_scaling)
-    summary = sweep_summary(result)
-    ess = result.columns["max_ess_m"]
-    summary["ess_percentiles_m"] = {str(q): float(np.percentile(ess, q)) for q in (50, 90, 99)}
-    summary["within_20um"] = float(np.mean(ess <= 2e-5))
-    return summary
+    return distribution_summary(run_sweep(grid_of(shape, DWELL), kind, gains, seed=0,
+                                          progress=False, volume_scaling=volume_scaling))
 
 
 def main():
