@@ -9,13 +9,19 @@ import numpy as np
 import pytest
 
 from servopneu_jax.control.fine_positioning import BRAKE, HOLD, MOVE, PUSH
-from servopneu_jax.control.observation import Observation
+from servopneu_jax.control.observation import CYLINDER, Observation, measured_pneumatic_force
 from servopneu_jax.control.presets import build_controller, preset_gains
 from servopneu_jax.metrics import result_metrics
 from servopneu_jax.plant.models import get_model
 from servopneu_jax.plant.params import with_mass
 from servopneu_jax.routes import route_from_targets
 from servopneu_jax.sim.closed_loop import simulate_closed_loop
+
+
+def _p_A_for(force, cylinder=CYLINDER, p_B=3.0e5):
+    """The chamber-A reading [Pa] at which the measured pneumatic force is `force` [N] (eq 2.5)."""
+    A_A, A_B, A_h, p_atm = cylinder
+    return (force + p_atm * A_h + p_B * A_B) / A_A
 
 
 def _obs(x, x_ref, v_hat=0.0, p_A=3.0e5, p_B=3.0e5, moving=False):
@@ -36,8 +42,7 @@ def test_mode_sequence_by_hand():
     assert int(state.mode) == PUSH and float(state.sense) == 1.0
     step_force = float(gains.ramp) * 1e-3
     assert float(state.force_target) == pytest.approx(float(gains.hold_force) + step_force)
-    A_A, A_B, A_h, p_atm = controller.cylinder
-    force = 3e5 * (A_A - A_B) - p_atm * A_h
+    force = float(measured_pneumatic_force(3e5, 3e5, controller.cylinder))
     du = float(gains.force_gain) * (float(state.force_target) - force)
     assert float(u_A) == pytest.approx(4.4 + du) and float(u_B) == pytest.approx(4.428 - du)
     # still at rest: the ramp goes on
@@ -49,7 +54,7 @@ def test_mode_sequence_by_hand():
     # stopped, but the force is not yet back within `settled` of the holding force: brake on
     state, _ = controller.step(gains, state, _obs(0.00999, 0.01, v_hat=0.0, p_A=3.1e5))
     assert int(state.mode) == BRAKE
-    p_A_held = (float(gains.hold_force) + p_atm * A_h + 3e5 * A_B) / A_A
+    p_A_held = _p_A_for(float(gains.hold_force), controller.cylinder)
     state, _ = controller.step(gains, state, _obs(0.00999, 0.01, v_hat=0.0, p_A=p_A_held))
     assert int(state.mode) == HOLD
     # within the tolerance: it stays in hold; a new move returns to the two-valve controller
@@ -64,8 +69,7 @@ def test_a_push_after_the_first_starts_from_the_preloaded_breakaway_force():
     the next push (after the hold) starts at F_0 + d preload B, d its direction."""
     controller = build_controller("fine")
     gains = preset_gains("fine")
-    A_A, A_B, A_h, p_atm = controller.cylinder
-    p_A_held = (float(gains.hold_force) + p_atm * A_h + 3e5 * A_B) / A_A
+    p_A_held = _p_A_for(float(gains.hold_force), controller.cylinder)
     state = controller.init()
     state, _ = controller.step(gains, state, _obs(0.0, 0.01, v_hat=0.1, moving=True))
     for _ in range(3):  # enter, push and ramp for three samples
@@ -88,7 +92,6 @@ def test_an_onward_push_does_not_wait_for_the_force_to_settle(onward):
     `resettle` of F_0; a push the other way waits until it is within `settled`."""
     controller = build_controller("fine")
     gains = preset_gains("fine")
-    A_A, A_B, A_h, p_atm = controller.cylinder
     state = controller.init()
     state, _ = controller.step(gains, state, _obs(0.0, 0.01, v_hat=0.1, moving=True))
     state, _ = controller.step(gains, state, _obs(0.0095, 0.01))  # push forward
@@ -97,7 +100,7 @@ def test_an_onward_push_does_not_wait_for_the_force_to_settle(onward):
     state, _ = controller.step(gains, state, _obs(0.00996, 0.01, v_hat=0.0))  # brake time
     state = dataclasses.replace(state, mode=jnp.asarray(HOLD))
     # the force 10 N from F_0: beyond `settled` (2 N), within `resettle` (30 N)
-    p_A = (float(gains.hold_force) + 10.0 + p_atm * A_h + 3e5 * A_B) / A_A
+    p_A = _p_A_for(float(gains.hold_force) + 10.0, controller.cylinder)
     x = 0.00996 if onward else 0.01004  # still short of the target, or past it
     state, _ = controller.step(gains, state, _obs(x, 0.01, p_A=p_A))
     assert float(gains.settled) < 10.0 < float(gains.resettle)
@@ -115,8 +118,8 @@ def test_force_loop_deviations_scale_with_the_chamber_volumes(force_scaling):
     state, _ = controller.step(gains, state, _obs(x, x + 0.01, v_hat=0.1, moving=True))
     state, (u_A, u_B) = controller.step(gains, state, _obs(x, x + 5e-4))
     assert int(state.mode) == PUSH
-    A_A, A_B, A_h, p_atm = controller.cylinder
-    du = float(gains.force_gain) * (float(state.force_target) - (3e5 * (A_A - A_B) - p_atm * A_h))
+    force = float(measured_pneumatic_force(3e5, 3e5, controller.cylinder))
+    du = float(gains.force_gain) * (float(state.force_target) - force)
     factor_A, factor_B = (float(f) for f in controller.two_valve.volume_factors(x))
     assert factor_A < 0.5 < 1.0 < factor_B  # chamber A nearly at its dead volume
     assert float(u_A) == pytest.approx(4.4 + (1 + force_scaling * (factor_A - 1)) * du)

@@ -161,13 +161,13 @@ class FineController(eqx.Module):
 
         # transitions, on this sample's readings
         still = jnp.where(moving_reference, 0.0, state.still + self.sample_time)
-        settled = jnp.abs(force - gains.hold_force) < gains.settled
+        off_hold = jnp.abs(force - gains.hold_force)  # [N]
+        settled = off_hold < gains.settled
         enter = (mode == MOVE) & (jnp.abs(error) < gains.band) & ~moving_reference & (
             at_rest | (still >= gains.settle_time))
         stop_first = enter & ~at_rest
         onward = jnp.sign(error) == sense  # the next push goes the same way as the last
-        resettled = jnp.abs(force - gains.hold_force) < jnp.where(onward, gains.resettle,
-                                                                  gains.settled)
+        resettled = off_hold < jnp.where(onward, gains.resettle, gains.settled)
         start = at_rest & (jnp.abs(error) > gains.tolerance) & (
             ((mode == HOLD) & resettled) | enter)
         settle = enter & at_rest & (jnp.abs(error) <= gains.tolerance)
