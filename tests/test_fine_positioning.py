@@ -57,10 +57,12 @@ def test_mode_sequence_by_hand():
     p_A_held = _p_A_for(float(gains.hold_force), controller.cylinder)
     state, _ = controller.step(gains, state, _obs(0.00999, 0.01, v_hat=0.0, p_A=p_A_held))
     assert int(state.mode) == HOLD
-    # within the tolerance: it stays in hold; a new move returns to the two-valve controller
+    # within the tolerance: it stays in hold; a new move beyond the track band returns to the
+    # two-valve controller
     state, _ = controller.step(gains, state, _obs(0.009995, 0.01, p_A=p_A_held))
     assert int(state.mode) == HOLD
-    state, _ = controller.step(gains, state, _obs(0.01, 0.02, v_hat=0.1, moving=True))
+    state, _ = controller.step(gains, state, _obs(0.01, 0.01 + 2 * gains.track_band,
+                                                  v_hat=0.1, moving=True))
     assert int(state.mode) == MOVE
 
 
@@ -107,6 +109,32 @@ def test_an_onward_push_does_not_wait_for_the_force_to_settle(onward):
     assert int(state.mode) == (PUSH if onward else HOLD)
 
 
+@pytest.mark.parametrize("track_band", [0.0, 1e-2])
+def test_pushes_track_a_moving_reference_within_the_track_band(track_band):
+    """From hold, a reference that starts moving is tracked by pushes while |e| < `track_band`
+    (the move controller's integrators held, though |e| is beyond its freeze zone); once the
+    error leaves the band, or with `track_band` 0, the two-valve controller moves."""
+    controller = build_controller("fine")
+    gains = dataclasses.replace(preset_gains("fine"), track_band=jnp.asarray(track_band))
+    p_B = 2.8e5  # off the 3-bar reference: a running pressure integrator would move
+    p_A_held = _p_A_for(float(gains.hold_force), controller.cylinder, p_B)
+    state = dataclasses.replace(controller.init(), mode=jnp.asarray(HOLD))
+    held = (float(state.two_valve.integral_fwd), float(state.two_valve.integral_bwd))
+    error = 2e-3  # the reference 2 mm ahead and moving: beyond the 0.5-mm freeze zone
+    assert float(gains.freeze) < error
+    state, _ = controller.step(gains, state, _obs(0.0, error, p_A=p_A_held, p_B=p_B,
+                                                  moving=True))
+    two_valve = (float(state.two_valve.integral_fwd), float(state.two_valve.integral_bwd))
+    if track_band > error:
+        assert int(state.mode) == PUSH and float(state.sense) == 1.0
+        assert two_valve == held
+        state, _ = controller.step(gains, state, _obs(0.0, track_band + 1e-4, p_A=p_A_held,
+                                                      p_B=p_B, moving=True))
+    else:
+        assert two_valve != held
+    assert int(state.mode) == MOVE
+
+
 @pytest.mark.parametrize("force_scaling", [0.0, 0.5, 1.0])
 def test_force_loop_deviations_scale_with_the_chamber_volumes(force_scaling):
     """On the volume-scaled loop the push's command deviations are multiplied by
@@ -129,7 +157,8 @@ def test_force_loop_deviations_scale_with_the_chamber_volumes(force_scaling):
 def test_fine_positioning_cuts_the_steady_state_error_to_a_few_counts(params):
     """Three moves at 2, 4 and 8 kg with the thesis's gains (seed 3): the two-valve controller
     stops 0.19-0.26 mm off; finished by fine positioning (FINE_DEFAULTS, the unscaled loop),
-    measured 6.4 / 5.3 / 6.7 um (the first settings, preset `first`: 17.9 / 22.5 / 7.7 um):
+    measured 6.2 / 2.2 / 3.5 um (without tracking, `track_band` 0: 6.4 / 5.3 / 6.7 um; the
+    first settings, preset `first`: 17.9 / 22.5 / 7.7 um):
     asserted within 10 um (2 counts)."""
     route = route_from_targets([0.1, -0.05, 0.08], period=1.5).sampled()
     masses = jnp.asarray([2.0, 4.0, 8.0])

@@ -34,7 +34,13 @@ regulating position with the linear law and steers the friction instead:
     mode 3, hold:   F_t = F_0 with gain k; when |e| > `tolerance`, the piston rests and the
                     force is back within `settled` [N] of F_0 (within `resettle` [N] if the
                     push goes the same way as the last), push again.
-    a new move (the reference changes) returns to mode 0 from any mode.
+    tracking:       a new move (the reference changes) returns to mode 0 from any mode, unless
+                    fine positioning already holds the piston and |e| < `track_band`: then
+                    the pushes, braked and resumed as above, follow the moving reference
+                    (an onward push needs the force within `resettle` of F_0 whatever its
+                    direction) until |e| leaves the band, and the two-valve controller's
+                    integrators are held meanwhile, so that it takes over from the values
+                    it had. A move shorter than `track_band` is pushed all the way.
 
 Why these defaults (tuning/micro_steps/, chosen on a development grid disjoint from the
 held-out one): below the breakaway force the piston moves by pre-sliding (the LuGre bristles,
@@ -50,7 +56,14 @@ move harder (on the development grid it overshot by more than 1 % in 37 of 120 S
 with 0.15 V/N, 14 with 0.25); `resettle` = 30 N starts the next micro-step in the same
 direction as soon as the brake has stopped the piston, instead of waiting 30-40 ms for the
 force to return within 2 N of F_0 (a micro-step cycle 70 -> about 35 ms: 100 um of
-micro-steps took 1.4 s, longer than some dwells). The first settings (`FIRST_FINE_SETTINGS`)
+micro-steps took 1.4 s, longer than some dwells). `track_band` = 10 mm: a small move made by
+the two-valve controller starts by sticking while the reference leaves (0.35 s, 1 mm at
+7.25 kg near a stroke end), then jumps 0.6 mm past a 2-mm target when the built-up force
+breaks it away; pushes that follow the reference end 1.5-8 mm moves within 2.3 % (S-curves
+overshooting by more than 1 %: 74 -> 8 of 336 on the wider development grid, 17 -> 3 of 120
+on the first). Holding the two-valve integrators while the pushes track counts: with them
+running, the hand-over of moves just longer than the band overshot (13 / 24 with bands of
+10 / 15 mm, 8 held). Bands of 7, 10, 15 mm: 8 / 8 / 8 and 4 / 3 / 3 on the two grids. The first settings (`FIRST_FINE_SETTINGS`)
 planned one slip per push and hunted at 2 kg, where a slip travels 0.1-0.2 mm.
 
 Decision: F_0 is a setting, not the force measured on entry. A first version held the force
@@ -83,7 +96,7 @@ FINE_DEFAULTS = {
     "band": 3e-3, "tolerance": 7.5e-6, "v_rest": 5e-3, "ramp": 400.0, "force_gain": 0.05,
     "detect": 1.99 * ENCODER_COUNT, "decel": 2.0, "brake_offset": 1e-4, "brake_gain": 0.25,
     "brake_time": 0.03, "settled": 2.0, "hold_force": 0.0, "settle_time": 0.3, "preload": 0.8,
-    "force_scaling": 1.0, "resettle": 30.0,
+    "force_scaling": 1.0, "resettle": 30.0, "track_band": 1e-2,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
@@ -94,7 +107,7 @@ FIRST_FINE_SETTINGS = {
     "band": 3e-3, "tolerance": 7.5e-6, "v_rest": 5e-3, "ramp": 400.0, "force_gain": 0.05,
     "detect": 0.99 * ENCODER_COUNT, "decel": 3.0, "brake_offset": 2e-5, "brake_gain": 0.15,
     "brake_time": 0.03, "settled": 2.0, "hold_force": 0.0, "settle_time": 0.3, "preload": 0.0,
-    "force_scaling": 0.0, "resettle": 2.0,
+    "force_scaling": 0.0, "resettle": 2.0, "track_band": 0.0,
 }
 
 FineGains = extended_gains(
@@ -167,7 +180,7 @@ class FineController(eqx.Module):
             at_rest | (still >= gains.settle_time))
         stop_first = enter & ~at_rest
         onward = jnp.sign(error) == sense  # the next push goes the same way as the last
-        resettled = off_hold < jnp.where(onward, gains.resettle, gains.settled)
+        resettled = off_hold < jnp.where(onward | moving_reference, gains.resettle, gains.settled)
         start = at_rest & (jnp.abs(error) > gains.tolerance) & (
             ((mode == HOLD) & resettled) | enter)
         settle = enter & at_rest & (jnp.abs(error) <= gains.tolerance)
@@ -187,7 +200,8 @@ class FineController(eqx.Module):
                            target)
         mode = jnp.where(start, PUSH, jnp.where(settle | stopped, HOLD,
                                                 jnp.where(brake, BRAKE, mode)))
-        mode = jnp.where(moving_reference, MOVE, mode)
+        pushes_keep_up = (mode != MOVE) & (jnp.abs(error) < gains.track_band)
+        mode = jnp.where(moving_reference & ~pushes_keep_up, MOVE, mode)
         target = jnp.where((mode == PUSH) & at_rest,
                            target + sense * gains.ramp * self.sample_time, target)
         elapsed = jnp.where(mode == BRAKE, elapsed + self.sample_time, 0.0)
@@ -199,6 +213,14 @@ class FineController(eqx.Module):
                             for factor in self.two_valve.volume_factors(obs.x))
         u_A = jnp.where(mode == MOVE, u_A_move, saturate(u0_A + scale_A * du))
         u_B = jnp.where(mode == MOVE, u_B_move, saturate(u0_B - scale_B * du))
+        # while pushes track a moving reference the move controller's integrators are held (at
+        # standstill its freeze zone holds them): integrating, they made the hand-over to the
+        # move overshoot
+        tracking = moving_reference & (mode != MOVE)
+        two_valve = eqx.tree_at(
+            lambda tv: (tv.integral_fwd, tv.integral_bwd), two_valve,
+            (jnp.where(tracking, state.two_valve.integral_fwd, two_valve.integral_fwd),
+             jnp.where(tracking, state.two_valve.integral_bwd, two_valve.integral_bwd)))
         new_state = FineState(two_valve=two_valve, mode=mode, force_target=target,
                               x_start=x_start, sense=sense,
                               brake_elapsed=elapsed, still=still, breakaway=breakaway)

@@ -1,17 +1,20 @@
 """Fine positioning by micro-steps: how FINE_DEFAULTS were chosen, and what they give held out.
 
-    python tuning/micro_steps/study.py      # 3-4 min on 2 cores: results.md, evaluation.json, gains.json
+    python tuning/micro_steps/study.py      # 4-5 min on 2 cores: results.md, evaluation.json, gains.json
 
 1. Development grid (the choice): masses 2.25, 4.25, 7.25 kg, positions -175, -60, 60, 175 mm,
    moves +-(2, 5, 20, 60, 120) mm, dwell 1.5 s, noise seed 1: no mass, position,
    move or seed of the held-out grid. Fine positioning on the volume-scaled loop with the
    universal random-search two-valve gains, from the first settings (`FIRST_FINE_SETTINGS`)
-   to `FINE_DEFAULTS`, and each default changed alone (S-curves; the last two changes also on
-   steps).
-2. Held-out grid (the measurement, once, after the choice): `servopneu evaluate`'s grid
+   to the micro-steps and then `FINE_DEFAULTS` (pushes that track small moves), and each
+   setting changed alone (S-curves; the last changes also on steps).
+2. A wider development grid (4 masses, 7 positions, moves +-1.5 to 120 mm, seed 1, still
+   disjoint from the held-out grid) for the tracking's band.
+3. Held-out grid (the measurement, after each choice): `servopneu evaluate`'s grid
    (540 S-curves and 540 steps, 2-8 kg, the usable stroke, 1-150 mm, dwell 1.5 s, seed 0),
    FINE_DEFAULTS on the volume-scaled loop (the tuned and the thesis's two-valve gains) and on
-   the unscaled one; `gains.json` is the first row's gains file.
+   the unscaled one, and the micro-steps before tracking; `gains.json` is the first row's
+   gains file.
 """
 
 import pathlib
@@ -41,6 +44,8 @@ def with_settings(gains, **settings):
     return gains_from_dict("fine", {**gains_to_dict(gains), **settings})
 
 
+#: the micro-steps before the pushes tracked small moves (the second held-out measurement)
+MICRO_STEPS = {"track_band": 0.0}
 #: label: settings on top of FINE_DEFAULTS (the two-valve part: the tuned gains)
 DEVELOPMENT_ROWS = {
     "first settings (FIRST_FINE_SETTINGS)": FIRST_FINE_SETTINGS,
@@ -51,66 +56,101 @@ DEVELOPMENT_ROWS = {
                                   "brake_offset": 1e-4, "detect": 1.99 * ENCODER_COUNT},
     "... + preload 0.8": {**FIRST_FINE_SETTINGS, "force_scaling": 1.0, "brake_offset": 1e-4,
                           "detect": 1.99 * ENCODER_COUNT, "preload": 0.8},
-    "... + decel 2 m/s^2": {"brake_gain": 0.15, "resettle": 2.0},
-    "... + brake gain 0.25 V/N": {"resettle": 2.0},
-    "... + onward pushes without waiting (resettle 30 N) = FINE_DEFAULTS": {},
-    "FINE_DEFAULTS, resettle 10 N": {"resettle": 10.0},
-    "FINE_DEFAULTS, brake gain 0.2 V/N": {"brake_gain": 0.2},
-    "FINE_DEFAULTS, brake gain 0.3 V/N": {"brake_gain": 0.3},
-    "FINE_DEFAULTS, unscaled force loops": {"force_scaling": 0.0},
-    "FINE_DEFAULTS, no preload": {"preload": 0.0},
-    "FINE_DEFAULTS, preload 0.7": {"preload": 0.7},
-    "FINE_DEFAULTS, preload 0.9": {"preload": 0.9},
-    "FINE_DEFAULTS, one-count detection": {"detect": 0.99 * ENCODER_COUNT},
-    "FINE_DEFAULTS, brake offset 20 um": {"brake_offset": 2e-5},
-    "FINE_DEFAULTS, brake offset 50 um": {"brake_offset": 5e-5},
-    "FINE_DEFAULTS, brake offset 0.2 mm": {"brake_offset": 2e-4},
-    "FINE_DEFAULTS, decel 3 m/s^2": {"decel": 3.0},
+    "... + decel 2 m/s^2": {**MICRO_STEPS, "brake_gain": 0.15, "resettle": 2.0},
+    "... + brake gain 0.25 V/N": {**MICRO_STEPS, "resettle": 2.0},
+    "... + onward pushes without waiting (resettle 30 N) = micro-steps": MICRO_STEPS,
+    "micro-steps, resettle 10 N": {**MICRO_STEPS, "resettle": 10.0},
+    "micro-steps, brake gain 0.2 V/N": {**MICRO_STEPS, "brake_gain": 0.2},
+    "micro-steps, brake gain 0.3 V/N": {**MICRO_STEPS, "brake_gain": 0.3},
+    "micro-steps, unscaled force loops": {**MICRO_STEPS, "force_scaling": 0.0},
+    "micro-steps, no preload": {**MICRO_STEPS, "preload": 0.0},
+    "micro-steps, preload 0.7": {**MICRO_STEPS, "preload": 0.7},
+    "micro-steps, preload 0.9": {**MICRO_STEPS, "preload": 0.9},
+    "micro-steps, one-count detection": {**MICRO_STEPS, "detect": 0.99 * ENCODER_COUNT},
+    "micro-steps, brake offset 20 um": {**MICRO_STEPS, "brake_offset": 2e-5},
+    "micro-steps, brake offset 50 um": {**MICRO_STEPS, "brake_offset": 5e-5},
+    "micro-steps, brake offset 0.2 mm": {**MICRO_STEPS, "brake_offset": 2e-4},
+    "micro-steps, decel 3 m/s^2": {**MICRO_STEPS, "decel": 3.0},
+    "... + pushes track moves within 10 mm (track_band) = FINE_DEFAULTS": {},
+    "FINE_DEFAULTS, track band 7 mm": {"track_band": 7e-3},
+    "FINE_DEFAULTS, track band 15 mm": {"track_band": 1.5e-2},
 }
 #: the same on the development grid's steps
-DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {"brake_gain": 0.15,
+DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "brake_gain": 0.15,
                                                                 "resettle": 2.0},
-                         "brake gain 0.25 V/N, resettle 2 N": {"resettle": 2.0},
+                         "brake gain 0.25 V/N, resettle 2 N": {**MICRO_STEPS, "resettle": 2.0},
+                         "micro-steps": MICRO_STEPS,
                          "FINE_DEFAULTS": {}}
+#: a second, wider development grid (added with `track_band`, whose hand-over to the move sits
+#: at the move's size: the first grid has no move between 5 and 20 mm), still sharing no mass,
+#: position, move or seed with the held-out grid
+WIDE_DEVELOPMENT_GRID = ("2.25,4.25,5.75,7.25", "-0.175,-0.11,-0.06,0.02,0.06,0.11,0.175",
+                         "0.0015,0.004,0.008,0.015,0.04,0.12,"
+                         "-0.0015,-0.004,-0.008,-0.015,-0.04,-0.12")
+WIDE_DEVELOPMENT_ROWS = {
+    "micro-steps": MICRO_STEPS,
+    "FINE_DEFAULTS (track band 10 mm)": {},
+    "FINE_DEFAULTS, track band 7 mm": {"track_band": 7e-3},
+    "FINE_DEFAULTS, track band 15 mm": {"track_band": 1.5e-2},
+    "FINE_DEFAULTS, track band 20 mm": {"track_band": 2e-2},
+    "FINE_DEFAULTS, brake gain 0.3 V/N": {"brake_gain": 0.3},
+    "FINE_DEFAULTS, brake offset 0.12 mm": {"brake_offset": 1.2e-4},
+}
 HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
     "FINE_DEFAULTS on the volume-scaled loop, random-search tuned gains": (TUNED, True),
+    "micro-steps (track band 0) on the volume-scaled loop, random-search tuned gains": (
+        with_settings(TUNED, **MICRO_STEPS), True),
     "FINE_DEFAULTS on the volume-scaled loop, thesis universal gains": (preset_gains("fine"),
                                                                        True),
     "FINE_DEFAULTS on the unscaled loop, random-search tuned gains": (TUNED, False),
 }
 HEADER = ("| fine-positioning settings | shape | max e_ss mm | e_ss p50 / p90 / p99 mm | "
-          "share <= 20 um | mean e_ss mm | overshoot > 1 % | max overshoot % | unstable | "
-          "hunting | mean command TV V | worst |\n" + "|---" * 12 + "|")
+          "share <= 20 um | mean e_ss mm | overshoot > 1 % | by move (mm: count) | "
+          "max overshoot % | unstable | hunting | mean command TV V | worst |\n"
+          + "|---" * 13 + "|")
 
 
 def evaluate(gains, grid, seed, volume_scaling=True):
-    """Sweep summary plus e_ss percentiles and overshoot counts of one row."""
+    """Sweep summary plus e_ss percentiles and overshoot counts of one row (all, and by the
+    move's size [mm])."""
     result = run_sweep(grid, "fine", gains, seed=seed, progress=False,
                        volume_scaling=volume_scaling)
     overshoot = result.columns["max_overshoot_pct"]
-    return {**distribution_summary(result), "overshoot_over_1pct": int(np.sum(overshoot > 1.0))}
+    move = np.abs(grid.amplitude)
+    by_move = {f"{1e3 * a:g}": int(np.sum((overshoot > 1.0) & (move == a))) for a in np.unique(move)}
+    return {**distribution_summary(result), "overshoot_over_1pct": int(np.sum(overshoot > 1.0)),
+            "overshoot_over_1pct_by_move_mm": by_move}
 
 
 def line(label, shape, s):
     p, w = s["ess_percentiles_m"], s["worst"]
+    by_move = ", ".join(f"{a}: {n}" for a, n in s["overshoot_over_1pct_by_move_mm"].items())
     return (f"| {label} | {shape} | {1e3 * s['max_ess_m']:.3f} | {1e3 * p['50']:.3f} / "
             f"{1e3 * p['90']:.3f} / {1e3 * p['99']:.3f} | {100 * s['within_20um']:.1f} % | "
             f"{1e3 * s['mean_ess_m']:.4f} | {s['overshoot_over_1pct']} / {s['scenarios']} | "
+            f"{by_move} | "
             f"{s['max_overshoot_pct']:.1f} | {s['unstable_count']} | {s['hunting_count']} | "
             f"{s['mean_command_tv_V']:.0f} | {w['mass_kg']:g} kg, {1e3 * w['x0_m']:+g} mm, "
             f"{1e3 * w['amplitude_m']:+g} mm |")
 
 
 def main():
-    results = {"development": {}, "held_out": {}}
+    results = {"held_out": {}}
     development = [HEADER]
-    for shape, rows in (("scurve", DEVELOPMENT_ROWS), ("step", DEVELOPMENT_STEP_ROWS)):
-        grid = grid_of(shape, DWELL, DEVELOPMENT_GRID)
-        for label, settings in rows.items():
-            s = evaluate(with_settings(TUNED, **settings), grid, DEVELOPMENT_SEED)
-            results["development"][f"{label} / {shape}"] = s
-            development.append(line(label, shape, s))
-            print(development[-1], flush=True)
+    wide = [HEADER]
+    for table, key, grid_values, rows in (
+            (development, "development", DEVELOPMENT_GRID, (("scurve", DEVELOPMENT_ROWS),
+                                                            ("step", DEVELOPMENT_STEP_ROWS))),
+            (wide, "wide development", WIDE_DEVELOPMENT_GRID,
+             (("scurve", WIDE_DEVELOPMENT_ROWS), ("step", WIDE_DEVELOPMENT_ROWS)))):
+        results[key] = {}
+        for shape, shape_rows in rows:
+            grid = grid_of(shape, DWELL, grid_values)
+            for label, settings in shape_rows.items():
+                s = evaluate(with_settings(TUNED, **settings), grid, DEVELOPMENT_SEED)
+                results[key][f"{label} / {shape}"] = s
+                table.append(line(label, shape, s))
+                print(table[-1], flush=True)
     held_out = [HEADER]
     for label, (gains, scaling) in HELD_OUT_ROWS.items():
         for shape in ("scurve", "step"):
@@ -128,6 +168,9 @@ def main():
         f"{DEVELOPMENT_GRID[1]}, amplitudes {DEVELOPMENT_GRID[2]}, dwell {DWELL} s, "
         f"noise seed {DEVELOPMENT_SEED}; volume-scaled loop, random-search tuned two-valve gains",
         "", *development, "",
+        f"Wide development grid: masses {WIDE_DEVELOPMENT_GRID[0]}, positions "
+        f"{WIDE_DEVELOPMENT_GRID[1]}, amplitudes {WIDE_DEVELOPMENT_GRID[2]}, the rest as above",
+        "", *wide, "",
         f"Held-out grid (the measurement): masses {HELD_OUT_GRID[0]}, positions "
         f"{HELD_OUT_GRID[1]}, amplitudes {HELD_OUT_GRID[2]}, dwell {DWELL} s, noise seed 0, "
         "thesis plant", "", *held_out, ""])
