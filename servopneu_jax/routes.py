@@ -85,16 +85,38 @@ class Route:
         return int(round(self.duration / SAMPLE_TIME))
 
     def with_shape(self, shape):
-        """The same route with another move shape ('scurve' or 'step')."""
+        """The same route with another move shape ('scurve' or 'step').
+
+        Example:
+
+        >>> thesis_route().with_shape("step").shape
+        'step'
+        """
         return dataclasses.replace(self, shape=shape)
 
     def sampled(self):
-        """The route as a `SampledRoute` at 1 kHz."""
+        """The route as a `SampledRoute` at 1 kHz.
+
+        Example (a step's velocity reference is zero):
+
+        >>> sampled = step_route(0.01).sampled()
+        >>> sampled.duration, float(max(abs(sampled.v_ref)))
+        (2.0, 0.0)
+        """
         x_ref, v_ref = self.sample()
         return SampledRoute(x_ref=x_ref, v_ref=v_ref, name=self.name)
 
     def sample(self):
-        """(x_ref, v_ref) numpy arrays of length `n_samples` at 1 kHz."""
+        """(x_ref, v_ref) numpy arrays of length `n_samples` at 1 kHz.
+
+        Example (half-way through a 0.6-s minimum-jerk S-curve of 10 mm: half the move, at
+        the peak speed 1.875 A / move_time):
+
+        >>> route = Route(x0=0.0, times=(0.0,), targets=(0.01,), duration=1.0)
+        >>> x_ref, v_ref = route.sample()
+        >>> round(float(x_ref[300]), 6), round(float(v_ref[300]), 6)
+        (0.005, 0.03125)
+        """
         t = np.arange(self.n_samples) * SAMPLE_TIME
         x = np.full_like(t, self.x0)
         v = np.zeros_like(t)
@@ -117,7 +139,14 @@ class Route:
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class SampledRoute:
-    """A reference sampled at 1 kHz: `x_ref` [m], `v_ref` [m/s] (numpy arrays), `name`."""
+    """A reference sampled at 1 kHz: `x_ref` [m], `v_ref` [m/s] (numpy arrays), `name`.
+
+    Example:
+
+    >>> import numpy as np
+    >>> SampledRoute(x_ref=np.zeros(1500), v_ref=np.zeros(1500)).duration
+    1.5
+    """
 
     x_ref: np.ndarray
     v_ref: np.ndarray
@@ -189,7 +218,14 @@ def sweep_route(shape="scurve"):
 
 
 def random_route(seed, count=10, shape="scurve", smallest=1e-3, largest=0.15):
-    """`count` moves, amplitudes log-uniform in [smallest, largest] [m], kept inside the stroke."""
+    """`count` moves, amplitudes log-uniform in [smallest, largest] [m], kept inside the stroke.
+
+    Example (the same seed, the same route):
+
+    >>> route = random_route(3)
+    >>> route.name, len(route.targets), route.targets == random_route(3).targets
+    ('random-3', 10, True)
+    """
     rng = np.random.default_rng(seed)
     x, targets = 0.0, []
     for _ in range(count):
@@ -238,7 +274,16 @@ def named_route(name, shape="scurve", seed=0):
 
 
 def write_route_csv(path, route):
-    """Save a `Route` or `SampledRoute` as `t_s,xref_m,vref_m_s` at 1 kHz (atomically)."""
+    """Save a `Route` or `SampledRoute` as `t_s,xref_m,vref_m_s` at 1 kHz (atomically).
+
+    Example (a metadata line with the route's name, then the header):
+
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "route.csv"
+    >>> write_route_csv(path, step_route(0.01))
+    >>> path.read_text().splitlines()[:3]
+    ['# route = step-10mm', 't_s,xref_m,vref_m_s', '0,0,0']
+    """
     sampled = route.sampled() if isinstance(route, Route) else route
     t = np.arange(len(sampled.x_ref)) * SAMPLE_TIME
     write_trace_csv(path, {"t_s": t, "xref_m": sampled.x_ref, "vref_m_s": sampled.v_ref},
@@ -254,6 +299,15 @@ def read_route_csv(path):
     Times must start at 0; the reference is resampled to 1 kHz by linear interpolation. Without
     a `vref` column the velocity reference is the central difference of x_ref, set to 0 across
     jumps larger than 1 mm in one sample (steps).
+
+    Example (a round trip through `write_route_csv`; the name is the file's):
+
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "route.csv"
+    >>> write_route_csv(path, step_route(0.01))
+    >>> sampled = read_route_csv(path)
+    >>> len(sampled.x_ref), float(sampled.x_ref[200]), sampled.name
+    (2000, 0.01, 'route.csv')
     """
     columns, _ = read_trace_csv(path, required=("t", "xref"), optional=("vref",))
     t = np.asarray(columns["t"])

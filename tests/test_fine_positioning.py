@@ -8,6 +8,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
+from servopneu_jax.control.extended_gains import two_valve_part
 from servopneu_jax.control.fine_positioning import BRAKE, HOLD, MOVE, PUSH
 from servopneu_jax.control.observation import CYLINDER, Observation, measured_pneumatic_force
 from servopneu_jax.control.presets import build_controller, preset_gains
@@ -133,6 +134,30 @@ def test_pushes_track_a_moving_reference_within_the_track_band(track_band):
     else:
         assert two_valve != held
     assert int(state.mode) == MOVE
+
+
+def test_the_move_sees_its_error_limited_to_what_it_can_brake_from():
+    """With a standing reference the move controller's error is sign(e) min(|e|,
+    sqrt(2 approach_decel |e|) / K_pos), by hand at 150 mm; both reference samples move alike
+    (the switching strategy sees the same set-point step); no limit while the reference
+    moves, for small errors, or with approach_decel 0."""
+    controller = build_controller("fine")
+    gains = preset_gains("fine")
+    move_gains = two_valve_part(gains)
+    decel, K_pos = float(gains.approach_decel), float(move_gains.K_pos)
+    seen = controller.approach(move_gains, gains.approach_decel, _obs(0.0, 0.15))
+    limited = (2.0 * decel * 0.15) ** 0.5 / K_pos
+    assert limited < 0.15 and float(seen.x_ref) == pytest.approx(limited)
+    assert float(seen.x_ref_prev) == pytest.approx(limited)
+    backward = controller.approach(move_gains, gains.approach_decel, _obs(0.0, -0.15))
+    assert float(backward.x_ref) == pytest.approx(-limited)
+    for obs, decel_setting in ((_obs(0.0, 0.15, moving=True), gains.approach_decel),
+                               (_obs(0.0, 1e-3), gains.approach_decel),
+                               (_obs(0.0, 0.15), 0.0)):
+        unchanged = controller.approach(move_gains, jnp.asarray(decel_setting), obs)
+        assert float(unchanged.x_ref) == float(obs.x_ref)
+        assert float(unchanged.x_ref_prev) == float(obs.x_ref_prev)
+    assert 2.0 * decel / K_pos**2 > 1e-3  # the 1-mm error lies inside the unlimited range
 
 
 @pytest.mark.parametrize("force_scaling", [0.0, 0.5, 1.0])

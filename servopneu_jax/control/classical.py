@@ -25,7 +25,14 @@ from servopneu_jax.control.observation import saturate
 
 
 class ClassicalGains(eqx.Module):
-    """Table 3.1: `K` [V/m], `K_d` [V s/m], `T_i` [s], `T_a` [s], `dead_zone` [m] (half-width)."""
+    """Table 3.1: `K` [V/m], `K_d` [V s/m], `T_i` [s], `T_a` [s], `dead_zone` [m] (half-width).
+
+    Example:
+
+    >>> gains = ClassicalGains()
+    >>> float(gains.K), float(gains.T_i), float(gains.dead_zone)
+    (85.0, 0.12, 0.003)
+    """
 
     K: jnp.ndarray = 85.0
     K_d: jnp.ndarray = 3.9
@@ -35,7 +42,14 @@ class ClassicalGains(eqx.Module):
 
 
 class ClassicalState(eqx.Module):
-    """`integral` the integral action [V]; `direction` +1 when u >= 0 (for plots only)."""
+    """`integral` the integral action [V]; `direction` +1 when u >= 0 (for plots only).
+
+    Example:
+
+    >>> state = ClassicalPID().init()
+    >>> float(state.integral), float(state.direction)
+    (0.0, 1.0)
+    """
 
     integral: jnp.ndarray
     direction: jnp.ndarray
@@ -53,28 +67,72 @@ def dead_zone(e, width):
 
 
 class ClassicalPID(eqx.Module):
-    """Symmetric PI-D. **Fields:** `u_null_A`, `u_null_B` [V]; `sample_time` [s] (static)."""
+    """Symmetric PI-D. **Fields:** `u_null_A`, `u_null_B` [V]; `sample_time` [s] (static).
+
+    Example: one sample 10 mm short of the reference, at rest: u = K e = 0.85 V on both
+    valves about their nulls; the integrator gets K (e - 3 mm) / T_i for 1 ms (eq 3.1):
+
+    >>> from servopneu_jax.control.observation import Observation
+    >>> obs = Observation(x=0.0, p_A=3e5, p_B=3e5, v_hat=0.0, a_hat=0.0, x_ref=0.01,
+    ...                   v_ref=0.0, x_ref_prev=0.01)
+    >>> controller, gains = ClassicalPID(), ClassicalGains()
+    >>> state, (u_A, u_B) = controller.step(gains, controller.init(), obs)
+    >>> round(float(u_A), 3), round(float(u_B), 3)
+    (5.25, 3.578)
+    >>> round(float(state.integral), 6)
+    0.004958
+    """
 
     u_null_A: jnp.ndarray = 4.4
     u_null_B: jnp.ndarray = 4.428
     sample_time: float = eqx.field(static=True, default=1e-3)
 
     def init(self):
-        """The controller state at rest (integrator at zero, forward)."""
+        """The controller state at rest (integrator at zero, forward).
+
+        Example:
+
+        >>> float(ClassicalPID().init().integral)
+        0.0
+        """
         return ClassicalState(integral=jnp.asarray(0.0), direction=jnp.asarray(1.0))
 
     def rest_commands(self):
-        """(u_A, u_B) [V] with the piston at rest and no error: the null commands."""
+        """(u_A, u_B) [V] with the piston at rest and no error: the null commands.
+
+        Example (the forward equilibrium of Table 2.4):
+
+        >>> [float(u) for u in ClassicalPID().rest_commands()]
+        [4.4, 4.428]
+        """
         return self.u_null_A, self.u_null_B
 
     def command_limits(self):
-        """Range of u [V] for which both u_A and u_B stay within 0-10 V."""
+        """Range of u [V] for which both u_A and u_B stay within 0-10 V.
+
+        Example (u_A = 4.4 + u >= 0, u_B = 4.428 - u >= 0):
+
+        >>> [round(float(u), 3) for u in ClassicalPID().command_limits()]
+        [-4.4, 4.428]
+        """
         lower = jnp.maximum(-self.u_null_A, self.u_null_B - 10.0)
         upper = jnp.minimum(10.0 - self.u_null_A, self.u_null_B)
         return lower, upper
 
     def step(self, gains, state, obs):
-        """One sample: returns the new state and the valve commands (u_A, u_B) [V]."""
+        """One sample: returns the new state and the valve commands (u_A, u_B) [V].
+
+        Example: moving at 0.1 m/s onto the reference, the D term on the measurement brakes,
+        u = -K_d v_hat = -0.39 V:
+
+        >>> from servopneu_jax.control.observation import Observation
+        >>> obs = Observation(x=0.0, p_A=3e5, p_B=3e5, v_hat=0.1, a_hat=0.0, x_ref=0.0,
+        ...                   v_ref=0.0, x_ref_prev=0.0)
+        >>> controller = ClassicalPID()
+        >>> _, (u_A, u_B) = controller.step(ClassicalGains(), controller.init(), obs)
+        >>> round(float(u_A), 3), round(float(u_B), 3)
+        (4.01, 4.818)
+        """
         e = obs.x_ref - obs.x
         u = gains.K * e + state.integral - gains.K_d * obs.v_hat
         lower, upper = self.command_limits()

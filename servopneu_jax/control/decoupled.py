@@ -41,7 +41,15 @@ class DecoupledGains(eqx.Module):
     """**Loops:** `K_x` [N/m], `K_v` [N s/m], `K_i` [N/(m s)], `freeze` [m], `K_F` [1/s], `K_L`
     [1/s], `Ti_L` [s]. **Design constants:** the decoupler `D_A_F`, `D_B_F` [V s/N], `D_A_L`,
     `D_B_L` [V s/Pa]; the velocity feed-forward `F_A_v`, `F_B_v` [V s/m]; the operating point
-    `u_A0`, `u_B0` [V], `p_A0`, `p_B0` [Pa]."""
+    `u_A0`, `u_B0` [V], `p_A0`, `p_B0` [Pa].
+
+    Example (designed for the thesis plant at mid-stroke, 4 kg: K_x = m (2 pi 8 Hz)^2):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> gains = design_gains(thesis_params())
+    >>> round(float(gains.K_x)), round(float(gains.p_A0)), round(float(gains.p_B0))
+    (10106, 275487, 301386)
+    """
 
     K_x: jnp.ndarray
     K_v: jnp.ndarray
@@ -68,13 +76,33 @@ DESIGN_CONSTANTS = ("D_A_F", "D_A_L", "D_B_F", "D_B_L", "F_A_v", "F_B_v",
 
 
 def force_level_matrix(areas):
-    """C: (p_A, p_B) [Pa] -> (F [N], L [Pa]), `areas` = (A_A, A_B) [m^2]."""
+    """C: (p_A, p_B) [Pa] -> (F [N], L [Pa]), `areas` = (A_A, A_B) [m^2].
+
+    Example (3 bar in both chambers: the annulus is smaller, the force points forward):
+
+    >>> C = force_level_matrix((8.0425e-4, 6.9115e-4))
+    >>> [round(float(v), 2) for v in C @ jnp.array([3e5, 3e5])]
+    [33.93, 300000.0]
+    """
     A_A, A_B = areas
     return jnp.array([[A_A, -A_B], [0.5, 0.5]])
 
 
 def rate_gain(linearisation, areas):
-    """G_rate (2 x 2): d(F, L)/dt [N/s, Pa/s] per (u_A, u_B) change [V], piston held."""
+    """G_rate (2 x 2): d(F, L)/dt [N/s, Pa/s] per (u_A, u_B) change [V], piston held.
+
+    Example: its relative gain lambda_11 = G11 G22 / (G11 G22 - G12 G21) is A_A / (A_A +
+    A_B) = 0.538 (the module docstring):
+
+    >>> from servopneu_jax.control.state_feedback import OPERATING_COMMANDS
+    >>> from servopneu_jax.plant.equilibrium import linearise
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> params = thesis_params()
+    >>> G = rate_gain(linearise(params, u0=OPERATING_COMMANDS),
+    ...               (params.geometry.A_A, params.geometry.A_B))
+    >>> round(float(G[0, 0] * G[1, 1] / (G[0, 0] * G[1, 1] - G[0, 1] * G[1, 0])), 3)
+    0.538
+    """
     return force_level_matrix(areas) @ linearisation.B[2:, :]
 
 
@@ -83,7 +111,21 @@ def design_gains(params, x=0.0, mass=None, bandwidth_hz=8.0, damping=0.9, integr
     """`DecoupledGains` designed at position x [m]: D = G_rate^-1 and F_v from the linearisation at
     Table 2.4's forward equilibrium; the force loop as a PD on the moving mass (`mass` [kg],
     default the parameters' m) with natural frequency `bandwidth_hz` and `damping`
-    (K_x = m w^2, K_v = 2 zeta w m), and K_i = integral_ratio w K_x."""
+    (K_x = m w^2, K_v = 2 zeta w m), and K_i = integral_ratio w K_x.
+
+    Example: the decoupler inverts the rate gain, D G_rate = I:
+
+    >>> from servopneu_jax.control.state_feedback import OPERATING_COMMANDS
+    >>> from servopneu_jax.plant.equilibrium import linearise
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> params = thesis_params()
+    >>> gains = design_gains(params)
+    >>> D = jnp.array([[gains.D_A_F, gains.D_A_L], [gains.D_B_F, gains.D_B_L]])
+    >>> G = rate_gain(linearise(params, u0=OPERATING_COMMANDS),
+    ...               (params.geometry.A_A, params.geometry.A_B))
+    >>> bool(jnp.allclose(D @ G, jnp.eye(2)))
+    True
+    """
     from servopneu_jax.plant.equilibrium import linearise
 
     linearisation = linearise(params, x=x, u0=OPERATING_COMMANDS)
@@ -102,7 +144,14 @@ def design_gains(params, x=0.0, mass=None, bandwidth_hz=8.0, damping=0.9, integr
 
 class DecoupledState(eqx.Module):
     """`integral` xi [m s]; `level_integral` xi_L [Pa]; `direction` +1 while the force loop
-    pushes forward (w_F >= 0; for plots only)."""
+    pushes forward (w_F >= 0; for plots only).
+
+    Example:
+
+    >>> state = DecoupledController().init()
+    >>> float(state.integral), float(state.level_integral), float(state.direction)
+    (0.0, 0.0, 1.0)
+    """
 
     integral: jnp.ndarray
     level_integral: jnp.ndarray
@@ -111,22 +160,61 @@ class DecoupledState(eqx.Module):
 
 class DecoupledController(eqx.Module):
     """**Fields:** `areas` (A_A, A_B) [m^2] (Table 2.2; what the controller knows of the
-    cylinder); `sample_time` [s] (static)."""
+    cylinder); `sample_time` [s] (static).
+
+    Example: 0.1 mm short at the operating point, the force loop asks K_F K_x e more force
+    per second and the decoupler turns it into both valves' commands (A fills, B vents):
+
+    >>> from servopneu_jax.control.observation import Observation
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> gains = design_gains(thesis_params())
+    >>> obs = Observation(x=0.0, p_A=gains.p_A0, p_B=gains.p_B0, v_hat=0.0, a_hat=0.0,
+    ...                   x_ref=1e-4, v_ref=0.0, x_ref_prev=1e-4)
+    >>> controller = DecoupledController()
+    >>> _, (u_A, u_B) = controller.step(gains, controller.init(), obs)
+    >>> round(float(u_A), 3), round(float(u_B), 3)
+    (4.696, 4.135)
+    """
 
     areas: tuple = CYLINDER[:2]
     sample_time: float = eqx.field(static=True, default=1e-3)
 
     def init(self):
-        """The controller state at rest (both integrals zero, forward)."""
+        """The controller state at rest (both integrals zero, forward).
+
+        Example:
+
+        >>> float(DecoupledController().init().direction)
+        1.0
+        """
         zero = jnp.asarray(0.0)
         return DecoupledState(integral=zero, level_integral=zero, direction=jnp.asarray(1.0))
 
     def rest_commands(self):
-        """Table 2.4's forward equilibrium, the design's operating point."""
+        """Table 2.4's forward equilibrium, the design's operating point.
+
+        Example:
+
+        >>> [float(u) for u in DecoupledController().rest_commands()]
+        [4.4, 4.428]
+        """
         return jnp.asarray(OPERATING_COMMANDS[0]), jnp.asarray(OPERATING_COMMANDS[1])
 
     def step(self, gains, state, obs):
-        """One sample: returns the new state and the valve commands (u_A, u_B) [V]."""
+        """One sample: returns the new state and the valve commands (u_A, u_B) [V].
+
+        Example: on target at the operating point both loops are quiet: the rest commands:
+
+        >>> from servopneu_jax.control.observation import Observation
+        >>> from servopneu_jax.plant.params import thesis_params
+        >>> gains = design_gains(thesis_params())
+        >>> obs = Observation(x=0.0, p_A=gains.p_A0, p_B=gains.p_B0, v_hat=0.0, a_hat=0.0,
+        ...                   x_ref=0.0, v_ref=0.0, x_ref_prev=0.0)
+        >>> controller = DecoupledController()
+        >>> _, (u_A, u_B) = controller.step(gains, controller.init(), obs)
+        >>> round(float(u_A), 3), round(float(u_B), 3)
+        (4.4, 4.428)
+        """
         A_A, A_B = self.areas
         error = obs.x_ref - obs.x
         force = obs.p_A * A_A - obs.p_B * A_B

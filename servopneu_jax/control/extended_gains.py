@@ -17,7 +17,15 @@ TWO_VALVE_NAMES = tuple(TwoValveGains.__dataclass_fields__)
 
 def extended_gains(name, module, extra, doc):
     """An `eqx.Module` class `name` with the two-valve gains (their defaults: Tables 3.2, 3.3)
-    and the fields of `extra` ({field: default}); `module` is the defining module's name."""
+    and the fields of `extra` ({field: default}); `module` is the defining module's name.
+
+    Example:
+
+    >>> Demo = extended_gains("Demo", __name__, {"push": 2.0}, "Two-valve gains and a push [N].")
+    >>> gains = Demo()
+    >>> float(gains.K_pos), float(gains.push), Demo.__doc__
+    (35.0, 2.0, 'Two-valve gains and a push [N].')
+    """
     names = TWO_VALVE_NAMES + tuple(extra)
     namespace = {"__annotations__": {field: jnp.ndarray for field in names}, "__doc__": doc,
                  "__module__": module}

@@ -6,7 +6,11 @@ far: a force ramp that brakes with both valves as soon as the encoder counts mov
 8-14 um (tuning/stick_slip_limit.md). So once a move is over, this controller stops
 regulating position with the linear law and steers the friction instead:
 
-    mode 0, move:   the two-valve controller (section 3.3) drives the valves.
+    mode 0, move:   the two-valve controller (section 3.3) drives the valves. While the
+                    reference stands still it sees the error e replaced by
+                    sign(e) min(|e|, sqrt(2 `approach_decel` |e|) / K_pos): its velocity
+                    command K_pos e then asks no more than the speed from which the piston
+                    stops within |e| at `approach_decel` [m/s^2] (0: no limit).
     enter:          the reference stands still, |e| < `band` (e = x_ref - x), and the piston
                     rests (|v_hat| < `v_rest`) or the reference has stood still for
                     `settle_time` [s]: if it still moves, brake (mode 2, d = sign of v_hat);
@@ -63,8 +67,17 @@ breaks it away; pushes that follow the reference end 1.5-8 mm moves within 2.3 %
 overshooting by more than 1 %: 74 -> 8 of 336 on the wider development grid, 17 -> 3 of 120
 on the first). Holding the two-valve integrators while the pushes track counts: with them
 running, the hand-over of moves just longer than the band overshot (13 / 24 with bands of
-10 / 15 mm, 8 held). Bands of 7, 10, 15 mm: 8 / 8 / 8 and 4 / 3 / 3 on the two grids. The first settings (`FIRST_FINE_SETTINGS`)
-planned one slip per push and hunted at 2 kg, where a slip travels 0.1-0.2 mm.
+10 / 15 mm, 8 held). Bands of 7, 10, 15 mm: 8 / 8 / 8 and 4 / 3 / 3 on the two grids.
+`approach_decel` = 5 m/s^2: the long steps overshot during the move (the P position loop's
+K_pos e asks 4.5 m/s at 150 mm, more than the piston can brake from within the rest of the
+move at 7-8 kg); limited, the 120-mm steps of the wider development grid overshoot by at most
+0.1 % instead of 5.8 % (15 -> 0 of 56) and settle sooner (at most 0.47 -> 0.42 s); all steps
+above 1 %: 39 -> 25 of 336 and 18 -> 6 of 120 (3 / 10 m/s^2 do about the same). S-curves end
+close to the target, where the limit (it acts for |e| > 2 approach_decel / K_pos^2, 11 mm)
+changes nothing. Held out, the limit cuts the overshooting steps 82 -> 33 of 540 but one step
+scenario is then flagged hunting (tuning/micro_steps/README.md). The first settings
+(`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg, where a slip travels
+0.1-0.2 mm.
 
 Decision: F_0 is a setting, not the force measured on entry. A first version held the force
 the piston had stopped under; that force lies anywhere in the stiction band, up to the
@@ -74,7 +87,8 @@ route at 4 kg). With F_0 = the load, the first push ramps through the whole band
 without friction's help.
 
 The two-valve controller steps every sample (its state stays current; inside its freeze zone
-its integrators are held anyway), its commands are used in mode 0 only. The law switches on
+and while pushes track a moving reference its integrators are held), its commands are used in
+mode 0 only. The law switches on
 measured quantities: the gradient of anything through it with respect to the thresholds is
 zero (tune them by search, not by gradient).
 """
@@ -96,7 +110,7 @@ FINE_DEFAULTS = {
     "band": 3e-3, "tolerance": 7.5e-6, "v_rest": 5e-3, "ramp": 400.0, "force_gain": 0.05,
     "detect": 1.99 * ENCODER_COUNT, "decel": 2.0, "brake_offset": 1e-4, "brake_gain": 0.25,
     "brake_time": 0.03, "settled": 2.0, "hold_force": 0.0, "settle_time": 0.3, "preload": 0.8,
-    "force_scaling": 1.0, "resettle": 30.0, "track_band": 1e-2,
+    "force_scaling": 1.0, "resettle": 30.0, "track_band": 1e-2, "approach_decel": 5.0,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
@@ -107,7 +121,7 @@ FIRST_FINE_SETTINGS = {
     "band": 3e-3, "tolerance": 7.5e-6, "v_rest": 5e-3, "ramp": 400.0, "force_gain": 0.05,
     "detect": 0.99 * ENCODER_COUNT, "decel": 3.0, "brake_offset": 2e-5, "brake_gain": 0.15,
     "brake_time": 0.03, "settled": 2.0, "hold_force": 0.0, "settle_time": 0.3, "preload": 0.0,
-    "force_scaling": 0.0, "resettle": 2.0, "track_band": 0.0,
+    "force_scaling": 0.0, "resettle": 2.0, "track_band": 0.0, "approach_decel": 0.0,
 }
 
 FineGains = extended_gains(
@@ -115,7 +129,13 @@ FineGains = extended_gains(
     "The two-valve gains (`TwoValveGains`) and the fine-positioning settings: `band`, "
     "`tolerance`, `detect`, `brake_offset` [m]; `v_rest` [m/s]; `ramp` [N/s]; `settled`, "
     "`hold_force`, `resettle` [N]; `settle_time` [s]; `preload`, `force_scaling` (fractions); "
-    "`force_gain` and `brake_gain` [V/N]; `decel` [m/s^2]; `brake_time` [s] (module docstring).")
+    "`force_gain` and `brake_gain` [V/N]; `decel` [m/s^2]; `brake_time` [s]; `track_band` "
+    "[m]; `approach_decel` [m/s^2] (module docstring).\n\n"
+    "    Example (preset `fine universal`: the thesis's two-valve gains and FINE_DEFAULTS):\n\n"
+    "    >>> from servopneu_jax.control.presets import preset_gains\n"
+    "    >>> gains = preset_gains('fine')\n"
+    "    >>> float(gains.K_pos), float(gains.track_band), float(gains.preload)\n"
+    "    (35.0, 0.01, 0.8)\n")
 
 MOVE, PUSH, BRAKE, HOLD = 0, 1, 2, 3
 
@@ -124,7 +144,14 @@ class FineState(eqx.Module):
     """`two_valve` the move controller's state; `mode` (MOVE .. HOLD); `force_target` F_t [N];
     `x_start` the encoder reading at the push's start [m]; `sense` d (+1 / -1);
     `brake_elapsed` [s]; `still` how long the reference has stood still [s]; `breakaway` B,
-    |F_t - F_0| when the last push braked [N]."""
+    |F_t - F_0| when the last push braked [N].
+
+    Example:
+
+    >>> state = FineController().init()
+    >>> int(state.mode) == MOVE, float(state.breakaway), float(state.direction)
+    (True, 0.0, 1.0)
+    """
 
     two_valve: TwoValveState
     mode: jnp.ndarray
@@ -144,27 +171,99 @@ class FineState(eqx.Module):
 class FineController(eqx.Module):
     """**Fields:** `two_valve` the `TwoValveController` of the moves; `cylinder` (A_A, A_B,
     A_h [m^2], p_atm [Pa]: what the controller knows of the cylinder, `observation.CYLINDER`);
-    `sample_time` [s]."""
+    `sample_time` [s].
+
+    Example: at rest 0.5 mm short of a standing reference, fine positioning starts a push
+    forward, its force target one ramp step (400 N/s x 1 ms) above F_0 = 0 N:
+
+    >>> from servopneu_jax.control.observation import Observation
+    >>> from servopneu_jax.control.presets import preset_gains
+    >>> at = lambda x, x_ref, v_ref=0.0: Observation(
+    ...     x=x, p_A=3e5, p_B=3e5, v_hat=0.0, a_hat=0.0, x_ref=x_ref, v_ref=v_ref,
+    ...     x_ref_prev=x_ref - v_ref * 1e-3)
+    >>> controller, gains = FineController(), preset_gains("fine")
+    >>> state, _ = controller.step(gains, controller.init(), at(0.0095, 0.01))
+    >>> int(state.mode) == PUSH, float(state.sense), round(float(state.force_target), 3)
+    (True, 1.0, 0.4)
+    """
 
     two_valve: TwoValveController = TwoValveController()
     cylinder: tuple = CYLINDER
     sample_time: float = eqx.field(static=True, default=1e-3)
 
     def init(self):
-        """The controller state at rest: the two-valve controller's, mode MOVE."""
+        """The controller state at rest: the two-valve controller's, mode MOVE.
+
+        Example:
+
+        >>> int(FineController().init().mode)
+        0
+        """
         zero = jnp.asarray(0.0)
         return FineState(two_valve=self.two_valve.init(), mode=jnp.asarray(MOVE),
                          force_target=zero, x_start=zero, sense=jnp.asarray(1.0),
                          brake_elapsed=zero, still=zero, breakaway=zero)
 
     def rest_commands(self):
-        """(u_A, u_B) [V] at rest: the two-valve controller's forward equilibrium (Table 2.4)."""
+        """(u_A, u_B) [V] at rest: the two-valve controller's forward equilibrium (Table 2.4).
+
+        Example:
+
+        >>> [float(u) for u in FineController().rest_commands()]
+        [4.4, 4.428]
+        """
         return self.two_valve.rest_commands()
 
+    def approach(self, move_gains, decel, obs):
+        """`obs` with the move controller's error e limited, while the reference stands still,
+        to the one whose velocity command K_pos e the piston can stop from at `decel` within
+        |e|: sqrt(2 decel |e|) / K_pos (0: no limit).
+
+        Example: 150 mm from a standing reference, K_pos = 35 1/s, 5 m/s^2: the move sees
+        sqrt(2 x 5 x 0.15) / 35 = 35 mm:
+
+        >>> from servopneu_jax.control.observation import Observation
+        >>> from servopneu_jax.control.presets import preset_gains
+        >>> at = lambda x, x_ref, v_ref=0.0: Observation(
+        ...     x=x, p_A=3e5, p_B=3e5, v_hat=0.0, a_hat=0.0, x_ref=x_ref, v_ref=v_ref,
+        ...     x_ref_prev=x_ref - v_ref * 1e-3)
+        >>> from servopneu_jax.control.extended_gains import two_valve_part
+        >>> gains = preset_gains("fine")
+        >>> seen = FineController().approach(two_valve_part(gains), gains.approach_decel,
+        ...                                  at(0.0, 0.15))
+        >>> round(float(seen.x_ref), 6)
+        0.034993
+        """
+        magnitude = jnp.maximum(jnp.abs(obs.x_ref - obs.x), 1e-12)  # [m], kept off sqrt(0)
+        limit = jnp.sqrt(2.0 * decel * magnitude) / jnp.abs(move_gains.K_pos)
+        still = (obs.v_ref == 0.0) & (obs.x_ref == obs.x_ref_prev) & (decel > 0.0)
+        shift = jnp.where(still & (limit < magnitude),
+                          jnp.sign(obs.x_ref - obs.x) * (limit - magnitude), 0.0)
+        return eqx.tree_at(lambda o: (o.x_ref, o.x_ref_prev), obs,
+                           (obs.x_ref + shift, obs.x_ref_prev + shift))
+
     def step(self, gains, state, obs):
-        """One sample: returns the new state and the valve commands (u_A, u_B) [V]."""
-        two_valve, (u_A_move, u_B_move) = self.two_valve.step(two_valve_part(gains),
-                                                               state.two_valve, obs)
+        """One sample: returns the new state and the valve commands (u_A, u_B) [V].
+
+        Example: from hold, a reference that starts moving is tracked by pushes while the
+        error stays within `track_band` (10 mm); a move that leaves it goes to the two-valve
+        controller:
+
+        >>> from servopneu_jax.control.observation import Observation
+        >>> from servopneu_jax.control.presets import preset_gains
+        >>> at = lambda x, x_ref, v_ref=0.0: Observation(
+        ...     x=x, p_A=3e5, p_B=3e5, v_hat=0.0, a_hat=0.0, x_ref=x_ref, v_ref=v_ref,
+        ...     x_ref_prev=x_ref - v_ref * 1e-3)
+        >>> import dataclasses
+        >>> controller, gains = FineController(), preset_gains("fine")
+        >>> hold = dataclasses.replace(controller.init(), mode=HOLD)
+        >>> [int(controller.step(gains, hold, at(0.0, x_ref, v_ref=0.1))[0].mode)
+        ...  for x_ref in (2e-3, 20e-3)]
+        [1, 0]
+        """
+        move_gains = two_valve_part(gains)
+        two_valve, (u_A_move, u_B_move) = self.two_valve.step(
+            move_gains, state.two_valve, self.approach(move_gains, gains.approach_decel, obs))
         force = measured_pneumatic_force(obs.p_A, obs.p_B, self.cylinder)
         error = obs.x_ref - obs.x
         at_rest = jnp.abs(obs.v_hat) < gains.v_rest

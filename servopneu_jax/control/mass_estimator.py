@@ -36,7 +36,14 @@ from servopneu_jax.control.observation import CYLINDER, measured_pneumatic_force
 
 class MassEstimatorState(eqx.Module):
     """`theta` = (m [kg], c [N s/m], F_c [N]); `covariance` P, (3, 3); `filtered` the
-    low-passed (phi, y), (4,)."""
+    low-passed (phi, y), (4,).
+
+    Example (before any data: the first guess and the prior's variances):
+
+    >>> state = MassEstimator().init()
+    >>> [float(v) for v in state.theta], [float(v) for v in state.covariance.diagonal()]
+    ([4.0, 0.0, 0.0], [16.0, 40000.0, 2500.0])
+    """
 
     theta: jnp.ndarray
     covariance: jnp.ndarray
@@ -48,7 +55,26 @@ class MassEstimator(eqx.Module):
     (m [kg], c [N s/m], F_c [N]); `forgetting` lambda per sample; `min_acceleration` [m/s^2]
     and `min_speed` [m/s] (the update's conditions); `v_0` the Coulomb term's smoothing speed [m/s]; `cutoff_hz` the common low-pass of
     regressor and force [Hz]; `sample_time` [s]; `cylinder` (A_A, A_B, A_h [m^2], p_atm [Pa]),
-    what the controller knows from the data sheet (`observation.CYLINDER`)."""
+    what the controller knows from the data sheet (`observation.CYLINDER`).
+
+    Example: a piston oscillating at 2 Hz (|v| up to 0.63 m/s, |a| up to 7.9 m/s^2) whose
+    pressure force is exactly 6 kg x a + 50 N s/m x v + 20 N tanh(v / v_0): after 2 s the
+    estimate is theta = (6 kg, 50 N s/m, 20 N):
+
+    >>> import jax
+    >>> from servopneu_jax.control.observation import CYLINDER
+    >>> A_A, A_B, A_h, p_atm = CYLINDER
+    >>> estimator = MassEstimator()
+    >>> t = jnp.arange(2000) * 1e-3
+    >>> v, a = 0.63 * jnp.cos(4 * jnp.pi * t), -7.9 * jnp.sin(4 * jnp.pi * t)
+    >>> force = 6.0 * a + 50.0 * v + 20.0 * jnp.tanh(v / estimator.v_0)
+    >>> p_A = (force + p_atm * A_h + 3e5 * A_B) / A_A  # eq 2.5 with p_B = 3 bar
+    >>> def sample(state, k):
+    ...     return estimator.update(state, p_A[k], 3e5, v[k], a[k]), None
+    >>> state, _ = jax.lax.scan(sample, estimator.init(), jnp.arange(2000))
+    >>> [round(float(value), 1) for value in state.theta]
+    [6.0, 50.0, 20.0]
+    """
 
     m_start: float = 4.0
     start_sd: tuple = (4.0, 200.0, 50.0)
@@ -61,13 +87,27 @@ class MassEstimator(eqx.Module):
     cylinder: tuple = CYLINDER
 
     def init(self):
-        """The estimator state before any data: theta = (m_start, 0, 0), P from `start_sd`."""
+        """The estimator state before any data: theta = (m_start, 0, 0), P from `start_sd`.
+
+        Example:
+
+        >>> float(MassEstimator(m_start=5.0).init().theta[0])
+        5.0
+        """
         return MassEstimatorState(theta=jnp.asarray([self.m_start, 0.0, 0.0]),
                                   covariance=jnp.diag(jnp.square(jnp.asarray(self.start_sd))),
                                   filtered=jnp.zeros(4))
 
     def update(self, state, p_A, p_B, v_hat, a_hat):
-        """One sample of the conditional RLS update; returns the new state."""
+        """One sample of the conditional RLS update; returns the new state.
+
+        Example: at standstill the regressor carries no information and nothing is updated:
+
+        >>> estimator = MassEstimator()
+        >>> state = estimator.update(estimator.init(), 3e5, 3e5, 0.0, 0.0)
+        >>> float(state.theta[0])
+        4.0
+        """
         pole = jnp.exp(-2.0 * jnp.pi * self.cutoff_hz * self.sample_time)
         raw = jnp.stack([a_hat, v_hat, jnp.tanh(v_hat / self.v_0), measured_pneumatic_force(p_A, p_B, self.cylinder)])
         filtered = pole * state.filtered + (1.0 - pole) * raw

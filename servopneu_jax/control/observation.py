@@ -42,7 +42,15 @@ class Observation(eqx.Module):
     """**Fields (SI):** `x` encoder reading [m]; `p_A`, `p_B` filtered pressure readings
     [Pa abs]; `v_hat`, `a_hat` Kalman estimates [m/s], [m/s^2]; `x_ref`, `v_ref` the reference
     position [m] and velocity [m/s] at this sample; `x_ref_prev` the reference position one
-    sample earlier [m]."""
+    sample earlier [m].
+
+    Example (at rest 10 mm short of a standing reference, both chambers at 3 bar):
+
+    >>> obs = Observation(x=0.0, p_A=3e5, p_B=3e5, v_hat=0.0, a_hat=0.0, x_ref=0.01,
+    ...                   v_ref=0.0, x_ref_prev=0.01)
+    >>> obs.x_ref - obs.x
+    0.01
+    """
 
     x: jnp.ndarray
     p_A: jnp.ndarray

@@ -39,7 +39,12 @@ ScheduledGains = extended_gains(
     "ScheduledGains", __name__, {name: 1.0 for name in MULTIPLIER_NAMES},
     "The two-valve gains at mid-stroke and the middle payload (`TwoValveGains`) and the "
     "schedule's multipliers [-], `<gain>_xneg`, `<gain>_xpos`, `<gain>_mlight`, `<gain>_mheavy` "
-    "for each gain of `SCHEDULED`.")
+    "for each gain of `SCHEDULED`.\n\n"
+    "    Example (preset `scheduled universal`: the thesis's gains, every multiplier 1):\n\n"
+    "    >>> from servopneu_jax.control.presets import preset_gains\n"
+    "    >>> gains = preset_gains('scheduled')\n"
+    "    >>> float(gains.K_pos), float(gains.K_pos_xneg), float(gains.K_vel_mheavy)\n"
+    "    (35.0, 1.0, 1.0)\n")
 
 
 def log_quadratic(s, at_minus, at_plus):
@@ -54,7 +59,14 @@ def log_quadratic(s, at_minus, at_plus):
 
 
 class ScheduledState(eqx.Module):
-    """The two-valve controller's state and the mass estimator's."""
+    """The two-valve controller's state and the mass estimator's.
+
+    Example:
+
+    >>> state = ScheduledController().init()
+    >>> float(state.direction), float(state.mass.theta[0])
+    (1.0, 4.0)
+    """
 
     two_valve: TwoValveState
     mass: MassEstimatorState
@@ -68,7 +80,20 @@ class ScheduledState(eqx.Module):
 class ScheduledController(eqx.Module):
     """**Fields:** `two_valve` the scheduled `TwoValveController` (its settings: strategy,
     feed-forward, bumpless); `estimator` the `MassEstimator`; `x_end` the schedule's stroke end
-    [m]; `m_light`, `m_heavy` the payload range of the schedule [kg]."""
+    [m]; `m_light`, `m_heavy` the payload range of the schedule [kg].
+
+    Example: with every multiplier 1 the scheduled controller is the two-valve controller
+    (here 1 mm short at the forward equilibrium: valve B at 4.428 - K_vel K_pos e = 3.028 V):
+
+    >>> from servopneu_jax.control.observation import Observation
+    >>> from servopneu_jax.control.presets import preset_gains
+    >>> obs = Observation(x=0.0, p_A=2.8e5, p_B=3e5, v_hat=0.0, a_hat=0.0, x_ref=1e-3,
+    ...                   v_ref=0.0, x_ref_prev=1e-3)
+    >>> controller = ScheduledController()
+    >>> _, (u_A, u_B) = controller.step(preset_gains("scheduled"), controller.init(), obs)
+    >>> round(float(u_A), 3), round(float(u_B), 3)
+    (4.4, 3.028)
+    """
 
     two_valve: TwoValveController = TwoValveController()
     estimator: MassEstimator = MassEstimator()
@@ -77,19 +102,51 @@ class ScheduledController(eqx.Module):
     m_heavy: float = 8.0
 
     def init(self):
-        """The controller state at rest: the two-valve controller's and the estimator's."""
+        """The controller state at rest: the two-valve controller's and the estimator's.
+
+        Example:
+
+        >>> float(ScheduledController().init().two_valve.integral_fwd)
+        4.4
+        """
         return ScheduledState(two_valve=self.two_valve.init(), mass=self.estimator.init())
 
     def rest_commands(self):
-        """(u_A, u_B) [V] at rest: the two-valve controller's forward equilibrium (Table 2.4)."""
+        """(u_A, u_B) [V] at rest: the two-valve controller's forward equilibrium (Table 2.4).
+
+        Example:
+
+        >>> [float(u) for u in ScheduledController().rest_commands()]
+        [4.4, 4.428]
+        """
         return self.two_valve.rest_commands()
 
     def mass_estimate(self, state):
-        """m_hat [kg], clipped to the schedule's payload range."""
+        """m_hat [kg], clipped to the schedule's payload range.
+
+        Example (the estimator's first guess, 4 kg, inside 2-8 kg):
+
+        >>> controller = ScheduledController()
+        >>> float(controller.mass_estimate(controller.init()))
+        4.0
+        """
         return jnp.clip(state.mass.theta[0], self.m_light, self.m_heavy)
 
     def scheduled_gains(self, gains, x_ref, m_hat):
-        """The `TwoValveGains` at set-point x_ref [m] and mass estimate m_hat [kg]."""
+        """The `TwoValveGains` at set-point x_ref [m] and mass estimate m_hat [kg].
+
+        Example: K_pos doubled at the positive stroke end, halved for the heavy payload; at
+        x_end and 8 kg the two cancel, at mid-stroke and 4 kg (= sqrt(2 x 8)) neither acts:
+
+        >>> import dataclasses
+        >>> from servopneu_jax.control.presets import preset_gains
+        >>> gains = dataclasses.replace(preset_gains("scheduled"), K_pos_xpos=2.0,
+        ...                             K_pos_mheavy=0.5)
+        >>> controller = ScheduledController()
+        >>> [round(float(controller.scheduled_gains(gains, x, m).K_pos), 3)
+        ...  for x, m in ((0.185, 8.0), (0.185, 4.0), (0.0, 4.0))]
+        [35.0, 70.0, 35.0]
+        """
         xi = jnp.clip(x_ref / self.x_end, -1.0, 1.0)
         m_mid = (self.m_light * self.m_heavy) ** 0.5
         mu = jnp.clip(jnp.log(m_hat / m_mid) / jnp.log(self.m_heavy / m_mid), -1.0, 1.0)
@@ -106,7 +163,20 @@ class ScheduledController(eqx.Module):
     def step(self, gains, state, obs):
         """One sample: the schedule at this sample's set-point and the current mass estimate,
         the two-valve step with those gains, then the estimator's update. Returns the new state
-        and the valve commands (u_A, u_B) [V]."""
+        and the valve commands (u_A, u_B) [V].
+
+        Example (the reference stands still 1 mm ahead; the mass estimate stays at its first
+        guess, since the piston does not accelerate):
+
+        >>> from servopneu_jax.control.observation import Observation
+        >>> from servopneu_jax.control.presets import preset_gains
+        >>> obs = Observation(x=0.0, p_A=2.8e5, p_B=3e5, v_hat=0.0, a_hat=0.0, x_ref=1e-3,
+        ...                   v_ref=0.0, x_ref_prev=1e-3)
+        >>> controller = ScheduledController()
+        >>> state, _ = controller.step(preset_gains("scheduled"), controller.init(), obs)
+        >>> float(controller.mass_estimate(state))
+        4.0
+        """
         local = self.scheduled_gains(gains, obs.x_ref, self.mass_estimate(state))
         two_valve, commands = self.two_valve.step(local, state.two_valve, obs)
         mass = self.estimator.update(state.mass, obs.p_A, obs.p_B, obs.v_hat, obs.a_hat)

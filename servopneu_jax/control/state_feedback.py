@@ -48,6 +48,14 @@ class StateFeedbackGains(eqx.Module):
     `K_B_pB` [V/Pa]; `K_A_i`, `K_B_i` [V/(m s)]; `F_A_v`, `F_B_v` the velocity feed-forward
     [V s/m]; `freeze` [m] (half-width); the operating point `u_A0`, `u_B0` [V], `p_A0`,
     `p_B0` [Pa].
+
+    Example (the LQR design of the `lqr` preset: a position error opens the valves in
+    opposite senses):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> gains = lqr_gains(thesis_params())
+    >>> round(float(gains.K_A_x)), round(float(gains.K_B_x))
+    (2523, -2198)
     """
 
     K_A_x: jnp.ndarray
@@ -69,14 +77,30 @@ class StateFeedbackGains(eqx.Module):
     p_B0: jnp.ndarray
 
     def matrix(self):
-        """K, shape (2, 5): rows u_A, u_B; columns x, v, p_A, p_B, xi."""
+        """K, shape (2, 5): rows u_A, u_B; columns x, v, p_A, p_B, xi.
+
+        Example:
+
+        >>> from servopneu_jax.plant.params import thesis_params
+        >>> K = lqr_gains(thesis_params()).matrix()
+        >>> K.shape, round(float(K[0, 1]), 1)
+        ((2, 5), 50.7)
+        """
         return jnp.stack([jnp.stack([getattr(self, f"K_{valve}_{s}") for s in GAIN_STATES])
                           for valve in ("A", "B")])
 
 
 def gains_from_matrix(K, feedforward, freeze, u0, p0):
     """`StateFeedbackGains` from a (2, 5) matrix, the velocity feed-forward (2,) [V s/m], the
-    freeze half-width [m] and the operating point u0 (2,) [V], p0 (2,) [Pa]."""
+    freeze half-width [m] and the operating point u0 (2,) [V], p0 (2,) [Pa].
+
+    Example (a round trip through the matrix):
+
+    >>> K = jnp.arange(10.0).reshape(2, 5)
+    >>> gains = gains_from_matrix(K, (2.5, -2.7), 1e-5, (4.4, 4.428), (2.75e5, 3.0e5))
+    >>> bool(jnp.all(gains.matrix() == K)), float(gains.K_B_x), float(gains.F_B_v)
+    (True, 5.0, -2.7)
+    """
     entries = {f"K_{valve}_{s}": K[r, c]
                for r, valve in enumerate(("A", "B")) for c, s in enumerate(GAIN_STATES)}
     entries.update(F_A_v=feedforward[0], F_B_v=feedforward[1], freeze=freeze, u_A0=u0[0],
@@ -85,28 +109,75 @@ def gains_from_matrix(K, feedforward, freeze, u0, p0):
 
 
 class StateFeedbackState(eqx.Module):
-    """`integral` xi [m s]; `direction` +1 while u_A >= u_B - offset (for plots only)."""
+    """`integral` xi [m s]; `direction` +1 while u_A >= u_B - offset (for plots only).
+
+    Example:
+
+    >>> state = StateFeedbackController().init()
+    >>> float(state.integral), float(state.direction)
+    (0.0, 1.0)
+    """
 
     integral: jnp.ndarray
     direction: jnp.ndarray
 
 
 class StateFeedbackController(eqx.Module):
-    """**Fields:** `sample_time` [s] (static); the operating point is in the gains."""
+    """**Fields:** `sample_time` [s] (static); the operating point is in the gains.
+
+    Example: 1 mm short at the operating point, u = u0 - K z with z = (-1 mm, 0, 0, 0, 0):
+    u_A = 4.4 + 2.523 V, u_B = 4.428 - 2.198 V:
+
+    >>> from servopneu_jax.control.observation import Observation
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> gains = lqr_gains(thesis_params())
+    >>> obs = Observation(x=0.0, p_A=gains.p_A0, p_B=gains.p_B0, v_hat=0.0, a_hat=0.0,
+    ...                   x_ref=1e-3, v_ref=0.0, x_ref_prev=1e-3)
+    >>> controller = StateFeedbackController()
+    >>> _, (u_A, u_B) = controller.step(gains, controller.init(), obs)
+    >>> round(float(u_A), 3), round(float(u_B), 3)
+    (6.923, 2.23)
+    """
 
     sample_time: float = eqx.field(static=True, default=1e-3)
 
     def init(self):
-        """The controller state at rest (integral zero)."""
+        """The controller state at rest (integral zero).
+
+        Example:
+
+        >>> float(StateFeedbackController().init().integral)
+        0.0
+        """
         return StateFeedbackState(integral=jnp.asarray(0.0), direction=jnp.asarray(1.0))
 
     def rest_commands(self):
         """The commands the plant starts at rest under: Table 2.4's forward equilibrium (the
-        preset's operating point)."""
+        preset's operating point).
+
+        Example:
+
+        >>> [float(u) for u in StateFeedbackController().rest_commands()]
+        [4.4, 4.428]
+        """
         return jnp.asarray(OPERATING_COMMANDS[0]), jnp.asarray(OPERATING_COMMANDS[1])
 
     def step(self, gains, state, obs):
-        """One sample: returns the new state and the valve commands (u_A, u_B) [V]."""
+        """One sample: returns the new state and the valve commands (u_A, u_B) [V].
+
+        Example: the integral runs only while the reference stands still and |e| >= `freeze`
+        (here 1 mm short for one sample: xi = T e = 1e-3 s x -1e-3 m):
+
+        >>> from servopneu_jax.control.observation import Observation
+        >>> from servopneu_jax.plant.params import thesis_params
+        >>> gains = lqr_gains(thesis_params())
+        >>> obs = Observation(x=0.0, p_A=gains.p_A0, p_B=gains.p_B0, v_hat=0.0, a_hat=0.0,
+        ...                   x_ref=1e-3, v_ref=0.0, x_ref_prev=1e-3)
+        >>> controller = StateFeedbackController()
+        >>> state, _ = controller.step(gains, controller.init(), obs)
+        >>> float(state.integral)
+        -1e-06
+        """
         error = obs.x - obs.x_ref
         z = jnp.stack([error, obs.v_hat - obs.v_ref, obs.p_A - gains.p_A0, obs.p_B - gains.p_B0,
                        state.integral])
@@ -128,6 +199,12 @@ class LQRWeights(eqx.Module):
     the stiffness), `i` [m s] (the integral), `u` [V] (both commands). The two inputs let
     force and level be weighted apart: the force must move freely to accelerate and to hold
     against friction, the level is kept near the operating point.
+
+    Example (the `lqr` preset's weights):
+
+    >>> weights = LQRWeights()
+    >>> float(weights.x), float(weights.force), float(weights.u)
+    (0.0003, 100.0, 1.0)
     """
 
     x: jnp.ndarray = 3e-4
@@ -139,7 +216,14 @@ class LQRWeights(eqx.Module):
 
 
 def discretise(A, B, T):
-    """Zero-order-hold discretisation (A_d, B_d) at sample time T [s] (matrix exponential)."""
+    """Zero-order-hold discretisation (A_d, B_d) at sample time T [s] (matrix exponential).
+
+    Example (an integrator: A_d = 1, B_d = T):
+
+    >>> A_d, B_d = discretise(jnp.zeros((1, 1)), jnp.ones((1, 1)), 1e-3)
+    >>> float(A_d[0, 0]), float(B_d[0, 0])
+    (1.0, 0.001)
+    """
     n, m = A.shape[0], B.shape[1]
     block = jnp.zeros((n + m, n + m)).at[:n, :n].set(A).at[:n, n:].set(B)
     exponential = jax.scipy.linalg.expm(block * T)
@@ -147,7 +231,16 @@ def discretise(A, B, T):
 
 
 def augmented_model(linearisation, T):
-    """(A, B) of the sampled plant (x, v, p_A, p_B) plus xi_k+1 = xi_k + T x_k."""
+    """(A, B) of the sampled plant (x, v, p_A, p_B) plus xi_k+1 = xi_k + T x_k.
+
+    Example:
+
+    >>> from servopneu_jax.plant.equilibrium import linearise
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> A, B = augmented_model(linearise(thesis_params(), u0=OPERATING_COMMANDS), 1e-3)
+    >>> A.shape, B.shape, float(A[4, 0]), float(A[4, 4])
+    ((5, 5), (5, 2), 0.001, 1.0)
+    """
     A_d, B_d = discretise(linearisation.A, linearisation.B, T)
     A = jnp.zeros((5, 5)).at[:4, :4].set(A_d).at[4, 0].set(T).at[4, 4].set(1.0)
     B = jnp.zeros((5, 2)).at[:4, :].set(B_d)
@@ -156,7 +249,18 @@ def augmented_model(linearisation, T):
 
 def lqr_matrix(A, B, weights, areas):
     """Discrete LQR gain K (u = -K z) for the augmented model and the weights; `areas`
-    (A_A, A_B) [m^2] map the pressures to force and level."""
+    (A_A, A_B) [m^2] map the pressures to force and level.
+
+    Example: the sampled loop A - B K it designs is stable (spectral radius below 1):
+
+    >>> from servopneu_jax.plant.equilibrium import linearise
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> params = thesis_params()
+    >>> A, B = augmented_model(linearise(params, u0=OPERATING_COMMANDS), 1e-3)
+    >>> K = lqr_matrix(A, B, LQRWeights(), (params.geometry.A_A, params.geometry.A_B))
+    >>> K.shape, round(float(spectral_radius(A - B @ K)), 4)
+    ((2, 5), 0.997)
+    """
     A_A, A_B = areas
     penalised = jnp.array([[1.0, 0.0, 0.0, 0.0, 0.0],
                            [0.0, 1.0, 0.0, 0.0, 0.0],
@@ -172,7 +276,15 @@ def lqr_matrix(A, B, weights, areas):
 
 def lqr_gains(params, weights=None, freeze=1e-5, x=0.0, T=1e-3):
     """`StateFeedbackGains` by LQR on the linearisation at position x [m] about Table 2.4's
-    forward equilibrium (module docstring); the default weights are the `lqr` preset's."""
+    forward equilibrium (module docstring); the default weights are the `lqr` preset's.
+
+    Example (the design's operating point travels with the gains):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> gains = lqr_gains(thesis_params())
+    >>> float(gains.u_A0), round(float(gains.p_A0)), round(float(gains.p_B0))
+    (4.4, 275487, 301386)
+    """
     from servopneu_jax.plant.equilibrium import linearise
 
     weights = LQRWeights() if weights is None else weights
@@ -185,7 +297,16 @@ def lqr_gains(params, weights=None, freeze=1e-5, x=0.0, T=1e-3):
 
 def velocity_feedforward(linearisation):
     """[V s/m] per valve: the command change that holds both pressures constant while the
-    piston moves at constant speed (rows p_A, p_B of the linearisation with dp/dt = 0)."""
+    piston moves at constant speed (rows p_A, p_B of the linearisation with dp/dt = 0).
+
+    Example: moving forward, valve A must fill faster and valve B vent faster:
+
+    >>> from servopneu_jax.plant.equilibrium import linearise
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> F = velocity_feedforward(linearise(thesis_params(), u0=OPERATING_COMMANDS))
+    >>> [round(float(f), 3) for f in F]
+    [2.563, -2.668]
+    """
     A, B = linearisation.A, linearisation.B
     return jnp.stack([-A[2, 1] / B[2, 0], -A[3, 1] / B[3, 1]])
 
@@ -201,6 +322,18 @@ def closed_loop_matrix(linearisation, gains, estimator, sensors, T=1e-3):
     (y_k+1 = a y_k + (1 - a) p_k, eq 2.125) and the integral advance. The estimator and the
     pressure filters are what the LQR design leaves out; `spectral_radius(M)` < 1 says the
     loop with them is still stable (tests/test_state_feedback.py).
+
+    Example (the `lqr` design with the default Kalman filter and pressure filters):
+
+    >>> from servopneu_jax.plant.equilibrium import linearise
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> from servopneu_jax.sensors.kalman import KalmanEstimator
+    >>> from servopneu_jax.sensors.measurement import Sensors
+    >>> params = thesis_params()
+    >>> M = closed_loop_matrix(linearise(params, u0=OPERATING_COMMANDS), lqr_gains(params),
+    ...                        KalmanEstimator(), Sensors())
+    >>> M.shape, bool(spectral_radius(M) < 1.0)
+    ((10, 10), True)
     """
     A_d, B_d = discretise(linearisation.A, linearisation.B, T)
     A_f, C_f, _, _ = estimator.matrices()
@@ -225,5 +358,11 @@ def closed_loop_matrix(linearisation, gains, estimator, sensors, T=1e-3):
 
 
 def spectral_radius(M):
-    """max |eigenvalue| of a square matrix."""
+    """max |eigenvalue| of a square matrix.
+
+    Example:
+
+    >>> float(spectral_radius(jnp.diag(jnp.array([0.5, -0.9]))))
+    0.9
+    """
     return jnp.max(jnp.abs(jnp.linalg.eigvals(M)))

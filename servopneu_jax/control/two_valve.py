@@ -67,6 +67,12 @@ class TwoValveGains(eqx.Module):
     `freeze` [m] (half-width of the integrator freeze zone).
     **Motion loop:** `K_pos` [1/s], `K_vel` [V s/m] (forward sign), `K_d` [V s^2/m],
     `K_ep` [V/bar].
+
+    Example:
+
+    >>> gains = TwoValveGains()
+    >>> float(gains.K_pos), float(gains.K_vel), float(gains.K_ep)
+    (35.0, -40.0, 1.45)
     """
 
     K_P: jnp.ndarray = 2e-5
@@ -83,7 +89,14 @@ class TwoValveGains(eqx.Module):
 
 class TwoValveState(eqx.Module):
     """`integral_fwd`, `integral_bwd` the pressure integrators [V] (forward drives valve A,
-    backward valve B); `direction` +1 forward, -1 backward."""
+    backward valve B); `direction` +1 forward, -1 backward.
+
+    Example (at rest, each integrator at its main valve's equilibrium, Tables 2.4, 2.5):
+
+    >>> state = TwoValveController().init()
+    >>> float(state.integral_fwd), float(state.integral_bwd), float(state.direction)
+    (4.4, 4.47, 1.0)
+    """
 
     integral_fwd: jnp.ndarray
     integral_bwd: jnp.ndarray
@@ -99,6 +112,19 @@ class TwoValveController(eqx.Module):
     "position_loop", `bumpless` (eq 3.18 on or off), `sample_time` [s], `volume_scaling`
     (the loop gains held at their mid-stroke values, module docstring) and the
     `chamber_geometry` (`observation.ChamberGeometry`) it uses.
+
+    Example: at the forward equilibrium (p_A = 2.8 bar, p_B = 3 bar = p_ref) with the
+    reference 1 mm ahead, the pressure controller holds valve A at 4.4 V and the motion
+    controller opens valve B's exhaust: u_B = 4.428 + K_vel K_pos e = 4.428 - 1.4 V:
+
+    >>> from servopneu_jax.control.observation import Observation
+    >>> at = lambda x_ref, v_ref=0.0, x_ref_prev=None: Observation(
+    ...     x=0.0, p_A=2.8e5, p_B=3e5, v_hat=0.0, a_hat=0.0, x_ref=x_ref, v_ref=v_ref,
+    ...     x_ref_prev=x_ref if x_ref_prev is None else x_ref_prev)
+    >>> controller = TwoValveController()
+    >>> _, (u_A, u_B) = controller.step(TwoValveGains(), controller.init(), at(1e-3))
+    >>> round(float(u_A), 3), round(float(u_B), 3)
+    (4.4, 3.028)
     """
 
     p_ref: jnp.ndarray = 3.0 * BAR
@@ -122,24 +148,62 @@ class TwoValveController(eqx.Module):
             raise ValueError(f"feedforward must be 'route' or 'position_loop', got {self.feedforward!r}")
 
     def init(self):
-        """The controller state at rest: the integrators at the equilibrium commands, forward."""
+        """The controller state at rest: the integrators at the equilibrium commands, forward.
+
+        Example:
+
+        >>> float(TwoValveController().init().direction)
+        1.0
+        """
         return TwoValveState(integral_fwd=jnp.asarray(self.u_A0_fwd),
                              integral_bwd=jnp.asarray(self.u_B0_bwd),
                              direction=jnp.asarray(1.0))
 
     def rest_commands(self):
-        """(u_A, u_B) [V] at rest in the forward configuration (Table 2.4)."""
+        """(u_A, u_B) [V] at rest in the forward configuration (Table 2.4).
+
+        Example:
+
+        >>> [float(u) for u in TwoValveController().rest_commands()]
+        [4.4, 4.428]
+        """
         return self.u_A0_fwd, self.u_B0_fwd
 
     def active_direction(self, state, obs):
-        """+1 forward or -1 backward for this sample (section 3.3.4)."""
+        """+1 forward or -1 backward for this sample (section 3.3.4).
+
+        Example: strategy 2 follows the set-point's steps, strategy 1 the error's sign:
+
+        >>> from servopneu_jax.control.observation import Observation
+        >>> at = lambda x_ref, v_ref=0.0, x_ref_prev=None: Observation(
+        ...     x=0.0, p_A=2.8e5, p_B=3e5, v_hat=0.0, a_hat=0.0, x_ref=x_ref, v_ref=v_ref,
+        ...     x_ref_prev=x_ref if x_ref_prev is None else x_ref_prev)
+        >>> state = TwoValveController().init()
+        >>> float(TwoValveController().active_direction(state, at(0.01, x_ref_prev=0.02)))
+        -1.0
+        >>> float(TwoValveController(strategy=1).active_direction(state, at(0.01)))
+        1.0
+        """
         if self.strategy == 1:
             return jnp.where(obs.x_ref - obs.x >= 0.0, 1.0, -1.0)
         step = obs.x_ref - obs.x_ref_prev
         return jnp.where(step > 0.0, 1.0, jnp.where(step < 0.0, -1.0, state.direction))
 
     def pressure_terms(self, gains, obs, d, p_main, p_aux, p_main0):
-        """u_prop + u_FF + u_pmain [V] of the pressure controller of direction d."""
+        """u_prop + u_FF + u_pmain [V] of the pressure controller of direction d.
+
+        Example: with both pressures at their references, only the velocity feed-forward
+        K_v v_ref = 10 V s/m x 0.1 m/s acts:
+
+        >>> from servopneu_jax.control.observation import Observation
+        >>> at = lambda x_ref, v_ref=0.0, x_ref_prev=None: Observation(
+        ...     x=0.0, p_A=2.8e5, p_B=3e5, v_hat=0.0, a_hat=0.0, x_ref=x_ref, v_ref=v_ref,
+        ...     x_ref_prev=x_ref if x_ref_prev is None else x_ref_prev)
+        >>> terms = TwoValveController().pressure_terms(TwoValveGains(), at(0.0, v_ref=0.1),
+        ...                                             1.0, 2.8e5, 3e5, 2.8e5)
+        >>> round(float(terms), 6)
+        1.0
+        """
         e_x = obs.x_ref - obs.x
         v_ff = obs.v_ref if self.feedforward == "route" else gains.K_pos * e_x
         u_prop = gains.K_P * (self.p_ref - p_aux)
@@ -148,7 +212,18 @@ class TwoValveController(eqx.Module):
         return u_prop + u_ff + u_pmain
 
     def motion_command(self, gains, obs, d, p_aux, u_aux0):
-        """u_aux [V] of the motion controller of direction d (before saturation)."""
+        """u_aux [V] of the motion controller of direction d (before saturation).
+
+        Example (1 mm behind, at rest: u_aux0 + K_vel K_pos e = 4.428 - 40 x 35 x 0.001 V):
+
+        >>> from servopneu_jax.control.observation import Observation
+        >>> at = lambda x_ref, v_ref=0.0, x_ref_prev=None: Observation(
+        ...     x=0.0, p_A=2.8e5, p_B=3e5, v_hat=0.0, a_hat=0.0, x_ref=x_ref, v_ref=v_ref,
+        ...     x_ref_prev=x_ref if x_ref_prev is None else x_ref_prev)
+        >>> u = TwoValveController().motion_command(TwoValveGains(), at(1e-3), 1.0, 3e5, 4.428)
+        >>> round(float(u), 3)
+        3.028
+        """
         e_x = obs.x_ref - obs.x
         v_cmd = gains.K_pos * e_x
         return (u_aux0 + d * gains.K_vel * (v_cmd - obs.v_hat) + d * gains.K_d * obs.a_hat
@@ -156,7 +231,17 @@ class TwoValveController(eqx.Module):
 
     def volume_factors(self, x):
         """(V_A(x) / V_A(0), V_B(x) / V_B(0)) at position x [m] with `volume_scaling`, else
-        (1, 1): the factors on the valve-command deviations of chamber A's and B's valve."""
+        (1, 1): the factors on the valve-command deviations of chamber A's and B's valve.
+
+        Example: 150 mm towards chamber A's end its volume is less than half its mid-stroke
+        value:
+
+        >>> scaled = TwoValveController(volume_scaling=True)
+        >>> [round(float(f), 2) for f in scaled.volume_factors(-0.15)]
+        [0.43, 1.55]
+        >>> TwoValveController().volume_factors(-0.15)
+        (1.0, 1.0)
+        """
         if not self.volume_scaling:
             return 1.0, 1.0
         (V_A, V_B), (V_A0, V_B0) = (chamber_volumes(position, self.chamber_geometry)
@@ -169,7 +254,22 @@ class TwoValveController(eqx.Module):
         return jnp.where(frozen, integral, integral + self.sample_time * rate)
 
     def step(self, gains, state, obs):
-        """One sample: returns the new state and the valve commands (u_A, u_B) [V]."""
+        """One sample: returns the new state and the valve commands (u_A, u_B) [V].
+
+        Example: a backward set-point step makes the backward pair active. With the pressures
+        of the forward equilibrium, valve B (pressure) = 4.47 + K_P (3 - 2.8 bar) - K_pa
+        (3 - 3.36 bar) = 4.47 + 0.4 + 0.72 V; valve A (motion) = 4.428 - 1.4 + K_ep 0.2 bar:
+
+        >>> from servopneu_jax.control.observation import Observation
+        >>> at = lambda x_ref, v_ref=0.0, x_ref_prev=None: Observation(
+        ...     x=0.0, p_A=2.8e5, p_B=3e5, v_hat=0.0, a_hat=0.0, x_ref=x_ref, v_ref=v_ref,
+        ...     x_ref_prev=x_ref if x_ref_prev is None else x_ref_prev)
+        >>> controller = TwoValveController()
+        >>> state, (u_A, u_B) = controller.step(TwoValveGains(), controller.init(),
+        ...                                     at(-1e-3, x_ref_prev=0.0))
+        >>> float(state.direction), round(float(u_A), 3), round(float(u_B), 3)
+        (-1.0, 3.318, 5.59)
+        """
         d = self.active_direction(state, obs)
         forward = d > 0
         e_x = obs.x_ref - obs.x

@@ -37,6 +37,12 @@ def solve_increasing(function, lower, upper):
     Bisection (outside the gradient), then one Newton step whose value change is ~0 but which
     carries the implicit-function gradient -f_theta / f_x with respect to anything `function`
     closes over.
+
+    Example (sqrt(c) as the root of x^2 - c, and its gradient 1 / (2 sqrt(c))):
+
+    >>> root = lambda c: solve_increasing(lambda x: x**2 - c, 0.0, 2.0)
+    >>> round(float(root(2.0)), 12), round(float(jax.grad(root)(2.0)), 12)
+    (1.414213562373, 0.353553390593)
     """
     guess = jax.lax.stop_gradient(_bisect_increasing(function, lower, upper))
     value, slope = jax.jvp(function, (guess,), (jnp.ones_like(guess),))
@@ -44,7 +50,16 @@ def solve_increasing(function, lower, upper):
 
 
 def chamber_net_flow(u, p, T, params):
-    """Net mass flow into a chamber [kg/s] through its valve at command u [V], pressure p, temperature T."""
+    """Net mass flow into a chamber [kg/s] through its valve at command u [V], pressure p, temperature T.
+
+    Example (at 4.4 V the chamber fills at 2 bar and empties at 3.5 bar: its rest pressure
+    lies between, 2.75 bar):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> params = thesis_params()
+    >>> [float(chamber_net_flow(4.4, p, 293.15, params)) > 0 for p in (2e5, 3.5e5)]
+    [True, False]
+    """
     m1, m2 = valve_mass_flows(u, p, T, params.valve, params.air)
     return m1 - m2
 
@@ -86,7 +101,17 @@ def command_for_pressure(p_target, params):
 
 
 class RestState(eqx.Module):
-    """A rest state: the plant state, the net pneumatic force [N] and whether friction holds it."""
+    """A rest state: the plant state, the net pneumatic force [N] and whether friction holds it.
+
+    Example (Table 2.4's commands leave 1.9 N for the bristles; 8 V / 2 V push 482 N, far
+    beyond the 38.5 N breakaway):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> params = thesis_params()
+    >>> [(round(float(r.net_force), 1), bool(r.holds))
+    ...  for r in (rest_state(4.4, 4.428, params), rest_state(8.0, 2.0, params))]
+    [(1.9, True), (482.2, False)]
+    """
 
     state: PlantState
     net_force: jnp.ndarray
@@ -127,6 +152,14 @@ def valve_coefficients(u, p, params):
 
     Partial derivatives of the chamber's net valve flow at (u, p), T = T_amb: the quantities of
     eqs 2.84 and 2.95. At a rest point G_p = -G_u / (dp/du), the thesis's eq 2.99.
+
+    Example (valve A at its forward rest point: opening it fills, a higher pressure empties):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> params = thesis_params()
+    >>> G_u, G_p = valve_coefficients(4.4, rest_pressure(4.4, params), params)
+    >>> f"{float(G_u):.3g} kg/(V s)", f"{float(G_p):.3g} kg/(Pa s)"
+    ('0.00103 kg/(V s)', '-1.1e-09 kg/(Pa s)')
     """
     T = params.air.T_amb
     G_u = jax.grad(chamber_net_flow, argnums=0)(u, p, T, params)
@@ -140,6 +173,13 @@ class Linearisation(eqx.Module):
     **Fields:** `A` (4, 4) and `B` (4, 2) for states (x, v, p_A, p_B) and inputs (u_A, u_B);
     `u0`, `p0` (2,) the equilibrium commands [V] and pressures [Pa]; `G_u`, `G_p` (2,) the valve
     coefficients of A and B; `tau` (2,) the chamber time constants tau_A, tau_B [s].
+
+    Example (the pressure rows of B: each valve feeds its own chamber only):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> lin = linearise(thesis_params())
+    >>> float(lin.B[2, 1]), float(lin.B[3, 0]), float(lin.B[2, 0]) > 0, float(lin.B[3, 1]) > 0
+    (0.0, 0.0, True, True)
     """
 
     A: jnp.ndarray
@@ -202,6 +242,15 @@ def transfer_function(A, B, output, input_):
     Uses C (sI - A)^-1 B = (det(sI - A + B C) - det(sI - A)) / det(sI - A) for the unit output
     row `output` (0 = x, 1 = v, 2 = p_A, 3 = p_B) and input column `input_` (0 = u_A, 1 = u_B).
     G22 of eq 2.114 is (1, 1); G41 of eq 2.115 is (3, 0).
+
+    Example (G22, u_B to v: second-order numerator over the 4th-order denominator with a
+    free integrator, s = 0, for the position):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> lin = linearise(thesis_params())
+    >>> numerator, denominator = transfer_function(lin.A, lin.B, 1, 1)
+    >>> len(numerator), len(denominator), abs(float(denominator[-1])) < 1e-9
+    (3, 5, True)
     """
     A = np.asarray(A, dtype=float)
     b = np.asarray(B, dtype=float)[:, [input_]]
@@ -221,6 +270,12 @@ def velocity_sensitivity_to_pressure(u_B, p_B, params):
     From v = (R T_B / A_B) C_B1 rho0 p_s / p_B - (R T_B / A_B) C_B2 rho0 (eq 2.121, T_B = T_s):
     dv/dp_B = -(R T_B / A_B) C_B1(u_B) rho0 p_s / p_B^2 (magnitude returned). The thesis's eq
     2.123 prints an extra factor p_s; its Table 2.8 values follow the form used here.
+
+    Example (u_B = 6 V at 3 bar: a 1-bar rise of p_B slows the piston by 0.08 m/s):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> f"{float(velocity_sensitivity_to_pressure(6.0, 3e5, thesis_params())):.3g}"
+    '8e-07'
     """
     air = params.air
     C1 = restriction_conductance(u_B, params.valve.supply)

@@ -24,6 +24,12 @@ class Geometry(eqx.Module):
     **Fields:** `A_A` piston area on the chamber-A side [m^2]; `A_B` annular area on the
     chamber-B side [m^2]; `A_h` rod cross-section [m^2]; `l` stroke [m]; `V_d` dead volume of
     each chamber [m^3].
+
+    Example (the 32/12 mm, 400 mm-stroke cylinder: A_A - A_B = A_h):
+
+    >>> g = thesis_params().geometry
+    >>> float(g.A_A), float(g.A_B), float(g.l), abs(float(g.A_A - g.A_B - g.A_h)) < 1e-12
+    (0.00080425, 0.00069115, 0.4, True)
     """
 
     A_A: jnp.ndarray
@@ -42,6 +48,12 @@ class Air(eqx.Module):
     [W/(m^2 K)] at (`p0_heat` [Pa], `T0_heat` [K]); `k0` average thermal conductance of the
     reduced model [W/K]; `n` polytropic index [-]; `p_A0`, `p_B0` reference pressures of the
     polytropic law (2.43, 2.45) [Pa].
+
+    Example (7 bar absolute supply, air's gamma and R):
+
+    >>> air = thesis_params().air
+    >>> float(air.gamma), float(air.R), float(air.p_s), float(air.p_atm)
+    (1.4, 287.1, 700000.0, 100000.0)
     """
 
     gamma: jnp.ndarray
@@ -68,6 +80,12 @@ class Friction(eqx.Module):
     [N s/m]; `v_c` damping cut-off velocity [m/s]; `sigma2` viscous coefficient [N s/m];
     `k_a` viscous coefficient of the linearised model [N s/m]; `model` (static) one of
     'lugre', 'stribeck', 'coulomb-viscous', 'viscous'.
+
+    Example (Table 2.3: static friction alpha0 + alpha1 = 38.5 N):
+
+    >>> f = thesis_params().friction
+    >>> float(f.alpha0), float(f.alpha1), f.model
+    (19.985, 18.495, 'lugre')
     """
 
     alpha0: jnp.ndarray
@@ -89,6 +107,14 @@ class Restriction(eqx.Module):
     [V]; `C_gain` metering slope [m^3/(Pa s V)]; `C_max` fully open conductance [m^3/(Pa s)];
     `b` critical pressure ratio [-]; `direction` (static) +1 if the restriction opens as u
     rises (R1, supply), -1 if it opens as u falls (R2, exhaust).
+
+    Example (the shipped calibration: the supply edge above the 5-V null, the exhaust's below):
+
+    >>> valve = thesis_params().valve
+    >>> round(float(valve.supply.u_edge), 2), valve.supply.direction
+    (6.67, 1)
+    >>> round(float(valve.exhaust.u_edge), 2), valve.exhaust.direction
+    (4.31, -1)
     """
 
     C_leak: jnp.ndarray
@@ -102,7 +128,14 @@ class Restriction(eqx.Module):
 
 
 class ValveCharacteristic(eqx.Module):
-    """Both restrictions of one MPYE valve; the two valves of the rig are the same model (T2.1)."""
+    """Both restrictions of one MPYE valve; the two valves of the rig are the same model (T2.1).
+
+    Example:
+
+    >>> valve = thesis_params().valve
+    >>> type(valve.supply).__name__, valve.exhaust.direction
+    ('Restriction', -1)
+    """
 
     supply: Restriction
     exhaust: Restriction
@@ -113,6 +146,12 @@ class PlantParams(eqx.Module):
 
     **Fields:** `geometry`, `air`, `friction`, `valve` (see their classes); `m` moving mass
     [kg] (thesis: payload 2-8 kg, nominal 4 kg, ch. 4).
+
+    Example:
+
+    >>> params = thesis_params()
+    >>> float(params.m), float(params.geometry.V_d)
+    (4.0, 5.15e-05)
     """
 
     geometry: Geometry
@@ -124,7 +163,13 @@ class PlantParams(eqx.Module):
 
 @dataclasses.dataclass(frozen=True)
 class ParamSpec:
-    """One plant parameter: TOML key, location in `PlantParams`, unit, source, validity."""
+    """One plant parameter: TOML key, location in `PlantParams`, unit, source, validity.
+
+    Example:
+
+    >>> SPEC_BY_KEY["alpha0"]
+    ParamSpec(key='alpha0', path=('friction', 'alpha0'), unit='N', source='Table 2.3', check='nonnegative')
+    """
 
     key: str
     path: tuple[str, ...]
@@ -202,7 +247,14 @@ VALVE_CALIBRATION_FILE = "valve_calibration.json"
 
 
 def shipped_valve_values() -> dict[str, float]:
-    """The valve characteristic fitted by `identification/valve` (shipped in the package data)."""
+    """The valve characteristic fitted by `identification/valve` (shipped in the package data).
+
+    Example (14 numbers: 7 per restriction, R1 supply and R2 exhaust):
+
+    >>> values = shipped_valve_values()
+    >>> len(values), sorted(values)[:2]
+    (14, ['C1_gain', 'C1_leak'])
+    """
     text = resources.files("servopneu_jax.data").joinpath(VALVE_CALIBRATION_FILE).read_text()
     return {key: float(value) for key, value in json.loads(text)["params"].items()}
 
@@ -253,7 +305,16 @@ def check_value(key: str, value) -> str | None:
 
 
 def check_consistency(values: dict[str, float]) -> list[str]:
-    """Cross-parameter checks (areas, pressures) that single-value checks cannot see."""
+    """Cross-parameter checks (areas, pressures) that single-value checks cannot see.
+
+    Example (a rod area that does not match the bore and the annulus):
+
+    >>> values = default_values()
+    >>> check_consistency(values)
+    []
+    >>> check_consistency({**values, "A_h": 1e-4})
+    ['areas are inconsistent: A_A - A_B - A_h = 1.31e-05 m^2 (must be ~0)']
+    """
     problems = []
     if abs(values["A_A"] - values["A_B"] - values["A_h"]) > 1e-3 * values["A_A"]:
         problems.append(
@@ -273,7 +334,14 @@ def _set_path(tree: dict, path, value):
 
 
 def params_from_values(values: dict[str, float], friction_model: str = "lugre") -> PlantParams:
-    """Build `PlantParams` from a complete key -> value mapping (keys of `PARAMETER_SPECS`)."""
+    """Build `PlantParams` from a complete key -> value mapping (keys of `PARAMETER_SPECS`).
+
+    Example (a round trip with `values_from_params`):
+
+    >>> params = params_from_values({**default_values(), "m": 6.0}, friction_model="stribeck")
+    >>> float(params.m), params.friction.model, values_from_params(params)["m"]
+    (6.0, 'stribeck', 6.0)
+    """
     if friction_model not in FRICTION_MODELS:
         raise ValueError(
             f"unknown friction model {friction_model!r}; expected one of {FRICTION_MODELS}"
@@ -334,7 +402,13 @@ def thesis_params(**overrides) -> PlantParams:
 
 
 def with_friction_model(params: PlantParams, model: str) -> PlantParams:
-    """A copy of `params` whose friction uses `model` (a static field: changing it recompiles)."""
+    """A copy of `params` whose friction uses `model` (a static field: changing it recompiles).
+
+    Example:
+
+    >>> with_friction_model(thesis_params(), "coulomb-viscous").friction.model
+    'coulomb-viscous'
+    """
     if model not in FRICTION_MODELS:
         raise ValueError(f"unknown friction model {model!r}; expected one of {FRICTION_MODELS}")
     friction = dataclasses.replace(params.friction, model=model)

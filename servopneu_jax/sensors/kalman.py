@@ -63,6 +63,14 @@ def solve_filter_riccati(A, C, Q, R):
     Structured doubling (Chu et al. 2004) on the dual control form: each step squares the
     convergence factor, so 40 steps reach machine precision for any stabilisable case here.
     Returns the a-priori (predicted) steady-state covariance.
+
+    Example (the default filter's P satisfies eq 3.14 to rounding):
+
+    >>> A, C, Q, R = KalmanEstimator().matrices()
+    >>> P = solve_filter_riccati(A, C, Q, R)
+    >>> residual = A @ P @ A.T - A @ P @ C.T @ jnp.linalg.inv(C @ P @ C.T + R) @ C @ P @ A.T + Q - P
+    >>> bool(jnp.max(jnp.abs(residual)) < 1e-20)
+    True
     """
     n = A.shape[0]
     eye = jnp.eye(n)
@@ -82,7 +90,14 @@ class EstimatorState(eqx.Module):
     """`mean` the corrected estimate (x [m], v [m/s], a [m/s^2]); `covariance` (3, 3) the
     corrected covariance of the time-varying filter, or the constant predicted P_ss of eq 3.14
     in the steady-state mode; `gain` the last Kalman gain (3,) (constant, K_ss, in the
-    steady-state mode: solved once in `init`, not every sample)."""
+    steady-state mode: solved once in `init`, not every sample).
+
+    Example (the time-varying filter starts from `initial_std`):
+
+    >>> state = KalmanEstimator(steady_state=False).init(0.0)
+    >>> state.gain.tolist(), [float(f"{v:.3g}") for v in state.covariance.diagonal()]
+    ([0.0, 0.0, 0.0], [2.5e-11, 0.0001, 1.0])
+    """
 
     mean: jnp.ndarray
     covariance: jnp.ndarray
@@ -95,6 +110,16 @@ class KalmanEstimator(eqx.Module):
     **Fields:** `jerk_psd` q_j [m^2/s^5]; `position_variance` R [m^2]; `initial_std` the
     standard deviations of (x, v, a) at the start, for the time-varying filter;
     `steady_state` (static); `sample_time` [s] (static).
+
+    Example: following an encoder ramp of 0.1 m/s for 0.3 s, the estimate has the ramp's
+    velocity and no acceleration:
+
+    >>> estimator = KalmanEstimator()
+    >>> state = estimator.init(0.0)
+    >>> for k in range(1, 301):
+    ...     state = estimator.step(state, 0.1 * k * 1e-3)
+    >>> [round(float(m), 6) for m in state.mean]
+    [0.03, 0.1, -0.0]
     """
 
     jerk_psd: jnp.ndarray = 10.0
@@ -104,7 +129,14 @@ class KalmanEstimator(eqx.Module):
     sample_time: float = eqx.field(static=True, default=1e-3)
 
     def matrices(self):
-        """(A, C, Q, R) of eqs 3.11, 3.13 and the Q, R decided above."""
+        """(A, C, Q, R) of eqs 3.11, 3.13 and the Q, R decided above.
+
+        Example (R is the encoder's quantisation variance q^2 / 12):
+
+        >>> A, C, Q, R = KalmanEstimator().matrices()
+        >>> A.shape, C.tolist(), float(R[0, 0]) == 5e-6**2 / 12
+        ((3, 3), [[1.0, 0.0, 0.0]], True)
+        """
         T = self.sample_time
         A = transition_matrix(T)
         C = jnp.array([[1.0, 0.0, 0.0]])
@@ -113,14 +145,27 @@ class KalmanEstimator(eqx.Module):
         return A, C, Q, R
 
     def steady_state_gain(self):
-        """K_ss of eq 3.15, shape (3,), and the predicted steady-state covariance P_ss."""
+        """K_ss of eq 3.15, shape (3,), and the predicted steady-state covariance P_ss.
+
+        Example (the defaults' gain on position, velocity and acceleration):
+
+        >>> K, P = KalmanEstimator().steady_state_gain()
+        >>> [float(f"{k:.4g}") for k in K]
+        [0.5602, 226.9, 45950.0]
+        """
         A, C, Q, R = self.matrices()
         P = solve_filter_riccati(A, C, Q, R)
         K = P @ C.T / (C @ P @ C.T + R)
         return K[:, 0], P
 
     def init(self, x_measured):
-        """State before the first sample: at rest at the measured position."""
+        """State before the first sample: at rest at the measured position.
+
+        Example:
+
+        >>> KalmanEstimator().init(0.01).mean.tolist()
+        [0.01, 0.0, 0.0]
+        """
         x_measured = jnp.asarray(x_measured)
         mean = jnp.stack([x_measured, 0.0 * x_measured, 0.0 * x_measured])
         if self.steady_state:
@@ -130,7 +175,15 @@ class KalmanEstimator(eqx.Module):
         return EstimatorState(mean=mean, covariance=jnp.diag(std**2), gain=jnp.zeros(3))
 
     def step(self, state, x_measured):
-        """Predict (eqs 3.5, 3.6) and correct with the new encoder reading (eqs 3.7-3.9)."""
+        """Predict (eqs 3.5, 3.6) and correct with the new encoder reading (eqs 3.7-3.9).
+
+        Example: one count read from rest moves the position estimate by K_ss[0] of it:
+
+        >>> estimator = KalmanEstimator()
+        >>> state = estimator.step(estimator.init(0.0), 5e-6)
+        >>> round(float(state.mean[0]) / 5e-6, 4)
+        0.5602
+        """
         A, C, Q, R = self.matrices()
         predicted = A @ state.mean
         innovation = x_measured - predicted[0]

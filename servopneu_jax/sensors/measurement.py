@@ -32,6 +32,12 @@ class Sensors(eqx.Module):
     `pressure_cutoff_hz` [Hz] of the low-pass filter; `ideal` (static): exact position and
     pressures, no noise and no filter (for analysis); `straight_through` (static): identity
     gradient through the encoder's rounding.
+
+    Example (Table 2.9's encoder and eq 2.124's noise):
+
+    >>> sensors = Sensors()
+    >>> float(sensors.encoder_resolution), float(sensors.pressure_noise_variance)
+    (5e-06, 81957.9)
     """
 
     encoder_resolution: jnp.ndarray = ENCODER_RESOLUTION
@@ -41,11 +47,28 @@ class Sensors(eqx.Module):
     straight_through: bool = eqx.field(static=True, default=True)
 
     def filter_pole(self, sample_time):
-        """a = exp(-2 pi f_c T): the exact discrete pole of eq 2.125."""
+        """a = exp(-2 pi f_c T): the exact discrete pole of eq 2.125.
+
+        Example (100 Hz at 1 kHz):
+
+        >>> round(float(Sensors().filter_pole(1e-3)), 4)
+        0.5335
+        """
         return jnp.exp(-2.0 * jnp.pi * self.pressure_cutoff_hz * sample_time)
 
     def encoder(self, x):
-        """Encoder reading [m]: x rounded to the nearest count."""
+        """Encoder reading [m]: x rounded to the nearest count.
+
+        Example: 12.3 um reads two counts; the gradient is the identity (straight through)
+        unless switched off:
+
+        >>> float(Sensors().encoder(12.3e-6))
+        1e-05
+        >>> float(jax.grad(Sensors().encoder)(12.3e-6))
+        1.0
+        >>> float(jax.grad(Sensors(straight_through=False).encoder)(12.3e-6))
+        0.0
+        """
         if self.ideal:
             return x
         q = self.encoder_resolution
@@ -55,21 +78,49 @@ class Sensors(eqx.Module):
         return counted
 
     def pressure_noise(self, key, shape=(2,)):
-        """White pressure noise [Pa] for one sample of both chambers."""
+        """White pressure noise [Pa] for one sample of both chambers.
+
+        Example (its spread over many samples is eq 2.124's 286 Pa):
+
+        >>> noise = Sensors().pressure_noise(jax.random.key(0), (100_000,))
+        >>> round(float(noise.std()), -1)
+        290.0
+        >>> Sensors(ideal=True).pressure_noise(jax.random.key(0)).tolist()
+        [0.0, 0.0]
+        """
         if self.ideal:
             return jnp.zeros(shape)
         return jnp.sqrt(self.pressure_noise_variance) * jax.random.normal(key, shape)
 
     def filter_step(self, filtered, raw, sample_time):
-        """Filter state one sample later, the raw (noisy) sample held over the sample."""
+        """Filter state one sample later, the raw (noisy) sample held over the sample.
+
+        Example: a 1-bar step moves the 100 Hz filter's output 1 - a = 47 % of the way in
+        1 ms:
+
+        >>> round(float(Sensors().filter_step(3e5, 4e5, 1e-3)))
+        346651
+        """
         a = self.filter_pole(sample_time)
         return a * filtered + (1.0 - a) * raw
 
     def pressure_reading(self, filtered, p_true):
-        """What the controller reads: the filter's output, or the true pressure if ideal."""
+        """What the controller reads: the filter's output, or the true pressure if ideal.
+
+        Example:
+
+        >>> Sensors().pressure_reading(3.1e5, 3e5), Sensors(ideal=True).pressure_reading(3.1e5, 3e5)
+        (310000.0, 300000.0)
+        """
         return p_true if self.ideal else filtered
 
     def filtered_noise_variance(self, sample_time):
-        """Analytic stationary variance [Pa^2] of the filtered noise, sigma^2 (1 - a)/(1 + a)."""
+        """Analytic stationary variance [Pa^2] of the filtered noise, sigma^2 (1 - a)/(1 + a).
+
+        Example (158 Pa r.m.s. after the filter):
+
+        >>> round(float(Sensors().filtered_noise_variance(1e-3)), 1)
+        24932.9
+        """
         a = self.filter_pole(sample_time)
         return self.pressure_noise_variance * (1.0 - a) / (1.0 + a)

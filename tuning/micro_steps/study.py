@@ -45,7 +45,9 @@ def with_settings(gains, **settings):
 
 
 #: the micro-steps before the pushes tracked small moves (the second held-out measurement)
-MICRO_STEPS = {"track_band": 0.0}
+MICRO_STEPS = {"track_band": 0.0, "approach_decel": 0.0}
+#: with the tracking, before the move's error was limited on approach (the third)
+NO_APPROACH_LIMIT = {"approach_decel": 0.0}
 #: label: settings on top of FINE_DEFAULTS (the two-valve part: the tuned gains)
 DEVELOPMENT_ROWS = {
     "first settings (FIRST_FINE_SETTINGS)": FIRST_FINE_SETTINGS,
@@ -71,16 +73,20 @@ DEVELOPMENT_ROWS = {
     "micro-steps, brake offset 50 um": {**MICRO_STEPS, "brake_offset": 5e-5},
     "micro-steps, brake offset 0.2 mm": {**MICRO_STEPS, "brake_offset": 2e-4},
     "micro-steps, decel 3 m/s^2": {**MICRO_STEPS, "decel": 3.0},
-    "... + pushes track moves within 10 mm (track_band) = FINE_DEFAULTS": {},
-    "FINE_DEFAULTS, track band 7 mm": {"track_band": 7e-3},
-    "FINE_DEFAULTS, track band 15 mm": {"track_band": 1.5e-2},
+    "... + pushes track moves within 10 mm (track_band)": NO_APPROACH_LIMIT,
+    "tracking, track band 7 mm": {**NO_APPROACH_LIMIT, "track_band": 7e-3},
+    "tracking, track band 15 mm": {**NO_APPROACH_LIMIT, "track_band": 1.5e-2},
+    "... + approach limit 5 m/s^2 = FINE_DEFAULTS": {},
 }
 #: the same on the development grid's steps
 DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "brake_gain": 0.15,
                                                                 "resettle": 2.0},
                          "brake gain 0.25 V/N, resettle 2 N": {**MICRO_STEPS, "resettle": 2.0},
                          "micro-steps": MICRO_STEPS,
-                         "FINE_DEFAULTS": {}}
+                         "micro-steps + tracking (no approach limit)": NO_APPROACH_LIMIT,
+                         "FINE_DEFAULTS (approach limit 5 m/s^2)": {},
+                         "FINE_DEFAULTS, approach limit 3 m/s^2": {"approach_decel": 3.0},
+                         "FINE_DEFAULTS, approach limit 10 m/s^2": {"approach_decel": 10.0}}
 #: a second, wider development grid (added with `track_band`, whose hand-over to the move sits
 #: at the move's size: the first grid has no move between 5 and 20 mm), still sharing no mass,
 #: position, move or seed with the held-out grid
@@ -89,15 +95,20 @@ WIDE_DEVELOPMENT_GRID = ("2.25,4.25,5.75,7.25", "-0.175,-0.11,-0.06,0.02,0.06,0.
                          "-0.0015,-0.004,-0.008,-0.015,-0.04,-0.12")
 WIDE_DEVELOPMENT_ROWS = {
     "micro-steps": MICRO_STEPS,
-    "FINE_DEFAULTS (track band 10 mm)": {},
-    "FINE_DEFAULTS, track band 7 mm": {"track_band": 7e-3},
-    "FINE_DEFAULTS, track band 15 mm": {"track_band": 1.5e-2},
-    "FINE_DEFAULTS, track band 20 mm": {"track_band": 2e-2},
-    "FINE_DEFAULTS, brake gain 0.3 V/N": {"brake_gain": 0.3},
-    "FINE_DEFAULTS, brake offset 0.12 mm": {"brake_offset": 1.2e-4},
+    "tracking, track band 10 mm (no approach limit)": NO_APPROACH_LIMIT,
+    "tracking, track band 7 mm": {**NO_APPROACH_LIMIT, "track_band": 7e-3},
+    "tracking, track band 15 mm": {**NO_APPROACH_LIMIT, "track_band": 1.5e-2},
+    "tracking, track band 20 mm": {**NO_APPROACH_LIMIT, "track_band": 2e-2},
+    "tracking, brake gain 0.3 V/N": {**NO_APPROACH_LIMIT, "brake_gain": 0.3},
+    "tracking, brake offset 0.12 mm": {**NO_APPROACH_LIMIT, "brake_offset": 1.2e-4},
+    "FINE_DEFAULTS (approach limit 5 m/s^2)": {},
+    "FINE_DEFAULTS, approach limit 3 m/s^2": {"approach_decel": 3.0},
+    "FINE_DEFAULTS, approach limit 10 m/s^2": {"approach_decel": 10.0},
 }
 HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
     "FINE_DEFAULTS on the volume-scaled loop, random-search tuned gains": (TUNED, True),
+    "tracking, no approach limit, on the volume-scaled loop, random-search tuned gains": (
+        with_settings(TUNED, **NO_APPROACH_LIMIT), True),
     "micro-steps (track band 0) on the volume-scaled loop, random-search tuned gains": (
         with_settings(TUNED, **MICRO_STEPS), True),
     "FINE_DEFAULTS on the volume-scaled loop, thesis universal gains": (preset_gains("fine"),
