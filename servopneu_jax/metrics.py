@@ -39,7 +39,14 @@ from servopneu_jax.routes import SAMPLE_TIME
 
 @dataclasses.dataclass(frozen=True)
 class MetricSettings:
-    """Windows and thresholds of the metric definitions (module docstring), SI units."""
+    """Windows and thresholds of the metric definitions (module docstring), SI units.
+
+    Example (e_ss over the last 0.1 s; hunting needs 20 um of travel):
+
+    >>> settings = MetricSettings()
+    >>> settings.ss_window, settings.hunting_travel, settings.unstable_ptp
+    (0.1, 2e-05, 0.001)
+    """
 
     ss_window: float = 0.1
     settle_fraction: float = 0.02
@@ -88,6 +95,15 @@ def window_metrics(x, x_ref, u_A, u_B, window, settings=MetricSettings(), xp=jnp
     vmap-safe: the batched sweeps) or `numpy` (fast on one trace: `move_metrics`). An
     unsettled move has `settling_time_s` = NaN. This is the one implementation of the
     definitions.
+
+    Example (the step of `move_metrics`' example, in `jax.numpy`):
+
+    >>> x_ref = jnp.concatenate([jnp.zeros(100), jnp.full(900, 0.01)])
+    >>> x = jnp.concatenate([jnp.zeros(100), jnp.full(100, 0.0105), jnp.full(800, 0.0101)])
+    >>> window = find_moves(np.asarray(x_ref))[0]
+    >>> values = window_metrics(x, x_ref, jnp.zeros(1000), jnp.zeros(1000), window)
+    >>> window, round(float(values["overshoot_pct"]), 3), float(values["settling_time_s"])
+    ((100, 100, 1000), 5.0, 0.1)
     """
     start, end, next_start = window
     x, x_ref = xp.asarray(x), xp.asarray(x_ref)
@@ -207,8 +223,23 @@ def route_summary(moves, nonfinite=False):
 
 def result_metrics(result, settings=MetricSettings()):
     """(per-move list, summary) of one `ClosedLoopResult` (unbatched); the definitions are in
-    the module docstring. Example: `moves, summary = result_metrics(result)`, then
-    `summary["max_ess_m"]` [m], `summary["hunting_count"]`, `moves[0]["overshoot_pct"]`."""
+    the module docstring.
+
+    Example (a 20 mm S-curve with the thesis's two-valve controller at 4 kg):
+
+    >>> from servopneu_jax.control.presets import build_controller, preset_gains
+    >>> from servopneu_jax.plant.models import FullModel
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> from servopneu_jax.routes import route_from_targets
+    >>> from servopneu_jax.sim.closed_loop import simulate_closed_loop
+    >>> route = route_from_targets([0.02], period=1.0).sampled()
+    >>> result = simulate_closed_loop(FullModel(), thesis_params(), build_controller("two-valve"),
+    ...                               preset_gains("two-valve"), route.x_ref, route.v_ref,
+    ...                               jax.random.key(0))
+    >>> moves, summary = result_metrics(result)
+    >>> len(moves), summary["max_ess_m"] < 1e-3, summary["unstable"]
+    (1, True, False)
+    """
     x = np.asarray(result.states.x)[1:]
     moves = move_metrics(x, result.x_ref, result.u_A, result.u_B, settings)
     return moves, route_summary(moves, nonfinite=int(result.nonfinite_sample) >= 0)

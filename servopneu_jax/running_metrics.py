@@ -34,6 +34,22 @@ class RunningMoveMetrics(eqx.Module):
     `finish(acc)` returns per-move arrays of shape (moves,) under `window_metrics`' keys
     `ess_m`, `overshoot_pct`, `settling_time_s` (NaN when unsettled), `tracking_rms_m`,
     `command_tv_V`, `hunting`, `unstable`.
+
+    Example (the step of `metrics.move_metrics`' example, accumulated in a scan: the same
+    numbers):
+
+    >>> import jax
+    >>> from servopneu_jax.metrics import find_moves
+    >>> x_ref = jnp.concatenate([jnp.zeros(100), jnp.full(900, 0.01)])
+    >>> x = jnp.concatenate([jnp.zeros(100), jnp.full(100, 0.0105), jnp.full(800, 0.0101)])
+    >>> running = RunningMoveMetrics.along(x_ref, find_moves(np.asarray(x_ref)))
+    >>> def sample(acc, k):
+    ...     x_prev = x[jnp.maximum(k - 1, 0)]
+    ...     return running.update(acc, k, x[k], x_prev, x_ref[k], jnp.zeros(2)), None
+    >>> acc, _ = jax.lax.scan(sample, running.init(), jnp.arange(1000))
+    >>> moves = running.finish(acc)
+    >>> round(float(moves["overshoot_pct"][0]), 3), round(1e3 * float(moves["ess_m"][0]), 3)
+    (5.0, 0.1)
     """
 
     windows: tuple = eqx.field(static=True)
@@ -98,7 +114,15 @@ class RunningMoveMetrics(eqx.Module):
         return self.next_start - self.dwell_start >= 2
 
     def init(self):
-        """The accumulator before the first sample."""
+        """The accumulator before the first sample.
+
+        Example (one move: per-move maxima start at -inf):
+
+        >>> running = RunningMoveMetrics(((1, 2, 4),), jnp.zeros(1), jnp.full(1, 0.01))
+        >>> acc = running.init()
+        >>> float(acc["ess"][0]), int(acc["crossings"][0])
+        (-inf, 0)
+        """
         moves = len(self.windows)
         zeros = jnp.zeros(moves, dtype=self.target.dtype)
         return {
@@ -112,7 +136,15 @@ class RunningMoveMetrics(eqx.Module):
         }
 
     def update(self, acc, k, x, x_prev, x_ref_k, u):
-        """The accumulator after sample `k` (module docstring)."""
+        """The accumulator after sample `k` (module docstring).
+
+        Example (a sample 2 mm past a 10-mm target inside the window: overshoot 20 %):
+
+        >>> running = RunningMoveMetrics(((1, 2, 4),), jnp.zeros(1), jnp.full(1, 0.01))
+        >>> acc = running.update(running.init(), 2, 0.012, 0.0, 0.01, jnp.zeros(2))
+        >>> round(float(acc["overshoot"][0]) / 0.01 * 100, 3)
+        20.0
+        """
         s = self.settings
         error = x - self.target
         inside = (k >= self.start) & (k < self.next_start)
@@ -143,7 +175,14 @@ class RunningMoveMetrics(eqx.Module):
         }
 
     def finish(self, acc):
-        """Per-move metrics (class docstring) from the accumulator after the last sample."""
+        """Per-move metrics (class docstring) from the accumulator after the last sample.
+
+        Example (the keys, one array entry per move):
+
+        >>> running = RunningMoveMetrics(((1, 2, 4),), jnp.zeros(1), jnp.full(1, 0.01))
+        >>> sorted(running.finish(running.init()))[:4]
+        ['command_tv_V', 'ess_m', 'hunting', 'overshoot_pct']
+        """
         s = self.settings
         length = self.next_start - self.start
         ptp = jnp.where(self.has_tail, acc["tail_max"] - acc["tail_min"], 0.0)

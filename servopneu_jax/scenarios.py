@@ -91,7 +91,14 @@ class ScenarioProfile:
         return self.lead + 2 * self.period
 
     def unit(self):
-        """(s, ds) numpy arrays (N,) of the unit profile and its derivative [1/s]."""
+        """(s, ds) numpy arrays (N,) of the unit profile and its derivative [1/s].
+
+        Example (0 before the move, 1/2 half-way through it, 1 at its end):
+
+        >>> s, ds = ScenarioProfile().unit()
+        >>> [round(float(v), 12) for v in s[[500, 800, 1100]]]
+        [0.0, 0.5, 1.0]
+        """
         amplitude = 0.1  # the profile is linear in the amplitude: sample one, divide
         route = Route(x0=0.0, times=(self.lead, self.lead + self.period),
                       targets=(amplitude, 0.0), shape=self.shape, duration=self.duration)
@@ -99,7 +106,13 @@ class ScenarioProfile:
         return x / amplitude, v / amplitude
 
     def windows(self):
-        """The two moves' static (start, end, next_start) sample indices."""
+        """The two moves' static (start, end, next_start) sample indices.
+
+        Example (steps: each move lasts one sample):
+
+        >>> ScenarioProfile(shape="step", period=1.5).windows()
+        ((500, 500, 2000), (2000, 2000, 3500))
+        """
         return tuple(find_moves(self.unit()[0]))
 
 
@@ -107,7 +120,14 @@ class ScenarioProfile:
 class ScenarioGrid:
     """Scenario columns `mass` [kg], `x0` [m], `amplitude` [m] (the signed move made) and
     `mirrored` (bool: the requested amplitude was reversed to stay inside the stroke), numpy
-    arrays with one entry per scenario, and the `profile` they share."""
+    arrays with one entry per scenario, and the `profile` they share.
+
+    Example (the +10 mm move from +190 mm is mirrored to -10 mm):
+
+    >>> grid = scenario_grid([2.0, 8.0], [0.0, 0.19], [0.01])
+    >>> len(grid), grid.mirrored.tolist()
+    (4, [False, True, False, True])
+    """
 
     mass: np.ndarray
     x0: np.ndarray

@@ -34,6 +34,17 @@ class ClosedLoopResult(eqx.Module):
     `v_ref` (N,); `controller_states` the controller's state after each sample (N,);
     `nonfinite_sample` the index in `states` of the first non-finite plant state (-1 if none;
     from then on the last finite state is repeated), as in `OpenLoopResult`.
+
+    Example (0.5 s at rest: 500 samples, 501 states):
+
+    >>> from servopneu_jax.control.presets import build_controller, preset_gains
+    >>> from servopneu_jax.plant.models import FullModel
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> result = simulate_closed_loop(FullModel(), thesis_params(), build_controller("two-valve"),
+    ...                               preset_gains("two-valve"), jnp.zeros(500), jnp.zeros(500),
+    ...                               jax.random.key(0))
+    >>> result.states.x.shape, result.u_A.shape, result.estimates.shape
+    ((501,), (500,), (500, 3))
     """
 
     states: object
@@ -50,7 +61,17 @@ class ClosedLoopResult(eqx.Module):
 
 
 def initial_rest_state(params, controller, x0):
-    """The plant at rest at x0 [m] under the controller's forward equilibrium commands."""
+    """The plant at rest at x0 [m] under the controller's forward equilibrium commands.
+
+    Example (Table 2.4's commands, 50 mm forward of mid-stroke):
+
+    >>> from servopneu_jax.control.presets import build_controller, preset_gains
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> params, controller = thesis_params(), build_controller("two-valve")
+    >>> state = initial_rest_state(params, controller, 0.05)
+    >>> float(state.x), float(state.v), round(float(state.p_A) / 1e5, 2)
+    (0.05, 0.0, 2.75)
+    """
     u_A0, u_B0 = controller.rest_commands()
     return rest_state(u_A0, u_B0, params, x=x0).state
 
@@ -63,6 +84,22 @@ def sample_commands(sensors, estimator, controller, gains, state, filtered, esti
     `estimate` the `EstimatorState`; `references` (x_ref, v_ref, x_ref of the previous sample).
     Returns ((u_A, u_B) saturated [V], (filtered at t_k+1, estimate, controller state),
     (encoder reading, pressure readings (2,))). The plant step (4) is the caller's.
+
+    Example (ideal sensors, the reference 1 mm ahead of the piston at rest):
+
+    >>> from servopneu_jax.control.presets import build_controller, preset_gains
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> params, controller = thesis_params(), build_controller("two-valve")
+    >>> from servopneu_jax.sensors.kalman import KalmanEstimator
+    >>> from servopneu_jax.sensors.measurement import Sensors
+    >>> sensors, estimator = Sensors(ideal=True), KalmanEstimator()
+    >>> state = initial_rest_state(params, controller, 0.05)
+    >>> filtered, estimate, control = initial_loop_state(sensors, estimator, controller, state)
+    >>> (u_A, u_B), _, (x_read, _) = sample_commands(
+    ...     sensors, estimator, controller, preset_gains("two-valve"), state, filtered,
+    ...     estimate, control, (0.051, 0.0, 0.051), jax.random.key(0), 1e-3)
+    >>> round(float(u_A), 3), round(float(u_B), 3), float(x_read)
+    (4.463, 3.008, 0.05)
     """
     xr, vr, xr_prev = references
     x_read = sensors.encoder(state.x)
@@ -79,7 +116,20 @@ def sample_commands(sensors, estimator, controller, gains, state, filtered, esti
 
 
 def initial_loop_state(sensors, estimator, controller, initial_state):
-    """(filters, estimate, controller state) at the first sample, from the initial plant state."""
+    """(filters, estimate, controller state) at the first sample, from the initial plant state.
+
+    Example (the filters start at the true pressures, the estimate at the encoder reading):
+
+    >>> from servopneu_jax.control.presets import build_controller, preset_gains
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> params, controller = thesis_params(), build_controller("two-valve")
+    >>> from servopneu_jax.sensors.kalman import KalmanEstimator
+    >>> from servopneu_jax.sensors.measurement import Sensors
+    >>> state = initial_rest_state(params, controller, 0.05)
+    >>> filtered, estimate, _ = initial_loop_state(Sensors(), KalmanEstimator(), controller, state)
+    >>> float(filtered[0]) == float(state.p_A), estimate.mean.tolist()
+    (True, [0.05, 0.0, 0.0])
+    """
     filtered0 = jnp.stack([initial_state.p_A, initial_state.p_B])
     return filtered0, estimator.init(sensors.encoder(initial_state.x)), controller.init()
 
@@ -156,6 +206,21 @@ def closed_loop_summary(
 
     **Returns:** (per-move metrics, a dict of arrays of shape (moves,) as
     `RunningMoveMetrics.finish` gives them; `nonfinite_sample` as in `ClosedLoopResult`).
+
+    Example (a 20 mm S-curve out and back at 4 kg with the thesis's two-valve controller):
+
+    >>> from servopneu_jax.control.presets import build_controller, preset_gains
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> params, controller = thesis_params(), build_controller("two-valve")
+    >>> from servopneu_jax.plant.models import FullModel
+    >>> from servopneu_jax.scenarios import ScenarioProfile
+    >>> profile = ScenarioProfile(period=1.0)
+    >>> unit, unit_rate = profile.unit()
+    >>> moves, nonfinite = closed_loop_summary(
+    ...     FullModel(), params, controller, preset_gains("two-valve"), 0.0, 0.02, unit,
+    ...     unit_rate, jax.random.key(0), profile.windows())
+    >>> moves["ess_m"].shape, bool(moves["ess_m"].max() < 1e-3), int(nonfinite)
+    ((2,), True, -1)
     """
     unit, unit_rate = jnp.asarray(unit), jnp.asarray(unit_rate)
     before, end = RunningMoveMetrics.set_point_samples(windows)

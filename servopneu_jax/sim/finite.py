@@ -22,6 +22,12 @@ def keep_last_finite(new_state, state, failed_at, index):
     The first time `new_state` is non-finite, `failed_at` becomes `index` (its position in the
     returned trajectory of N + 1 states: the initial state is 0); from then on the last finite
     state is repeated.
+
+    Example (the 3rd state of a scan is NaN: reported at index 3, the last finite one kept):
+
+    >>> state, failed_at = keep_last_finite(jnp.array(jnp.nan), jnp.array(1.0), jnp.array(-1), 3)
+    >>> float(state), int(failed_at)
+    (1.0, 3)
     """
     healthy = failed_at < 0
     finite = is_finite(new_state)

@@ -47,6 +47,13 @@ def velocity_kick(v, v_eval, z, driving_force, tau, friction, m):
     LuGre and viscous friction are evaluated at (v_eval, z); the static models apply
     Karnopp's stick rule to the kicked velocity v. Shared by the plant integrator and the
     identification's mechanics (`servopneu_jax.identify.mechanics`).
+
+    Example (100 N on 4 kg for 1 ms, LuGre bristles undeflected: 100 / 4 x 1e-3 m/s):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> params = thesis_params()
+    >>> float(velocity_kick(0.0, 0.0, 0.0, 100.0, 1e-3, params.friction, params.m))
+    0.025
     """
     if friction.model in ("lugre", "viscous"):
         return v + tau * (driving_force - friction_force(v_eval, z, friction)) / m
@@ -58,6 +65,17 @@ class FixedStepIntegrator(eqx.Module):
 
     **Arguments:** `substeps` steps per sample (10 by default: see `benchmarks/` for the
     error-versus-cost curve); `sample_time` [s], 1 ms (the thesis's 1 kHz).
+
+    Example (one sample at the rest state's commands: the piston stays put):
+
+    >>> from servopneu_jax.plant.equilibrium import rest_state
+    >>> from servopneu_jax.plant.models import FullModel
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> params = thesis_params()
+    >>> rest = rest_state(4.4, 4.428, params).state
+    >>> moved = FixedStepIntegrator().step(FullModel(), rest, 4.4, 4.428, 0.0, params)
+    >>> abs(float(moved.x)) < 1e-12, abs(float(moved.v)) < 1e-12
+    (True, True)
     """
 
     substeps: int = eqx.field(static=True, default=10)
@@ -69,7 +87,19 @@ class FixedStepIntegrator(eqx.Module):
         return velocity_kick(v, state.v, state.z, driving_force, tau, params.friction, params.m)
 
     def substep(self, model, state, u_A, u_B, F_ext, params):
-        """One step of h = sample_time / substeps (see the module docstring)."""
+        """One step of h = sample_time / substeps (see the module docstring).
+
+        Example (valve A opened to 8 V: chamber A gains 547 Pa in 0.1 ms):
+
+        >>> from servopneu_jax.plant.equilibrium import rest_state
+        >>> from servopneu_jax.plant.models import FullModel
+        >>> from servopneu_jax.plant.params import thesis_params
+        >>> params = thesis_params()
+        >>> rest = rest_state(4.4, 4.428, params).state
+        >>> after = FixedStepIntegrator().substep(FullModel(), rest, 8.0, 2.0, 0.0, params)
+        >>> round(float(after.p_A - rest.p_A))
+        547
+        """
         h = self.sample_time / self.substeps
         geometry = params.geometry
         rates = model.chamber_rates(state, u_A, u_B, params)
@@ -93,7 +123,19 @@ class FixedStepIntegrator(eqx.Module):
         return PlantState(x=x, v=v, p_A=p_A, p_B=p_B, T_A=T_A, T_B=T_B, z=z)
 
     def step(self, model, state, u_A, u_B, F_ext, params):
-        """The state one sample later, commands u_A, u_B [V] and external force F_ext [N] held."""
+        """The state one sample later, commands u_A, u_B [V] and external force F_ext [N] held.
+
+        Example (8 V / 2 V for 1 ms: the piston has broken away and moves forward):
+
+        >>> from servopneu_jax.plant.equilibrium import rest_state
+        >>> from servopneu_jax.plant.models import FullModel
+        >>> from servopneu_jax.plant.params import thesis_params
+        >>> params = thesis_params()
+        >>> rest = rest_state(4.4, 4.428, params).state
+        >>> moved = FixedStepIntegrator().step(FullModel(), rest, 8.0, 2.0, 0.0, params)
+        >>> float(moved.x) > 0, round(float(moved.v) * 1e3, 2)
+        (True, 0.47)
+        """
 
         def body(_, current):
             return self.substep(model, current, u_A, u_B, F_ext, params)

@@ -16,6 +16,18 @@ class OpenLoopResult(eqx.Module):
     the state after each sample; `nonfinite_sample` the index of the first sample whose state
     went non-finite (-1 if none). From that sample on, `states` repeats the last finite state,
     so a failure is reported, never silent NaN.
+
+    Example (10 samples held at the rest state's commands: nothing moves, nothing fails):
+
+    >>> from servopneu_jax.plant.equilibrium import rest_state
+    >>> from servopneu_jax.plant.models import FullModel
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> params = thesis_params()
+    >>> rest = rest_state(4.4, 4.428, params).state
+    >>> result = simulate_open_loop(FullModel(), params, rest, jnp.full(10, 4.4),
+    ...                             jnp.full(10, 4.428))
+    >>> result.states.x.shape, abs(float(result.states.x[-1])) < 1e-12, int(result.nonfinite_sample)
+    ((11,), True, -1)
     """
 
     states: PlantState

@@ -25,18 +25,54 @@ REFERENCE_ATOL = np.array([1e-10, 1e-9, 1e-3, 1e-3, 1e-7, 1e-7, 1e-14])
 
 
 def state_vector(state):
-    """The state as a vector in STATE_FIELDS order (x, v, p_A, p_B, T_A, T_B, z)."""
+    """The state as a vector in STATE_FIELDS order (x, v, p_A, p_B, T_A, T_B, z).
+
+    Example (a round trip with `state_from_vector`):
+
+    >>> from servopneu_jax.plant.equilibrium import rest_state
+    >>> from servopneu_jax.plant.models import FullModel
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> params = thesis_params()
+    >>> rest = rest_state(4.4, 4.428, params).state
+    >>> y = state_vector(rest)
+    >>> y.shape, float(state_from_vector(y).p_A) == float(rest.p_A)
+    ((7,), True)
+    """
     return jnp.stack([getattr(state, name) for name in STATE_FIELDS])
 
 
 def state_from_vector(y):
-    """The `PlantState` of a vector in STATE_FIELDS order."""
+    """The `PlantState` of a vector in STATE_FIELDS order.
+
+    Example:
+
+    >>> float(state_from_vector(jnp.arange(7.0)).T_A)
+    4.0
+    """
     return PlantState(**{name: y[i] for i, name in enumerate(STATE_FIELDS)})
 
 
 def scipy_reference(model, params, initial_state, u_A, u_B, F_ext=None, *, rtol=1e-10,
                     sample_time=1e-3):
-    """Integrate with SciPy Radau; returns a `PlantState` of numpy arrays, shape (N + 1,)."""
+    """Integrate with SciPy Radau; returns a `PlantState` of numpy arrays, shape (N + 1,).
+
+    Example: 20 ms with valve A at 8 V and B at 2 V from rest; the fixed-step integrator
+    (`simulate_open_loop`, 10 substeps) ends within 1 um of it:
+
+    >>> from servopneu_jax.plant.equilibrium import rest_state
+    >>> from servopneu_jax.plant.models import FullModel
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> params = thesis_params()
+    >>> rest = rest_state(4.4, 4.428, params).state
+    >>> from servopneu_jax.sim.open_loop import simulate_open_loop
+    >>> u_A, u_B = jnp.full(20, 8.0), jnp.full(20, 2.0)
+    >>> reference = scipy_reference(FullModel(), params, rest, u_A, u_B)
+    >>> fixed = simulate_open_loop(FullModel(), params, rest, u_A, u_B).states
+    >>> reference.x.shape, round(float(reference.x[-1]) * 1e3, 3)
+    ((21,), 1.249)
+    >>> abs(float(fixed.x[-1]) - float(reference.x[-1])) < 1e-6
+    True
+    """
     from scipy.integrate import solve_ivp
 
     u_A, u_B = np.asarray(u_A, float), np.asarray(u_B, float)
@@ -100,6 +136,19 @@ def diffrax_reference(model, params, initial_state, u_A, u_B, F_ext=None, *, rto
     """Integrate with diffrax Kvaerno5 (adaptive); returns a `PlantState` of shape (N + 1,).
 
     End stops are applied only at sample boundaries (see module docstring).
+
+    Example (the 20 ms of `scipy_reference`'s example: the two references agree to 1e-10 m):
+
+    >>> from servopneu_jax.plant.equilibrium import rest_state
+    >>> from servopneu_jax.plant.models import FullModel
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> params = thesis_params()
+    >>> rest = rest_state(4.4, 4.428, params).state
+    >>> u_A, u_B = jnp.full(20, 8.0), jnp.full(20, 2.0)
+    >>> adaptive = diffrax_reference(FullModel(), params, rest, u_A, u_B)
+    >>> reference = scipy_reference(FullModel(), params, rest, u_A, u_B)
+    >>> abs(float(adaptive.x[-1]) - float(reference.x[-1])) < 1e-10
+    True
     """
     if F_ext is None:
         F_ext = jnp.zeros_like(u_A)
