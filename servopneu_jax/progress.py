@@ -11,6 +11,16 @@ class Progress:
     the compile does not inflate the estimate). On a terminal the line is rewritten in place;
     otherwise one line is printed per update. `enabled=False` prints nothing (e.g. on every
     process of a multi-host run but the first).
+
+    Example (to a non-terminal stream: one line per update):
+
+    >>> import io
+    >>> stream = io.StringIO()
+    >>> progress = Progress(4, "sweep", stream=stream)
+    >>> progress.start()
+    >>> progress.update(2, "2 kg")
+    >>> stream.getvalue().split(",")[0]
+    'sweep [##########..........] 2/4 chunks'
     """
 
     def __init__(self, total, label, unit="chunks", stream=None, enabled=True):
@@ -20,11 +30,29 @@ class Progress:
         self.started = time.perf_counter()
 
     def start(self):
-        """Start the clock for the elapsed time and the ETA."""
+        """Start the clock for the elapsed time and the ETA.
+
+        Example:
+
+        >>> import io
+        >>> progress = Progress(2, "tune", stream=io.StringIO())
+        >>> progress.start()
+        >>> progress.started > 0
+        True
+        """
         self.started = time.perf_counter()
 
     def update(self, done, note=""):
-        """Report `done` of the total, with the elapsed time and the ETA, and an optional note."""
+        """Report `done` of the total, with the elapsed time and the ETA, and an optional note.
+
+        Example (disabled: nothing is written):
+
+        >>> import io
+        >>> stream = io.StringIO()
+        >>> Progress(2, "tune", stream=stream, enabled=False).update(1)
+        >>> stream.getvalue()
+        ''
+        """
         if not self.enabled:
             return
         elapsed = time.perf_counter() - self.started

@@ -13,7 +13,16 @@ def _default_mode():
 
 
 def atomic_write_text(path, text: str) -> None:
-    """Write `text` to `path` through a temporary file in the same folder, then rename it."""
+    """Write `text` to `path` through a temporary file in the same folder, then rename it.
+
+    Example (missing folders are made; no temporary file is left behind):
+
+    >>> import pathlib, tempfile
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> atomic_write_text(folder / "out" / "note.txt", "done\\n")
+    >>> (folder / "out" / "note.txt").read_text(), [p.name for p in (folder / "out").iterdir()]
+    ('done\\n', ['note.txt'])
+    """
     path = pathlib.Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
@@ -28,7 +37,22 @@ def atomic_write_text(path, text: str) -> None:
 
 
 def atomic_write_bytes_via(path, write) -> None:
-    """Call `write(temporary_path)` (e.g. a matplotlib savefig), then rename it onto `path`."""
+    """Call `write(temporary_path)` (e.g. a matplotlib savefig), then rename it onto `path`.
+
+    Example (a writer that fails leaves nothing):
+
+    >>> import pathlib, tempfile
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> atomic_write_bytes_via(folder / "a.bin", lambda temporary: open(temporary, "wb").write(b"42"))
+    >>> def broken(temporary):
+    ...     raise RuntimeError("disk full")
+    >>> try:
+    ...     atomic_write_bytes_via(folder / "b.bin", broken)
+    ... except RuntimeError:
+    ...     pass
+    >>> sorted(p.name for p in folder.iterdir()), (folder / "a.bin").read_bytes()
+    (['a.bin'], b'42')
+    """
     path = pathlib.Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.",

@@ -2,4 +2,10 @@
 
 
 class InputError(ValueError):
-    """Invalid user input (a file, an argument, a parameter); the message says what and where."""
+    """Invalid user input (a file, an argument, a parameter); the message says what and where.
+
+    Example (a `ValueError`, so library callers may catch either):
+
+    >>> issubclass(InputError, ValueError), str(InputError("plant.toml: no such file"))
+    (True, 'plant.toml: no such file')
+    """

@@ -50,7 +50,17 @@ GAINS_FILE_SETTINGS = ("volume_scaling",)
 
 def gains_settings(document, kind, path):
     """The controller settings a gains file records ({"volume_scaling": bool} or {}),
-    checked: an object of known settings, for a kind built on the two-valve controller."""
+    checked: an object of known settings, for a kind built on the two-valve controller.
+
+    Example:
+
+    >>> gains_settings({"settings": {"volume_scaling": True}}, "fine", "g.json")
+    {'volume_scaling': True}
+    >>> gains_settings({"settings": {"volume_scaling": True}}, "classical", "g.json")
+    Traceback (most recent call last):
+    ...
+    servopneu_jax.io.errors.InputError: g.json: "settings" apply to the ... controllers only
+    """
     settings = document.get("settings", {})
     if not isinstance(settings, dict) or any(
             key not in GAINS_FILE_SETTINGS or not isinstance(value, bool)
@@ -64,7 +74,18 @@ def gains_settings(document, kind, path):
 
 
 def write_gains_json(path, kind, gains, extra=None):
-    """Write a gains file atomically; `extra` top-level keys are added (not overriding)."""
+    """Write a gains file atomically; `extra` top-level keys are added (not overriding).
+
+    Example:
+
+    >>> import json, pathlib, tempfile
+    >>> from servopneu_jax.control.presets import preset_gains
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "gains.json"
+    >>> write_gains_json(path, "classical", preset_gains("classical"), {"controller": "x", "seed": 3})
+    >>> document = json.loads(path.read_text())
+    >>> document["controller"], document["seed"], document["gains"]["K"]
+    ('classical', 3, 85.0)
+    """
     document = {"controller": check_kind(kind), "gains": gains_to_dict(gains)}
     for key, value in (extra or {}).items():
         document.setdefault(key, value)

@@ -31,5 +31,14 @@ def read_json_object(path):
 
 
 def write_json(path, document):
-    """Write `document` as indented JSON, atomically."""
+    """Write `document` as indented JSON, atomically.
+
+    Example (a round trip with `read_json_object`):
+
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "metrics.json"
+    >>> write_json(path, {"max_ess_m": 1.4e-05})
+    >>> read_json_object(path)
+    {'max_ess_m': 1.4e-05}
+    """
     atomic_write_text(path, json.dumps(document, indent=2) + "\n")

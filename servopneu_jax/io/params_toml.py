@@ -30,7 +30,13 @@ GROUP_TITLES = {
 
 
 def params_toml_text(values=None, friction_model="lugre") -> str:
-    """The TOML text of a full parameter set (defaults if `values` is None)."""
+    """The TOML text of a full parameter set (defaults if `values` is None).
+
+    Example (each key with its unit and source):
+
+    >>> [line for line in params_toml_text().splitlines() if line.startswith("alpha0")]
+    ['alpha0 = 19.985  # [N] Table 2.3']
+    """
     values = default_values() if values is None else values
     lines = ["# servopneu-jax plant parameters, SI units (pressures absolute).",
              "# Any subset of these keys can be given to --params FILE.", ""]
@@ -48,7 +54,17 @@ def params_toml_text(values=None, friction_model="lugre") -> str:
 
 
 def write_params_toml(path, values=None, friction_model="lugre") -> None:
-    """Write every plant parameter to `path` (atomically)."""
+    """Write every plant parameter to `path` (atomically).
+
+    Example (what it writes reads back as the defaults):
+
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "plant.toml"
+    >>> write_params_toml(path)
+    >>> overrides, friction_model = read_params_overrides(path)
+    >>> overrides == default_values(), friction_model
+    (True, 'lugre')
+    """
     atomic_write_text(path, params_toml_text(values, friction_model))
 
 
@@ -63,7 +79,15 @@ def _flatten(table, path, found, where):
 
 
 def read_toml_document(path, what="file"):
-    """The parsed TOML of `path`, or an InputError naming the file (`what` names its kind)."""
+    """The parsed TOML of `path`, or an InputError naming the file (`what` names its kind).
+
+    Example:
+
+    >>> read_toml_document("missing.toml", "tuning config")
+    Traceback (most recent call last):
+    ...
+    servopneu_jax.io.errors.InputError: missing.toml: no such tuning config
+    """
     try:
         with open(path, "rb") as handle:
             return tomllib.load(handle)
@@ -76,7 +100,21 @@ def read_toml_document(path, what="file"):
 
 
 def read_params_overrides(path):
-    """Read a parameter file: returns (overrides by key, friction_model or None), validated."""
+    """Read a parameter file: returns (overrides by key, friction_model or None), validated.
+
+    Example (any subset of keys, in any table):
+
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "rig.toml"
+    >>> _ = path.write_text("m = 6.0\\n[friction]\\nalpha0 = 25\\n")
+    >>> read_params_overrides(path)
+    ({'m': 6.0, 'alpha0': 25.0}, None)
+    >>> _ = path.write_text("[friction]\\nalpha9 = 25\\n")
+    >>> read_params_overrides(path)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    servopneu_jax.io.errors.InputError: ...rig.toml: unknown parameter 'friction.alpha9' (see `servopneu params`)
+    """
     document = read_toml_document(path, "parameter file")
     found = {}
     _flatten(document, path, found, [])
@@ -104,6 +142,11 @@ def load_params(path=None, **cli_overrides):
 
     `cli_overrides` (e.g. m=4.0 from --mass) are validated like file values; None values are
     ignored. Raises `InputError` with a message naming the file and key.
+
+    Example (the command line's --mass over the defaults):
+
+    >>> float(load_params(m=6.0).m), float(load_params(m=None).m)
+    (6.0, 4.0)
     """
     values = default_values()
     friction_model = "lugre"

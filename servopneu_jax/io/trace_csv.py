@@ -124,7 +124,16 @@ def read_trace_csv(path, required=(), optional=()):
 
 
 def write_trace_csv(path, columns, metadata=None):
-    """Write columns (name -> sequence, names with unit suffixes) to a CSV file, atomically."""
+    """Write columns (name -> sequence, names with unit suffixes) to a CSV file, atomically.
+
+    Example (metadata lines first, 10 significant digits):
+
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "trace.csv"
+    >>> write_trace_csv(path, {"t_s": [0.0, 0.001], "x_m": [0.0, 1 / 3]}, {"mass_kg": 4.0})
+    >>> path.read_text().splitlines()
+    ['# mass_kg = 4.0', 't_s,x_m', '0,0', '0.001,0.3333333333']
+    """
     names = list(columns)
     buffer = io.StringIO()
     for key, value in (metadata or {}).items():
