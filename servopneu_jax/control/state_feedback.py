@@ -81,10 +81,10 @@ class StateFeedbackGains(eqx.Module):
 
         Example:
 
-        >>> from servopneu_jax.plant.params import thesis_params
-        >>> K = lqr_gains(thesis_params()).matrix()
-        >>> K.shape, round(float(K[0, 1]), 1)
-        ((2, 5), 50.7)
+        >>> K = gains_from_matrix(jnp.arange(10.0).reshape(2, 5), (0.0, 0.0), 1e-5, (4.4, 4.428),
+        ...                       (2.75e5, 3.0e5)).matrix()
+        >>> K.shape, float(K[1, 0])
+        ((2, 5), 5.0)
         """
         return jnp.stack([jnp.stack([getattr(self, f"K_{valve}_{s}") for s in GAIN_STATES])
                           for valve in ("A", "B")])
@@ -125,18 +125,19 @@ class StateFeedbackState(eqx.Module):
 class StateFeedbackController(eqx.Module):
     """**Fields:** `sample_time` [s] (static); the operating point is in the gains.
 
-    Example: 1 mm short at the operating point, u = u0 - K z with z = (-1 mm, 0, 0, 0, 0):
-    u_A = 4.4 + 2.523 V, u_B = 4.428 - 2.198 V:
+    Example: 1 mm short at the operating point with position gains K_A_x = 2500 V/m,
+    K_B_x = -2200 V/m (about the `lqr` design's): u = u0 - K z with z = (-1 mm, 0, 0, 0, 0),
+    u_A = 4.4 + 2.5 V, u_B = 4.428 - 2.2 V:
 
     >>> from servopneu_jax.control.observation import Observation
-    >>> from servopneu_jax.plant.params import thesis_params
-    >>> gains = lqr_gains(thesis_params())
-    >>> obs = Observation(x=0.0, p_A=gains.p_A0, p_B=gains.p_B0, v_hat=0.0, a_hat=0.0,
-    ...                   x_ref=1e-3, v_ref=0.0, x_ref_prev=1e-3)
+    >>> K = jnp.zeros((2, 5)).at[:, 0].set(jnp.array([2500.0, -2200.0]))
+    >>> gains = gains_from_matrix(K, (0.0, 0.0), 1e-5, (4.4, 4.428), (2.75e5, 3.0e5))
+    >>> obs = Observation(x=0.0, p_A=2.75e5, p_B=3.0e5, v_hat=0.0, a_hat=0.0, x_ref=1e-3,
+    ...                   v_ref=0.0, x_ref_prev=1e-3)
     >>> controller = StateFeedbackController()
     >>> _, (u_A, u_B) = controller.step(gains, controller.init(), obs)
     >>> round(float(u_A), 3), round(float(u_B), 3)
-    (6.923, 2.23)
+    (6.9, 2.228)
     """
 
     sample_time: float = eqx.field(static=True, default=1e-3)
@@ -169,10 +170,10 @@ class StateFeedbackController(eqx.Module):
         (here 1 mm short for one sample: xi = T e = 1e-3 s x -1e-3 m):
 
         >>> from servopneu_jax.control.observation import Observation
-        >>> from servopneu_jax.plant.params import thesis_params
-        >>> gains = lqr_gains(thesis_params())
-        >>> obs = Observation(x=0.0, p_A=gains.p_A0, p_B=gains.p_B0, v_hat=0.0, a_hat=0.0,
-        ...                   x_ref=1e-3, v_ref=0.0, x_ref_prev=1e-3)
+        >>> gains = gains_from_matrix(jnp.zeros((2, 5)), (0.0, 0.0), 1e-5, (4.4, 4.428),
+        ...                           (2.75e5, 3.0e5))
+        >>> obs = Observation(x=0.0, p_A=2.75e5, p_B=3.0e5, v_hat=0.0, a_hat=0.0, x_ref=1e-3,
+        ...                   v_ref=0.0, x_ref_prev=1e-3)
         >>> controller = StateFeedbackController()
         >>> state, _ = controller.step(gains, controller.init(), obs)
         >>> float(state.integral)
