@@ -60,7 +60,18 @@ SUMMARY_COLUMNS = (
 def scenario_summary(moves, nonfinite_sample):
     """SUMMARY_COLUMNS of one scenario from its per-move metrics (`moves`: arrays of shape
     (moves,) under `metrics.window_metrics`' keys, as `closed_loop_summary` returns them) and
-    its `nonfinite_sample` (jnp; jit- and vmap-safe)."""
+    its `nonfinite_sample` (jnp; jit- and vmap-safe).
+
+    Example (two moves, 0.1 and 0.3 mm from their targets, nothing non-finite):
+
+    >>> moves = {"ess_m": jnp.array([1e-4, 3e-4]), "overshoot_pct": jnp.array([0.5, 2.0]),
+    ...          "settling_time_s": jnp.array([0.4, 0.5]), "tracking_rms_m": jnp.zeros(2),
+    ...          "command_tv_V": jnp.array([10.0, 12.0]), "hunting": jnp.array([False, True]),
+    ...          "unstable": jnp.array([False, False])}
+    >>> summary = scenario_summary(moves, jnp.asarray(-1))
+    >>> float(summary["max_ess_m"]), float(summary["command_tv_V"]), int(summary["hunting_count"])
+    (0.0003, 22.0, 1)
+    """
     ess = moves["ess_m"]
     failed = nonfinite_sample >= 0
     return {
@@ -80,7 +91,20 @@ def simulate_scenario(model, params, controller, gains, mass, x0, amplitude, uni
                       key, **options):
     """The closed loop of one scenario (`scenarios.py`): x_ref = x0 + amplitude * unit,
     v_ref = amplitude * unit_rate, the plant's moving mass set to `mass` [kg]; `options` go to
-    `simulate_closed_loop` (sensors, estimator, integrator). Returns the `ClosedLoopResult`."""
+    `simulate_closed_loop` (sensors, estimator, integrator). Returns the `ClosedLoopResult`.
+
+    Example (a 20 mm move out and back at 8 kg, the profile of `ScenarioProfile(period=1.0)`):
+
+    >>> from servopneu_jax.control.presets import build_controller, preset_gains
+    >>> from servopneu_jax.plant.models import FullModel
+    >>> from servopneu_jax.scenarios import ScenarioProfile
+    >>> unit, unit_rate = ScenarioProfile(period=1.0).unit()
+    >>> result = simulate_scenario(FullModel(), thesis_params(), build_controller("two-valve"),
+    ...                            preset_gains("two-valve"), 8.0, 0.0, 0.02, unit, unit_rate,
+    ...                            jax.random.key(0))
+    >>> result.x_ref.shape, round(float(result.x_ref.max()), 6)
+    ((2500,), 0.02)
+    """
     return simulate_closed_loop(model, with_mass(params, mass), controller, gains,
                                 x0 + amplitude * unit, amplitude * unit_rate, key, **options)
 
@@ -96,6 +120,15 @@ def scenario_lane(kind, gains, params, profile, seed=0, model="full", sensors=Se
     a `plant.samples.PlantSamples`, and scenario `index` then runs on plant index mod count.
     The scenario's noise key is `fold_in(key(seed), index)`. `controller_settings` go to
     `build_controller` (e.g. strategy=1).
+
+    Example (one scenario's summary: 4 kg, a 20 mm move from mid-stroke, noise key 0):
+
+    >>> from servopneu_jax.scenarios import ScenarioProfile
+    >>> lane = scenario_lane("two-valve", preset_gains("two-valve"), thesis_params(),
+    ...                      ScenarioProfile(period=1.0))
+    >>> summary = jax.jit(lane)(4.0, 0.0, 0.02, 0)
+    >>> float(summary["max_ess_m"]) < 1e-3, bool(summary["unstable"])
+    (True, False)
     """
     controller = build_controller(kind, **controller_settings)
     unit, unit_rate = (jnp.asarray(a) for a in profile.unit())
@@ -117,7 +150,16 @@ def scenario_lane(kind, gains, params, profile, seed=0, model="full", sensors=Se
 class SweepResult:
     """`columns` (name -> numpy array, one entry per scenario of `grid`, SUMMARY_COLUMNS),
     the timings `compile_s` and `run_s` [s], the `devices` and `processes` used, and the
-    `lanes_per_device` of each block."""
+    `lanes_per_device` of each block.
+
+    Example (a sweep of two payloads):
+
+    >>> from servopneu_jax.scenarios import ScenarioProfile, scenario_grid
+    >>> grid = scenario_grid([2.0, 8.0], [0.0], [0.02], ScenarioProfile(period=1.0))
+    >>> result = run_sweep(grid, progress=False)
+    >>> result.columns["max_ess_m"].shape, result.devices, result.lanes_per_device
+    ((2,), 1, 2)
+    """
 
     grid: object
     columns: dict
@@ -129,14 +171,30 @@ class SweepResult:
 
     def rows(self):
         """The CSV columns: mass_kg, x0_m, amplitude_m (signed, as made), mirrored, then
-        SUMMARY_COLUMNS."""
+        SUMMARY_COLUMNS.
+
+        Example:
+
+        >>> from servopneu_jax.scenarios import ScenarioProfile, scenario_grid
+        >>> grid = scenario_grid([2.0, 8.0], [0.0], [0.02], ScenarioProfile(period=1.0))
+        >>> rows = run_sweep(grid, progress=False).rows()
+        >>> list(rows)[:5], rows["mass_kg"].tolist()
+        (['mass_kg', 'x0_m', 'amplitude_m', 'mirrored', 'max_ess_m'], [2.0, 8.0])
+        """
         return {"mass_kg": self.grid.mass, "x0_m": self.grid.x0,
                 "amplitude_m": self.grid.amplitude, "mirrored": self.grid.mirrored,
                 **self.columns}
 
 
 def scenario_mesh(devices=None):
-    """A one-axis mesh ("scenarios") over `devices` (default: every device of every process)."""
+    """A one-axis mesh ("scenarios") over `devices` (default: every device of every process).
+
+    Example (on this machine's devices):
+
+    >>> mesh = scenario_mesh()
+    >>> mesh.axis_names, mesh.devices.size == len(jax.devices())
+    (('scenarios',), True)
+    """
     devices = jax.devices() if devices is None else devices
     return Mesh(np.asarray(devices), ("scenarios",))
 
@@ -154,7 +212,18 @@ def _to_host(tree):
 
 
 def sweep_digest(grid, kind, gains, params, seed, block, n_devices, lane_options):
-    """A hash of everything a sweep's rows depend on: a checkpoint resumes only its own sweep."""
+    """A hash of everything a sweep's rows depend on: a checkpoint resumes only its own sweep.
+
+    Example (another noise seed is another sweep):
+
+    >>> from servopneu_jax.scenarios import ScenarioProfile, scenario_grid
+    >>> grid = scenario_grid([2.0, 8.0], [0.0], [0.02], ScenarioProfile(period=1.0))
+    >>> gains, params = preset_gains("two-valve"), thesis_params()
+    >>> digests = [sweep_digest(grid, "two-valve", gains, params, seed, 2, 1, {})
+    ...            for seed in (0, 0, 1)]
+    >>> len(digests[0]), digests[0] == digests[1], digests[0] == digests[2]
+    (16, True, False)
+    """
     digest = hashlib.sha256()
     for column in (grid.mass, grid.x0, grid.amplitude):
         digest.update(np.ascontiguousarray(column, dtype=float).tobytes())
@@ -217,6 +286,14 @@ def run_sweep(grid, kind="two-valve", gains=None, params=None, *, seed=0, lanes_
 
     Each block's rows depend only on its scenarios and the seed (scenario g's noise key is
     fold_in(seed, g)), so a resumed sweep gives the same rows bit for bit.
+
+    Example (the thesis's two-valve controller, 20 mm out and back at 2 and 8 kg):
+
+    >>> from servopneu_jax.scenarios import ScenarioProfile, scenario_grid
+    >>> grid = scenario_grid([2.0, 8.0], [0.0], [0.02], ScenarioProfile(period=1.0))
+    >>> result = run_sweep(grid, progress=False)
+    >>> bool(result.columns["max_ess_m"].max() < 1e-3), result.columns["unstable"].tolist()
+    (True, [False, False])
     """
     gains = preset_gains(kind) if gains is None else gains
     params = thesis_params() if params is None else params
@@ -280,7 +357,16 @@ METRIC_SUMMARY_KEYS = ("scenarios", "max_ess_m", "mean_ess_m", "max_overshoot_pc
 def sweep_summary(result):
     """The summary of a `SweepResult` (SI): worst and mean e_ss, counts, the command activity
     (`mean_command_tv_V`: each scenario's total variation sum |du_A| + |du_B|, averaged over
-    the scenarios), timings."""
+    the scenarios), timings.
+
+    Example:
+
+    >>> from servopneu_jax.scenarios import ScenarioProfile, scenario_grid
+    >>> grid = scenario_grid([2.0, 8.0], [0.0], [0.02], ScenarioProfile(period=1.0))
+    >>> summary = sweep_summary(run_sweep(grid, progress=False))
+    >>> summary["scenarios"], summary["unstable_count"], summary["worst"]["x0_m"]
+    (2, 0, 0.0)
+    """
     rows = result.rows()
     worst = int(np.nanargmax(rows["max_ess_m"]))
     simulated = len(result.grid) * result.grid.profile.duration
@@ -306,7 +392,15 @@ def evaluate_gains(kind, gains, params, masses, positions, amplitudes, shapes, d
                    **lane_options):
     """Exact metrics of `gains` on the grid masses x positions x amplitudes (lists as in
     `scenarios.parse_values`), one sweep per shape: {shape: METRIC_SUMMARY_KEYS};
-    `lane_options` go to `run_sweep` (e.g. volume_scaling=True)."""
+    `lane_options` go to `run_sweep` (e.g. volume_scaling=True).
+
+    Example (what `servopneu evaluate` prints, here on a grid of two scenarios):
+
+    >>> summaries = evaluate_gains("two-valve", preset_gains("two-valve"), thesis_params(),
+    ...                            "2,8", "0", "0.02", ("scurve",), 1.0, 0)
+    >>> list(summaries), summaries["scurve"]["scenarios"], summaries["scurve"]["hunting_count"]
+    (['scurve'], 2, 0)
+    """
     lists = [parse_values(values, name) for values, name in
              ((masses, "masses"), (positions, "positions"), (amplitudes, "amplitudes"))]
     summaries = {}
