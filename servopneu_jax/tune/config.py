@@ -52,6 +52,19 @@ HELD_GAINS = {"state-feedback": ("u_A0", "u_B0", "p_A0", "p_B0"),
 
 @dataclasses.dataclass(frozen=True)
 class TuneSection:
+    """[tune]: what is tuned and how (module docstring); the optimiser's `learning_rate`,
+    `clip` (global gradient norm) and `lane_clip` (per scenario), `steps`, `batch`
+    (scenarios per step), `warmup` (steps of the learning-rate ramp), `validate_every`,
+    `patience` (validations without improvement before stopping), `checkpoint_every` [steps];
+    the random search's `population` and `sigma` (log-gain step).
+
+    Example (the defaults: Adam, 200 steps of 16 scenarios):
+
+    >>> section = TuneSection()
+    >>> section.method, section.steps, section.batch, section.learning_rate
+    ('adam', 200, 16, 0.03)
+    """
+
     controller: str = "two-valve"
     preset: str = "universal"
     start_gains: str = ""
@@ -74,6 +87,17 @@ class TuneSection:
 
 @dataclasses.dataclass(frozen=True)
 class ScenarioSection:
+    """[scenarios]: the training distribution, `masses` [kg], `positions` [m], `amplitudes`
+    [m] as [low, high] (amplitudes log-uniform in magnitude, random sign), `step_fraction`
+    (the share of steps among the moves), `dwell` [s] from one move to the next.
+
+    Example (the defaults span the thesis's payloads and the usable stroke):
+
+    >>> section = ScenarioSection()
+    >>> section.masses, section.positions, section.amplitudes
+    ((2.0, 8.0), (-0.185, 0.185), (0.001, 0.15))
+    """
+
     masses: tuple = (2.0, 8.0)
     positions: tuple = (-0.185, 0.185)
     amplitudes: tuple = (0.001, 0.15)
@@ -83,6 +107,19 @@ class ScenarioSection:
 
 @dataclasses.dataclass(frozen=True)
 class ObjectiveSection:
+    """[objective]: the weights of the loss terms (e_ss, overshoot, tracking, command
+    activity, saturation, oscillation), their scales (`ess_scale` [m], `overshoot_scale` [%],
+    `tracking_scale` [m], `oscillation_scale` [m]) and the relaxations (`tune/objective.py`):
+    `ess_temperature_start`/`_end` [m] (the annealed soft e_ss window), `scenario_temperature`
+    (the soft maximum over scenarios), `mean_weight` (its blend with the mean), `log_losses`.
+
+    Example (e_ss weighted most, judged against 0.1 mm):
+
+    >>> section = ObjectiveSection()
+    >>> section.ess, section.ess_scale, section.log_losses
+    (1.0, 0.0001, True)
+    """
+
     ess: float = 1.0
     overshoot: float = 0.3
     tracking: float = 0.05
@@ -102,6 +139,17 @@ class ObjectiveSection:
 
 @dataclasses.dataclass(frozen=True)
 class ValidationSection:
+    """[validation]: the fixed held-out grid of the early stopping (`masses`, `positions`,
+    `amplitudes` as `scenarios.parse_values` reads them), its noise `seed`, the `shapes`, and
+    the score's `overshoot_weight` and `instability_weight` (`loop.validation_score`).
+
+    Example:
+
+    >>> section = ValidationSection()
+    >>> section.masses, section.shapes, section.seed
+    ('2:8:4', ('scurve', 'step'), 1000)
+    """
+
     masses: str = "2:8:4"
     positions: str = "-0.18:0.18:5"
     amplitudes: str = "0.002,0.02,0.12,-0.001,-0.01,-0.06"
@@ -113,6 +161,16 @@ class ValidationSection:
 
 @dataclasses.dataclass(frozen=True)
 class PlantSection:
+    """[plant] (optional, with `tune --plant FIT.json`): `samples` plants drawn from an
+    identification (the nominal one first), their `seed`, and `unidentified_range` R (an
+    unidentified parameter spans value / R .. value x R).
+
+    Example:
+
+    >>> PlantSection().samples, PlantSection().unidentified_range
+    (16, 3.0)
+    """
+
     samples: int = 16
     seed: int = 0
     unidentified_range: float = 3.0
@@ -120,6 +178,16 @@ class PlantSection:
 
 @dataclasses.dataclass(frozen=True)
 class TuneConfig:
+    """A whole tuning configuration: the five sections (`read_config` builds and checks it).
+
+    Example (a configuration with every section at its defaults):
+
+    >>> config = TuneConfig(TuneSection(), ScenarioSection(), ObjectiveSection(),
+    ...                     ValidationSection())
+    >>> config.tune.controller, config.plant.samples
+    ('two-valve', 16)
+    """
+
     tune: TuneSection
     scenarios: ScenarioSection
     objective: ObjectiveSection
@@ -127,7 +195,15 @@ class TuneConfig:
     plant: PlantSection = PlantSection()
 
     def as_dict(self):
-        """The configuration as nested dicts (as written into the gains file and hashed)."""
+        """The configuration as nested dicts (as written into the gains file and hashed).
+
+        Example:
+
+        >>> config = TuneConfig(TuneSection(), ScenarioSection(), ObjectiveSection(),
+        ...                     ValidationSection())
+        >>> list(config.as_dict()), config.as_dict()["tune"]["steps"]
+        (['tune', 'scenarios', 'objective', 'validation', 'plant'], 200)
+        """
         return dataclasses.asdict(self)
 
 
@@ -182,7 +258,17 @@ def _check(condition, message):
 
 
 def check_config(config, path):
-    """Refuse impossible ranges and names."""
+    """Refuse impossible ranges and names.
+
+    Example:
+
+    >>> config = TuneConfig(TuneSection(steps=0), ScenarioSection(), ObjectiveSection(),
+    ...                     ValidationSection())
+    >>> check_config(config, "tune.toml")
+    Traceback (most recent call last):
+    ...
+    servopneu_jax.io.errors.InputError: tune.toml: [tune] steps = 0 must lie in 1..100000
+    """
     tune, scenarios, objective = config.tune, config.scenarios, config.objective
     kind = check_kind(tune.controller)
     _check(tune.preset in PRESETS[kind], f"{path}: the {kind} controller has no preset "
@@ -233,7 +319,18 @@ def check_config(config, path):
 
 
 def read_config(path):
-    """The `TuneConfig` of a TOML file (InputError on any problem)."""
+    """The `TuneConfig` of a TOML file (InputError on any problem).
+
+    Example (the sections' other keys keep their defaults):
+
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "tune.toml"
+    >>> _ = path.write_text('[tune]\\ncontroller = "classical"\\nsteps = 20\\n'
+    ...                     '[scenarios]\\n[objective]\\n[validation]\\n')
+    >>> config = read_config(path)
+    >>> config.tune.controller, config.tune.steps, config.scenarios.masses
+    ('classical', 20, (2.0, 8.0))
+    """
     document = read_toml_document(path, "tuning configuration")
     unknown = [name for name in document if name not in SECTIONS]
     if unknown:
@@ -252,13 +349,29 @@ def read_config(path):
 
 def controller_settings(config):
     """The `build_controller` settings of a tuning ({"volume_scaling": True} or {}), which the
-    tuned gains file records under "settings" (`io.gains_json.gains_settings`)."""
+    tuned gains file records under "settings" (`io.gains_json.gains_settings`).
+
+    Example:
+
+    >>> config = TuneConfig(TuneSection(controller="fine", volume_scaling=True),
+    ...                     ScenarioSection(), ObjectiveSection(), ValidationSection())
+    >>> controller_settings(config)
+    {'volume_scaling': True}
+    """
     return {"volume_scaling": True} if config.tune.volume_scaling else {}
 
 
 def tuned_names(config):
     """The gains the gradient moves: `tuned`, or every gain but the hard switches and the
-    held design constants (`HELD_GAINS`)."""
+    held design constants (`HELD_GAINS`).
+
+    Example (the classical PI-D's dead zone is a hard switch, held):
+
+    >>> config = TuneConfig(TuneSection(controller="classical"), ScenarioSection(),
+    ...                     ObjectiveSection(), ValidationSection())
+    >>> tuned_names(config)
+    ('K', 'K_d', 'T_i', 'T_a')
+    """
     kind = config.tune.controller
     if config.tune.tuned:
         return tuple(config.tune.tuned)
