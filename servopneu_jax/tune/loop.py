@@ -47,7 +47,21 @@ from servopneu_jax.tune.objective import gains_from_theta, make_batch_gradient, 
 
 
 def sample_batch(config, step):
-    """The training scenarios of step `step` (numpy): mass, x0, amplitude, is_step, index."""
+    """The training scenarios of step `step` (numpy): mass, x0, amplitude, is_step, index.
+
+    Example (drawn from the seed and the step: the same step, the same batch; scenario
+    indices run on across steps):
+
+    >>> from servopneu_jax.tune.config import (ObjectiveSection, ScenarioSection, TuneConfig,
+    ...                                        TuneSection, ValidationSection)
+    >>> config = TuneConfig(TuneSection(batch=4), ScenarioSection(), ObjectiveSection(),
+    ...                     ValidationSection())
+    >>> mass, x0, amplitude, is_step, index = sample_batch(config, 3)
+    >>> bool(((2 <= mass) & (mass <= 8)).all()), index.tolist()
+    (True, [12, 13, 14, 15])
+    >>> bool((sample_batch(config, 3)[2] == amplitude).all())
+    True
+    """
     s, n = config.scenarios, config.tune.batch
     rng = np.random.default_rng([config.tune.seed, step])
     mass = rng.uniform(*s.masses, n)
@@ -64,7 +78,14 @@ def sample_batch(config, step):
 
 def validation_score(summaries, validation=ValidationSection()):
     """Lower is better (module docstring); `summaries` {shape: sweep summary}; the weights of
-    the overshoot and of the unstable + hunting count are `validation`'s (defaults 1, 2)."""
+    the overshoot and of the unstable + hunting count are `validation`'s (defaults 1, 2).
+
+    Example (0.2 mm: 2; overshoot 3 %: 2 beyond the 1 % allowed; one unstable: 2):
+
+    >>> validation_score({"scurve": {"max_ess_m": 2e-4, "max_overshoot_pct": 3.0,
+    ...                              "unstable_count": 1, "hunting_count": 0}})
+    6.0
+    """
     return max(s["max_ess_m"] / 1e-4
                + validation.overshoot_weight * max(0.0, s["max_overshoot_pct"] - 1.0)
                + validation.instability_weight * (s["unstable_count"] + s["hunting_count"])
@@ -72,21 +93,56 @@ def validation_score(summaries, validation=ValidationSection()):
 
 
 def validate(config, kind, gains, params):
-    """Exact metrics of `gains` on the validation grid, per shape."""
+    """Exact metrics of `gains` on the validation grid, per shape.
+
+    Example (a validation grid of two scenarios):
+
+    >>> from servopneu_jax.tune.config import (ObjectiveSection, ScenarioSection, TuneConfig,
+    ...                                        TuneSection, ValidationSection)
+    >>> from servopneu_jax.control.presets import preset_gains
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> config = TuneConfig(TuneSection(), ScenarioSection(dwell=1.0), ObjectiveSection(),
+    ...                     ValidationSection(masses="2,8", positions="0", amplitudes="0.02",
+    ...                                       shapes=("scurve",)))
+    >>> summaries = validate(config, "two-valve", preset_gains("two-valve"), thesis_params())
+    >>> list(summaries), summaries["scurve"]["scenarios"]
+    (['scurve'], 2)
+    """
     v = config.validation
     return evaluate_gains(kind, gains, params, v.masses, v.positions, v.amplitudes, v.shapes,
                           config.scenarios.dwell, v.seed, **controller_settings(config))
 
 
 def settings_record(config):
-    """The gains file's "settings" entry of a tuning ({} when the controller has none)."""
+    """The gains file's "settings" entry of a tuning ({} when the controller has none).
+
+    Example:
+
+    >>> from servopneu_jax.tune.config import (ObjectiveSection, ScenarioSection, TuneConfig,
+    ...                                        TuneSection, ValidationSection)
+    >>> config = TuneConfig(TuneSection(controller="fine", volume_scaling=True),
+    ...                     ScenarioSection(), ObjectiveSection(), ValidationSection())
+    >>> settings_record(config)
+    {'settings': {'volume_scaling': True}}
+    """
     settings = controller_settings(config)
     return {"settings": settings} if settings else {}
 
 
 def config_hash(config, params=None):
     """A short hash of the configuration and the plant (`params`, a `PlantParams` or
-    `PlantSamples`): a checkpoint resumes only the run it was made by."""
+    `PlantSamples`): a checkpoint resumes only the run it was made by.
+
+    Example (another seed, another run):
+
+    >>> from servopneu_jax.tune.config import (ObjectiveSection, ScenarioSection, TuneConfig,
+    ...                                        TuneSection, ValidationSection)
+    >>> def config(seed):
+    ...     return TuneConfig(TuneSection(seed=seed), ScenarioSection(), ObjectiveSection(),
+    ...                       ValidationSection())
+    >>> len(config_hash(config(0))), config_hash(config(0)) == config_hash(config(1))
+    (16, False)
+    """
     digest = hashlib.sha256(json.dumps(config.as_dict(), sort_keys=True).encode())
     if params is not None:
         leaves, treedef = jax.tree_util.tree_flatten(params)
@@ -97,7 +153,17 @@ def config_hash(config, params=None):
 
 
 def save_checkpoint(path, state):
-    """Pickle `state` (its JAX arrays as numpy) to `path` atomically."""
+    """Pickle `state` (its JAX arrays as numpy) to `path` atomically.
+
+    Example (a round trip with `load_checkpoint`):
+
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "tune.ckpt"
+    >>> save_checkpoint(path, {"config_hash": "abc", "step": 5, "theta": jax.numpy.zeros(2)})
+    >>> state = load_checkpoint(path, "abc")
+    >>> state["step"], type(state["theta"]).__name__
+    (5, 'ndarray')
+    """
     saved = jax.tree_util.tree_map(
         lambda leaf: np.asarray(leaf) if isinstance(leaf, jax.Array) else leaf, state)
     payload = pickle.dumps(saved)
@@ -111,7 +177,18 @@ def save_checkpoint(path, state):
 
 def load_checkpoint(path, digest):
     """The state a `save_checkpoint` wrote, refused (InputError) if unreadable or if its
-    `config_hash` is not `digest` (another configuration or plant)."""
+    `config_hash` is not `digest` (another configuration or plant).
+
+    Example:
+
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "tune.ckpt"
+    >>> save_checkpoint(path, {"config_hash": "abc", "step": 5})
+    >>> load_checkpoint(path, "xyz")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    servopneu_jax.io.errors.InputError: ...tune.ckpt belongs to another configuration; ...
+    """
     try:
         with open(path, "rb") as handle:
             state = pickle.load(handle)
@@ -125,7 +202,17 @@ def load_checkpoint(path, digest):
 
 
 def start_gains(config):
-    """The tuning's start: the `start_gains` file if given, else the preset."""
+    """The tuning's start: the `start_gains` file if given, else the preset.
+
+    Example (no file: the preset, here the thesis's universal gains):
+
+    >>> from servopneu_jax.tune.config import (ObjectiveSection, ScenarioSection, TuneConfig,
+    ...                                        TuneSection, ValidationSection)
+    >>> config = TuneConfig(TuneSection(), ScenarioSection(), ObjectiveSection(),
+    ...                     ValidationSection())
+    >>> float(start_gains(config).K_pos)
+    35.0
+    """
     kind = config.tune.controller
     if config.tune.start_gains:
         file_kind, gains, _ = read_gains_json(config.tune.start_gains)

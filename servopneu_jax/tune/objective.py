@@ -67,6 +67,21 @@ def scenario_loss(x, x_ref, u_A, u_B, windows, moves, is_step, ess_temperature, 
 
     `windows` the S-curve profile's (start, end, next_start) per move (a step moves at the
     same start); `moves` the (target [m], amplitude [m]) of each move.
+
+    Example (a 20 mm move out and back tracked exactly, then 0.1 mm off all along: the e_ss
+    term grows to about (0.1 mm / ess_scale)^2 per move):
+
+    >>> from servopneu_jax.tune.config import ObjectiveSection
+    >>> profile = ScenarioProfile(period=1.0)
+    >>> x_ref = jnp.asarray(0.02 * profile.unit()[0])
+    >>> u_A, u_B = jnp.full(len(x_ref), 4.4), jnp.full(len(x_ref), 4.428)
+    >>> moves = ((0.02, 0.02), (0.0, -0.02))
+    >>> for offset in (0.0, 1e-4):
+    ...     loss, terms = scenario_loss(x_ref + offset, x_ref, u_A, u_B, profile.windows(),
+    ...                                 moves, False, 5e-6, ObjectiveSection())
+    ...     print(round(float(loss), 2), round(float(terms["ess"]), 2))
+    0.13 0.12
+    3.16 3.03
     """
     o = objective
     terms = {"ess": 0.0, "overshoot": 0.0, "oscillation": 0.0}
@@ -93,7 +108,15 @@ def scenario_loss(x, x_ref, u_A, u_B, windows, moves, is_step, ess_temperature, 
 
 
 def gains_from_theta(theta, names, start_gains):
-    """Gains with each tuned gain = start value * exp(theta): sign and nonzero-ness kept."""
+    """Gains with each tuned gain = start value * exp(theta): sign and nonzero-ness kept.
+
+    Example (theta = ln 2 doubles K; the untuned T_i keeps its value):
+
+    >>> from servopneu_jax.control.presets import preset_gains
+    >>> gains = gains_from_theta(jnp.array([jnp.log(2.0)]), ("K",), preset_gains("classical"))
+    >>> float(gains.K), float(gains.T_i)
+    (170.0, 0.12)
+    """
     replace = {name: getattr(start_gains, name) * jnp.exp(theta[i])
                for i, name in enumerate(names)}
     return type(start_gains)(**{field: replace.get(field, getattr(start_gains, field))
@@ -107,7 +130,19 @@ def make_lane_loss(kind, start_gains, names, params, dwell, objective, seed, mod
     `params` a `PlantParams`, or a `plant.samples.PlantSamples`: scenario `index` (its global
     number in the run, `loop.sample_batch`) then runs on plant index mod count, so every batch
     spreads over the plants (robust tuning, `tuning/from-trace/`). `controller_settings` go
-    to `build_controller` (e.g. volume_scaling=True)."""
+    to `build_controller` (e.g. volume_scaling=True).
+
+    Example (the thesis's classical PI-D, tuning K only, one S-curve scenario at 4 kg):
+
+    >>> from servopneu_jax.control.presets import preset_gains
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> from servopneu_jax.tune.config import ObjectiveSection
+    >>> lane_loss = make_lane_loss("classical", preset_gains("classical"), ("K",),
+    ...                            thesis_params(), 1.0, ObjectiveSection(), seed=0)
+    >>> loss, terms = jax.jit(lane_loss)(jnp.zeros(1), 4.0, 0.0, 0.02, False, 0, 5e-6)
+    >>> float(loss) > 0, sorted(terms)
+    (True, ['activity', 'ess', 'oscillation', 'overshoot', 'saturation', 'tracking'])
+    """
     controller = build_controller(kind, **controller_settings)
     scurve = ScenarioProfile("scurve", period=dwell)
     unit_s, rate_s = (jnp.asarray(a) for a in scurve.unit())
@@ -132,7 +167,15 @@ def make_lane_loss(kind, start_gains, names, params, dwell, objective, seed, mod
 
 def compressed_losses(losses, objective):
     """(the scenario losses as the batch objective takes them, their derivative per L):
-    log(1 + L) with `log_losses` (scale-free: a 1e4 lane does not drown the rest), else L."""
+    log(1 + L) with `log_losses` (scale-free: a 1e4 lane does not drown the rest), else L.
+
+    Example:
+
+    >>> from servopneu_jax.tune.config import ObjectiveSection
+    >>> losses, slope = compressed_losses(jnp.array([0.0, jnp.e - 1.0]), ObjectiveSection())
+    >>> [round(float(v), 6) for v in losses], [round(float(v), 6) for v in slope]
+    ([0.0, 1.0], [1.0, 0.367879])
+    """
     if objective.log_losses:
         return jnp.log1p(losses), 1.0 / (1.0 + losses)
     return losses, jnp.ones_like(losses)
@@ -140,7 +183,16 @@ def compressed_losses(losses, objective):
 
 def batch_objective(losses, finite, objective):
     """(J, dJ/dL per lane) of (compressed) scenario `losses` over the `finite` lanes:
-    J = (1 - m) T logsumexp(L / T) + m mean(L) (module docstring)."""
+    J = (1 - m) T logsumexp(L / T) + m mean(L) (module docstring).
+
+    Example (a non-finite lane gets no weight; the worse lane the larger one):
+
+    >>> from servopneu_jax.tune.config import ObjectiveSection
+    >>> value, weights = batch_objective(jnp.array([1.0, 2.0, jnp.nan]),
+    ...                                  jnp.array([True, True, False]), ObjectiveSection())
+    >>> round(float(value), 4), [round(float(w), 4) for w in weights]
+    (1.9066, [0.3845, 0.6155, 0.0])
+    """
     count = jnp.maximum(jnp.sum(finite), 1)
     T, m = objective.scenario_temperature, objective.mean_weight
     logits = jnp.where(finite, losses / T, -jnp.inf)
@@ -151,7 +203,21 @@ def batch_objective(losses, finite, objective):
 
 
 def make_batch_gradient(lane_loss, objective, lane_clip):
-    """batch(theta, scenarios..., ess_temperature) -> (J, aggregated gradient, diagnostics)."""
+    """batch(theta, scenarios..., ess_temperature) -> (J, aggregated gradient, diagnostics).
+
+    Example (a stand-in lane loss (theta - mass)^2 on two lanes; log losses and J's weights
+    combine the lane gradients, none of which needs clipping here):
+
+    >>> from servopneu_jax.tune.config import ObjectiveSection
+    >>> def lane_loss(theta, mass, x0, amplitude, is_step, index, temperature):
+    ...     loss = jnp.sum((theta - mass) ** 2)
+    ...     return loss, {"ess": loss}
+    >>> batch = make_batch_gradient(lane_loss, ObjectiveSection(), lane_clip=3.0)
+    >>> value, gradient, diagnostics = batch(jnp.zeros(1), jnp.array([1.0, 2.0]), jnp.zeros(2),
+    ...                                      jnp.zeros(2), jnp.zeros(2, bool), jnp.arange(2), 5e-6)
+    >>> round(float(value), 4), round(float(gradient[0]), 4), int(diagnostics["clipped"])
+    (1.5486, -0.8786, 0)
+    """
     per_lane = jax.vmap(jax.value_and_grad(lane_loss, has_aux=True),
                         in_axes=(None, 0, 0, 0, 0, 0, None))
 
