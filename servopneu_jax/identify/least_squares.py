@@ -52,29 +52,73 @@ def _damped(matrix, lam):
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class DenseSystem:
-    """The linearisation J (N x p), r (N,) of a small least-squares problem."""
+    """The linearisation J (N x p), r (N,) of a small least-squares problem.
+
+    Example (fitting y = 2 + 3 t from theta = 0: one undamped step is the least-squares
+    solution):
+
+    >>> t = np.linspace(0.0, 1.0, 11)
+    >>> J = np.stack([np.ones_like(t), t], axis=1)  # the line a + b t
+    >>> system = DenseSystem(J, -(2.0 + 3.0 * t))
+    >>> system.step(0.0).round(12).tolist(), system.parameter_count()
+    ([2.0, 3.0], 2)
+    """
 
     jacobian: np.ndarray
     residuals: np.ndarray
 
     def step(self, lam):
-        """The Levenberg-Marquardt step for damping `lam` (dense normal equations)."""
+        """The Levenberg-Marquardt step for damping `lam` (dense normal equations).
+
+        Example (damping shortens the step):
+
+        >>> t = np.linspace(0.0, 1.0, 11)
+        >>> J = np.stack([np.ones_like(t), t], axis=1)  # the line a + b t
+        >>> system = DenseSystem(J, -(2.0 + 3.0 * t))
+        >>> bool(np.linalg.norm(system.step(1.0)) < np.linalg.norm(system.step(0.0)))
+        True
+        """
         J, r = self.jacobian, self.residuals
         return np.linalg.solve(_damped(J.T @ J, lam), -(J.T @ r))
 
     def parameter_count(self):
-        """The number of unknowns."""
+        """The number of unknowns.
+
+        Example:
+
+        >>> DenseSystem(np.zeros((5, 3)), np.zeros(5)).parameter_count()
+        3
+        """
         return self.jacobian.shape[1]
 
     def inverse_hessian(self):
-        """(J^T J)^-1, floored (module docstring)."""
+        """(J^T J)^-1, floored (module docstring).
+
+        Example (the line's: the slope's variance factor 1 / sum (t - mean t)^2 = 0.909):
+
+        >>> t = np.linspace(0.0, 1.0, 11)
+        >>> J = np.stack([np.ones_like(t), t], axis=1)  # the line a + b t
+        >>> DenseSystem(J, np.zeros(11)).inverse_hessian().round(4).tolist()
+        [[0.3182, -0.4545], [-0.4545, 0.9091]]
+        """
         return _floored_inverse(self.jacobian.T @ self.jacobian)
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class BlockArrowSystem:
     """Global Jacobian `J_global` (blocks, n, p), local `J_local` (blocks, n, q), `residuals`
-    (blocks, n); the unknown vector is [theta (p), local (blocks * q, block-major)]."""
+    (blocks, n); the unknown vector is [theta (p), local (blocks * q, block-major)].
+
+    Example (two lines with one slope and their own offsets, 1 + 3 t and 5 + 3 t: the step
+    from zero is the dense least-squares solution [slope, offset 1, offset 2]):
+
+    >>> t = np.linspace(0.0, 1.0, 11)
+    >>> J_global = np.stack([t[:, None], t[:, None]])  # a shared slope ...
+    >>> J_local = np.ones((2, 11, 1))  # ... and an offset per block
+    >>> system = BlockArrowSystem(J_global, J_local, -np.stack([1.0 + 3.0 * t, 5.0 + 3.0 * t]))
+    >>> system.step(0.0).round(12).tolist(), system.parameter_count()
+    ([3.0, 1.0, 5.0], 3)
+    """
 
     J_global: np.ndarray
     J_local: np.ndarray
@@ -96,7 +140,17 @@ class BlockArrowSystem:
 
     def step(self, lam):
         """The Levenberg-Marquardt step for damping `lam`, per-window unknowns eliminated
-        (Schur)."""
+        (Schur).
+
+        Example (damped, the step is shorter than the undamped solution):
+
+        >>> t = np.linspace(0.0, 1.0, 11)
+        >>> J_global = np.stack([t[:, None], t[:, None]])  # a shared slope ...
+        >>> J_local = np.ones((2, 11, 1))  # ... and an offset per block
+        >>> system = BlockArrowSystem(J_global, J_local, -np.stack([1.0 + 3.0 * t, 5.0 + 3.0 * t]))
+        >>> bool(np.linalg.norm(system.step(1.0)) < np.linalg.norm(system.step(0.0)))
+        True
+        """
         S, rhs, B, D_inv, g_local = self._schur(lam)
         delta_global = np.linalg.solve(S, rhs) if S.size else np.zeros(0)
         delta_local = -np.einsum("bij,bj->bi", D_inv,
@@ -104,11 +158,27 @@ class BlockArrowSystem:
         return np.concatenate([delta_global, delta_local.ravel()])
 
     def parameter_count(self):
-        """The number of unknowns: shared plus every window's own."""
+        """The number of unknowns: shared plus every window's own.
+
+        Example (1 shared + 3 blocks x 2 local):
+
+        >>> BlockArrowSystem(np.zeros((3, 4, 1)), np.zeros((3, 4, 2)), np.zeros((3, 4))).parameter_count()
+        7
+        """
         return self.J_global.shape[-1] + self.J_local.shape[0] * self.J_local.shape[-1]
 
     def inverse_hessian(self):
-        """The global block of (J^T J)^-1: the inverse of the undamped Schur complement."""
+        """The global block of (J^T J)^-1: the inverse of the undamped Schur complement.
+
+        Example (the slope's: 1 / (2 sum (t - mean t)^2), the offsets marginalised):
+
+        >>> t = np.linspace(0.0, 1.0, 11)
+        >>> J_global = np.stack([t[:, None], t[:, None]])  # a shared slope ...
+        >>> J_local = np.ones((2, 11, 1))  # ... and an offset per block
+        >>> system = BlockArrowSystem(J_global, J_local, -np.stack([1.0 + 3.0 * t, 5.0 + 3.0 * t]))
+        >>> system.inverse_hessian().round(6).tolist()
+        [[0.454545]]
+        """
         S = self._schur(0.0)[0]
         return _floored_inverse(S) if S.size else np.zeros((0, 0))
 
@@ -116,7 +186,16 @@ class BlockArrowSystem:
 @dataclasses.dataclass(frozen=True)
 class LeastSquaresResult:
     """`theta` (numpy), `system` (the linearisation at it), `cost` = 0.5 |r|^2, `steps` taken,
-    `converged` (bool), `history` (cost per accepted step), `seconds` of wall time."""
+    `converged` (bool), `history` (cost per accepted step), `seconds` of wall time.
+
+    Example (the costs of the accepted steps fall):
+
+    >>> import jax.numpy as jnp
+    >>> t = jnp.linspace(0.0, 1.0, 11)
+    >>> result = levenberg_marquardt(lambda th: th[0] + th[1] * t - (2.0 + 3.0 * t), np.zeros(2))
+    >>> result.converged, all(a >= b for a, b in zip(result.history, result.history[1:]))
+    (True, True)
+    """
 
     theta: np.ndarray
     system: object
@@ -128,7 +207,16 @@ class LeastSquaresResult:
 
 
 def dense_linearisation(residual_fn):
-    """theta -> DenseSystem by `jax.jacfwd` of a JAX-traceable residual function."""
+    """theta -> DenseSystem by `jax.jacfwd` of a JAX-traceable residual function.
+
+    Example:
+
+    >>> import jax.numpy as jnp
+    >>> t = jnp.linspace(0.0, 1.0, 11)
+    >>> system = dense_linearisation(lambda th: th[0] + th[1] * t)(np.zeros(2))
+    >>> system.jacobian.shape, system.jacobian[-1].tolist()
+    ((11, 2), [1.0, 1.0])
+    """
     both = jax.jit(jax.jacfwd(lambda th: (residual_fn(th),) * 2, has_aux=True))
 
     def linearise(theta):
@@ -152,6 +240,14 @@ def levenberg_marquardt(residual_fn, theta0, linearise=None, max_steps=60, rtol=
     from it exactly as it would have gone on (a `done` state returns at once, after one
     linearisation at its theta). The identification checkpoints (`identify/journal.py`)
     are these states.
+
+    Example (the line y = 2 + 3 t from theta = 0):
+
+    >>> import jax.numpy as jnp
+    >>> t = jnp.linspace(0.0, 1.0, 11)
+    >>> result = levenberg_marquardt(lambda th: th[0] + th[1] * t - (2.0 + 3.0 * t), np.zeros(2))
+    >>> result.theta.round(9).tolist(), result.converged
+    ([2.0, 3.0], True)
     """
     start = time.perf_counter()
     residual = jax.jit(residual_fn)
@@ -227,7 +323,18 @@ def lag_one_autocorrelation(r):
 @dataclasses.dataclass(frozen=True)
 class Uncertainty:
     """`covariance` and `stderr` of the global theta, `correlation` matrix, residual variance
-    `s2`, the residuals' lag-1 autocorrelation `rho` and the variance `inflation` it implies."""
+    `s2`, the residuals' lag-1 autocorrelation `rho` and the variance `inflation` it implies.
+
+    Example (white residuals: no inflation):
+
+    >>> import jax.numpy as jnp
+    >>> t = jnp.linspace(0.0, 1.0, 11)
+    >>> y = 2.0 + 3.0 * t + 0.1 * jnp.array([1.0, -1.0] * 5 + [1.0])
+    >>> system = dense_linearisation(lambda th: th[0] + th[1] * t - y)(np.array([2.0, 3.0]))
+    >>> uncertainty = gauss_newton_uncertainty(system, serial=False)
+    >>> uncertainty.rho, uncertainty.inflation
+    (0.0, 1.0)
+    """
 
     covariance: np.ndarray
     stderr: np.ndarray
@@ -242,6 +349,17 @@ def gauss_newton_uncertainty(system, serial=True):
 
     `serial`: the residuals are a time series (inflate for their autocorrelation); False for
     residuals of unrelated quantities (a table of targets), where a lag has no meaning.
+
+    Example (at the true line with +-0.1 residuals: s^2 = RSS / (N - p) = 0.11 / 9, and the
+    ordinary least-squares standard errors):
+
+    >>> import jax.numpy as jnp
+    >>> t = jnp.linspace(0.0, 1.0, 11)
+    >>> y = 2.0 + 3.0 * t + 0.1 * jnp.array([1.0, -1.0] * 5 + [1.0])
+    >>> system = dense_linearisation(lambda th: th[0] + th[1] * t - y)(np.array([2.0, 3.0]))
+    >>> uncertainty = gauss_newton_uncertainty(system, serial=False)
+    >>> round(uncertainty.s2, 6), uncertainty.stderr.round(4).tolist()
+    (0.012222, [0.0624, 0.1054])
     """
     r = np.asarray(system.residuals)
     s2 = float(np.sum(r * r)) / max(r.size - system.parameter_count(), 1)
