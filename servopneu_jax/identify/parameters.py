@@ -16,18 +16,48 @@ LOG_RANGE = 1e3
 
 class ParameterMap:
     """theta <-> physical values: `free` names from theta, every other name held at `held`;
-    `scales` (name -> the guess's magnitude), `linear` (names on a linear scale)."""
+    `scales` (name -> the guess's magnitude), `linear` (names on a linear scale).
+
+    Example (a Coulomb level [N] on the bounded log scale, a command offset [V] on a linear
+    one, the mass held; theta = 0 is the guess):
+
+    >>> names = ParameterMap(("alpha0", "u_off"), {"m": 4.0}, {"alpha0": 20.0, "u_off": 1.0},
+    ...                      linear=("u_off",))
+    >>> {name: float(value) for name, value in names.values(np.zeros(2)).items()}
+    {'m': 4.0, 'alpha0': 20.0, 'u_off': 0.0}
+    """
 
     def __init__(self, free, held, scales, linear=()):
         self.free, self.held, self.scales = tuple(free), dict(held), dict(scales)
         self.linear = tuple(linear)
 
     def with_free(self, free, held):
-        """The same scales with another split into free and held."""
+        """The same scales with another split into free and held.
+
+        Example:
+
+        >>> names = ParameterMap(("alpha0", "u_off"), {"m": 4.0}, {"alpha0": 20.0, "u_off": 1.0},
+        ...                      linear=("u_off",))
+        >>> only = names.with_free(("alpha0",), {"m": 4.0, "u_off": 0.0})
+        >>> only.free, only.scales["alpha0"]
+        (('alpha0',), 20.0)
+        """
         return ParameterMap(free, held, self.scales, self.linear)
 
     def values(self, theta):
-        """Physical values {name: value} of the unconstrained vector theta (bounded log map)."""
+        """Physical values {name: value} of the unconstrained vector theta (bounded log map).
+
+        Example (near the guess the log map is ln(value / scale): theta = ln 1.5 gives about
+        1.5 times the guess; however large theta, at most LOG_RANGE times it):
+
+        >>> names = ParameterMap(("alpha0", "u_off"), {"m": 4.0}, {"alpha0": 20.0, "u_off": 1.0},
+        ...                      linear=("u_off",))
+        >>> values = names.values(np.array([np.log(1.5), 0.2]))
+        >>> round(float(values["alpha0"]), 2), float(values["u_off"])
+        (29.99, 0.2)
+        >>> float(names.values(np.array([1e6, 0.0]))["alpha0"]) <= 20.0 * LOG_RANGE
+        True
+        """
         bound = np.log(LOG_RANGE)
         values = {name: jnp.asarray(value, dtype=float) for name, value in self.held.items()}
         for i, name in enumerate(self.free):
@@ -38,7 +68,16 @@ class ParameterMap:
         return values
 
     def theta(self, values):
-        """The unconstrained vector theta of physical values {name: value} (inverse of `values`)."""
+        """The unconstrained vector theta of physical values {name: value} (inverse of `values`).
+
+        Example (a round trip):
+
+        >>> names = ParameterMap(("alpha0", "u_off"), {"m": 4.0}, {"alpha0": 20.0, "u_off": 1.0},
+        ...                      linear=("u_off",))
+        >>> theta = names.theta({"alpha0": 30.0, "u_off": 0.2})
+        >>> {k: round(float(v), 9) for k, v in names.values(theta).items() if k != "m"}
+        {'alpha0': 30.0, 'u_off': 0.2}
+        """
         bound = np.log(LOG_RANGE)
 
         def one(name):
@@ -50,7 +89,15 @@ class ParameterMap:
         return np.array([one(n) for n in self.free])
 
     def physical_stderr(self, values, theta_stderr):
-        """First-order (delta-method) standard errors in physical units."""
+        """First-order (delta-method) standard errors in physical units.
+
+        Example (at the guess a log-scale error of 0.05 is 5 % of the value):
+
+        >>> names = ParameterMap(("alpha0", "u_off"), {"m": 4.0}, {"alpha0": 20.0, "u_off": 1.0},
+        ...                      linear=("u_off",))
+        >>> names.physical_stderr({"alpha0": 20.0, "u_off": 0.2}, np.array([0.05, 0.01]))
+        {'alpha0': 1.0, 'u_off': 0.01}
+        """
         bound, stderr = np.log(LOG_RANGE), {}
         for name, s, t in zip(self.free, theta_stderr, self.theta(values)):
             if name in self.linear:
@@ -74,7 +121,15 @@ def at_range_edge(value, scale):
 
 def relative_stderr_verdicts(values, stderr, free, max_relative_stderr, scales, linear=()):
     """identifiable (bool) and a reason per free parameter: the relative standard error is at
-    most `max_relative_stderr` and a positive parameter has not run to its range's edge."""
+    most `max_relative_stderr` and a positive parameter has not run to its range's edge.
+
+    Example (5 % is within 10 %; a parameter 5000 times its guess ran to the edge):
+
+    >>> identifiable, reasons = relative_stderr_verdicts(
+    ...     {"a": 10.0, "b": 5000.0}, {"a": 0.5, "b": 1.0}, ("a", "b"), 0.1, {"a": 10.0, "b": 1.0})
+    >>> identifiable, reasons["a"]
+    ({'a': True, 'b': False}, 'relative standard error 5 % (within 10 %)')
+    """
     identifiable, reasons = {}, {}
     for name in free:
         relative = stderr[name] / abs(values[name]) if values[name] != 0 else np.inf
