@@ -35,7 +35,20 @@ IGNORED_SIGNALS = ("v", "xref", "vref", "TA", "TB", "z", "xmeas", "pAmeas", "pBm
 @dataclasses.dataclass(frozen=True, eq=False)
 class RecordedTrace:
     """A trace on a uniform grid, SI units: `t` [s], `x` [m], `p_A`, `p_B` [Pa] (or None),
-    `F` [N] (or None), `u_A`, `u_B` [V] (or None), `sample_time` [s], `metadata`, `path`."""
+    `F` [N] (or None), `u_A`, `u_B` [V] (or None), `sample_time` [s], `metadata`, `path`.
+
+    Example (pressures recorded in bar are read in Pa):
+
+    >>> import pathlib, tempfile
+    >>> from servopneu_jax.io.trace_csv import write_trace_csv
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "rig.csv"
+    >>> t = np.arange(100) * 1e-3
+    >>> write_trace_csv(path, {"t_s": t, "x_m": 0.01 * t, "pA_bar": np.full(100, 3.0),
+    ...                        "pB_bar": np.full(100, 3.0)}, {"mass_kg": 4.0})
+    >>> trace = load_trace(path)
+    >>> len(trace), round(trace.sample_time, 9), float(trace.p_A[0]), trace.u_A is None
+    (100, 0.001, 300000.0, True)
+    """
 
     t: np.ndarray
     x: np.ndarray
@@ -67,7 +80,23 @@ def _uniform_grid(path, t):
 
 
 def load_trace(path, need_commands=False):
-    """Read and check a recorded trace; returns a `RecordedTrace` on a uniform grid."""
+    """Read and check a recorded trace; returns a `RecordedTrace` on a uniform grid.
+
+    Example (without the commands the valve identification cannot use it):
+
+    >>> import pathlib, tempfile
+    >>> from servopneu_jax.io.trace_csv import write_trace_csv
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "rig.csv"
+    >>> t = np.arange(100) * 1e-3
+    >>> write_trace_csv(path, {"t_s": t, "x_m": 0.01 * t, "pA_bar": np.full(100, 3.0),
+    ...                        "pB_bar": np.full(100, 3.0)}, {"mass_kg": 4.0})
+    >>> load_trace(path).metadata
+    {'mass_kg': '4.0'}
+    >>> load_trace(path, need_commands=True)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    servopneu_jax.io.errors.InputError: ...rig.csv: ...
+    """
     columns, metadata = read_trace_csv(
         path, required=("t", "x") + (("uA", "uB") if need_commands else ()),
         optional=TRACE_SIGNALS + IGNORED_SIGNALS)
@@ -94,7 +123,20 @@ def load_trace(path, need_commands=False):
 
 
 def metadata_float(trace, key, default=None, low=None, high=None):
-    """A numeric metadata value, checked; `default` if the trace does not give it."""
+    """A numeric metadata value, checked; `default` if the trace does not give it.
+
+    Example:
+
+    >>> import pathlib, tempfile
+    >>> from servopneu_jax.io.trace_csv import write_trace_csv
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "rig.csv"
+    >>> t = np.arange(100) * 1e-3
+    >>> write_trace_csv(path, {"t_s": t, "x_m": 0.01 * t, "pA_bar": np.full(100, 3.0),
+    ...                        "pB_bar": np.full(100, 3.0)}, {"mass_kg": 4.0})
+    >>> trace = load_trace(path)
+    >>> metadata_float(trace, "mass_kg", low=0.1), metadata_float(trace, "supply_bar", 7.0)
+    (4.0, 7.0)
+    """
     if key not in trace.metadata:
         return default
     raw = trace.metadata[key]
@@ -115,6 +157,17 @@ def undo_pressure_lowpass(p, cutoff_hz, sample_time):
     y_k+1 = a y_k + (1 - a) p_k, a = exp(-2 pi f_c T), so p_k = (y_k+1 - a y_k) / (1 - a):
     the raw (noisy, white) samples without the filter's 1.6 ms lag, which would otherwise bias
     the force exactly where it changes fastest. The last sample is held.
+
+    Example (a 1-bar step through the 100 Hz filter, then undone):
+
+    >>> from servopneu_jax.sensors.measurement import Sensors
+    >>> raw = np.r_[np.full(5, 3e5), np.full(5, 4e5)]
+    >>> filtered = np.zeros(10)
+    >>> filtered[0] = raw[0]
+    >>> for k in range(9):
+    ...     filtered[k + 1] = Sensors().filter_step(filtered[k], raw[k], 1e-3)
+    >>> undo_pressure_lowpass(filtered, 100.0, 1e-3).round(6).tolist() == raw.tolist()
+    True
     """
     a = np.exp(-2.0 * np.pi * cutoff_hz * sample_time)
     raw = (p[1:] - a * p[:-1]) / (1.0 - a)
@@ -123,7 +176,20 @@ def undo_pressure_lowpass(p, cutoff_hz, sample_time):
 
 def driving_force(trace, params, pressure_lowpass_hz=None):
     """The driving force [N] per sample: the `F_N` column, or p_A A_A - p_B A_B - p_atm A_h
-    (eqs 2.2-2.4 with the plant geometry) from the pressures, low-pass undone if given."""
+    (eqs 2.2-2.4 with the plant geometry) from the pressures, low-pass undone if given.
+
+    Example (3 bar in both chambers: 22.6 N forward, `plant.models.pneumatic_force`):
+
+    >>> import pathlib, tempfile
+    >>> from servopneu_jax.io.trace_csv import write_trace_csv
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "rig.csv"
+    >>> t = np.arange(100) * 1e-3
+    >>> write_trace_csv(path, {"t_s": t, "x_m": 0.01 * t, "pA_bar": np.full(100, 3.0),
+    ...                        "pB_bar": np.full(100, 3.0)}, {"mass_kg": 4.0})
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> round(float(driving_force(load_trace(path), thesis_params())[0]), 2)
+    22.62
+    """
     if trace.p_A is None:
         return np.asarray(trace.F)
     p_A, p_B = trace.p_A, trace.p_B
@@ -226,6 +292,20 @@ def split_windows(trace, settings, build):
     `settings.validation_every`), windows of `settings.window` seconds are cut in each part
     (`window_starts`) and `build(starts, length)` makes a part's window data; at least 10
     training windows are required.
+
+    Example (8 s at 1 kHz in 0.5-s windows: the 4th and 8th seconds are held out):
+
+    >>> import types
+    >>> class Trace(types.SimpleNamespace):  # what split_windows reads of a trace
+    ...     def __len__(self):
+    ...         return 8000
+    >>> settings = types.SimpleNamespace(window=0.5, validation_block=1.0, validation_every=4)
+    >>> def build(starts, length):
+    ...     return types.SimpleNamespace(starts=starts, length=length)
+    >>> held_out, train, validation = split_windows(Trace(sample_time=1e-3, path="rig.csv"),
+    ...                                             settings, build)
+    >>> int(held_out.sum()), len(train.starts), len(validation.starts), train.length
+    (2000, 10, 2, 500)
     """
     held_out = validation_mask(len(trace), trace.sample_time, settings.validation_block,
                                settings.validation_every)
