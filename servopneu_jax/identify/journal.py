@@ -25,7 +25,14 @@ from servopneu_jax.io.errors import InputError
 
 
 def run_digest(*parts):
-    """A short hash of the arrays, pytrees and plain values an identification depends on."""
+    """A short hash of the arrays, pytrees and plain values an identification depends on.
+
+    Example (one sample changed, another digest):
+
+    >>> a, b = np.zeros(3), np.array([0.0, 0.0, 1e-9])
+    >>> len(run_digest(a, {"window": 0.5})), run_digest(a, "lugre") == run_digest(b, "lugre")
+    (16, False)
+    """
     digest = hashlib.sha256()
     for part in parts:
         leaves, treedef = jax.tree_util.tree_flatten(part)
@@ -41,7 +48,28 @@ def run_digest(*parts):
 class FitJournal:
     """The journal at `path` for the run with `digest` (module docstring). `solve_options()`
     gives the next solve's `resume` and `on_step` arguments; `remove()` deletes the file once
-    the result is written."""
+    the result is written.
+
+    Example (a solve journalled step by step, then replayed from the file by a rerun: the
+    same solution, no new steps):
+
+    >>> import jax.numpy as jnp, pathlib, tempfile
+    >>> from servopneu_jax.identify.least_squares import levenberg_marquardt
+    >>> t = jnp.linspace(0.0, 1.0, 11)
+    >>> def residuals(theta):
+    ...     return theta[0] + theta[1] * t - (2.0 + 3.0 * t)
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "fit.journal"
+    >>> first = FitJournal(path, "run-1")
+    >>> solved = levenberg_marquardt(residuals, np.zeros(2), **first.solve_options())
+    >>> again = FitJournal(path, "run-1")
+    >>> replayed = levenberg_marquardt(residuals, np.zeros(2), **again.solve_options())
+    >>> again.resumed_solves, replayed.steps == solved.steps, replayed.theta.round(9).tolist()
+    (1, True, [2.0, 3.0])
+    >>> FitJournal(path, "run-2")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    servopneu_jax.io.errors.InputError: ...fit.journal belongs to another identification ...
+    """
 
     def __init__(self, path, digest):
         self.path, self.digest, self.states, self.next_solve = path, digest, [], 0
@@ -65,7 +93,16 @@ class FitJournal:
         return len(self.states)
 
     def solve_options(self):
-        """{'resume': saved state or None, 'on_step': callback} for the next solve."""
+        """{'resume': saved state or None, 'on_step': callback} for the next solve.
+
+        Example (a fresh journal has nothing to resume):
+
+        >>> import pathlib, tempfile
+        >>> journal = FitJournal(pathlib.Path(tempfile.mkdtemp()) / "fit.journal", "run-1")
+        >>> options = journal.solve_options()
+        >>> options["resume"], callable(options["on_step"]), journal.next_solve
+        (None, True, 1)
+        """
         index = self.next_solve
         self.next_solve += 1
 
@@ -87,6 +124,22 @@ class FitJournal:
                 "on_step": on_step}
 
     def remove(self):
-        """Delete the checkpoint (the result it led to is written)."""
+        """Delete the checkpoint (the result it led to is written).
+
+        Example:
+
+        >>> import jax.numpy as jnp, pathlib, tempfile
+        >>> from servopneu_jax.identify.least_squares import levenberg_marquardt
+        >>> t = jnp.linspace(0.0, 1.0, 11)
+        >>> def residuals(theta):
+        ...     return theta[0] + theta[1] * t - (2.0 + 3.0 * t)
+        >>> path = pathlib.Path(tempfile.mkdtemp()) / "fit.journal"
+        >>> journal = FitJournal(path, "run-1")
+        >>> _ = levenberg_marquardt(residuals, np.zeros(2), **journal.solve_options())
+        >>> exists_before = path.exists()
+        >>> journal.remove()
+        >>> exists_before, path.exists()
+        (True, False)
+        """
         if os.path.exists(self.path):
             os.remove(self.path)
