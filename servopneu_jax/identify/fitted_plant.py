@@ -50,7 +50,22 @@ PLANT_PARAMETERS = tuple(MODEL_PARAMETERS["lugre"]) + VALVE_PARAMETERS
 
 def read_fit(path):
     """The result document of an identification run, checked: (document, friction model or
-    None for a valve fit). Refuses with `InputError` a file that is not such a result."""
+    None for a valve fit). Refuses with `InputError` a file that is not such a result.
+
+    Example (a friction fit's result; the payload is not a plant parameter):
+
+    >>> import json, pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "fit.json"
+    >>> _ = path.write_text(json.dumps({"model": "lugre", "params": {"alpha0": 25.0, "mass": 4.1},
+    ...                                 "stderr": {"alpha0": 0.5}}))
+    >>> document, model = read_fit(path)
+    >>> model, document["params"]["alpha0"]
+    ('lugre', 25.0)
+    >>> read_fit("gains.json")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    servopneu_jax.io.errors.InputError: --plant gains.json: cannot read it ...
+    """
     try:
         with open(path) as stream:
             document = json.load(stream)
@@ -94,7 +109,19 @@ def read_fit(path):
 
 def fitted_values(documents, base_params):
     """(plant values by TOML key with every fit's parameters put in, friction model) for the
-    (document, model) pairs of `read_fit`, on top of `base_params`."""
+    (document, model) pairs of `read_fit`, on top of `base_params`.
+
+    Example:
+
+    >>> import json, pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "fit.json"
+    >>> _ = path.write_text(json.dumps({"model": "lugre", "params": {"alpha0": 25.0, "mass": 4.1},
+    ...                                 "stderr": {"alpha0": 0.5}}))
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> values, model = fitted_values([read_fit(path)], thesis_params())
+    >>> values["alpha0"], values["alpha1"], values["m"], model
+    (25.0, 18.495, 4.0, 'lugre')
+    """
     values = values_from_params(base_params)
     model = base_params.friction.model
     for document, fit_model in documents:
@@ -107,14 +134,35 @@ def fitted_values(documents, base_params):
 
 
 def fitted_plant(documents, base_params):
-    """The nominal plant of the fits (module docstring), a `PlantParams`."""
+    """The nominal plant of the fits (module docstring), a `PlantParams`.
+
+    Example:
+
+    >>> import json, pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "fit.json"
+    >>> _ = path.write_text(json.dumps({"model": "lugre", "params": {"alpha0": 25.0, "mass": 4.1},
+    ...                                 "stderr": {"alpha0": 0.5}}))
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> float(fitted_plant([read_fit(path)], thesis_params()).friction.alpha0)
+    25.0
+    """
     values, model = fitted_values(documents, base_params)
     return params_from_values(values, model)
 
 
 def held_shifts(document):
     """name -> the largest relative shift of an identified parameter in the fit's
-    held-parameter check (empty when the fit held nothing or skipped the check)."""
+    held-parameter check (empty when the fit held nothing or skipped the check).
+
+    Example (two refits with a held parameter halved and doubled moved alpha1 by 2.1 % and
+    0.4 %):
+
+    >>> document = {"details": {"passes": [
+    ...     {"shifts": {"alpha1": {"max_relative_shift": 0.021}}},
+    ...     {"shifts": {"alpha1": {"max_relative_shift": 0.004}}}]}}
+    >>> held_shifts(document), held_shifts({})
+    ({'alpha1': 0.021}, {})
+    """
     shifts = {}
     for stage in (document.get("details") or {}).get("passes", []):
         for name, shift in (stage.get("shifts") or {}).items():
