@@ -24,7 +24,14 @@ from servopneu_jax.sim.closed_loop import simulate_closed_loop
 def excitation_reference(duration=20.0, seed=0, x0=0.0, rest=0.3):
     """(x_ref [m], v_ref [m/s]) at 1 kHz: random moves (log-uniform duration 0.25-6 s and
     amplitude 5-150 mm, alternating direction, kept inside the usable stroke) each followed by
-    `rest` [s]."""
+    `rest` [s].
+
+    Example (the first move starts after the rest; the reference stays in the stroke):
+
+    >>> x_ref, v_ref = excitation_reference(duration=2.0)
+    >>> len(x_ref), float(x_ref[:300].max()), bool(abs(x_ref).max() <= ROUTE_LIMIT)
+    (2000, 0.0, True)
+    """
     rng = np.random.default_rng(seed)
     n = int(round(duration / SAMPLE_TIME))
     x_ref, v_ref = np.full(n, x0), np.zeros(n)
@@ -51,7 +58,17 @@ def excitation_reference(duration=20.0, seed=0, x0=0.0, rest=0.3):
 
 
 def record_trace(params, x_ref, v_ref, seed=0, model="full", preset="universal"):
-    """Columns (names with unit suffixes, numpy arrays) and metadata of a simulated recording."""
+    """Columns (names with unit suffixes, numpy arrays), metadata and the `ClosedLoopResult`
+    of a simulated recording (the thesis's two-valve controller following x_ref, v_ref).
+
+    Example (0.5 s; the true friction goes into the metadata):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> x_ref, v_ref = excitation_reference(duration=0.5)
+    >>> columns, metadata, _ = record_trace(thesis_params(), x_ref, v_ref)
+    >>> list(columns), metadata["true_alpha0"]
+    (['t_s', 'x_m', 'pA_Pa', 'pB_Pa', 'uA_V', 'uB_V'], 19.985)
+    """
     controller = build_controller("two-valve")
     run = jax.jit(lambda p, xr, vr, key: simulate_closed_loop(
         get_model(model), p, controller, preset_gains("two-valve", preset), xr, vr, key,
@@ -81,7 +98,16 @@ def force_driven_trace(values, mass, offset=0.0, duration=20.0, seed=0, resoluti
     force is a sum of slow sines (0.1-2 Hz) whose amplitude crosses the breakaway level, the
     motion is `identify.mechanics` with friction `values` (names as in the fit JSON), the
     position is quantised to `resolution` [m] and the recorded force carries white noise of
-    `force_noise` [N] r.m.s.; the true values go into the metadata."""
+    `force_noise` [N] r.m.s.; the true values go into the metadata.
+
+    Example (1 s of a LuGre actuator at 4 kg):
+
+    >>> values = {"alpha0": 20.0, "alpha1": 18.0, "v_s": 0.01, "sigma0": 3e7, "sigma1": 500.0,
+    ...           "v_c": 1e-3, "sigma2": 60.0}
+    >>> columns, metadata = force_driven_trace(values, 4.0, duration=1.0)
+    >>> list(columns), len(columns["t_s"]), metadata["true_sigma0"]
+    (['t_s', 'x_m', 'F_N'], 1000, 30000000.0)
+    """
     from servopneu_jax.identify.friction_fit import friction_from_values
     from servopneu_jax.identify.mechanics import simulate_window
 

@@ -21,7 +21,17 @@ from servopneu_jax.sim.integrator import velocity_kick
 
 
 def mechanics_step(x, v, z, F_start, F_end, h, friction, m, offset):
-    """(x, v, z) after one step of h [s]; the driving force goes linearly F_start -> F_end [N]."""
+    """(x, v, z) after one step of h [s]; the driving force goes linearly F_start -> F_end [N].
+
+    Example (100 N on 4 kg for 0.1 ms from rest: the LuGre bristles take up the first
+    0.12 um):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> friction = thesis_params().friction
+    >>> x, v, z = mechanics_step(0.0, 0.0, 0.0, 100.0, 100.0, 1e-4, friction, 4.0, 0.0)
+    >>> round(float(x) * 1e6, 3), round(float(v) * 1e3, 3), round(float(z) * 1e6, 3)
+    (0.125, 2.449, 0.118)
+    """
     v_half = velocity_kick(v, v, z, F_start - offset, 0.5 * h, friction, m)
     x1 = x + h * v_half
     if friction.model == "lugre":
@@ -41,6 +51,15 @@ def simulate_window(x0, v0, z0, force, friction, m, offset, sample_time, substep
     [kg], `offset` [N]; `sample_time` [s]; `substeps` per sample.
 
     **Returns:** x, shape (n + 1,), x[0] = x0.
+
+    Example (10 ms from rest under 10 N, below the 38.5 N breakaway: pre-sliding only, about
+    1 um; under 100 N the piston slides, about 1 mm):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> friction = thesis_params().friction
+    >>> [round(float(simulate_window(0.0, 0.0, 0.0, jnp.full(11, F), friction, 4.0, 0.0,
+    ...                              1e-3, 10)[-1]) * 1e6, 1) for F in (10.0, 100.0)]
+    [1.3, 943.8]
     """
     h = sample_time / substeps
     fractions = jnp.arange(substeps + 1) / substeps
