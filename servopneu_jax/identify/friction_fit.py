@@ -84,6 +84,15 @@ class FrictionSettings:
     guess); `sliding_speed` [m/s] of the inverse model; `max_relative_stderr` of the verdict;
     `max_steps` of Levenberg-Marquardt; `check_held`: refit with each held parameter halved
     and doubled (`shooting.held_sensitivity`).
+
+    Example (the mass is either known or fitted, never both):
+
+    >>> FrictionSettings(mass=4.0).window, FrictionSettings(fit_mass=True).fitted_names()[-1]
+    (0.01, 'mass')
+    >>> FrictionSettings()
+    Traceback (most recent call last):
+    ...
+    servopneu_jax.io.errors.InputError: give exactly one of --mass KG and --fit-mass
     """
 
     model: str = "lugre"
@@ -126,13 +135,26 @@ class FrictionSettings:
             raise InputError(f"--max-steps must be at least 1, got {self.max_steps}")
 
     def fitted_names(self):
-        """The names fitted in the first pass, in the result's order."""
+        """The names fitted in the first pass, in the result's order.
+
+        Example:
+
+        >>> FrictionSettings(model="stribeck", mass=4.0, fit_offset=True).fitted_names()
+        ('alpha0', 'alpha1', 'v_s', 'sigma2', 'offset')
+        """
         return MODEL_PARAMETERS[self.model] + (("mass",) if self.fit_mass else ()) + (
             ("offset",) if self.fit_offset else ())
 
 
 def friction_from_values(values, model):
-    """A `Friction` for `model` from a name -> value mapping (absent LuGre terms: inert)."""
+    """A `Friction` for `model` from a name -> value mapping (absent LuGre terms: inert).
+
+    Example (Coulomb and viscous only: no Stribeck excess, no bristle damping):
+
+    >>> friction = friction_from_values({"alpha0": 20.0, "sigma2": 60.0}, "coulomb-viscous")
+    >>> float(friction.alpha0), float(friction.alpha1), float(friction.sigma1), friction.model
+    (20.0, 0.0, 0.0, 'coulomb-viscous')
+    """
     def get(name, inert):
         return jnp.asarray(values.get(name, inert), dtype=float)
 
@@ -146,6 +168,15 @@ def initial_bristle(v0, a0, F0, friction, m, offset):
 
     sigma0 z + sigma2 v = F - m a - offset with dz/dt ~ 0, clipped to the sliding steady state
     |z| <= g(v) / sigma0 (eq 2.7). Zero for the static models.
+
+    Example (at rest under 10 N the bristles carry it: z = 10 N / sigma0; under 100 N they
+    are clipped to the breakaway deflection (alpha0 + alpha1) / sigma0):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> friction = thesis_params().friction
+    >>> [round(float(initial_bristle(0.0, 0.0, F, friction, 4.0, 0.0) * friction.sigma0), 3)
+    ...  for F in (10.0, 100.0)]
+    [10.0, 38.48]
     """
     if friction.model != "lugre":
         return jnp.zeros_like(v0)
@@ -157,7 +188,15 @@ def initial_bristle(v0, a0, F0, friction, m, offset):
 @dataclasses.dataclass(frozen=True, eq=False)
 class ShootingData:
     """The windows' measured samples: `x`, `force`, shape (windows, length + 1); the restart
-    state `x0`, `v0`, `a0`, `F0`, shape (windows,); `starts` (sample index of each window)."""
+    state `x0`, `v0`, `a0`, `F0`, shape (windows,); `starts` (sample index of each window).
+
+    Example (two windows of 3 samples, the start state from the smoothed signals):
+
+    >>> x = np.arange(10.0)
+    >>> data = shooting_data(x, 2 * x, np.ones(10), np.zeros(10), x, np.array([0, 5]), 3)
+    >>> data.x.tolist(), data.F0.tolist()
+    ([[0.0, 1.0, 2.0, 3.0], [5.0, 6.0, 7.0, 8.0]], [0.0, 10.0])
+    """
 
     starts: np.ndarray
     x: np.ndarray
@@ -169,7 +208,15 @@ class ShootingData:
 
 
 def shooting_data(x, force, v, a, x_smooth, starts, length):
-    """`ShootingData`: each window's positions and forces, and its start x0, v0, a0, F0."""
+    """`ShootingData`: each window's positions and forces, and its start x0, v0, a0, F0.
+
+    Example:
+
+    >>> x = np.arange(10.0)
+    >>> data = shooting_data(x, 2 * x, np.ones(10), np.zeros(10), x, np.array([0, 5]), 3)
+    >>> data.force.shape, data.x0.tolist(), data.v0.tolist()
+    ((2, 4), [0.0, 5.0], [1.0, 1.0])
+    """
     index = starts[:, None] + np.arange(length + 1)[None, :]
     return ShootingData(starts=starts, x=x[index], force=force[index], x0=x_smooth[starts], v0=v[starts],
                         a0=a[starts], F0=force[starts])
@@ -191,7 +238,18 @@ def _window_positions(values, correction, x0, v0, a0, F0, force, model, sample_t
 
 
 def inverse_model_guess(v, a, force, use, model, mass, fit_mass, fit_offset, sliding_speed):
-    """Static parameters (and mass, offset) by linear least squares on the sliding samples."""
+    """Static parameters (and mass, offset) by linear least squares on the sliding samples.
+
+    Example (force = 20 sign(v) + 60 v + 4 a exactly: the Coulomb-viscous model is recovered):
+
+    >>> rng = np.random.default_rng(0)
+    >>> v, a = rng.uniform(-0.1, 0.1, 500), rng.uniform(-1.0, 1.0, 500)
+    >>> force = 20.0 * np.sign(v) + 60.0 * v + 4.0 * a
+    >>> guess = inverse_model_guess(v, a, force, np.ones(500, bool), "coulomb-viscous", 4.0,
+    ...                             False, False, 5e-4)
+    >>> {name: round(value, 6) for name, value in guess.items()}
+    {'alpha0': 20.0, 'sigma2': 60.0}
+    """
     sliding = use & (np.abs(v) > sliding_speed)
     if np.count_nonzero(sliding) < 50:
         raise InputError(f"the trace slides (|v| > {1e3 * sliding_speed:g} mm/s) in only "
@@ -223,7 +281,18 @@ def inverse_model_guess(v, a, force, use, model, mass, fit_mass, fit_offset, sli
 
 
 def verdicts(values, stderr, free, settings, resolution, scales):
-    """identifiable (bool) and a reason per free parameter (module docstring, step 3)."""
+    """identifiable (bool) and a reason per free parameter (module docstring, step 3).
+
+    Example (a bristle stiffness whose breakaway deflection, 38 N / 1e8 N/m = 0.38 um, is
+    below a 1-um encoder cannot be seen, whatever its standard error):
+
+    >>> values = {"alpha0": 20.0, "alpha1": 18.0, "sigma0": 1e8}
+    >>> identifiable, reasons = verdicts(values, {"alpha0": 0.1, "alpha1": 0.1, "sigma0": 1e6},
+    ...                                  ("alpha0", "sigma0"), FrictionSettings(mass=4.0), 1e-6,
+    ...                                  {"alpha0": 20.0, "sigma0": 1e8})
+    >>> identifiable
+    {'alpha0': True, 'sigma0': False}
+    """
     identifiable, reasons = relative_stderr_verdicts(
         values, stderr, free, settings.max_relative_stderr, scales, LINEAR_PARAMETERS)
     if "sigma0" in free and resolution > 0:
@@ -243,7 +312,24 @@ class FrictionFit:
     windows' simulated positions), `fit` (NRMSE etc.), `initial` (the guess), `settings`,
     `details` (iterations, timings, residual statistics), the measured windows (`train`,
     `validation`) and the trace's preprocessed `samples` (t, v, a, force, held_out), for the
-    report."""
+    report.
+
+    Example (a Coulomb-viscous actuator, 4 s of force-driven motion):
+
+    >>> import pathlib, tempfile
+    >>> from servopneu_jax.identify.excitation import force_driven_trace
+    >>> from servopneu_jax.identify.traces import load_trace
+    >>> from servopneu_jax.io.trace_csv import write_trace_csv
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> columns, metadata = force_driven_trace({"alpha0": 20.0, "sigma2": 60.0}, 4.0,
+    ...                                        duration=4.0, model="coulomb-viscous")
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "actuator.csv"
+    >>> write_trace_csv(path, columns, metadata)
+    >>> settings = FrictionSettings(model="coulomb-viscous", mass=4.0, check_held=False)
+    >>> fit = fit_friction(load_trace(path), thesis_params(), settings)
+    >>> sorted(fit.fit)[:2], len(fit.train.starts) > 10
+    (['train_fit_pct', 'train_nrmse'], True)
+    """
 
     result: ShootingResult
     fit: dict
@@ -255,7 +341,25 @@ class FrictionFit:
     samples: dict
 
     def to_json(self, trace_path):
-        """The result JSON (keys of issue 6): params, stderr, identifiable, fit, and context."""
+        """The result JSON (keys of issue 6): params, stderr, identifiable, fit, and context.
+
+        Example:
+
+        >>> import pathlib, tempfile
+        >>> from servopneu_jax.identify.excitation import force_driven_trace
+        >>> from servopneu_jax.identify.traces import load_trace
+        >>> from servopneu_jax.io.trace_csv import write_trace_csv
+        >>> from servopneu_jax.plant.params import thesis_params
+        >>> columns, metadata = force_driven_trace({"alpha0": 20.0, "sigma2": 60.0}, 4.0,
+        ...                                        duration=4.0, model="coulomb-viscous")
+        >>> path = pathlib.Path(tempfile.mkdtemp()) / "actuator.csv"
+        >>> write_trace_csv(path, columns, metadata)
+        >>> settings = FrictionSettings(model="coulomb-viscous", mass=4.0, check_held=False)
+        >>> fit = fit_friction(load_trace(path), thesis_params(), settings)
+        >>> document = fit.to_json(path)
+        >>> document["model"], document["identifiable"]
+        ('coulomb-viscous', {'alpha0': True, 'sigma2': True})
+        """
         names = self.settings.fitted_names()
         fixed = {} if self.settings.fit_mass else {"mass": self.settings.mass}
         return {"model": self.settings.model, "trace": str(trace_path),
@@ -264,7 +368,16 @@ class FrictionFit:
 
 
 def window_problem(data, settings, sample_time):
-    """The `shooting.WindowProblem` of the windows in `data`: positions after each start."""
+    """The `shooting.WindowProblem` of the windows in `data`: positions after each start.
+
+    Example (the measured positions exclude each window's start sample):
+
+    >>> x = np.arange(10.0) * 1e-6
+    >>> data = shooting_data(x, np.zeros(10), np.zeros(10), np.zeros(10), x, np.array([0, 5]), 3)
+    >>> problem = window_problem(data, FrictionSettings(mass=4.0), 1e-3)
+    >>> problem.measured.shape
+    (2, 3)
+    """
     def model(values, correction, x0, v0, a0, F0, force):
         return _window_positions(values, correction, x0, v0, a0, F0, force, settings.model,
                                  sample_time, settings.substeps)[1:]
@@ -274,7 +387,18 @@ def window_problem(data, settings, sample_time):
 
 
 def check_trace_for_friction(trace, params):
-    """Refuse what the mechanics model cannot fit: a pneumatic trace that reaches an end stop."""
+    """Refuse what the mechanics model cannot fit: a pneumatic trace that reaches an end stop.
+
+    Example:
+
+    >>> import types
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> trace = types.SimpleNamespace(p_A=np.zeros(3), x=np.array([0.0, 0.1, 0.2]), path="rig.csv")
+    >>> check_trace_for_friction(trace, thesis_params())
+    Traceback (most recent call last):
+    ...
+    servopneu_jax.io.errors.InputError: rig.csv: the position reaches an end stop (|x| >= 0.1999 m); cut the trace before the stop
+    """
     if trace.p_A is not None:
         half = 0.5 * float(params.geometry.l)
         if np.max(np.abs(trace.x)) >= half - 1e-4:
@@ -289,6 +413,22 @@ def fit_friction(trace, params, settings, initial=None, progress=None, journal=N
     default initial guess of the friction parameters); `settings` (`FrictionSettings`);
     `initial` name -> value overriding the guess; `progress(pass, step, cost)`; `journal` a
     `journal.FitJournal` (checkpoint after every solver step; a rerun resumes) or None.
+
+    Example (a simulated Coulomb-viscous actuator at 4 kg: 20 N and 60 N s/m come back):
+
+    >>> import pathlib, tempfile
+    >>> from servopneu_jax.identify.excitation import force_driven_trace
+    >>> from servopneu_jax.identify.traces import load_trace
+    >>> from servopneu_jax.io.trace_csv import write_trace_csv
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> columns, metadata = force_driven_trace({"alpha0": 20.0, "sigma2": 60.0}, 4.0,
+    ...                                        duration=4.0, model="coulomb-viscous")
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "actuator.csv"
+    >>> write_trace_csv(path, columns, metadata)
+    >>> settings = FrictionSettings(model="coulomb-viscous", mass=4.0, check_held=False)
+    >>> fit = fit_friction(load_trace(path), thesis_params(), settings)
+    >>> {name: round(float(value), 1) for name, value in fit.result.values.items()}
+    {'mass': 4.0, 'offset': 0.0, 'alpha0': 20.0, 'sigma2': 59.9}
     """
     check_trace_for_friction(trace, params)
     T = trace.sample_time
