@@ -33,7 +33,24 @@ from servopneu_jax.identify.least_squares import (
 class WindowProblem:
     """`model(values, correction, *inputs) -> outputs (n,)` for one window; `measured`
     (windows, n); `inputs` (arrays with a leading windows axis); `local_count` unknowns per
-    window."""
+    window.
+
+    Example (a stand-in model: a line plus a held curvature, each window with its own start
+    correction; the plant's is `friction_fit.window_problem`):
+
+    >>> import jax.numpy as jnp
+    >>> from servopneu_jax.identify.parameters import ParameterMap
+    >>> t = jnp.arange(1, 6) * 1e-3  # three windows of 5 samples after their starts x0
+    >>> def model(values, correction, x0):
+    ...     return x0 + correction[0] + values["slope"] * t + values["curvature"] * t**2
+    >>> x0 = jnp.array([0.0, 1.0, 2.0])
+    >>> offsets = np.array([0.1, -0.2, 0.05])  # each window's start is off by this much
+    >>> measured = np.asarray(x0[:, None] + offsets[:, None] + 2.0 * t + 100.0 * t**2)
+    >>> problem = WindowProblem(model=model, measured=measured, inputs=(x0,), local_count=1)
+    >>> mapping = ParameterMap(("slope",), {"curvature": 100.0}, {"slope": 1.0})
+    >>> problem.windows
+    3
+    """
 
     model: object
     measured: np.ndarray
@@ -54,6 +71,22 @@ def fit_windows(mapping, start, problem, max_steps, progress=None, journal=None)
     parameters this fits the windows' corrections alone.
 
     **Returns:** (values, `LeastSquaresResult`, corrections (windows, q), `Uncertainty`).
+
+    Example (the slope and the three start corrections come back):
+
+    >>> import jax.numpy as jnp
+    >>> from servopneu_jax.identify.parameters import ParameterMap
+    >>> t = jnp.arange(1, 6) * 1e-3  # three windows of 5 samples after their starts x0
+    >>> def model(values, correction, x0):
+    ...     return x0 + correction[0] + values["slope"] * t + values["curvature"] * t**2
+    >>> x0 = jnp.array([0.0, 1.0, 2.0])
+    >>> offsets = np.array([0.1, -0.2, 0.05])  # each window's start is off by this much
+    >>> measured = np.asarray(x0[:, None] + offsets[:, None] + 2.0 * t + 100.0 * t**2)
+    >>> problem = WindowProblem(model=model, measured=measured, inputs=(x0,), local_count=1)
+    >>> mapping = ParameterMap(("slope",), {"curvature": 100.0}, {"slope": 1.0})
+    >>> values, solution, corrections, _ = fit_windows(mapping, {"slope": 1.0}, problem, 50)
+    >>> round(values["slope"], 6), corrections.ravel().round(6).tolist(), solution.converged
+    (2.0, [0.1, -0.2, 0.05], True)
     """
     p, windows, q = len(mapping.free), problem.windows, problem.local_count
     measured = jnp.asarray(problem.measured)
@@ -87,7 +120,26 @@ def fit_windows(mapping, start, problem, max_steps, progress=None, journal=None)
 
 def held_sensitivity(mapping, values, held, problem, max_steps, journal=None):
     """name -> (largest relative change, which held change caused it) of each free parameter of
-    `mapping` over refits with every `held` parameter halved and doubled."""
+    `mapping` over refits with every `held` parameter halved and doubled.
+
+    Example (the slope takes up 30 % when the held curvature is doubled: it is not identified
+    independently of it):
+
+    >>> import jax.numpy as jnp
+    >>> from servopneu_jax.identify.parameters import ParameterMap
+    >>> t = jnp.arange(1, 6) * 1e-3  # three windows of 5 samples after their starts x0
+    >>> def model(values, correction, x0):
+    ...     return x0 + correction[0] + values["slope"] * t + values["curvature"] * t**2
+    >>> x0 = jnp.array([0.0, 1.0, 2.0])
+    >>> offsets = np.array([0.1, -0.2, 0.05])  # each window's start is off by this much
+    >>> measured = np.asarray(x0[:, None] + offsets[:, None] + 2.0 * t + 100.0 * t**2)
+    >>> problem = WindowProblem(model=model, measured=measured, inputs=(x0,), local_count=1)
+    >>> mapping = ParameterMap(("slope",), {"curvature": 100.0}, {"slope": 1.0})
+    >>> values, *_ = fit_windows(mapping, {"slope": 1.0}, problem, 50)
+    >>> shift, cause = held_sensitivity(mapping, values, ("curvature",), problem, 50)["slope"]
+    >>> round(shift, 6), cause
+    (0.3, 'curvature is x2')
+    """
     shifts = {name: (0.0, "") for name in mapping.free}
     for name in held:
         for factor in (0.5, 2.0):
@@ -105,7 +157,15 @@ def held_sensitivity(mapping, values, held, problem, max_steps, journal=None):
 
 
 def pass_summary(free, solution, **extra):
-    """The record of one fitting pass: free parameters, steps, convergence, cost, seconds."""
+    """The record of one fitting pass: free parameters, steps, convergence, cost, seconds.
+
+    Example:
+
+    >>> import types
+    >>> solution = types.SimpleNamespace(steps=12, converged=True, cost=1e-9, seconds=0.812)
+    >>> pass_summary(("slope",), solution, role="free fit")
+    {'free': ['slope'], 'steps': 12, 'converged': True, 'cost': 1e-09, 'seconds': 0.81, 'role': 'free fit'}
+    """
     return dict({"free": list(free), "steps": solution.steps, "converged": solution.converged,
                  "cost": solution.cost, "seconds": round(solution.seconds, 2)}, **extra)
 
@@ -115,7 +175,26 @@ class ShootingResult:
     """`values` (every parameter), `free` (fitted in the last pass), `held` (name -> reason),
     `stderr` (None for held ones), `identifiable`, `reasons`, `correlation` (free x free),
     `uncertainty` (of the last pass), `passes` (summaries), `train_outputs`,
-    `validation_outputs` (None without held-out windows)."""
+    `validation_outputs` (None without held-out windows).
+
+    Example (`identify_parameters`' result on the stand-in problem of `WindowProblem`):
+
+    >>> import jax.numpy as jnp
+    >>> from servopneu_jax.identify.parameters import ParameterMap
+    >>> t = jnp.arange(1, 6) * 1e-3  # three windows of 5 samples after their starts x0
+    >>> def model(values, correction, x0):
+    ...     return x0 + correction[0] + values["slope"] * t + values["curvature"] * t**2
+    >>> x0 = jnp.array([0.0, 1.0, 2.0])
+    >>> offsets = np.array([0.1, -0.2, 0.05])  # each window's start is off by this much
+    >>> measured = np.asarray(x0[:, None] + offsets[:, None] + 2.0 * t + 100.0 * t**2)
+    >>> problem = WindowProblem(model=model, measured=measured, inputs=(x0,), local_count=1)
+    >>> mapping = ParameterMap(("slope",), {"curvature": 100.0}, {"slope": 1.0})
+    >>> def verdicts(values, stderr, free):
+    ...     return {n: True for n in free}, {n: "identified" for n in free}
+    >>> result = identify_parameters(mapping, {"slope": 1.0}, problem, None, verdicts, 50, 0.1)
+    >>> result.free, result.held, result.train_outputs.shape, result.validation_outputs
+    (('slope',), {}, (3, 5), None)
+    """
 
     values: dict
     free: tuple
@@ -135,7 +214,26 @@ def identify_parameters(mapping, guess, train, validation, verdicts, max_steps,
     """The procedure of the module docstring. `mapping` holds the free names and the fixed
     values; `guess` the initial values; `verdicts(values, stderr, free) -> (identifiable,
     reasons)`; `progress(pass, step, cost)`; `journal` a `journal.FitJournal` (every solve
-    checkpointed; a rerun resumes) or None."""
+    checkpointed; a rerun resumes) or None.
+
+    Example (the stand-in problem of `WindowProblem`, every verdict positive: one pass):
+
+    >>> import jax.numpy as jnp
+    >>> from servopneu_jax.identify.parameters import ParameterMap
+    >>> t = jnp.arange(1, 6) * 1e-3  # three windows of 5 samples after their starts x0
+    >>> def model(values, correction, x0):
+    ...     return x0 + correction[0] + values["slope"] * t + values["curvature"] * t**2
+    >>> x0 = jnp.array([0.0, 1.0, 2.0])
+    >>> offsets = np.array([0.1, -0.2, 0.05])  # each window's start is off by this much
+    >>> measured = np.asarray(x0[:, None] + offsets[:, None] + 2.0 * t + 100.0 * t**2)
+    >>> problem = WindowProblem(model=model, measured=measured, inputs=(x0,), local_count=1)
+    >>> mapping = ParameterMap(("slope",), {"curvature": 100.0}, {"slope": 1.0})
+    >>> def verdicts(values, stderr, free):
+    ...     return {n: True for n in free}, {n: "identified" for n in free}
+    >>> result = identify_parameters(mapping, {"slope": 1.0}, problem, None, verdicts, 50, 0.1)
+    >>> round(result.values["slope"], 6), len(result.passes)
+    (2.0, 1)
+    """
 
     def report(stage):
         return None if progress is None else (lambda step, cost: progress(stage, step, cost))
@@ -191,7 +289,14 @@ def identify_parameters(mapping, guess, train, validation, verdicts, max_steps,
 
 def pooled_nrmse(predicted, measured, start):
     """(NRMSE, r.m.s. error): |predicted - measured| / |measured - start| pooled over windows;
-    `start` (windows, ...) the value at each window's start (broadcast along the window)."""
+    `start` (windows, ...) the value at each window's start (broadcast along the window).
+
+    Example (one window moving 1 and 2 from its start, predicted 0.1 off at the end):
+
+    >>> nrmse, rms = pooled_nrmse(np.array([[1.0, 2.1]]), np.array([[1.0, 2.0]]), np.array([[0.0]]))
+    >>> round(nrmse, 4), round(rms, 4)
+    (0.0447, 0.0707)
+    """
     error = np.asarray(predicted) - np.asarray(measured)
     motion = np.asarray(measured) - np.asarray(start)
     norm = float(np.linalg.norm(motion))
@@ -203,7 +308,14 @@ def pooled_nrmse(predicted, measured, start):
 def fit_summary(train, validation, rms_key):
     """The result's `fit`: `train_nrmse`, `train_<rms_key>`, `train_fit_pct` = 100 (1 - NRMSE),
     and the same for validation; `train`, `validation` are (predicted, measured, start) for
-    `pooled_nrmse`, validation None without held-out windows."""
+    `pooled_nrmse`, validation None without held-out windows.
+
+    Example:
+
+    >>> train = (np.array([[1.0, 2.1]]), np.array([[1.0, 2.0]]), np.array([[0.0]]))
+    >>> {key: round(value, 2) for key, value in fit_summary(train, None, "rms_m").items()}
+    {'train_nrmse': 0.04, 'train_rms_m': 0.07, 'train_fit_pct': 95.53}
+    """
     fit = {}
     for name, triple in (("train", train), ("validation", validation)):
         if triple is not None:
@@ -216,7 +328,28 @@ def fit_summary(train, validation, rms_key):
 def result_document(result, names, guess, fixed, units, fit, settings, details):
     """The keys every trace fit's result JSON shares (issue 6: params, stderr, identifiable,
     fit, ...) for the parameters `names` of a `ShootingResult`; the caller puts what the fit
-    was of (model and trace, or kind and source) in front."""
+    was of (model and trace, or kind and source) in front.
+
+    Example (on the stand-in problem of `WindowProblem`):
+
+    >>> import jax.numpy as jnp
+    >>> from servopneu_jax.identify.parameters import ParameterMap
+    >>> t = jnp.arange(1, 6) * 1e-3  # three windows of 5 samples after their starts x0
+    >>> def model(values, correction, x0):
+    ...     return x0 + correction[0] + values["slope"] * t + values["curvature"] * t**2
+    >>> x0 = jnp.array([0.0, 1.0, 2.0])
+    >>> offsets = np.array([0.1, -0.2, 0.05])  # each window's start is off by this much
+    >>> measured = np.asarray(x0[:, None] + offsets[:, None] + 2.0 * t + 100.0 * t**2)
+    >>> problem = WindowProblem(model=model, measured=measured, inputs=(x0,), local_count=1)
+    >>> mapping = ParameterMap(("slope",), {"curvature": 100.0}, {"slope": 1.0})
+    >>> def verdicts(values, stderr, free):
+    ...     return {n: True for n in free}, {n: "identified" for n in free}
+    >>> result = identify_parameters(mapping, {"slope": 1.0}, problem, None, verdicts, 50, 0.1)
+    >>> document = result_document(result, ("slope",), {"slope": 1.0}, {}, {"slope": "m/s"},
+    ...                            {}, {}, {})
+    >>> round(document["params"]["slope"], 6), document["identifiable"], document["units"]
+    (2.0, {'slope': True}, {'slope': 'm/s'})
+    """
     return {
         "params": {n: result.values[n] for n in names},
         "stderr": {n: result.stderr.get(n) for n in names},
