@@ -52,7 +52,18 @@ KEY_NAMES = {"C_leak": "C{i}_leak", "leak_slope": "kappa{i}", "u_edge": "u{i}_ed
 
 @dataclasses.dataclass(frozen=True)
 class CalibrationTargets:
-    """The thesis numbers the characteristic must reproduce (arrays, SI units)."""
+    """The thesis numbers the characteristic must reproduce (arrays, SI units): rest pressures
+    `rest_p` [Pa] at commands `rest_u` [V] (Tables 2.4, 2.5); the valve coefficients `G_u`
+    [kg/(V s)], `G_p` [kg/(Pa s)] at (`coeff_u`, `coeff_p`) (Table 2.6); the steady-motion
+    points of Table 2.8 (`motion_v` [m/s], `motion_u` [V], `motion_ratio`, `motion_C1`
+    [m^3/(Pa s)] at `motion_p_B` [Pa]); the `nominal_flow` [kg/s] (700 SLPM).
+
+    Example (from the repository's calibration folder):
+
+    >>> targets, weights, initial = load_calibration_study("identification/valve")
+    >>> len(targets.rest_u), len(targets.coeff_u), len(targets.motion_v)
+    (3, 2, 12)
+    """
 
     rest_u: np.ndarray
     rest_p: np.ndarray
@@ -70,7 +81,15 @@ class CalibrationTargets:
 
 @dataclasses.dataclass(frozen=True)
 class CalibrationWeights:
-    """Scales of the residuals: each residual is (achieved - target) / scale."""
+    """Scales of the residuals: each residual is (achieved - target) / scale.
+
+    Example (a rest pressure off by 0.5 % weighs as much as a Table 2.8 command off by
+    30 mV):
+
+    >>> weights = CalibrationWeights()
+    >>> weights.rest_rel, weights.motion_u_V
+    (0.005, 0.03)
+    """
 
     rest_rel: float = 0.005
     coeff_rel: float = 0.05
@@ -120,7 +139,14 @@ def from_unconstrained(theta, valve):
 
 
 def nominal_flows(params):
-    """Mass flows [kg/s] of R1 at u = 10 V and R2 at u = 0 V under ISO 6358 nominal conditions."""
+    """Mass flows [kg/s] of R1 at u = 10 V and R2 at u = 0 V under ISO 6358 nominal conditions.
+
+    Example (the shipped calibration gives the data sheet's 700 SLPM both ways):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> [round(float(flow) / SLPM_TO_KG_S) for flow in nominal_flows(thesis_params())]
+    [700, 700]
+    """
     air, valve = params.air, params.valve
     p_up, p_down, T = jnp.asarray(7.0e5), jnp.asarray(6.0e5), air.T_amb
     C1 = restriction_conductance(jnp.asarray(10.0), valve.supply)
@@ -136,6 +162,13 @@ def steady_motion_point(v, p_B, params):
 
     The chamber sits at T_s (see module docstring); its valve must pass a net outflow of
     p_B A_B v / (R T_s). The command follows from `solve_increasing` (differentiable).
+
+    Example (0.1 m/s forward at 3 bar in chamber B):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> u_B, ratio = steady_motion_point(0.1, 3e5, thesis_params())
+    >>> round(float(u_B), 3), round(float(ratio), 3)
+    (4.266, 0.538)
     """
     air = params.air
     T = air.T_s
@@ -176,14 +209,35 @@ def calibration_report(params, targets: CalibrationTargets):
 
 
 def calibration_residuals(theta, params, targets: CalibrationTargets, weights: CalibrationWeights):
-    """Weighted residual vector of all calibration targets for unconstrained parameters theta."""
+    """Weighted residual vector of all calibration targets for unconstrained parameters theta.
+
+    Example (45 residuals: 3 rest pressures, 2 + 2 coefficients, 3 x 12 motion points, 2
+    nominal flows):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> params = thesis_params()
+    >>> targets, weights, initial = load_calibration_study("identification/valve")
+    >>> calibration_residuals(to_unconstrained(params.valve), params, targets, weights).shape
+    (45,)
+    """
     return calibration_residuals_of_valve(from_unconstrained(theta, params.valve), params,
                                           targets, weights)
 
 
 def calibration_residuals_of_valve(valve, params, targets: CalibrationTargets,
                                    weights: CalibrationWeights):
-    """Weighted residual vector of all calibration targets for the characteristic `valve`."""
+    """Weighted residual vector of all calibration targets for the characteristic `valve`.
+
+    Example (the shipped calibration: r.m.s. 1.44 weighted units; its largest, 4.3, is a
+    Table 2.8 point, `identification/valve/README.md`):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> params = thesis_params()
+    >>> targets, weights, initial = load_calibration_study("identification/valve")
+    >>> r = calibration_residuals_of_valve(params.valve, params, targets, weights)
+    >>> round(float(jnp.sqrt(jnp.mean(r**2))), 2), round(float(jnp.max(jnp.abs(r))), 1)
+    (1.44, 4.3)
+    """
     fitted = eqx.tree_at(lambda p: p.valve, params, valve)
     achieved = calibration_report(fitted, targets)
     w = weights
@@ -215,7 +269,15 @@ def fit_valve_characteristic(params, targets, weights=CalibrationWeights(), max_
 
 
 def valve_values(valve) -> dict[str, float]:
-    """The characteristic as TOML keys (C1_leak, kappa1, ..., b2) -> float."""
+    """The characteristic as TOML keys (C1_leak, kappa1, ..., b2) -> float.
+
+    Example (7 numbers per restriction):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> values = valve_values(thesis_params().valve)
+    >>> len(values), round(values["u1_edge"], 2)
+    (14, 6.67)
+    """
     values = {}
     for index, restriction in ((1, valve.supply), (2, valve.exhaust)):
         for name, key in KEY_NAMES.items():
@@ -236,7 +298,18 @@ def _read_table(path):
 
 def load_calibration_study(folder):
     """(targets, weights, initial values) of a calibration folder such as identification/valve:
-    `config.toml` ([targets], [weights], [initial]) and the thesis tables as CSV."""
+    `config.toml` ([targets], [weights], [initial]) and the thesis tables as CSV.
+
+    Example:
+
+    >>> targets, weights, initial = load_calibration_study("identification/valve")
+    >>> weights.nominal_rel, sorted(initial)[:2]
+    (0.02, ['C1_gain', 'C1_leak'])
+    >>> load_calibration_study("tuning")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    servopneu_jax.io.errors.InputError: tuning: missing config.toml, ...
+    """
     folder = pathlib.Path(folder)
     missing = [name for name in CALIBRATION_FILES if not (folder / name).is_file()]
     if missing:

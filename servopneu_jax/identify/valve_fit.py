@@ -56,7 +56,15 @@ PRESSURE_UNIT = 1e3  # [Pa]: residuals and window corrections in kPa
 
 
 def valve_values(valve):
-    """The fitted fields of a `ValveCharacteristic` as name -> float."""
+    """The fitted fields of a `ValveCharacteristic` as name -> float.
+
+    Example (5 fitted fields per restriction):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> values = valve_values(thesis_params().valve)
+    >>> len(values), sorted(values)[:3]
+    (10, ['C1_gain', 'C1_leak', 'C1_max'])
+    """
     values = {}
     for i, restriction in ((1, valve.supply), (2, valve.exhaust)):
         for key, field in FIELD_OF_KEY.items():
@@ -65,7 +73,16 @@ def valve_values(valve):
 
 
 def valve_with_values(valve, values):
-    """`valve` with the fields named in `values` replaced (names of `VALVE_PARAMETERS`)."""
+    """`valve` with the fields named in `values` replaced (names of `VALVE_PARAMETERS`).
+
+    Example (the supply edge moved to 6.5 V, the rest kept):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> valve = thesis_params().valve
+    >>> moved = valve_with_values(valve, {"u1_edge": 6.5})
+    >>> float(moved.supply.u_edge), float(moved.exhaust.u_edge) == float(valve.exhaust.u_edge)
+    (6.5, True)
+    """
     restrictions = []
     for i, restriction in ((1, valve.supply), (2, valve.exhaust)):
         fields = [(field, values[key.format(i=i)]) for key, field in FIELD_OF_KEY.items()
@@ -83,7 +100,17 @@ class ValveSettings:
     """Options of a valve fit from a trace: `model` ('full' energy or 'reduced' polytropic);
     `window` [s]; `validation_every`, `validation_block` [s] (see `traces.validation_mask`);
     `substeps` per sample; `pressure_lowpass_hz` (None: the trace's metadata); `fitted` names;
-    `max_relative_stderr`, `max_steps`, `check_held` (as for friction)."""
+    `max_relative_stderr`, `max_steps`, `check_held` (as for friction).
+
+    Example:
+
+    >>> ValveSettings(fitted=("u1_edge", "u2_edge")).window
+    0.1
+    >>> ValveSettings(fitted=("u3_edge",))  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    servopneu_jax.io.errors.InputError: --fit names unknown valve parameter(s) u3_edge; ...
+    """
 
     model: str = "full"
     window: float = 0.1
@@ -122,6 +149,19 @@ def chamber_window(values, correction, p0, x, v, u_A, u_B, params, model, sample
     [0:2] [kPa], the start temperatures the polytropic ones of those pressures plus
     `correction` [2:4] [K] (the energy model's temperature is not measured; the reduced
     model's temperatures are algebraic, so there these two corrections have no effect).
+
+    Example (10 ms at mid-stroke, the piston held, valve A opened to 6 V from 2.75 bar:
+    chamber A fills by about 0.02 bar, chamber B stays):
+
+    >>> from servopneu_jax.plant.models import FullModel
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> params = thesis_params()
+    >>> pressures = chamber_window(valve_values(params.valve), jnp.zeros(4),
+    ...                            jnp.array([2.75e5, 3.01e5]), jnp.zeros(11), jnp.zeros(11),
+    ...                            jnp.full(10, 6.0), jnp.full(10, 4.428), params, FullModel(),
+    ...                            1e-3, 10)
+    >>> pressures.shape, bool(pressures[-1, 0] > 2.76e5), abs(float(pressures[-1, 1]) - 3.01e5) < 1e3
+    ((10, 2), True, True)
     """
     plant = dataclasses.replace(params, valve=valve_with_values(params.valve, values))
     air, h = plant.air, sample_time / substeps
@@ -156,7 +196,18 @@ def chamber_window(values, correction, p0, x, v, u_A, u_B, params, model, sample
 @dataclasses.dataclass(frozen=True, eq=False)
 class ValveWindows:
     """Measured windows: `starts`; `p` (windows, n + 1, 2) chamber pressures [Pa]; `x`, `v`
-    (windows, n + 1); `u_A`, `u_B` (windows, n)."""
+    (windows, n + 1); `u_A`, `u_B` (windows, n).
+
+    Example (two windows of 5 samples, in kPa for the solver):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> windows = ValveWindows(starts=np.array([0, 5]), p=np.full((2, 6, 2), 3e5),
+    ...                        x=np.zeros((2, 6)), v=np.zeros((2, 6)), u_A=np.full((2, 5), 4.4),
+    ...                        u_B=np.full((2, 5), 4.428))
+    >>> problem = windows.problem(thesis_params(), ValveSettings(), 1e-3)
+    >>> problem.measured.shape, float(problem.measured[0, 0]), problem.local_count
+    ((2, 10), 300.0, 4)
+    """
 
     starts: np.ndarray
     p: np.ndarray
@@ -167,7 +218,20 @@ class ValveWindows:
 
     def problem(self, params, settings, sample_time):
         """The `WindowProblem` of these windows (chamber pressures predicted from the valve
-        values)."""
+        values).
+
+        Example (the model predicts a window's pressures, flattened, in kPa):
+
+        >>> from servopneu_jax.plant.params import thesis_params
+        >>> params = thesis_params()
+        >>> windows = ValveWindows(starts=np.array([0]), p=np.full((1, 6, 2), 3e5),
+        ...                        x=np.zeros((1, 6)), v=np.zeros((1, 6)),
+        ...                        u_A=np.full((1, 5), 4.4), u_B=np.full((1, 5), 4.428))
+        >>> problem = windows.problem(params, ValveSettings(), 1e-3)
+        >>> inputs = [a[0] for a in problem.inputs]
+        >>> problem.model(valve_values(params.valve), jnp.zeros(4), *inputs).shape
+        (10,)
+        """
         model = get_model(settings.model)
 
         def window(values, correction, p0, x, v, u_A, u_B):
