@@ -13,6 +13,19 @@ def route_response_figure(path, traces, title):
     """Position against reference (top) and positioning error (bottom), one line per trace.
 
     `traces` maps a label (e.g. "two-valve") to a trace dict (Figs 4.1/4.2, 4.3/4.4, ...).
+
+    Example (a hand-made trace: a 10 mm step at 0.2 s that stops 0.2 mm short):
+
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "figure.png"
+    >>> t = np.arange(1000) * 1e-3
+    >>> x_ref = np.where(t >= 0.2, 0.01, 0.0)
+    >>> trace = {"t": t, "x_ref": x_ref, "x": 0.98 * x_ref, "p_A": np.full(1000, 2.8e5),
+    ...          "p_B": np.full(1000, 3e5), "u_A": np.full(1000, 4.4), "u_B": np.full(1000, 4.428),
+    ...          "direction": np.ones(1000)}
+    >>> route_response_figure(path, {"made up": trace}, "a 10 mm step")
+    >>> path.read_bytes()[:4]
+    b'\\x89PNG'
     """
     figure, axes = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
     first = next(iter(traces.values()))
@@ -32,7 +45,21 @@ def route_response_figure(path, traces, title):
 
 
 def controller_signals_figure(path, trace, title, window=None):
-    """Position, pressures, commands and the active direction of one run (Figs 3.4-3.11, 3.18-3.20)."""
+    """Position, pressures, commands and the active direction of one run (Figs 3.4-3.11, 3.18-3.20).
+
+    Example (the trace of `route_response_figure`'s example, 0.1-0.5 s only):
+
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "figure.png"
+    >>> t = np.arange(1000) * 1e-3
+    >>> x_ref = np.where(t >= 0.2, 0.01, 0.0)
+    >>> trace = {"t": t, "x_ref": x_ref, "x": 0.98 * x_ref, "p_A": np.full(1000, 2.8e5),
+    ...          "p_B": np.full(1000, 3e5), "u_A": np.full(1000, 4.4), "u_B": np.full(1000, 4.428),
+    ...          "direction": np.ones(1000)}
+    >>> controller_signals_figure(path, trace, "a 10 mm step", window=(0.1, 0.5))
+    >>> path.read_bytes()[:4]
+    b'\\x89PNG'
+    """
     t = trace["t"]
     keep = slice(None) if window is None else (t >= window[0]) & (t <= window[1])
     figure, axes = plt.subplots(4, 1, figsize=(10, 9), sharex=True)
@@ -59,7 +86,21 @@ def controller_signals_figure(path, trace, title, window=None):
 
 
 def mass_robustness_figure(path, traces_by_mass, title):
-    """Positioning error of one controller at several payloads (Figs 4.6, 4.8, 4.10)."""
+    """Positioning error of one controller at several payloads (Figs 4.6, 4.8, 4.10).
+
+    Example:
+
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "figure.png"
+    >>> t = np.arange(1000) * 1e-3
+    >>> x_ref = np.where(t >= 0.2, 0.01, 0.0)
+    >>> trace = {"t": t, "x_ref": x_ref, "x": 0.98 * x_ref, "p_A": np.full(1000, 2.8e5),
+    ...          "p_B": np.full(1000, 3e5), "u_A": np.full(1000, 4.4), "u_B": np.full(1000, 4.428),
+    ...          "direction": np.ones(1000)}
+    >>> mass_robustness_figure(path, {2.0: trace, 8.0: trace}, "made-up traces")
+    >>> path.read_bytes()[:4]
+    b'\\x89PNG'
+    """
     figure, axis = plt.subplots(1, 1, figsize=(10, 4))
     for mass, trace in traces_by_mass.items():
         axis.plot(trace["t"], 1e3 * (trace["x_ref"] - trace["x"]), lw=1, label=f"{mass:g} kg")
@@ -73,7 +114,23 @@ def mass_robustness_figure(path, traces_by_mass, title):
 
 
 def trace_from_result(result, length=None):
-    """Trace dict (numpy) of an unbatched `ClosedLoopResult`, cut to `length` samples."""
+    """Trace dict (numpy) of an unbatched `ClosedLoopResult`, cut to `length` samples.
+
+    Example (0.2 s at rest with the thesis's two-valve controller):
+
+    >>> import jax
+    >>> import jax.numpy as jnp
+    >>> from servopneu_jax.control.presets import build_controller, preset_gains
+    >>> from servopneu_jax.plant.models import FullModel
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> from servopneu_jax.sim.closed_loop import simulate_closed_loop
+    >>> result = simulate_closed_loop(FullModel(), thesis_params(), build_controller("two-valve"),
+    ...                               preset_gains("two-valve"), jnp.zeros(200), jnp.zeros(200),
+    ...                               jax.random.key(0))
+    >>> trace = trace_from_result(result, length=100)
+    >>> sorted(trace), len(trace["x"])
+    (['direction', 'p_A', 'p_B', 't', 'u_A', 'u_B', 'x', 'x_ref'], 100)
+    """
     n = len(np.asarray(result.x_ref)) if length is None else length
     return {
         "t": np.arange(n) * 1e-3,

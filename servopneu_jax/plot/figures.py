@@ -17,7 +17,17 @@ def _save(figure, path):
 
 
 def time_constants_figure(path, x, tau_A, tau_B):
-    """Chamber time constants tau_A, tau_B over the stroke (thesis Fig. 2.10)."""
+    """Chamber time constants tau_A, tau_B over the stroke (thesis Fig. 2.10).
+
+    Example (x [m], tau [s]; a PNG is written atomically):
+
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "figure.png"
+    >>> x = np.linspace(-0.19, 0.19, 5)
+    >>> time_constants_figure(path, x, 1.7 + 5 * x, 1.7 - 5 * x)
+    >>> path.read_bytes()[:4]
+    b'\\x89PNG'
+    """
     figure, axis = plt.subplots(figsize=(7, 4))
     axis.semilogy(1e3 * np.asarray(x), np.asarray(tau_A), label="tau_A")
     axis.semilogy(1e3 * np.asarray(x), np.asarray(tau_B), label="tau_B")
@@ -30,7 +40,16 @@ def time_constants_figure(path, x, tau_A, tau_B):
 
 
 def velocity_sensitivity_figure(path, v, relative_change_ours, relative_change_thesis):
-    """Relative velocity change for p_B 3 -> 4 bar against steady velocity (Fig. 2.13)."""
+    """Relative velocity change for p_B 3 -> 4 bar against steady velocity (Fig. 2.13).
+
+    Example (fractions, shown in %):
+
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "figure.png"
+    >>> velocity_sensitivity_figure(path, [0.05, 0.1, 0.2], [-0.2, -0.25, -0.3], [-0.21, -0.24, -0.3])
+    >>> path.read_bytes()[:4]
+    b'\\x89PNG'
+    """
     figure, axis = plt.subplots(figsize=(7, 4))
     axis.plot(v, 100 * np.asarray(relative_change_ours), "o-", label="this model (eq 2.123)")
     axis.plot(v, 100 * np.asarray(relative_change_thesis), "s--", label="thesis Table 2.8")
@@ -48,7 +67,17 @@ def bode_figure(path, systems, frequencies_hz, title):
 
     `systems` {label: (numerator, denominator)}, polynomial coefficients highest power first
     (as `plant.equilibrium.transfer_function` returns them); `frequencies_hz` the grid [Hz].
-    The phase is unwrapped along the grid."""
+    The phase is unwrapped along the grid.
+
+    Example (a first-order lag 1 / (s / (2 pi 10 Hz) + 1)):
+
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "figure.png"
+    >>> system = (np.array([1.0]), np.array([1.0 / (2 * np.pi * 10.0), 1.0]))
+    >>> bode_figure(path, {"lag": system}, np.geomspace(0.1, 1000.0, 200), "a 10 Hz lag")
+    >>> path.read_bytes()[:4]
+    b'\\x89PNG'
+    """
     f = np.asarray(frequencies_hz, dtype=float)
     s = 2j * np.pi * f
     figure, (magnitude, phase) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)

@@ -14,7 +14,26 @@ def _residual_samples(data, simulated, sample_time):
 
 def residual_figure(path, fit, resolution):
     """Residual (simulated - measured position) over time, against velocity, and its histogram,
-    for the training and the held-out windows; the encoder's +-q/2 is marked."""
+    for the training and the held-out windows; the encoder's +-q/2 is marked.
+
+    Example (a friction fit of 4 s of a simulated Coulomb-viscous actuator):
+
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "figure.png"
+    >>> from servopneu_jax.identify.excitation import force_driven_trace
+    >>> from servopneu_jax.identify.friction_fit import FrictionSettings, fit_friction
+    >>> from servopneu_jax.identify.traces import load_trace
+    >>> from servopneu_jax.io.trace_csv import write_trace_csv
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> columns, metadata = force_driven_trace({"alpha0": 20.0, "sigma2": 60.0}, 4.0,
+    ...                                        duration=4.0, model="coulomb-viscous")
+    >>> write_trace_csv(path.with_suffix(".csv"), columns, metadata)
+    >>> fit = fit_friction(load_trace(path.with_suffix(".csv")), thesis_params(),
+    ...                    FrictionSettings(model="coulomb-viscous", mass=4.0, check_held=False))
+    >>> residual_figure(path, fit, 1e-6)
+    >>> path.read_bytes()[:4]
+    b'\\x89PNG'
+    """
     T = fit.details["sample_time_s"]
     samples = fit.samples
     figure, axes = plt.subplots(1, 3, figsize=(13, 3.8), layout="constrained")
@@ -43,7 +62,27 @@ def residual_figure(path, fit, resolution):
 
 def friction_map_figure(path, fit, steady_force, initial_force):
     """F - m a - offset against v on the training samples (what the friction must have been),
-    the identified steady-state friction map and the initial guess's map."""
+    the identified steady-state friction map and the initial guess's map.
+
+    Example (the fit of `residual_figure`'s example, with made-up maps):
+
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "figure.png"
+    >>> from servopneu_jax.identify.excitation import force_driven_trace
+    >>> from servopneu_jax.identify.friction_fit import FrictionSettings, fit_friction
+    >>> from servopneu_jax.identify.traces import load_trace
+    >>> from servopneu_jax.io.trace_csv import write_trace_csv
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> columns, metadata = force_driven_trace({"alpha0": 20.0, "sigma2": 60.0}, 4.0,
+    ...                                        duration=4.0, model="coulomb-viscous")
+    >>> write_trace_csv(path.with_suffix(".csv"), columns, metadata)
+    >>> fit = fit_friction(load_trace(path.with_suffix(".csv")), thesis_params(),
+    ...                    FrictionSettings(model="coulomb-viscous", mass=4.0, check_held=False))
+    >>> friction_map_figure(path, fit, lambda v: 20 * np.sign(v) + 60 * v,
+    ...                     lambda v: 19 * np.sign(v) + 50 * v)
+    >>> path.read_bytes()[:4]
+    b'\\x89PNG'
+    """
     samples = fit.samples
     values = fit.result.values
     m, offset = values["mass"], values.get("offset", 0.0)
@@ -69,7 +108,21 @@ def friction_map_figure(path, fit, steady_force, initial_force):
 
 def characteristic_figure(path, fitted, initial, commands=None):
     """Conductances C1(u) (supply) and C2(u) (exhaust) of the identified and the initial
-    characteristic over 0-10 V; the trace's command histogram below, if given."""
+    characteristic over 0-10 V; below, if `commands` (a sequence of command arrays [V], e.g.
+    (u_A, u_B) of the trace) is given, their histogram.
+
+    Example (the shipped characteristic against itself, with a command histogram):
+
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "figure.png"
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> valve = thesis_params().valve
+    >>> rng = np.random.default_rng(0)
+    >>> characteristic_figure(path, valve, valve, commands=(rng.uniform(3, 6, 500),
+    ...                                                     rng.uniform(3, 6, 500)))
+    >>> path.read_bytes()[:4]
+    b'\\x89PNG'
+    """
     from servopneu_jax.plant.valve import restriction_conductance
 
     u = np.linspace(0.0, 10.0, 1001)

@@ -10,6 +10,18 @@ def ess_heatmaps(path, rows, title):
 
     `rows`: the columns of `SweepResult.rows()`. Cells are annotated with the value; "U" marks
     an unstable scenario, "H" hunting, and "m" a move mirrored to stay inside the stroke.
+
+    Example (hand-made rows: two payloads x two positions, one move size):
+
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "figure.png"
+    >>> rows = {"mass_kg": np.array([2.0, 2.0, 8.0, 8.0]), "x0_m": np.array([0.0, 0.1, 0.0, 0.1]),
+    ...         "amplitude_m": np.full(4, 0.01), "max_ess_m": np.array([1e-4, 2e-4, 3e-4, 4e-4]),
+    ...         "unstable": np.zeros(4, bool), "hunting_count": np.array([0, 0, 1, 0]),
+    ...         "mirrored": np.zeros(4, bool)}
+    >>> ess_heatmaps(path, rows, "made-up sweep")
+    >>> path.read_bytes()[:4]
+    b'\\x89PNG'
     """
     mass, x0 = np.asarray(rows["mass_kg"]), np.asarray(rows["x0_m"])
     requested = np.abs(np.asarray(rows["amplitude_m"]))
