@@ -15,7 +15,18 @@ from servopneu_jax.plot.identification_figures import (
 
 
 def steady_friction(values, model):
-    """v -> steady-state friction force [N] (LuGre's sliding steady state is Stribeck's)."""
+    """v -> steady-state friction force [N] (LuGre's sliding steady state is Stribeck's).
+
+    Example (Coulomb 20 N and viscous 60 N s/m at +-0.1 m/s; a Stribeck map at creep speed
+    is the static level alpha0 + alpha1):
+
+    >>> steady_friction({"alpha0": 20.0, "sigma2": 60.0}, "coulomb-viscous")(np.array([-0.1, 0.1]))
+    array([-26.,  26.])
+    >>> stribeck = steady_friction({"alpha0": 20.0, "alpha1": 18.5, "v_s": 0.01, "sigma2": 60.0},
+    ...                            "stribeck")
+    >>> round(float(stribeck(np.array(1e-6))), 3)
+    38.5
+    """
     static = "coulomb-viscous" if model == "coulomb-viscous" else "stribeck"
     friction = friction_from_values(values, model)
     return lambda v: np.asarray(static_friction_force(np.asarray(v), friction, static))
@@ -26,7 +37,24 @@ def _number(value):
 
 
 def parameter_table(document):
-    """Markdown table of a fit's parameters: value, standard error, verdict and reason."""
+    """Markdown table of a fit's parameters: value, standard error, verdict and reason.
+
+    Example (a hand-made result document):
+
+    >>> document = {"params": {"alpha0": 20.0, "sigma2": 60.0},
+    ...             "stderr": {"alpha0": 0.2, "sigma2": None},
+    ...             "identifiable": {"alpha0": True, "sigma2": False},
+    ...             "reasons": {"alpha0": "relative standard error 1 %", "sigma2": "held"},
+    ...             "initial": {"alpha0": 19.0, "sigma2": 50.0},
+    ...             "units": {"alpha0": "N", "sigma2": "N s/m"},
+    ...             "correlation": {"names": ["alpha0", "sigma2"],
+    ...                             "matrix": [[1.0, 0.95], [0.95, 1.0]]}}
+    >>> print(parameter_table(document))
+    | parameter | value | unit | std. error | rel. | identified | initial guess | verdict |
+    |---|---|---|---|---|---|---|---|
+    | alpha0 | 20 | N | 0.2 | 1 % | yes | 19 | relative standard error 1 % |
+    | sigma2 | 60 | N s/m | - | - | **no** | 50 | held |
+    """
     lines = ["| parameter | value | unit | std. error | rel. | identified | initial guess | verdict |",
              "|---|---|---|---|---|---|---|---|"]
     for name, value in document["params"].items():
@@ -40,7 +68,21 @@ def parameter_table(document):
 
 
 def correlation_lines(document, threshold=0.9):
-    """Markdown lines naming the pairs of fitted parameters correlated beyond `threshold`."""
+    """Markdown lines naming the pairs of fitted parameters correlated beyond `threshold`.
+
+    Example (the document of `parameter_table`'s example):
+
+    >>> document = {"params": {"alpha0": 20.0, "sigma2": 60.0},
+    ...             "stderr": {"alpha0": 0.2, "sigma2": None},
+    ...             "identifiable": {"alpha0": True, "sigma2": False},
+    ...             "reasons": {"alpha0": "relative standard error 1 %", "sigma2": "held"},
+    ...             "initial": {"alpha0": 19.0, "sigma2": 50.0},
+    ...             "units": {"alpha0": "N", "sigma2": "N s/m"},
+    ...             "correlation": {"names": ["alpha0", "sigma2"],
+    ...                             "matrix": [[1.0, 0.95], [0.95, 1.0]]}}
+    >>> correlation_lines(document), correlation_lines(document, 0.99)
+    (['- alpha0 / sigma2: r = +0.950'], ['No pair of identified parameters is correlated beyond |r| = 0.99.'])
+    """
     names = document["correlation"]["names"]
     matrix = np.asarray(document["correlation"]["matrix"])
     pairs = [(names[i], names[j], matrix[i, j]) for i in range(len(names))
@@ -51,7 +93,26 @@ def correlation_lines(document, threshold=0.9):
 
 
 def write_friction_report(out_dir, fit, document):
-    """Write `out_dir/report.md`, `residuals.png` and `friction_map.png`."""
+    """Write `out_dir/report.md`, `residuals.png` and `friction_map.png`.
+
+    Example (the report of a friction fit of 4 s of a simulated actuator):
+
+    >>> import pathlib, tempfile
+    >>> from servopneu_jax.identify.excitation import force_driven_trace
+    >>> from servopneu_jax.identify.friction_fit import FrictionSettings, fit_friction
+    >>> from servopneu_jax.identify.traces import load_trace
+    >>> from servopneu_jax.io.trace_csv import write_trace_csv
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> columns, metadata = force_driven_trace({"alpha0": 20.0, "sigma2": 60.0}, 4.0,
+    ...                                        duration=4.0, model="coulomb-viscous")
+    >>> write_trace_csv(folder / "trace.csv", columns, metadata)
+    >>> fit = fit_friction(load_trace(folder / "trace.csv"), thesis_params(),
+    ...                    FrictionSettings(model="coulomb-viscous", mass=4.0, check_held=False))
+    >>> write_friction_report(folder / "report", fit, fit.to_json(folder / "trace.csv"))
+    >>> sorted(p.name for p in (folder / "report").iterdir())
+    ['friction_map.png', 'report.md', 'residuals.png']
+    """
     os.makedirs(out_dir, exist_ok=True)
     details, settings = document["details"], document["settings"]
     residual_figure(os.path.join(out_dir, "residuals.png"), fit,

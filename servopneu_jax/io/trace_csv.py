@@ -58,6 +58,19 @@ def read_trace_csv(path, required=(), optional=()):
 
     **Arguments:** `path`; `required` signals that must be present (e.g. ('t', 'uA', 'uB'));
     `optional` signals that may be present. Any other column is refused.
+
+    Example (bar and mm are read in SI; metadata lines come back as strings):
+
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "trace.csv"
+    >>> _ = path.write_text("# rig = A\\nt_s,x_mm,pA_bar\\n0,1.5,3\\n0.001,1.6,3.1\\n")
+    >>> columns, metadata = read_trace_csv(path, required=("t", "x"), optional=("pA",))
+    >>> columns["x"], columns["pA"], metadata
+    ([0.0015, 0.0016], [300000.0, 310000.0], {'rig': 'A'})
+    >>> read_trace_csv(path, required=("t", "x"))  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    servopneu_jax.io.errors.InputError: ...trace.csv, line 2, column 3: unknown column 'pA_bar' ...
     """
     try:
         with open(path, newline="") as handle:
