@@ -42,7 +42,13 @@ from servopneu_jax.sweep import run_sweep, simulate_scenario
 
 
 def machine():
-    """What the numbers were measured on."""
+    """What the numbers were measured on.
+
+    Example:
+
+    >>> sorted(machine())
+    ['cpu_count', 'device_kind', 'devices', 'dtype', 'jax', 'machine', 'platform']
+    """
     device = jax.devices()[0]
     return {"platform": device.platform, "device_kind": device.device_kind,
             "devices": jax.device_count(), "cpu_count": os.cpu_count(),
@@ -51,14 +57,28 @@ def machine():
 
 
 def bench_profile(duration):
-    """A scenario profile of `duration` [s]: a move at 0.5 s, a return half-way."""
+    """A scenario profile of `duration` [s]: a move at 0.5 s, a return half-way.
+
+    Example:
+
+    >>> profile = bench_profile(10.0)
+    >>> profile.lead, profile.period, profile.duration
+    (0.5, 4.75, 10.0)
+    """
     if not 1.9 <= duration <= 120.0:
         raise ValueError(f"the benchmark duration must lie in 1.9..120 s, got {duration:g}")
     return ScenarioProfile(period=(duration - 0.5) / 2)
 
 
 def bench_grid(batch, duration):
-    """`batch` scenarios spread over 2-8 kg, +-150 mm and moves of +-1..50 mm."""
+    """`batch` scenarios spread over 2-8 kg, +-150 mm and moves of +-1..50 mm.
+
+    Example (a deterministic low-discrepancy spread, alternating directions):
+
+    >>> grid = bench_grid(4, 10.0)
+    >>> len(grid), grid.mass.round(3).tolist(), (grid.amplitude > 0).tolist()
+    (4, [2.0, 5.708, 3.416, 7.125], [True, False, True, False])
+    """
     i = np.arange(batch)
     mass = 2.0 + 6.0 * ((i * 0.618034) % 1.0)
     x0 = -0.15 + 0.3 * ((i * 0.414214) % 1.0)
