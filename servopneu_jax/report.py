@@ -39,7 +39,17 @@ def _factor(ours, theirs):
 
 
 def comparison_table(document):
-    """Markdown table: the thesis's figures beside ours for every test and controller."""
+    """Markdown table: the thesis's figures beside ours for every test and controller.
+
+    Example (a hand-made document: 0.30 mm against the thesis's 0.22 mm, Table 4.2):
+
+    >>> summary = {"max_overshoot_pct": 0.0, "avg_overshoot_pct": 0.0, "max_ess_m": 3e-4,
+    ...            "unstable": False, "hunting_count": 0}
+    >>> document = {"scurve_4kg": {"two_valve": summary,
+    ...                            "classical": dict(summary, max_ess_m=2.4e-3)}}
+    >>> comparison_table(document).splitlines()[2]
+    '| scurve_4kg | two-valve | 0.0 / 0.0 | - / 0.0 | 0.22 / 0.30 | 1.36 (within x2) | no / no | 0 |'
+    """
     lines = [
         "| test | controller | max OS % (thesis / ours) | avg OS % (thesis / ours) | "
         "max e_ss mm (thesis / ours) | ours / thesis | unstable (thesis / ours) | hunting moves |",
@@ -63,7 +73,17 @@ def comparison_table(document):
 
 
 def ratio_table(document):
-    """Classical over two-valve max e_ss, thesis against ours."""
+    """Classical over two-valve max e_ss, thesis against ours.
+
+    Example (the document of `comparison_table`'s example: 8.0 against the thesis's 12.7):
+
+    >>> summary = {"max_overshoot_pct": 0.0, "avg_overshoot_pct": 0.0, "max_ess_m": 3e-4,
+    ...            "unstable": False, "hunting_count": 0}
+    >>> document = {"scurve_4kg": {"two_valve": summary,
+    ...                            "classical": dict(summary, max_ess_m=2.4e-3)}}
+    >>> ratio_table(document).splitlines()[2]
+    '| scurve_4kg | 12.7 | 8.0 (0.63 (within x2)) |'
+    """
     lines = ["| test | thesis classical / two-valve | ours |", "|---|---|---|"]
     for test, by_controller in document.items():
         thesis = THESIS_RESULTS[test]
@@ -76,7 +96,14 @@ def ratio_table(document):
 
 
 def draws_table(document):
-    """Two-valve max e_ss under each noise draw, with its range against the thesis."""
+    """Two-valve max e_ss under each noise draw, with its range against the thesis.
+
+    Example:
+
+    >>> document = {"scurve_4kg": {"two_valve": {"max_ess_m_draws": [3e-4, 2.4e-4, 4.8e-4]}}}
+    >>> draws_table(document).splitlines()[2]
+    '| scurve_4kg | 0.22 | 0.30, 0.24, 0.48 | 1.36 | 1.09-2.18 |'
+    """
     lines = ["| test | thesis mm | ours, per noise draw mm | median / thesis | range / thesis |",
              "|---|---|---|---|---|"]
     for test, by_controller in document.items():
@@ -92,7 +119,15 @@ def draws_table(document):
 
 def moves_table(moves):
     """Markdown table of a route's per-move metrics (targets, overshoot, e_ss, settling,
-    hunting)."""
+    hunting).
+
+    Example (one settled move of 10 mm):
+
+    >>> move = {"from_m": 0.0, "to_m": 0.01, "overshoot_pct": 1.5, "ess_m": 2e-5,
+    ...         "settling_time_s": 0.42, "tail_ptp_m": 0.0, "hunting": False, "unstable": False}
+    >>> moves_table([move]).splitlines()[2]
+    '| 0.0 | 10.0 | 1.5 | 0.020 | 0.420 | 0.000 | no | no |'
+    """
     lines = ["| from mm | to mm | overshoot % | e_ss mm | settling s | tail p-p mm | hunting | unstable |",
              "|---|---|---|---|---|---|---|---|"]
     for m in moves:
@@ -212,7 +247,16 @@ def diagnosis_section(studies, out_dir):
 
 
 def diagnosis_findings(studies):
-    """One measured sentence per study: the baseline against each variant."""
+    """One measured sentence per study: the baseline against each variant.
+
+    Example (hand-made outcomes of a study with one variant):
+
+    >>> move = {"tail_ptp_m": 1e-4}
+    >>> studies = {"Stribeck peak": {"thesis": (None, [move], {"max_ess_m": 2e-3, "unstable": False}),
+    ...                              "alpha1 = 0": (None, [move], {"max_ess_m": 5e-4, "unstable": False})}}
+    >>> print(diagnosis_findings(studies))
+    - Stribeck peak: with the thesis's values max e_ss 2.00 mm, tail p-p 0.10 mm, stable; alpha1 = 0: 0.50 mm, tail p-p 0.10 mm, stable.
+    """
     lines = []
     for title, variants in studies.items():
         names = list(variants)

@@ -24,7 +24,14 @@ from servopneu_jax.sim.closed_loop import simulate_closed_loop
 
 @dataclasses.dataclass(frozen=True)
 class ThesisTest:
-    """One chapter-4 test: `name`, `route`, payload `mass` [kg], two-valve `preset`."""
+    """One chapter-4 test: `name`, `route`, payload `mass` [kg], two-valve `preset`.
+
+    Example (the section-4.5 sweep with the specific tuning of Table 4.4):
+
+    >>> test = thesis_tests()[-1]
+    >>> test.name, test.mass, test.preset
+    ('sweep_4kg_specific', 4.0, 'specific')
+    """
 
     name: str
     route: object
@@ -33,7 +40,13 @@ class ThesisTest:
 
 
 def thesis_tests():
-    """The seven tests of Tables 4.1-4.3 and section 4.5 (routes: `servopneu_jax.routes`)."""
+    """The seven tests of Tables 4.1-4.3 and section 4.5 (routes: `servopneu_jax.routes`).
+
+    Example:
+
+    >>> [test.name for test in thesis_tests()]
+    ['step_4kg', 'scurve_2kg', 'scurve_4kg', 'scurve_6kg', 'scurve_8kg', 'sweep_4kg', 'sweep_4kg_specific']
+    """
     scurve, step, sweep = thesis_route("scurve"), thesis_route("step"), sweep_route("scurve")
     return (
         ThesisTest("step_4kg", step, 4.0),
@@ -107,6 +120,18 @@ def run_batch(kind, params, lanes, seed=0, model="full"):
     back to its own route. Lane i's sensor noise uses the key `fold_in(key(seed), i)`, so a
     lane's noise depends on its place in the batch (the classical PI-D reads only the encoder
     and is noise-free). Returns a list of (ClosedLoopResult, per-move metrics, summary).
+
+    Example (two lanes of different lengths in one call; each comes back at its own length):
+
+    >>> from servopneu_jax.control.presets import preset_gains
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> from servopneu_jax.routes import route_from_targets
+    >>> gains = preset_gains("two-valve")
+    >>> lanes = [(route_from_targets([0.02], period=1.0).sampled(), 2.0, gains),
+    ...          (route_from_targets([0.02, 0.0], period=1.0).sampled(), 8.0, gains)]
+    >>> out = run_batch("two-valve", thesis_params(), lanes)
+    >>> [len(result.x_ref) for result, _, _ in out], [summary["moves"] for _, _, summary in out]
+    ([1500, 2500], [1, 2])
     """
     controller = build_controller(kind)
     n = max(len(route.x_ref) for route, _, _ in lanes)
@@ -187,6 +212,13 @@ def metrics_document(runs, draws=None):
 
     With `draws` (from `noise_draws`), the two-valve summaries of those tests also hold
     `max_ess_m_draws`: the main run's max e_ss followed by the further draws'.
+
+    Example (hand-made runs: only the summaries are kept):
+
+    >>> runs = {"scurve_4kg": {"two_valve": (None, [], {"max_ess_m": 3e-4}),
+    ...                        "classical": (None, [], {"max_ess_m": 2.8e-3})}}
+    >>> metrics_document(runs, draws={"scurve_4kg": [3.5e-4, 2.9e-4]})
+    {'scurve_4kg': {'two_valve': {'max_ess_m': 0.0003, 'max_ess_m_draws': [0.0003, 0.00035, 0.00029]}, 'classical': {'max_ess_m': 0.0028}}}
     """
     document = {name: {key: dict(outcome[2]) for key, outcome in by_controller.items()}
                 for name, by_controller in runs.items()}
@@ -203,6 +235,18 @@ def variant_study(kind, route, variants, seed=0, model="full", **settings):
 
     `settings` configure the controller (e.g. strategy=1). Returns {name: (result, per-move
     metrics, summary)}: the evidence behind the report's diagnosis.
+
+    Example (one route at 4 kg under two friction variants, the same noise):
+
+    >>> from servopneu_jax.control.presets import preset_gains
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> from servopneu_jax.routes import route_from_targets
+    >>> route = route_from_targets([0.02], period=1.0).sampled()
+    >>> gains = preset_gains("two-valve")
+    >>> out = variant_study("two-valve", route, {"thesis": (thesis_params(), gains),
+    ...                                          "no Stribeck": (thesis_params(alpha1=0.0), gains)})
+    >>> list(out), [summary["moves"] for _, _, summary in out.values()]
+    (['thesis', 'no Stribeck'], [1, 1])
     """
     controller = build_controller(kind, **settings)
     params = _stack([p for p, _ in variants.values()])
