@@ -22,6 +22,85 @@ FRONT_DOOR = ("plant.params.thesis_params", "plant.params.with_mass",
               "plant.params.values_from_params")
 
 
+#: Public names whose docstring has no example, and why: each would run minutes of simulation
+#: (a tuning, an identification, the chapter-4 reproduction, a benchmark); what is named
+#: runs them. The command-line package is plumbing: its commands are documented by
+#: `servopneu COMMAND --help` and the README, and run by tests/test_cli*.py.
+EXAMPLE_EXEMPT = {
+    "bench.throughput": "a compiled sweep benchmark (`servopneu bench`, tests/test_bench.py)",
+    "bench.scipy_closed_loop": "SciPy Radau per sample (`servopneu bench --conventional`)",
+    "bench.conventional_throughput": "SciPy Radau per sample (`servopneu bench --conventional`)",
+    "bench.gradient_cost": "a compiled gradient benchmark (`servopneu bench`, tests/test_bench.py)",
+    "tune.loop.tune": "a tuning run (tests/test_tuning.py, tuning/*/)",
+    "tune.random_search.random_search": "a tuning run (tests/test_tuning.py, tuning/universal/)",
+    "identify.valve_fit.fit_valve_trace": "a valve identification (tests/test_identification.py)",
+    "identify.valve_fit.fit_valve_tables": "a valve calibration (tests/test_identification.py)",
+    "identify.valve_calibration.calibration_report": "every calibration target solved "
+                                                     "(identification/valve/fit_valve.py)",
+    "identify.valve_calibration.fit_valve_characteristic": "a valve calibration "
+                                                           "(identification/valve/fit_valve.py)",
+    "identify.reports.write_valve_report": "needs a valve fit (tests/test_identification.py)",
+    "reproduce.reproduce_chapter4": "the chapter-4 reproduction (tests/test_cli_closed_loop.py)",
+    "reproduce.noise_draws": "the chapter-4 reproduction (tests/test_cli_closed_loop.py)",
+    "reproduce.diagnosis_studies": "the chapter-4 reproduction (tests/test_cli_closed_loop.py)",
+    "report.write_figures": "needs the chapter-4 runs (tests/test_cli_closed_loop.py)",
+    "report.write_reproduction": "needs the chapter-4 runs (tests/test_cli_closed_loop.py)",
+    "report.diagnosis_section": "needs the chapter-4 runs (tests/test_cli_closed_loop.py)",
+}
+EXEMPT_PACKAGE = "servopneu_jax.cli."
+
+
+def _public_objects():
+    """(dotted name without the package prefix, object, its module) of every public module
+    function, class and class method defined in the package."""
+    found = []
+    for info in pkgutil.walk_packages(servopneu_jax.__path__, "servopneu_jax."):
+        module = importlib.import_module(info.name)
+        for name, obj in vars(module).items():
+            if name.startswith("_") or not (inspect.isfunction(obj) or inspect.isclass(obj)):
+                continue
+            if getattr(obj, "__module__", None) != module.__name__:
+                continue
+            short = f"{info.name.removeprefix('servopneu_jax.')}.{name}"
+            found.append((short, obj, module))
+            if inspect.isclass(obj):
+                found += [(f"{short}.{attr}", member, module) for attr, member in vars(obj).items()
+                          if not attr.startswith("_") and inspect.isfunction(member)]
+    return found
+
+
+def _public_names_without_example():
+    missing = []
+    for short, obj, module in _public_objects():
+        if f"servopneu_jax.{short}".startswith(EXEMPT_PACKAGE) or short in EXAMPLE_EXEMPT:
+            continue
+        tests = doctest.DocTestFinder(recurse=False).find(obj, name=short, globs=vars(module))
+        if not any(test.examples for test in tests):
+            missing.append(short)
+    return missing
+
+
+def test_every_public_name_outside_the_cli_has_an_example():
+    assert _public_names_without_example() == []
+
+
+def test_the_example_check_sees_a_missing_example(monkeypatch):
+    from servopneu_jax.control import classical
+
+    monkeypatch.setattr(classical.dead_zone, "__doc__", "Zero inside [-width, width].")
+    assert "control.classical.dead_zone" in _public_names_without_example()
+
+
+def test_every_exempt_name_exists_and_lacks_an_example():
+    """An exemption lapses when its name goes or gains an example: the list cannot rot."""
+    names = {short: (obj, module) for short, obj, module in _public_objects()}
+    for short in EXAMPLE_EXEMPT:
+        assert short in names, short
+        obj, module = names[short]
+        tests = doctest.DocTestFinder(recurse=False).find(obj, name=short, globs=vars(module))
+        assert not any(test.examples for test in tests), f"{short} has an example now"
+
+
 def _public_names_without_docstring():
     missing = []
     for info in pkgutil.walk_packages(servopneu_jax.__path__, "servopneu_jax."):
