@@ -1,6 +1,7 @@
-"""Every public module, function, class and method of servopneu_jax has a docstring, the
-front-door functions' docstrings have examples, and every example in the package runs and
-prints what it says."""
+"""Every public module, function, class and method of servopneu_jax has a docstring; every
+public name outside the command-line package has an example (but the listed long runs, each
+with what runs it instead); the front-door functions' examples are checked by name; and every
+example in the package runs and prints what it says."""
 
 import doctest
 import importlib
