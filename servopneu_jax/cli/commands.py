@@ -18,7 +18,14 @@ from servopneu_jax.sim.open_loop import simulate_open_loop
 
 
 class NumericalFailure(RuntimeError):
-    """A simulation went non-finite; the message says when and in which state."""
+    """A simulation went non-finite; the message says when and in which state.
+
+    Example (`main` turns it into exit status 3):
+
+    >>> from servopneu_jax.cli.main import EXIT_NUMERICAL
+    >>> issubclass(NumericalFailure, RuntimeError), EXIT_NUMERICAL
+    (True, 3)
+    """
 
 
 def _check_finite_number(name, value):
@@ -50,7 +57,16 @@ def plant_from_args(args, samples=1, seed=0, unidentified_range=3.0):
     """The plant of a sweep, evaluation or tuning: --params (and --mass), with the fitted
     parameters of every --plant file on top; with `samples` > 1 a `PlantSamples` of plants
     drawn from the fits (`identify.fitted_plant`). Returns (plant, a record of what it is for
-    the output files, or None without --plant)."""
+    the output files, or None without --plant).
+
+    Example (no --plant: the --mass on the thesis plant, nothing to record):
+
+    >>> import types
+    >>> args = types.SimpleNamespace(params=None, mass=6.0, plant=None)  # parsed options
+    >>> plant, record = plant_from_args(args)
+    >>> float(plant.m), record
+    (6.0, None)
+    """
     from servopneu_jax.identify.fitted_plant import read_fit, sample_plants
 
     base = _params(args)
@@ -67,7 +83,17 @@ def plant_from_args(args, samples=1, seed=0, unidentified_range=3.0):
 
 
 def run_params(args):
-    """`servopneu params --out FILE`: every plant parameter with its unit and source, as TOML."""
+    """`servopneu params --out FILE`: every plant parameter with its unit and source, as TOML.
+
+    Example:
+
+    >>> import pathlib, tempfile
+    >>> from servopneu_jax.cli.main import build_parser
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> run_params(build_parser().parse_args(["params", "--out", str(folder / "plant.toml")]))
+    wrote ...plant.toml
+    0
+    """
     params = _params(args)
     write_params_toml(args.out, values_from_params(params), params.friction.model)
     print(f"wrote {args.out}")
@@ -75,7 +101,18 @@ def run_params(args):
 
 
 def run_valve(args):
-    """`servopneu valve --out FILE`: the valve characteristic on a 10 mV grid, as CSV."""
+    """`servopneu valve --out FILE`: the valve characteristic on a 10 mV grid, as CSV.
+
+    Example (a coarser grid):
+
+    >>> import pathlib, tempfile
+    >>> from servopneu_jax.cli.main import build_parser
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> run_valve(build_parser().parse_args(["valve", "--out", str(folder / "valve.csv"),
+    ...                                      "--step", "0.5"]))
+    wrote ...valve.csv (21 rows, 0-10 V)
+    0
+    """
     params = _params(args)
     if not (0.0 < args.step <= 1.0):
         raise InputError(f"--step must lie in (0, 1] V, got {args.step:g}")
@@ -94,7 +131,20 @@ def run_valve(args):
 
 def run_equilibrium(args):
     """`servopneu equilibrium`: the rest state for held commands (pressures, temperatures, net
-    force)."""
+    force).
+
+    Example (Table 2.4's commands 100 mm forward of mid-stroke, as JSON):
+
+    >>> from servopneu_jax.cli.main import build_parser
+    >>> run_equilibrium(build_parser().parse_args(["equilibrium", "--uA", "4.4", "--uB", "4.428",
+    ...                                            "--x", "0.1", "--json"]))  # doctest: +ELLIPSIS
+    {
+      "pA_Pa": 275486.6...,
+      ...
+      "holds": true
+    }
+    0
+    """
     params = _params(args)
     _check_command("--uA", args.uA)
     _check_command("--uB", args.uB)
@@ -122,7 +172,18 @@ def run_equilibrium(args):
 
 def run_linearise(args):
     """`servopneu linearise`: the 4th-order linear model at a rest point (eqs 2.103-2.110),
-    optionally its Bode plots."""
+    optionally its Bode plots.
+
+    Example (the chambers' time constants at mid-stroke, Fig. 2.10):
+
+    >>> from servopneu_jax.cli.main import build_parser
+    >>> run_linearise(build_parser().parse_args(["linearise"]))  # doctest: +ELLIPSIS
+    forward equilibrium at x = 0 m: u_A0 = 4.4000 V, u_B0 = 4.4280 V, p_A0 = 2.7549 bar, p_B0 = 3.0139 bar
+    ...
+    tau_A = 1.714 s, tau_B = 1.658 s
+    ...
+    0
+    """
     params = _params(args)
     _check_finite_number("--x", args.x)
     _check_position("--x", args.x, params)
@@ -168,20 +229,47 @@ def run_linearise(args):
 
 
 def held_commands(times, values, n_samples):
-    """Per-sample commands: each value is held from its time until the next one."""
+    """Per-sample commands: each value is held from its time until the next one.
+
+    Example (5 V from 0 s, 6 V from 2 ms, at 1 kHz):
+
+    >>> held_commands([0.0, 0.002], [5.0, 6.0], 4).tolist()
+    [5.0, 5.0, 6.0, 6.0]
+    """
     sample_times = np.arange(n_samples) * SAMPLE_TIME
     index = np.searchsorted(np.asarray(times), sample_times + 1e-9, side="right") - 1
     return np.asarray(values)[index]
 
 
 def describe_state(states, index):
-    """One-line description of the state at sample `index` of a trajectory."""
+    """One-line description of the state at sample `index` of a trajectory.
+
+    Example:
+
+    >>> from servopneu_jax.plant.equilibrium import rest_state
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> describe_state(rest_state(4.4, 4.428, thesis_params()).state, ...)  # doctest: +ELLIPSIS
+    'x = 0, v = 0, p_A = 275487, p_B = 301386, T_A = 293.15, T_B = 293.15, z = 5.9...e-08'
+    """
     fields = ("x", "v", "p_A", "p_B", "T_A", "T_B", "z")
     return ", ".join(f"{name} = {float(getattr(states, name)[index]):.6g}" for name in fields)
 
 
 def raise_if_nonfinite(result):
-    """Raise `NumericalFailure` (time and last finite state) if a simulation went non-finite."""
+    """Raise `NumericalFailure` (time and last finite state) if a simulation went non-finite.
+
+    Example (a result whose state failed at sample 3):
+
+    >>> import jax, types
+    >>> from servopneu_jax.plant.equilibrium import rest_state
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> rest = rest_state(4.4, 4.428, thesis_params()).state
+    >>> states = jax.tree_util.tree_map(lambda leaf: jnp.stack([leaf] * 5), rest)
+    >>> raise_if_nonfinite(types.SimpleNamespace(nonfinite_sample=3, states=states))
+    Traceback (most recent call last):
+    ...
+    servopneu_jax.cli.commands.NumericalFailure: the state went non-finite in sample 3 (t = 0.003 s); last finite state: x = 0, ...
+    """
     failed = int(result.nonfinite_sample)
     if failed >= 0:
         raise NumericalFailure(
@@ -190,7 +278,18 @@ def raise_if_nonfinite(result):
 
 
 def run_open_loop(params, model_name, state0, u_A, u_B, substeps):
-    """Simulate; raises `NumericalFailure` if it went non-finite."""
+    """Simulate; raises `NumericalFailure` if it went non-finite.
+
+    Example (5 samples at the rest state's commands):
+
+    >>> from servopneu_jax.plant.equilibrium import rest_state
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> params = thesis_params()
+    >>> rest = rest_state(4.4, 4.428, params).state
+    >>> states = run_open_loop(params, "full", rest, [4.4] * 5, [4.428] * 5, substeps=10)
+    >>> states.x.shape
+    (6,)
+    """
     result = simulate_open_loop(get_model(model_name), params, state0, jnp.asarray(u_A),
                                 jnp.asarray(u_B), integrator=FixedStepIntegrator(substeps=substeps))
     raise_if_nonfinite(result)

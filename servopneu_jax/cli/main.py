@@ -40,20 +40,53 @@ def _add_mass(parser, default=None):
 
 
 class UsageError(Exception):
-    """A command line argparse refuses (unknown option, missing or malformed value)."""
+    """A command line argparse refuses (unknown option, missing or malformed value).
+
+    Example:
+
+    >>> try:
+    ...     build_parser().parse_args(["simulate", "--mass"])
+    ... except UsageError as error:
+    ...     print(error)
+    servopneu simulate: error: argument --mass: expected one argument (see servopneu simulate --help)
+    """
 
 
 class Parser(argparse.ArgumentParser):
     """argparse, with its errors as one line ("servopneu simulate: error: ...") and exit 2
-    through `main`, instead of the usage block and a SystemExit in the middle of a caller."""
+    through `main`, instead of the usage block and a SystemExit in the middle of a caller.
+
+    Example:
+
+    >>> Parser(prog="servopneu demo").error("unrecognized arguments: --fast")
+    Traceback (most recent call last):
+    ...
+    servopneu_jax.cli.main.UsageError: servopneu demo: error: unrecognized arguments: --fast (see servopneu demo --help)
+    """
 
     def error(self, message):
-        """Raise `UsageError` with argparse's message on one line (argparse calls this)."""
+        """Raise `UsageError` with argparse's message on one line (argparse calls this).
+
+        Example:
+
+        >>> try:
+        ...     Parser(prog="servopneu").error("the following arguments are required: command")
+        ... except UsageError as error:
+        ...     print(error)
+        servopneu: error: the following arguments are required: command (see servopneu --help)
+        """
         raise UsageError(f"{self.prog}: error: {message} (see {self.prog} --help)")
 
 
 def build_parser():
-    """The argparse parser of every `servopneu` command (no JAX import: `--help` is instant)."""
+    """The argparse parser of every `servopneu` command (no JAX import: `--help` is instant).
+
+    Example:
+
+    >>> args = build_parser().parse_args(["equilibrium", "--uA", "4.4", "--uB", "4.428"])
+    >>> args.command, args.uA, args.x, args.json
+    ('equilibrium', 4.4, 0.0, False)
+    """
     parser = Parser(
         prog="servopneu",
         description="Differentiable simulator of the thesis's two-valve servo-pneumatic system.",
@@ -369,7 +402,16 @@ def join_negative_lists(argv):
 
 
 def main(argv=None):
-    """Entry point of `servopneu`; returns the exit status."""
+    """Entry point of `servopneu`; returns the exit status.
+
+    Example (0 for success; 2 for bad input, its message on stderr, no traceback):
+
+    >>> main(["equilibrium", "--uA", "4.4", "--uB", "4.428"])
+    p_A = 2.7549 bar, p_B = 3.0139 bar, T = 293.15 K, x = 0 m; net pneumatic force 1.95 N: friction holds the piston
+    0
+    >>> main(["equilibrium", "--uA", "12", "--uB", "4.428"])
+    2
+    """
     parser = build_parser()
     try:
         args = parser.parse_args(join_negative_lists(sys.argv[1:] if argv is None else list(argv)))
@@ -400,7 +442,15 @@ def main(argv=None):
 
 
 def print_json(payload):
-    """Print `payload` as indented JSON on stdout."""
+    """Print `payload` as indented JSON on stdout.
+
+    Example:
+
+    >>> print_json({"holds": True})
+    {
+      "holds": true
+    }
+    """
     print(json.dumps(payload, indent=2))
 
 
