@@ -73,11 +73,11 @@ K_pos e asks 4.5 m/s at 150 mm, more than the piston can brake from within the r
 move at 7-8 kg); limited, the 120-mm steps of the wider development grid overshoot by at most
 0.1 % instead of 5.8 % (15 -> 0 of 56) and settle sooner (at most 0.47 -> 0.42 s); all steps
 above 1 %: 39 -> 25 of 336 and 18 -> 6 of 120 (3 / 10 m/s^2 do about the same). S-curves end
-close to the target, where the limit (it acts for |e| > 2 approach_decel / K_pos^2, 11 mm)
-changes nothing. Held out, the limit cuts the overshooting steps 82 -> 33 of 540 but one step
-scenario is then flagged hunting (tuning/micro_steps/README.md). The first settings
-(`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg, where a slip travels
-0.1-0.2 mm.
+close to the target, where the limit (it acts for |e| > 2 approach_decel / K_pos^2, 11 mm
+with the tuned K_pos) changes nothing. Held out, the limit cuts the overshooting steps 82 ->
+33 of 540 but one step scenario is then flagged hunting (tuning/micro_steps/README.md). The
+first settings (`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg, where a
+slip travels 0.1-0.2 mm.
 
 Decision: F_0 is a setting, not the force measured on entry. A first version held the force
 the piston had stopped under; that force lies anywhere in the stiction band, up to the
@@ -88,9 +88,8 @@ without friction's help.
 
 The two-valve controller steps every sample (its state stays current; inside its freeze zone
 and while pushes track a moving reference its integrators are held), its commands are used in
-mode 0 only. The law switches on
-measured quantities: the gradient of anything through it with respect to the thresholds is
-zero (tune them by search, not by gradient).
+mode 0 only. The law switches on measured quantities: the gradient of anything through it
+with respect to the thresholds is zero (tune them by search, not by gradient).
 """
 
 import equinox as eqx
