@@ -11,6 +11,7 @@ import pkgutil
 import pytest
 
 import servopneu_jax
+from doctest_modules import failed_examples, modules_with_examples
 
 #: The functions a new user meets first (README, notebooks): each docstring has an example.
 FRONT_DOOR = ("plant.params.thesis_params", "plant.params.with_mass",
@@ -133,23 +134,11 @@ def test_the_check_sees_a_missing_docstring(monkeypatch):
     assert "servopneu_jax.control.presets.check_kind" in _public_names_without_docstring()
 
 
-def _modules_with_examples():
-    names = []
-    for info in pkgutil.walk_packages(servopneu_jax.__path__, "servopneu_jax."):
-        module = importlib.import_module(info.name)
-        if any(test.examples for test in doctest.DocTestFinder().find(module)):
-            names.append(info.name)
-    return names
-
-
-@pytest.mark.parametrize("module_name", _modules_with_examples())
+@pytest.mark.parametrize("module_name", modules_with_examples(workflows=False))
 def test_every_docstring_example_runs(module_name):
-    """Every example in the package's docstrings (not only the front door's) runs as printed."""
-    module = importlib.import_module(module_name)
-    runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS)
-    for test in doctest.DocTestFinder().find(module):
-        runner.run(test)
-    assert runner.summarize(verbose=False).failed == 0
+    """Every example in the library's docstrings (not only the front door's) runs as printed
+    (the workflow modules': tests/test_docstring_examples_workflows.py)."""
+    assert failed_examples(module_name) == 0
 
 
 @pytest.mark.parametrize("name", FRONT_DOOR)
