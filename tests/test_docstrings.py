@@ -52,18 +52,24 @@ EXAMPLE_EXEMPT = {
 EXEMPT_PACKAGE = "servopneu_jax.cli."
 
 
+def _package_modules():
+    """Every module of the package, imported."""
+    return [importlib.import_module(info.name)
+            for info in pkgutil.walk_packages(servopneu_jax.__path__, "servopneu_jax.")]
+
+
 def _public_objects():
     """(dotted name without the package prefix, object, its module) of every public module
-    function, class and class method defined in the package."""
+    function, class and class method defined in the package (imported names are documented
+    where they are defined)."""
     found = []
-    for info in pkgutil.walk_packages(servopneu_jax.__path__, "servopneu_jax."):
-        module = importlib.import_module(info.name)
+    for module in _package_modules():
         for name, obj in vars(module).items():
             if name.startswith("_") or not (inspect.isfunction(obj) or inspect.isclass(obj)):
                 continue
             if getattr(obj, "__module__", None) != module.__name__:
                 continue
-            short = f"{info.name.removeprefix('servopneu_jax.')}.{name}"
+            short = f"{module.__name__.removeprefix('servopneu_jax.')}.{name}"
             found.append((short, obj, module))
             if inspect.isclass(obj):
                 found += [(f"{short}.{attr}", member, module) for attr, member in vars(obj).items()
@@ -71,15 +77,15 @@ def _public_objects():
     return found
 
 
+def _has_example(short, obj, module):
+    tests = doctest.DocTestFinder(recurse=False).find(obj, name=short, globs=vars(module))
+    return any(test.examples for test in tests)
+
+
 def _public_names_without_example():
-    missing = []
-    for short, obj, module in _public_objects():
-        if f"servopneu_jax.{short}".startswith(EXEMPT_PACKAGE) or short in EXAMPLE_EXEMPT:
-            continue
-        tests = doctest.DocTestFinder(recurse=False).find(obj, name=short, globs=vars(module))
-        if not any(test.examples for test in tests):
-            missing.append(short)
-    return missing
+    return [short for short, obj, module in _public_objects()
+            if not (f"servopneu_jax.{short}".startswith(EXEMPT_PACKAGE) or short in EXAMPLE_EXEMPT)
+            and not _has_example(short, obj, module)]
 
 
 def test_every_public_name_outside_the_cli_has_an_example():
@@ -98,29 +104,14 @@ def test_every_exempt_name_exists_and_lacks_an_example():
     names = {short: (obj, module) for short, obj, module in _public_objects()}
     for short in EXAMPLE_EXEMPT:
         assert short in names, short
-        obj, module = names[short]
-        tests = doctest.DocTestFinder(recurse=False).find(obj, name=short, globs=vars(module))
-        assert not any(test.examples for test in tests), f"{short} has an example now"
+        assert not _has_example(short, *names[short]), f"{short} has an example now"
 
 
 def _public_names_without_docstring():
-    missing = []
-    for info in pkgutil.walk_packages(servopneu_jax.__path__, "servopneu_jax."):
-        module = importlib.import_module(info.name)
-        if not (module.__doc__ or "").strip():
-            missing.append(f"{info.name} (module)")
-        for name, obj in vars(module).items():
-            if name.startswith("_") or not (inspect.isfunction(obj) or inspect.isclass(obj)):
-                continue
-            if getattr(obj, "__module__", None) != module.__name__:
-                continue  # imported, documented where it is defined
-            if not (obj.__doc__ or "").strip():
-                missing.append(f"{info.name}.{name}")
-            if inspect.isclass(obj):
-                missing += [f"{info.name}.{name}.{attr}" for attr, member in vars(obj).items()
-                            if not attr.startswith("_") and inspect.isfunction(member)
-                            and not (member.__doc__ or "").strip()]
-    return missing
+    missing = [f"{module.__name__} (module)" for module in _package_modules()
+               if not (module.__doc__ or "").strip()]
+    return missing + [f"servopneu_jax.{short}" for short, obj, _ in _public_objects()
+                      if not (obj.__doc__ or "").strip()]
 
 
 def test_every_public_name_has_a_docstring():
