@@ -139,6 +139,22 @@ FineGains = extended_gains(
 MOVE, PUSH, BRAKE, HOLD = 0, 1, 2, 3
 
 
+def reference_moves(obs):
+    """True while the reference moves: a velocity reference, or a set-point that changed this
+    sample (a step).
+
+    Example:
+
+    >>> from servopneu_jax.control.observation import Observation
+    >>> obs = Observation(x=0.0, p_A=3e5, p_B=3e5, v_hat=0.0, a_hat=0.0, x_ref=0.01,
+    ...                   v_ref=0.0, x_ref_prev=0.0)
+    >>> bool(reference_moves(obs)), bool(reference_moves(eqx.tree_at(lambda o: o.x_ref_prev,
+    ...                                                                obs, 0.01)))
+    (True, False)
+    """
+    return (obs.v_ref != 0.0) | (obs.x_ref != obs.x_ref_prev)
+
+
 class FineState(eqx.Module):
     """`two_valve` the move controller's state; `mode` (MOVE .. HOLD); `force_target` F_t [N];
     `x_start` the encoder reading at the push's start [m]; `sense` d (+1 / -1);
@@ -235,8 +251,7 @@ class FineController(eqx.Module):
         """
         magnitude = jnp.maximum(jnp.abs(obs.x_ref - obs.x), 1e-12)  # [m], kept off sqrt(0)
         limit = jnp.sqrt(2.0 * decel * magnitude) / jnp.abs(move_gains.K_pos)
-        still = (obs.v_ref == 0.0) & (obs.x_ref == obs.x_ref_prev) & (decel > 0.0)
-        shift = jnp.where(still & (limit < magnitude),
+        shift = jnp.where(~reference_moves(obs) & (decel > 0.0) & (limit < magnitude),
                           jnp.sign(obs.x_ref - obs.x) * (limit - magnitude), 0.0)
         return eqx.tree_at(lambda o: (o.x_ref, o.x_ref_prev), obs,
                            (obs.x_ref + shift, obs.x_ref_prev + shift))
@@ -266,7 +281,7 @@ class FineController(eqx.Module):
         force = measured_pneumatic_force(obs.p_A, obs.p_B, self.cylinder)
         error = obs.x_ref - obs.x
         at_rest = jnp.abs(obs.v_hat) < gains.v_rest
-        moving_reference = (obs.v_ref != 0.0) | (obs.x_ref != obs.x_ref_prev)
+        moving_reference = reference_moves(obs)
         mode, sense, x_start = state.mode, state.sense, state.x_start
         target, elapsed = state.force_target, state.brake_elapsed
 
