@@ -1,6 +1,6 @@
 """Every public module, function, class and method of servopneu_jax has a docstring; every
-public name outside the command-line package has an example (but the listed long runs, each
-with what runs it instead); the front-door functions' examples are checked by name; and every
+public name has an example (but the listed long runs and the command dispatchers, each with
+what runs it instead); the front-door functions' examples are checked by name; and every
 example in the package runs and prints what it says."""
 
 import doctest
@@ -24,10 +24,10 @@ FRONT_DOOR = ("plant.params.thesis_params", "plant.params.with_mass",
               "plant.params.values_from_params")
 
 
-#: Public names whose docstring has no example, and why: each would run minutes of simulation
-#: (a tuning, an identification, the chapter-4 reproduction, a benchmark); what is named
-#: runs them. The command-line package is plumbing: its commands are documented by
-#: `servopneu COMMAND --help` and the README, and run by tests/test_cli*.py.
+#: Public names whose docstring has no example, and why: each would add a long run to the suite
+#: (a tuning, an identification, the chapter-4 reproduction, a benchmark, the demo's 24.5-s
+#: route and figure), or is a one-line dispatch to the function named; what is named runs
+#: them. The commands are also documented by `servopneu COMMAND --help` and the README.
 EXAMPLE_EXEMPT = {
     "bench.throughput": "a compiled sweep benchmark (`servopneu bench`, tests/test_bench.py)",
     "bench.scipy_closed_loop": "SciPy Radau per sample (`servopneu bench --conventional`)",
@@ -48,8 +48,26 @@ EXAMPLE_EXEMPT = {
     "report.write_figures": "needs the chapter-4 runs (tests/test_cli_closed_loop.py)",
     "report.write_reproduction": "needs the chapter-4 runs (tests/test_cli_closed_loop.py)",
     "report.diagnosis_section": "needs the chapter-4 runs (tests/test_cli_closed_loop.py)",
+    "cli.closed_loop_commands.run_demo": "the README's quick start: the 24.5-s thesis route "
+                                         "(tests/test_cli.py)",
+    "cli.closed_loop_commands.run_reproduce": "the chapter-4 reproduction "
+                                              "(tests/test_cli_closed_loop.py)",
+    "cli.identify_command.run_identify_friction": "a friction identification "
+                                                  "(tests/test_identification.py)",
+    "cli.identify_command.run_identify_valve": "a valve identification "
+                                               "(tests/test_identification.py)",
+    "cli.tune_command.run_tune_command": "a tuning run (tests/test_tuning.py)",
+    "cli.bench_command.run_bench_command": "a benchmark (tests/test_bench.py)",
+    **{f"cli.commands.run_{name}": f"dispatches to {target} (see there)" for name, target in (
+        ("demo", "closed_loop_commands.run_demo"),
+        ("reproduce", "closed_loop_commands.run_reproduce"),
+        ("sweep", "sweep_commands.run_sweep_command"),
+        ("evaluate", "sweep_commands.run_evaluate_command"),
+        ("tune", "tune_command.run_tune_command"), ("bench", "bench_command.run_bench_command"),
+        ("identify", "identify_command.run_identify_command"))},
+    "cli.identify_command.run_identify_command": "dispatches to run_identify_friction or "
+                                                 "run_identify_valve (see there)",
 }
-EXEMPT_PACKAGE = "servopneu_jax.cli."
 
 
 def _package_modules():
@@ -84,11 +102,10 @@ def _has_example(short, obj, module):
 
 def _public_names_without_example():
     return [short for short, obj, module in _public_objects()
-            if not (f"servopneu_jax.{short}".startswith(EXEMPT_PACKAGE) or short in EXAMPLE_EXEMPT)
-            and not _has_example(short, obj, module)]
+            if short not in EXAMPLE_EXEMPT and not _has_example(short, obj, module)]
 
 
-def test_every_public_name_outside_the_cli_has_an_example():
+def test_every_public_name_has_an_example():
     assert _public_names_without_example() == []
 
 

@@ -31,7 +31,19 @@ from servopneu_jax.sim.integrator import FixedStepIntegrator
 
 def choose_controller(controller, preset, gains_path):
     """(kind, gains, description, the gains file's recorded settings) from --controller /
-    --preset / --gains, checked for conflicts."""
+    --preset / --gains, checked for conflicts.
+
+    Example (no option: the two-valve controller with the thesis's universal tuning, K_pos = 35
+    1/s of Table 3.3; a preset and a gains file together are refused):
+
+    >>> kind, gains, described, recorded = choose_controller(None, None, None)
+    >>> kind, described, recorded, round(float(gains.K_pos), 1)
+    ('two-valve', 'universal preset', {}, 35.0)
+    >>> choose_controller(None, "universal", "gains.json")
+    Traceback (most recent call last):
+    ...
+    servopneu_jax.io.errors.InputError: give either --preset or --gains, not both
+    """
     if gains_path is not None:
         if preset is not None:
             raise InputError("give either --preset or --gains, not both")
@@ -47,14 +59,32 @@ def choose_controller(controller, preset, gains_path):
 
 
 def load_route(name_or_path, shape, seed):
-    """A `SampledRoute` from a route name or a CSV path."""
+    """A `SampledRoute` from a route name or a CSV path (`t_s,xref_m`).
+
+    Example (the thesis-like S-curve route, sampled at 1 kHz):
+
+    >>> route = load_route("thesis", "scurve", seed=0)
+    >>> route.name, len(route.x_ref), route.duration
+    ('thesis-scurve', 24500, 24.5)
+    """
     if name_or_path.endswith(".csv") or os.path.sep in name_or_path:
         return read_route_csv(name_or_path)
     return named_route(name_or_path, shape=shape, seed=seed).sampled()
 
 
 def fit_duration(route, duration):
-    """The route cut or extended (holding its last set-point) to `duration` [s]."""
+    """The route cut or extended (holding its last set-point) to `duration` [s].
+
+    Example (the thesis route's first 2 s; a negative duration is refused):
+
+    >>> route = fit_duration(load_route("thesis", "scurve", seed=0), 2.0)
+    >>> len(route.x_ref), route.duration
+    (2000, 2.0)
+    >>> fit_duration(route, -1.0)
+    Traceback (most recent call last):
+    ...
+    servopneu_jax.io.errors.InputError: --duration must lie in (0, 3600] s, got -1
+    """
     if duration is None:
         return route
     if not 0 < duration <= 3600:
@@ -69,7 +99,19 @@ def fit_duration(route, duration):
 
 def two_valve_settings(kind, strategy=2, volume_scaling=False):
     """The `build_controller` settings of --strategy and --volume-scaling, which apply to the
-    controllers built on the two-valve one (InputError for another kind)."""
+    controllers built on the two-valve one (InputError for another kind).
+
+    Example (the volume-scaled kind is the two-valve one with its loops scaled by volume):
+
+    >>> two_valve_settings("two-valve"), two_valve_settings("volume-scaled")
+    ({'strategy': 2}, {'strategy': 2, 'volume_scaling': True})
+    >>> two_valve_settings("classical")
+    {}
+    >>> two_valve_settings("classical", strategy=1)
+    Traceback (most recent call last):
+    ...
+    servopneu_jax.io.errors.InputError: --strategy and --volume-scaling apply to the two-valve, scheduled, fine, volume-scaled controllers only
+    """
     if kind not in TWO_VALVE_KINDS:
         if strategy != 2 or volume_scaling:
             raise InputError(f"--strategy and --volume-scaling apply to the "
@@ -81,7 +123,17 @@ def two_valve_settings(kind, strategy=2, volume_scaling=False):
 
 def controller_from_args(args):
     """(kind, gains, description, `build_controller` settings) of --controller / --preset /
-    --gains / --strategy / --volume-scaling, the gains file's recorded settings included."""
+    --gains / --strategy / --volume-scaling, the gains file's recorded settings included.
+
+    Example (`servopneu simulate --controller fine --strategy 1 ...`):
+
+    >>> from servopneu_jax.cli.main import build_parser
+    >>> args = build_parser().parse_args(["simulate", "--route", "thesis", "--out", "t.csv",
+    ...                                   "--controller", "fine", "--strategy", "1"])
+    >>> kind, gains, described, settings = controller_from_args(args)
+    >>> kind, described, settings
+    ('fine', 'universal preset', {'strategy': 1})
+    """
     kind, gains, described, recorded = choose_controller(args.controller, args.preset,
                                                          args.gains)
     settings = two_valve_settings(kind, args.strategy,
@@ -92,7 +144,20 @@ def controller_from_args(args):
 def closed_loop(params, kind, gains, route, seed, model="full", substeps=10, settings=None,
                 ideal_sensors=False):
     """Run one closed-loop simulation (`settings`: `two_valve_settings`); raises
-    NumericalFailure if it went non-finite."""
+    NumericalFailure if it went non-finite.
+
+    Example (the thesis route's first 2 s, its 50-mm S-curve, at 4 kg with the two-valve
+    controller's universal tuning; the commands stay within the valves' 0-10 V):
+
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> route = fit_duration(load_route("thesis", "scurve", seed=0), 2.0)
+    >>> result = closed_loop(thesis_params(), "two-valve", preset_gains("two-valve"), route,
+    ...                      seed=0)
+    >>> result.u_A.shape, 0.0 <= float(result.u_A.min()) <= float(result.u_A.max()) <= 10.0
+    ((2000,), True)
+    >>> round(1e3 * float(result.states.x[-1]), 1)  # [mm]
+    50.0
+    """
     from servopneu_jax.cli.commands import raise_if_nonfinite
 
     controller = build_controller(kind, **(settings or {}))
@@ -106,7 +171,22 @@ def closed_loop(params, kind, gains, route, seed, model="full", substeps=10, set
 
 
 def write_closed_loop_csv(path, result, metadata):
-    """One row per sample k: the state at t_k, what the controller saw and what it sent."""
+    """One row per sample k: the state at t_k, what the controller saw and what it sent.
+
+    Example (the columns of `closed_loop`'s example run, written with its metadata):
+
+    >>> import pathlib, tempfile
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> route = fit_duration(load_route("thesis", "scurve", seed=0), 2.0)
+    >>> result = closed_loop(thesis_params(), "two-valve", preset_gains("two-valve"), route,
+    ...                      seed=0)
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "trace.csv"
+    >>> write_closed_loop_csv(path, result, {"controller": "two-valve", "mass_kg": 4.0})
+    >>> print("".join(path.read_text().splitlines(keepends=True)[:3]), end="")
+    # controller = two-valve
+    # mass_kg = 4.0
+    t_s,xref_m,vref_m_s,x_m,v_m_s,pA_Pa,pB_Pa,TA_K,TB_K,z_m,xmeas_m,pAmeas_Pa,pBmeas_Pa,vhat_m_s,ahat_m_s2,uA_V,uB_V,direction_sign
+    """
     n = len(np.asarray(result.x_ref))
     s = result.states
     write_trace_csv(path, {
@@ -122,7 +202,17 @@ def write_closed_loop_csv(path, result, metadata):
 
 
 def print_summary(summary, prefix="  "):
-    """Print a route summary (`metrics.route_summary` keys) as one line, lengths in mm."""
+    """Print a route summary (`metrics.route_summary` keys) as one line, lengths in mm.
+
+    Example (one 10-mm step that ends 0.1 mm past its set-point, as in `route_summary`'s):
+
+    >>> import numpy as np
+    >>> from servopneu_jax.metrics import move_metrics, route_summary
+    >>> x_ref = np.r_[np.zeros(100), np.full(900, 0.01)]
+    >>> x = np.r_[np.zeros(100), np.full(100, 0.0105), np.full(800, 0.0101)]
+    >>> print_summary(route_summary(move_metrics(x, x_ref, np.zeros(1000), np.zeros(1000))))
+      1 moves: max e_ss 0.100 mm (mean 0.100 mm), max overshoot 5.0 % (mean 5.0 %), hunting in 0 moves, stable
+    """
     print(f"{prefix}{summary['moves']} moves: max e_ss {1e3 * summary['max_ess_m']:.3f} mm "
           f"(mean {1e3 * summary['mean_ess_m']:.3f} mm), max overshoot "
           f"{summary['max_overshoot_pct']:.1f} % (mean {summary['avg_overshoot_pct']:.1f} %), "
@@ -132,7 +222,21 @@ def print_summary(summary, prefix="  "):
 
 def run_closed_loop_simulation(args, params):
     """`servopneu simulate --route ...`: the closed loop at 1 kHz, the trace CSV, the route's
-    metrics."""
+    metrics.
+
+    Example (the thesis route's first 2 s, as in `closed_loop`'s example):
+
+    >>> import pathlib, tempfile
+    >>> from servopneu_jax.cli.main import build_parser
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> out = pathlib.Path(tempfile.mkdtemp()) / "trace.csv"
+    >>> args = build_parser().parse_args(["simulate", "--route", "thesis", "--duration", "2",
+    ...                                   "--out", str(out)])
+    >>> run_closed_loop_simulation(args, thesis_params())  # doctest: +ELLIPSIS
+    wrote ...trace.csv (2000 samples, 2 s, two-valve controller, universal preset, route thesis-scurve, 4 kg)
+      1 moves: max e_ss 0.003 mm (mean 0.003 mm), max overshoot 0.0 % (mean 0.0 %), hunting in 0 moves, stable
+    0
+    """
     if not 1 <= args.substeps <= 1000:
         raise InputError(f"--substeps must lie in 1..1000, got {args.substeps}")
     kind, gains, described, settings = controller_from_args(args)

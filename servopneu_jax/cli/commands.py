@@ -297,7 +297,33 @@ def run_open_loop(params, model_name, state0, u_A, u_B, substeps):
 
 
 def run_simulate(args):
-    """`servopneu simulate`: the open loop from a command CSV, or the closed loop with `--route`."""
+    """`servopneu simulate`: the open loop from a command CSV, or the closed loop with `--route`
+    (`closed_loop_commands.run_closed_loop_simulation`).
+
+    Example (open loop: valve A steps from its Table 2.4 rest command 4.4 V to 6 V at 2 ms;
+    p_A and T_A start to rise, eqs 2.11-2.12: +656 Pa in 3 ms):
+
+    >>> import pathlib, tempfile
+    >>> from servopneu_jax.cli.main import build_parser
+    >>> from servopneu_jax.io.trace_csv import write_trace_csv
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> write_trace_csv(folder / "commands.csv", {"t_s": np.array([0.0, 0.002]),
+    ...                 "uA_V": np.array([4.4, 6.0]), "uB_V": np.array([4.428, 4.428])})
+    >>> run_simulate(build_parser().parse_args([
+    ...     "simulate", "--inputs", str(folder / "commands.csv"), "--duration", "0.005",
+    ...     "--out", str(folder / "open.csv")]))
+    wrote ...open.csv (6 samples, 0.005 s, full model)
+    0
+    >>> print((folder / "open.csv").read_text())  # doctest: +ELLIPSIS
+    # model = full
+    # mass_kg = 4.0
+    # substeps = 10
+    t_s,x_m,v_m_s,pA_Pa,pB_Pa,TA_K,TB_K,z_m,uA_V,uB_V
+    0,0,0,275486.6...,301385.6...,293.15,293.15,0,4.4,4.428
+    ...
+    0.005,...,276142...,301385...,293.348...,293.150...,...,6,4.428
+    <BLANKLINE>
+    """
     params = _params(args)
     if args.route is not None:
         from servopneu_jax.cli.closed_loop_commands import run_closed_loop_simulation

@@ -10,7 +10,20 @@ from servopneu_jax.io.json_file import read_json_object, write_json
 
 
 def read_initial_guess(path, names):
-    """name -> value from a JSON file: a flat object, or a result file's "params"."""
+    """name -> value from a JSON file: a flat object, or a result file's "params".
+
+    Example (a guess of the LuGre static levels [N]; an unknown name is refused):
+
+    >>> import json, pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "guess.json"
+    >>> _ = path.write_text(json.dumps({"params": {"alpha0": 20, "alpha1": 18.5}}))
+    >>> read_initial_guess(path, ("alpha0", "alpha1", "v_s"))
+    {'alpha0': 20.0, 'alpha1': 18.5}
+    >>> read_initial_guess(path, ("alpha0",))
+    Traceback (most recent call last):
+    ...
+    servopneu_jax.io.errors.InputError: ...guess.json: unknown parameter(s) alpha1 (known: alpha0)
+    """
     document = read_json_object(path)
     values = document["params"] if isinstance(document.get("params"), dict) else document
     unknown = sorted(set(values) - set(names))
@@ -24,14 +37,45 @@ def read_initial_guess(path, names):
 
 
 def check_output_path(path):
-    """Refuse an output path that is a directory (InputError)."""
+    """Refuse an output path that is a directory (InputError).
+
+    Example:
+
+    >>> import tempfile
+    >>> check_output_path("fit.json")
+    >>> check_output_path(tempfile.gettempdir())
+    Traceback (most recent call last):
+    ...
+    servopneu_jax.io.errors.InputError: --out ... is a directory; give a file name
+    """
     if os.path.isdir(path):
         raise InputError(f"--out {path} is a directory; give a file name")
 
 
 def open_journal(args, trace, settings, initial, params):
     """The checkpoint of a trace fit (--checkpoint, default OUT.checkpoint), keyed by the
-    trace's samples, the settings, the initial guess and the plant (`identify.journal`)."""
+    trace's samples, the settings, the initial guess and the plant (`identify.journal`).
+
+    Example (a first run of a fit on a 0.1-s trace: a fresh journal beside its output):
+
+    >>> import pathlib, tempfile
+    >>> import numpy as np
+    >>> from servopneu_jax.cli.main import build_parser
+    >>> from servopneu_jax.identify.friction_fit import FrictionSettings
+    >>> from servopneu_jax.identify.traces import load_trace
+    >>> from servopneu_jax.io.trace_csv import write_trace_csv
+    >>> from servopneu_jax.plant.params import thesis_params
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> t = np.arange(100) * 1e-3
+    >>> write_trace_csv(folder / "rig.csv", {"t_s": t, "x_m": 0.01 * t,
+    ...                 "pA_bar": np.full(100, 3.0), "pB_bar": np.full(100, 3.0)})
+    >>> args = build_parser().parse_args(["identify", "friction", "--trace", "rig.csv",
+    ...                                   "--mass", "4", "--out", str(folder / "fit.json")])
+    >>> journal = open_journal(args, load_trace(folder / "rig.csv"), FrictionSettings(mass=4.0),
+    ...                        None, thesis_params())
+    >>> pathlib.Path(journal.path).name, journal.resumed_solves
+    ('fit.json.checkpoint', 0)
+    """
     from servopneu_jax.identify.journal import FitJournal, run_digest
 
     digest = run_digest({k: v for k, v in vars(trace).items() if k != "path"},
@@ -50,7 +94,20 @@ def _progress(label):
 
 
 def print_friction_summary(document, out):
-    """Print a friction fit's parameters, standard errors, verdicts and fit quality."""
+    """Print a friction fit's parameters, standard errors, verdicts and fit quality.
+
+    Example (two parameters of a result file's document, `FrictionFit.to_json`'s keys):
+
+    >>> print_friction_summary({
+    ...     "model": "lugre", "trace": "rig.csv", "units": {"alpha0": "N", "sigma0": "N/m"},
+    ...     "params": {"alpha0": 20.1, "sigma0": 2.3e6}, "stderr": {"alpha0": 0.2, "sigma0": None},
+    ...     "identifiable": {"alpha0": True, "sigma0": False}, "held": ["sigma0"],
+    ...     "fit": {"train_nrmse": 0.0123, "train_rms_m": 4.1e-6}}, "fit.json")
+    wrote fit.json: lugre friction from rig.csv
+      alpha0  = 20.1 +- 0.2 N  identified
+      sigma0  = 2.3e+06 N/m  NOT identified (held)
+      training NRMSE 0.0123 (r.m.s. 4.1 um)
+    """
     fit = document["fit"]
     print(f"wrote {out}: {document['model']} friction from {document['trace']}")
     for name, value in document["params"].items():
@@ -108,7 +165,20 @@ def run_identify_friction(args):
 
 
 def print_valve_summary(document, out):
-    """Print a valve fit's parameters, standard errors, verdicts and fit quality."""
+    """Print a valve fit's parameters, standard errors, verdicts and fit quality.
+
+    Example (one parameter of a trace fit's document, `valve_fit.fit_valve_trace`'s keys):
+
+    >>> print_valve_summary({
+    ...     "kind": "valve-trace", "source": "rig.csv", "units": {"C1_gain": "m^3/(Pa s V)"},
+    ...     "params": {"C1_gain": 7.9e-9}, "stderr": {"C1_gain": 2.4e-11},
+    ...     "identifiable": {"C1_gain": True}, "held": [],
+    ...     "fit": {"train_nrmse": 0.021, "train_rms_Pa": 850.0, "validation_nrmse": 0.025,
+    ...             "validation_rms_Pa": 990.0}}, "valve.json")
+    wrote valve.json: valve characteristic (valve-trace) from rig.csv
+      C1_gain  = 7.9e-09 +- 2.4e-11 m^3/(Pa s V)  identified
+      training NRMSE 0.0210 (r.m.s. 850 Pa), held-out NRMSE 0.0250 (r.m.s. 990 Pa)
+    """
     print(f"wrote {out}: valve characteristic ({document['kind']}) from {document['source']}")
     for name, value in document["params"].items():
         se = document["stderr"][name]

@@ -10,7 +10,17 @@ from servopneu_jax.scenarios import ScenarioProfile, parse_values, scenario_grid
 
 def grid_from_args(args):
     """The validated `ScenarioGrid` of --masses/--positions/--amplitudes (numpy only, so it
-    runs before any JAX backend starts)."""
+    runs before any JAX backend starts).
+
+    Example (2 payloads x 3 start positions x one 10-mm move):
+
+    >>> from servopneu_jax.cli.main import build_parser
+    >>> args = build_parser().parse_args(["sweep", "--out", "sweep.csv", "--masses", "2,8",
+    ...                                   "--amplitudes", "0.01"])
+    >>> grid = grid_from_args(args)
+    >>> grid.mass.tolist(), grid.x0.tolist()
+    ([2.0, 2.0, 2.0, 8.0, 8.0, 8.0], [-0.15, 0.0, 0.15, -0.15, 0.0, 0.15])
+    """
     profile = ScenarioProfile(shape=args.shape, period=args.dwell)
     return scenario_grid(parse_values(args.masses, "masses"),
                          parse_values(args.positions, "positions"),
@@ -19,7 +29,18 @@ def grid_from_args(args):
 
 def start_distributed(args):
     """`jax.distributed.initialize` from --coordinator/--num-processes/--process-id (all three
-    or none); must run before anything touches a JAX device."""
+    or none); must run before anything touches a JAX device.
+
+    Example (none of the three: a single process, nothing started; one alone is refused):
+
+    >>> from servopneu_jax.cli.main import build_parser
+    >>> start_distributed(build_parser().parse_args(["sweep", "--out", "sweep.csv"]))
+    >>> start_distributed(build_parser().parse_args(["sweep", "--out", "sweep.csv",
+    ...                                              "--process-id", "1"]))
+    Traceback (most recent call last):
+    ...
+    servopneu_jax.io.errors.InputError: --coordinator, --num-processes and --process-id go together
+    """
     given = [args.coordinator is not None, args.num_processes is not None,
              args.process_id is not None]
     if not any(given):
@@ -35,14 +56,33 @@ def start_distributed(args):
 
 
 def default_figure_path(out):
-    """The heatmap PNG next to a sweep's CSV: OUT_ess.png."""
+    """The heatmap PNG next to a sweep's CSV: OUT_ess.png.
+
+    Example:
+
+    >>> default_figure_path("runs/sweep.csv")
+    'runs/sweep_ess.png'
+    """
     root, _ = os.path.splitext(out)
     return f"{root}_ess.png"
 
 
 def sweep_from_args(args):
     """Validate, start jax.distributed if asked, and run the sweep; returns (SweepResult,
-    controller kind, a description of its gains, the controller settings)."""
+    controller kind, a description of its gains, the controller settings).
+
+    Example (20 mm out and back at 2 and 8 kg, the sweep of `sweep.run_sweep`'s example):
+
+    >>> import pathlib, tempfile
+    >>> from servopneu_jax.cli.main import build_parser
+    >>> out = pathlib.Path(tempfile.mkdtemp()) / "sweep.csv"
+    >>> args = build_parser().parse_args(["sweep", "--masses", "2,8", "--positions", "0",
+    ...                                   "--amplitudes", "0.02", "--dwell", "1", "--json",
+    ...                                   "--out", str(out)])
+    >>> result, kind, described, settings = sweep_from_args(args)
+    >>> result.rows()["mass_kg"].tolist(), kind, described, settings
+    ([2.0, 8.0], 'two-valve', 'universal preset', {'strategy': 2})
+    """
     from servopneu_jax.cli.closed_loop_commands import controller_from_args
 
     grid = grid_from_args(args)
@@ -69,14 +109,37 @@ def sweep_from_args(args):
 
 
 def checkpoint_path(args):
-    """`sweep`'s checkpoint (--checkpoint, default OUT.checkpoint); `evaluate` keeps none."""
+    """`sweep`'s checkpoint (--checkpoint, default OUT.checkpoint); `evaluate` keeps none.
+
+    Example:
+
+    >>> from servopneu_jax.cli.main import build_parser
+    >>> checkpoint_path(build_parser().parse_args(["sweep", "--out", "runs/sweep.csv"]))
+    'runs/sweep.csv.checkpoint'
+    >>> checkpoint_path(build_parser().parse_args(["evaluate"])) is None
+    True
+    """
     if not hasattr(args, "checkpoint"):
         return None
     return args.checkpoint or f"{args.out}.checkpoint"
 
 
 def write_rows(args, result, kind, described, settings):
-    """Write a sweep's rows as CSV with the run's settings as metadata (atomically)."""
+    """Write a sweep's rows as CSV with the run's settings as metadata (atomically).
+
+    Example (the sweep of `sweep_from_args`'s example):
+
+    >>> import pathlib, tempfile
+    >>> from servopneu_jax.cli.main import build_parser
+    >>> out = pathlib.Path(tempfile.mkdtemp()) / "sweep.csv"
+    >>> args = build_parser().parse_args(["sweep", "--masses", "2,8", "--positions", "0",
+    ...                                   "--amplitudes", "0.02", "--dwell", "1", "--json",
+    ...                                   "--out", str(out)])
+    >>> write_rows(args, *sweep_from_args(args))
+    >>> lines = out.read_text().splitlines()
+    >>> lines[0], [",".join(line.split(",")[:4]) for line in lines if line[0] != "#"]
+    ('# controller = two-valve', ['mass_kg,x0_m,amplitude_m,mirrored', '2,0,0.02,0', '8,0,0.02,0'])
+    """
     from servopneu_jax._precision import current_precision
 
     write_trace_csv(args.out, result.rows(), metadata={
@@ -90,7 +153,19 @@ def write_rows(args, result, kind, described, settings):
 
 
 def print_sweep_summary(summary):
-    """Print a sweep summary (`sweep.sweep_summary`): worst and mean e_ss, counts, timings."""
+    """Print a sweep summary (`sweep.sweep_summary`): worst and mean e_ss, counts, timings.
+
+    Example (a summary of the keys it prints, lengths in m, times in s):
+
+    >>> print_sweep_summary({
+    ...     "max_ess_m": 1.2e-4, "mean_ess_m": 4e-5, "max_overshoot_pct": 0.8,
+    ...     "worst": {"mass_kg": 8.0, "x0_m": -0.15, "amplitude_m": 0.01},
+    ...     "unstable_count": 0, "hunting_count": 1, "nonfinite_count": 0, "mirrored_count": 2,
+    ...     "compile_s": 41.0, "run_s": 12.5, "sim_seconds_per_second": 215.0, "devices": 1,
+    ...     "processes": 1})
+      max e_ss 0.120 mm (at 8 kg, x0 -150 mm, move +10 mm), mean 0.040 mm; max overshoot 0.8 %; unstable 0, hunting 1, non-finite 0, mirrored moves 2
+      compile 41.0 s, run 12.5 s (215 simulated s per s) on 1 device(s), 1 process(es)
+    """
     worst = summary["worst"]
     print(f"  max e_ss {1e3 * summary['max_ess_m']:.3f} mm (at {worst['mass_kg']:g} kg, x0 "
           f"{1e3 * worst['x0_m']:+g} mm, move {1e3 * worst['amplitude_m']:+g} mm), mean "
@@ -104,7 +179,30 @@ def print_sweep_summary(summary):
 
 
 def run_sweep_command(args):
-    """`servopneu sweep`: the closed loop over a scenario grid; CSV rows, heatmaps, summary."""
+    """`servopneu sweep`: the closed loop over a scenario grid; CSV rows, heatmaps, summary.
+
+    Example (the sweep of `sweep_from_args`'s example; its JSON summary):
+
+    >>> import pathlib, tempfile
+    >>> from servopneu_jax.cli.main import build_parser
+    >>> out = pathlib.Path(tempfile.mkdtemp()) / "sweep.csv"
+    >>> args = build_parser().parse_args(["sweep", "--masses", "2,8", "--positions", "0",
+    ...                                   "--amplitudes", "0.02", "--dwell", "1", "--json",
+    ...                                   "--out", str(out)])
+    >>> run_sweep_command(args)  # doctest: +ELLIPSIS
+    {
+      "scenarios": 2,
+      "max_ess_m": 0.000287...,
+      ...
+      "unstable_count": 0,
+      "hunting_count": 0,
+      ...
+      "figure": "...sweep_ess.png"
+    }
+    0
+    >>> sorted(path.name for path in out.parent.iterdir())
+    ['sweep.csv', 'sweep_ess.png']
+    """
     import jax
 
     from servopneu_jax.cli.main import print_json
@@ -130,7 +228,19 @@ def run_sweep_command(args):
 
 
 def run_evaluate_command(args):
-    """`servopneu evaluate`: exact metrics of a gains file on a held-out grid, as JSON."""
+    """`servopneu evaluate`: exact metrics of a gains file on a held-out grid, as JSON.
+
+    Example (the thesis's gains on the two scenarios of `sweep_from_args`'s example):
+
+    >>> from servopneu_jax.cli.main import build_parser
+    >>> args = build_parser().parse_args(["evaluate", "--masses", "2,8", "--positions", "0",
+    ...                                   "--amplitudes", "0.02", "--dwell", "1"])
+    >>> run_evaluate_command(args)  # doctest: +ELLIPSIS
+    two-valve (universal preset) on 2 scurve scenarios, seed 0:
+      max e_ss 0.288 mm (at 2 kg, x0 +0 mm, move +20 mm), mean 0.152 mm; max overshoot 5.9 %; unstable 0, hunting 0, non-finite 0, mirrored moves 0
+      compile ... s, run ... s (... simulated s per s) on 1 device(s), 1 process(es)
+    0
+    """
     import jax
 
     from servopneu_jax.cli.main import print_json
