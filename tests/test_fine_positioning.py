@@ -110,6 +110,22 @@ def test_an_onward_push_does_not_wait_for_the_force_to_settle(onward):
     assert int(state.mode) == (PUSH if onward else HOLD)
 
 
+@pytest.mark.parametrize("brake_lag", [0.0, 1.5e-3])
+def test_the_push_brakes_allowing_for_the_distance_covered_before_the_brake_acts(brake_lag):
+    """At 20 mm/s, 2 m/s^2, 0.1 mm offset: brake when the remaining error is at most
+    0.02 brake_lag + 0.02^2 / 4 + 1e-4 m; 0.22 mm left lies between 0.2 mm (no lag) and
+    0.23 mm (1.5 ms, FINE_DEFAULTS), so only the push with the lag brakes."""
+    controller = build_controller("fine")
+    gains = dataclasses.replace(preset_gains("fine"), brake_lag=jnp.asarray(brake_lag))
+    assert (float(gains.decel), float(gains.brake_offset)) == (2.0, 1e-4)
+    state = controller.init()
+    state, _ = controller.step(gains, state, _obs(0.0, 0.01, v_hat=0.1, moving=True))
+    state, _ = controller.step(gains, state, _obs(0.009, 0.01))  # push forward, 1 mm short
+    assert int(state.mode) == PUSH
+    state, _ = controller.step(gains, state, _obs(0.01 - 2.2e-4, 0.01, v_hat=0.02))
+    assert int(state.mode) == (BRAKE if brake_lag else PUSH)
+
+
 @pytest.mark.parametrize("track_band", [0.0, 1e-2])
 def test_pushes_track_a_moving_reference_within_the_track_band(track_band):
     """From hold, a reference that starts moving is tracked by pushes while |e| < `track_band`
@@ -182,8 +198,9 @@ def test_force_loop_deviations_scale_with_the_chamber_volumes(force_scaling):
 def test_fine_positioning_cuts_the_steady_state_error_to_a_few_counts(params):
     """Three moves at 2, 4 and 8 kg with the thesis's gains (seed 3): the two-valve controller
     stops 0.19-0.26 mm off; finished by fine positioning (FINE_DEFAULTS, the unscaled loop),
-    measured 6.2 / 2.2 / 3.5 um (without tracking, `track_band` 0: 6.4 / 5.3 / 6.7 um; the
-    first settings, preset `first`: 17.9 / 22.5 / 7.7 um):
+    measured 5.6 / 4.0 / 5.1 um (without the brake lag, `brake_lag` 0: 6.2 / 2.2 / 3.5 um;
+    without tracking either, `track_band` 0: 6.4 / 5.3 / 6.7 um; the first settings, preset
+    `first`: 17.9 / 22.5 / 7.7 um):
     asserted within 10 um (2 counts)."""
     route = route_from_targets([0.1, -0.05, 0.08], period=1.5).sampled()
     masses = jnp.asarray([2.0, 4.0, 8.0])

@@ -26,7 +26,8 @@ regulating position with the linear law and steers the friction instead:
                     last push braked, its breakaway force, 0 before the first push) and ramps
                     at `ramp` [N/s] towards the error while the piston rests (|v_hat| <
                     `v_rest`), held while it moves. Once the encoder has moved `detect` from
-                    the start, the push ends when the remaining error d e is at most the
+                    the start, the push ends when the remaining error d e is at most what
+                    the piston covers before the brake acts, d v_hat `brake_lag`, plus its
                     predicted stopping distance v_hat^2 / (2 `decel`) + `brake_offset`, or at
                     once if the piston moves `detect` the wrong way.
     force loops:    on the volume-scaled loop (`TwoValveController(volume_scaling=True)`)
@@ -75,9 +76,21 @@ move at 7-8 kg); limited, the 120-mm steps of the wider development grid oversho
 above 1 %: 39 -> 25 of 336 and 18 -> 6 of 120 (3 / 10 m/s^2 do about the same). S-curves end
 close to the target, where the limit (it acts for |e| > 2 approach_decel / K_pos^2, 11 mm
 with the tuned K_pos) changes nothing. Held out, the limit cuts the overshooting steps 82 ->
-33 of 540 but one step scenario is then flagged hunting (tuning/micro_steps/README.md). The
-first settings (`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg, where a
-slip travels 0.1-0.2 mm.
+33 of 540 but one step scenario is then flagged hunting (tuning/micro_steps/README.md).
+`brake_lag` = 1.5 ms, about the loop's delay before the brake bites: the brake command is
+held over the sample (zero-order hold), and its force loop sees the pressures through the
+100 Hz filter of eq 2.125 (time constant 1.6 ms). Without it the first push of a small move
+at light payloads braked late: at 2.25 kg a push that tracked a 4-mm S-curve braked 89 um
+short of the reference at 23 mm/s and stopped 88 um past the target (2.2 %). S-curves /
+steps overshooting by more than 1 % on the wider development grid, by brake lag 0 / 1 /
+1.5 / 2 / 3 / 7 ms: 8 / 7 / 2 / 1 / 1 / 0 and 25 / 12 / 11 / 4 / 6 / 1 of 336; but from
+2 ms on, 120-mm S-curves end 32-36 um from the target (at 2 ms one at 7.25 kg: its first
+push stops 122 um short, and micro-steps of 5 um in about 50 ms do not finish in the
+dwell). So 1.5 ms, the longest lag that keeps every development move within 20 um (on the
+first grid: 3 / 6 -> 1 / 1 of 120). Held out, the lag cuts the overshooting moves 12 / 33 ->
+4 / 15 of 540 / 540, but one S-curve there ends 32 um off by that mechanism and one is
+flagged hunting (tuning/micro_steps/README.md). The first settings (`FIRST_FINE_SETTINGS`) planned one
+slip per push and hunted at 2 kg, where a slip travels 0.1-0.2 mm.
 
 Decision: F_0 is a setting, not the force measured on entry. A first version held the force
 the piston had stopped under; that force lies anywhere in the stiction band, up to the
@@ -110,6 +123,7 @@ FINE_DEFAULTS = {
     "detect": 1.99 * ENCODER_COUNT, "decel": 2.0, "brake_offset": 1e-4, "brake_gain": 0.25,
     "brake_time": 0.03, "settled": 2.0, "hold_force": 0.0, "settle_time": 0.3, "preload": 0.8,
     "force_scaling": 1.0, "resettle": 30.0, "track_band": 1e-2, "approach_decel": 5.0,
+    "brake_lag": 1.5e-3,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
@@ -121,6 +135,7 @@ FIRST_FINE_SETTINGS = {
     "detect": 0.99 * ENCODER_COUNT, "decel": 3.0, "brake_offset": 2e-5, "brake_gain": 0.15,
     "brake_time": 0.03, "settled": 2.0, "hold_force": 0.0, "settle_time": 0.3, "preload": 0.0,
     "force_scaling": 0.0, "resettle": 2.0, "track_band": 0.0, "approach_decel": 0.0,
+    "brake_lag": 0.0,
 }
 
 FineGains = extended_gains(
@@ -129,7 +144,7 @@ FineGains = extended_gains(
     "`tolerance`, `detect`, `brake_offset` [m]; `v_rest` [m/s]; `ramp` [N/s]; `settled`, "
     "`hold_force`, `resettle` [N]; `settle_time` [s]; `preload`, `force_scaling` (fractions); "
     "`force_gain` and `brake_gain` [V/N]; `decel` [m/s^2]; `brake_time` [s]; `track_band` "
-    "[m]; `approach_decel` [m/s^2] (module docstring).\n\n"
+    "[m]; `approach_decel` [m/s^2]; `brake_lag` [s] (module docstring).\n\n"
     "    Example (preset `fine universal`: the thesis's two-valve gains and FINE_DEFAULTS):\n\n"
     "    >>> from servopneu_jax.control.presets import preset_gains\n"
     "    >>> gains = preset_gains('fine')\n"
@@ -298,7 +313,9 @@ class FineController(eqx.Module):
             ((mode == HOLD) & resettled) | enter)
         settle = enter & at_rest & (jnp.abs(error) <= gains.tolerance)
         travel = sense * (obs.x - x_start)
-        stopping = sense * error <= obs.v_hat**2 / (2.0 * gains.decel) + gains.brake_offset
+        onward_speed = sense * obs.v_hat
+        stopping = sense * error <= (onward_speed * gains.brake_lag
+                                     + obs.v_hat**2 / (2.0 * gains.decel) + gains.brake_offset)
         brake = ((mode == PUSH) & (((travel >= gains.detect) & stopping)
                                    | (travel <= -gains.detect))) | stop_first
         stopped = (mode == BRAKE) & (((sense * obs.v_hat <= 0.0) & settled)

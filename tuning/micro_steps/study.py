@@ -1,20 +1,23 @@
 """Fine positioning by micro-steps: how FINE_DEFAULTS were chosen, and what they give held out.
 
-    python tuning/micro_steps/study.py      # 4-5 min on 2 cores: results.md, evaluation.json, gains.json
+    python tuning/micro_steps/study.py      # 11-12 min on 2 cores: results.md, evaluation.json,
+                                            # gains.json
 
 1. Development grid (the choice): masses 2.25, 4.25, 7.25 kg, positions -175, -60, 60, 175 mm,
    moves +-(2, 5, 20, 60, 120) mm, dwell 1.5 s, noise seed 1: no mass, position,
    move or seed of the held-out grid. Fine positioning on the volume-scaled loop with the
    universal random-search two-valve gains, from the first settings (`FIRST_FINE_SETTINGS`)
-   to the micro-steps and then `FINE_DEFAULTS` (pushes that track small moves), and each
-   setting changed alone (S-curves; the last changes also on steps).
+   to the micro-steps and then `FINE_DEFAULTS` (pushes that track small moves, the move's
+   approach limit, the brake's lag), and each setting changed alone (S-curves; the last
+   changes also on steps).
 2. A wider development grid (4 masses, 7 positions, moves +-1.5 to 120 mm, seed 1, still
-   disjoint from the held-out grid) for the tracking's band.
+   disjoint from the held-out grid) for the tracking's band, the approach limit and the
+   brake lag.
 3. Held-out grid (the measurement, after each choice): `servopneu evaluate`'s grid
    (540 S-curves and 540 steps, 2-8 kg, the usable stroke, 1-150 mm, dwell 1.5 s, seed 0),
    FINE_DEFAULTS on the volume-scaled loop (the tuned and the thesis's two-valve gains) and on
-   the unscaled one, and the micro-steps before tracking; `gains.json` is the first row's
-   gains file.
+   the unscaled one, and the earlier settings (brake lag 2 ms and none, no approach limit,
+   the micro-steps before tracking); `gains.json` is the first row's gains file.
 """
 
 import pathlib
@@ -44,10 +47,13 @@ def with_settings(gains, **settings):
     return gains_from_dict("fine", {**gains_to_dict(gains), **settings})
 
 
+#: the previous defaults: before the brake allowed for the loop's delay (the fourth held-out
+#: measurement)
+NO_BRAKE_LAG = {"brake_lag": 0.0}
 #: the micro-steps before the pushes tracked small moves (the second held-out measurement)
-MICRO_STEPS = {"track_band": 0.0, "approach_decel": 0.0}
+MICRO_STEPS = {"track_band": 0.0, "approach_decel": 0.0, **NO_BRAKE_LAG}
 #: with the tracking, before the move's error was limited on approach (the third)
-NO_APPROACH_LIMIT = {"approach_decel": 0.0}
+NO_APPROACH_LIMIT = {"approach_decel": 0.0, **NO_BRAKE_LAG}
 #: label: settings on top of FINE_DEFAULTS (the two-valve part: the tuned gains)
 DEVELOPMENT_ROWS = {
     "first settings (FIRST_FINE_SETTINGS)": FIRST_FINE_SETTINGS,
@@ -76,7 +82,10 @@ DEVELOPMENT_ROWS = {
     "... + pushes track moves within 10 mm (track_band)": NO_APPROACH_LIMIT,
     "tracking, track band 7 mm": {**NO_APPROACH_LIMIT, "track_band": 7e-3},
     "tracking, track band 15 mm": {**NO_APPROACH_LIMIT, "track_band": 1.5e-2},
-    "... + approach limit 5 m/s^2 = FINE_DEFAULTS": {},
+    "... + approach limit 5 m/s^2": NO_BRAKE_LAG,
+    "... + brake lag 1.5 ms = FINE_DEFAULTS": {},
+    "FINE_DEFAULTS, brake lag 2 ms": {"brake_lag": 2e-3},
+    "FINE_DEFAULTS, brake lag 3 ms": {"brake_lag": 3e-3},
 }
 #: the same on the development grid's steps
 DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "brake_gain": 0.15,
@@ -84,9 +93,12 @@ DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "b
                          "brake gain 0.25 V/N, resettle 2 N": {**MICRO_STEPS, "resettle": 2.0},
                          "micro-steps": MICRO_STEPS,
                          "micro-steps + tracking (no approach limit)": NO_APPROACH_LIMIT,
-                         "FINE_DEFAULTS (approach limit 5 m/s^2)": {},
-                         "FINE_DEFAULTS, approach limit 3 m/s^2": {"approach_decel": 3.0},
-                         "FINE_DEFAULTS, approach limit 10 m/s^2": {"approach_decel": 10.0}}
+                         "+ approach limit 5 m/s^2": NO_BRAKE_LAG,
+                         "approach limit 3 m/s^2": {"approach_decel": 3.0, **NO_BRAKE_LAG},
+                         "approach limit 10 m/s^2": {"approach_decel": 10.0, **NO_BRAKE_LAG},
+                         "FINE_DEFAULTS (+ brake lag 1.5 ms)": {},
+                         "FINE_DEFAULTS, brake lag 2 ms": {"brake_lag": 2e-3},
+                         "FINE_DEFAULTS, brake lag 3 ms": {"brake_lag": 3e-3}}
 #: a second, wider development grid (added with `track_band`, whose hand-over to the move sits
 #: at the move's size: the first grid has no move between 5 and 20 mm), still sharing no mass,
 #: position, move or seed with the held-out grid
@@ -101,14 +113,26 @@ WIDE_DEVELOPMENT_ROWS = {
     "tracking, track band 20 mm": {**NO_APPROACH_LIMIT, "track_band": 2e-2},
     "tracking, brake gain 0.3 V/N": {**NO_APPROACH_LIMIT, "brake_gain": 0.3},
     "tracking, brake offset 0.12 mm": {**NO_APPROACH_LIMIT, "brake_offset": 1.2e-4},
-    "FINE_DEFAULTS (approach limit 5 m/s^2)": {},
-    "FINE_DEFAULTS, approach limit 3 m/s^2": {"approach_decel": 3.0},
-    "FINE_DEFAULTS, approach limit 10 m/s^2": {"approach_decel": 10.0},
+    "tracking + approach limit 5 m/s^2": NO_BRAKE_LAG,
+    "approach limit 3 m/s^2": {"approach_decel": 3.0, **NO_BRAKE_LAG},
+    "approach limit 10 m/s^2": {"approach_decel": 10.0, **NO_BRAKE_LAG},
+    "FINE_DEFAULTS (+ brake lag 1.5 ms)": {},
+    "FINE_DEFAULTS, brake lag 1 ms": {"brake_lag": 1e-3},
+    "FINE_DEFAULTS, brake lag 2 ms": {"brake_lag": 2e-3},
+    "FINE_DEFAULTS, brake lag 3 ms": {"brake_lag": 3e-3},
+    "FINE_DEFAULTS, brake lag 4 ms": {"brake_lag": 4e-3},
+    "FINE_DEFAULTS, brake lag 7 ms": {"brake_lag": 7e-3},
 }
 HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
     "FINE_DEFAULTS on the volume-scaled loop, random-search tuned gains": (TUNED, True),
-    "tracking, no approach limit, on the volume-scaled loop, random-search tuned gains": (
-        with_settings(TUNED, **NO_APPROACH_LIMIT), True),
+    "FINE_DEFAULTS with a brake lag of 2 ms, volume-scaled loop, tuned gains": (
+        with_settings(TUNED, brake_lag=2e-3), True),
+    "FINE_DEFAULTS without the approach limit, volume-scaled loop, tuned gains": (
+        with_settings(TUNED, approach_decel=0.0), True),
+    "no brake lag (the previous defaults), volume-scaled loop, tuned gains": (
+        with_settings(TUNED, **NO_BRAKE_LAG), True),
+    "tracking, no approach limit, no brake lag, on the volume-scaled loop, random-search "
+    "tuned gains": (with_settings(TUNED, **NO_APPROACH_LIMIT), True),
     "micro-steps (track band 0) on the volume-scaled loop, random-search tuned gains": (
         with_settings(TUNED, **MICRO_STEPS), True),
     "FINE_DEFAULTS on the volume-scaled loop, thesis universal gains": (preset_gains("fine"),
