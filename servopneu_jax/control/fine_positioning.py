@@ -89,8 +89,8 @@ push stops 122 um short, and micro-steps of 5 um in about 50 ms do not finish in
 dwell). So 1.5 ms, the longest lag that keeps every development move within 20 um (on the
 first grid: 3 / 6 -> 1 / 1 of 120). Held out, the lag cuts the overshooting moves 12 / 33 ->
 4 / 15 of 540 / 540, but one S-curve there ends 32 um off by that mechanism and one is
-flagged hunting (tuning/micro_steps/README.md). The first settings (`FIRST_FINE_SETTINGS`) planned one
-slip per push and hunted at 2 kg, where a slip travels 0.1-0.2 mm.
+flagged hunting (tuning/micro_steps/README.md). The first settings (`FIRST_FINE_SETTINGS`)
+planned one slip per push and hunted at 2 kg, where a slip travels 0.1-0.2 mm.
 
 Decision: F_0 is a setting, not the force measured on entry. A first version held the force
 the piston had stopped under; that force lies anywhere in the stiction band, up to the
