@@ -15,15 +15,21 @@ from servopneu_jax.plant.params import thesis_params
 from servopneu_jax.sim.open_loop import simulate_open_loop
 
 # JAX's persistent compilation cache, shared by the xdist workers and by the processes the tests
-# start (the environment variable: killed CLI runs, notebook kernels): a computation compiled
+# start (the environment variables: killed CLI runs, notebook kernels): a computation compiled
 # twice (the same HLO: a resumed tuning, the same sweep from two tests) is compiled once. It
 # changes no result (the same executable is loaded), it only saves time (the suite: 13 min ->
-# 9 min from an empty cache). SERVOPNEU_TEST_JAX_CACHE moves it, "off" disables it.
+# 9 min from an empty cache). Every compilation is kept, not only those over JAX's default
+# 1 s: the eager operations of the docstring examples and of `linearise` are hundreds of
+# short compilations that each worker made again (tests/test_docstrings.py run a second time
+# on a kept cache: 68 s with the 1-s threshold, 32 s with none). SERVOPNEU_TEST_JAX_CACHE
+# moves the cache, "off" disables it.
 _CACHE = os.environ.get("SERVOPNEU_TEST_JAX_CACHE",
                         str(pathlib.Path(__file__).resolve().parents[1] / ".jax_cache"))
 if _CACHE != "off":
     os.environ["JAX_COMPILATION_CACHE_DIR"] = _CACHE
+    os.environ["JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS"] = "0"
     jax.config.update("jax_compilation_cache_dir", _CACHE)
+    jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
 
 
 @pytest.fixture(scope="session")
