@@ -1,6 +1,7 @@
 """Gain tuning: the gradient aggregation, resume after an interruption, and bad configs."""
 
 import json
+import pathlib
 
 import jax
 import jax.numpy as jnp
@@ -8,7 +9,7 @@ import numpy as np
 import pytest
 
 from servopneu_jax.control.presets import gains_to_dict, preset_gains
-from servopneu_jax.io.gains_json import write_gains_json
+from servopneu_jax.io.gains_json import read_gains_json, write_gains_json
 from servopneu_jax.tune.config import ObjectiveSection, read_config
 from servopneu_jax.tune.loop import sample_batch, tune
 from servopneu_jax.tune.objective import gains_from_theta, make_batch_gradient, soft_max
@@ -28,6 +29,21 @@ positions = "0"
 amplitudes = "0.01"
 shapes = ["scurve"]
 """
+
+
+def test_every_committed_gains_file_loads_with_its_controller():
+    """Each gains file of the studies under tuning/ (a "controller" and a "gains" object; the
+    evaluation files name their gains in words) holds exactly its controller's gains: a gain
+    added to a controller must be added to the files too (36 files)."""
+    tuning = pathlib.Path(__file__).resolve().parents[1] / "tuning"
+    loaded = 0
+    for path in sorted(tuning.rglob("*.json")):
+        document = json.loads(path.read_text())
+        if isinstance(document, dict) and isinstance(document.get("gains"), dict):
+            kind, gains, _ = read_gains_json(path)
+            assert kind == document["controller"], path
+            loaded += 1
+    assert loaded >= 36
 
 
 def test_soft_max_bounds_the_exact_max():
