@@ -110,20 +110,45 @@ def test_an_onward_push_does_not_wait_for_the_force_to_settle(onward):
     assert int(state.mode) == (PUSH if onward else HOLD)
 
 
+def _pushing_forward_1mm_short(controller, gains):
+    """The state of a push forward that started 1 mm short of a standing reference at 10 mm."""
+    state = controller.init()
+    state, _ = controller.step(gains, state, _obs(0.0, 0.01, v_hat=0.1, moving=True))
+    state, _ = controller.step(gains, state, _obs(0.009, 0.01))
+    assert int(state.mode) == PUSH
+    return state
+
+
 @pytest.mark.parametrize("brake_lag", [0.0, 1.5e-3])
 def test_the_push_brakes_allowing_for_the_distance_covered_before_the_brake_acts(brake_lag):
     """At 20 mm/s, 2 m/s^2, 0.1 mm offset: brake when the remaining error is at most
     0.02 brake_lag + 0.02^2 / 4 + 1e-4 m; 0.22 mm left lies between 0.2 mm (no lag) and
-    0.23 mm (1.5 ms, FINE_DEFAULTS), so only the push with the lag brakes."""
+    0.23 mm (1.5 ms), so only the push with the lag brakes (the encoder's lead off: the
+    hand-made readings jump)."""
     controller = build_controller("fine")
-    gains = dataclasses.replace(preset_gains("fine"), brake_lag=jnp.asarray(brake_lag))
+    gains = dataclasses.replace(preset_gains("fine"), brake_lag=jnp.asarray(brake_lag),
+                                encoder_lead=jnp.asarray(0.0))
     assert (float(gains.decel), float(gains.brake_offset)) == (2.0, 1e-4)
-    state = controller.init()
-    state, _ = controller.step(gains, state, _obs(0.0, 0.01, v_hat=0.1, moving=True))
-    state, _ = controller.step(gains, state, _obs(0.009, 0.01))  # push forward, 1 mm short
-    assert int(state.mode) == PUSH
+    state = _pushing_forward_1mm_short(controller, gains)
     state, _ = controller.step(gains, state, _obs(0.01 - 2.2e-4, 0.01, v_hat=0.02))
     assert int(state.mode) == (BRAKE if brake_lag else PUSH)
+
+
+@pytest.mark.parametrize("encoder_lead", [0.0, 1.0])
+def test_the_push_brakes_on_the_encoder_speed_when_it_leads_the_kalman_velocity(encoder_lead):
+    """0.2 mm left, v_hat 10 mm/s, the encoder 25 um ahead of its last reading (25 mm/s):
+    the predicted stop is 0.01^2 / 4 + 1e-4 = 0.125 mm on the Kalman velocity, (0.01 +
+    encoder_lead 0.015)^2 / 4 + 1e-4 = 0.256 mm with the lead (FINE_DEFAULTS: lead 1, no
+    brake lag), so only the push with the lead brakes."""
+    controller = build_controller("fine")
+    gains = dataclasses.replace(preset_gains("fine"), encoder_lead=jnp.asarray(encoder_lead))
+    assert float(gains.brake_lag) == 0.0
+    state = _pushing_forward_1mm_short(controller, gains)
+    x = 0.01 - 2e-4
+    state = dataclasses.replace(state, x_last=jnp.asarray(x - 2.5e-5))
+    state, _ = controller.step(gains, state, _obs(x, 0.01, v_hat=0.01))
+    assert int(state.mode) == (BRAKE if encoder_lead else PUSH)
+    assert float(state.x_last) == x
 
 
 @pytest.mark.parametrize("track_band", [0.0, 1e-2])
@@ -198,9 +223,10 @@ def test_force_loop_deviations_scale_with_the_chamber_volumes(force_scaling):
 def test_fine_positioning_cuts_the_steady_state_error_to_a_few_counts(params):
     """Three moves at 2, 4 and 8 kg with the thesis's gains (seed 3): the two-valve controller
     stops 0.19-0.26 mm off; finished by fine positioning (FINE_DEFAULTS, the unscaled loop),
-    measured 5.6 / 4.0 / 5.1 um (without the brake lag, `brake_lag` 0: 6.2 / 2.2 / 3.5 um;
-    without tracking either, `track_band` 0: 6.4 / 5.3 / 6.7 um; the first settings, preset
-    `first`: 17.9 / 22.5 / 7.7 um):
+    measured 9.4 / 4.0 / 2.2 um (with the brake lag 1.5 ms instead of the encoder's lead:
+    5.6 / 4.0 / 5.1 um; with neither: 6.2 / 2.2 / 3.5 um; without tracking either,
+    `track_band` 0: 6.4 / 5.3 / 6.7 um; the first settings, preset `first`: 17.9 / 22.5 /
+    7.7 um):
     asserted within 10 um (2 counts)."""
     route = route_from_targets([0.1, -0.05, 0.08], period=1.5).sampled()
     masses = jnp.asarray([2.0, 4.0, 8.0])

@@ -27,9 +27,12 @@ regulating position with the linear law and steers the friction instead:
                     at `ramp` [N/s] towards the error while the piston rests (|v_hat| <
                     `v_rest`), held while it moves. Once the encoder has moved `detect` from
                     the start, the push ends when the remaining error d e is at most what
-                    the piston covers before the brake acts, d v_hat `brake_lag`, plus its
-                    predicted stopping distance v_hat^2 / (2 `decel`) + `brake_offset`, or at
-                    once if the piston moves `detect` the wrong way.
+                    the piston covers before the brake acts, v `brake_lag`, plus its
+                    predicted stopping distance v^2 / (2 `decel`) + `brake_offset`, or at
+                    once if the piston moves `detect` the wrong way. The speed v is the
+                    Kalman estimate's, d v_hat, raised by `encoder_lead` times the encoder's
+                    lead over it, max(0, d (v_enc - v_hat)), v_enc = (x_k - x_{k-1}) / T the
+                    encoder's backward difference (T the sample time).
     force loops:    on the volume-scaled loop (`TwoValveController(volume_scaling=True)`)
                     each valve's deviation k (F_t - F) is multiplied by 1 + `force_scaling`
                     (V(x) / V(0) - 1) of its chamber, as the move controller's are: the force
@@ -77,19 +80,25 @@ above 1 %: 39 -> 25 of 336 and 18 -> 6 of 120 (3 / 10 m/s^2 do about the same). 
 close to the target, where the limit (it acts for |e| > 2 approach_decel / K_pos^2, 11 mm
 with the tuned K_pos) changes nothing. Held out, the limit cuts the overshooting steps 82 ->
 33 of 540 but one step scenario is then flagged hunting (tuning/micro_steps/README.md).
-`brake_lag` = 1.5 ms, about the loop's delay before the brake bites: the brake command is
-held over the sample (zero-order hold), and its force loop sees the pressures through the
-100 Hz filter of eq 2.125 (time constant 1.6 ms). Without it the first push of a small move
-at light payloads braked late: at 2.25 kg a push that tracked a 4-mm S-curve braked 89 um
-short of the reference at 23 mm/s and stopped 88 um past the target (2.2 %). S-curves /
-steps overshooting by more than 1 % on the wider development grid, by brake lag 0 / 1 /
-1.5 / 2 / 3 / 7 ms: 8 / 7 / 2 / 1 / 1 / 0 and 25 / 12 / 11 / 4 / 6 / 1 of 336; but from
-2 ms on, 120-mm S-curves end 32-36 um from the target (at 2 ms one at 7.25 kg: its first
-push stops 122 um short, and micro-steps of 5 um in about 50 ms do not finish in the
-dwell). So 1.5 ms, the longest lag that keeps every development move within 20 um (on the
-first grid: 3 / 6 -> 1 / 1 of 120). Held out, the lag cuts the overshooting moves 12 / 33 ->
-4 / 15 of 540 / 540, but one S-curve there ends 32 um off by that mechanism and one is
-flagged hunting (tuning/micro_steps/README.md). The first settings (`FIRST_FINE_SETTINGS`)
+`encoder_lead` = 1 (the encoder's backward difference when it runs ahead of the Kalman
+velocity) and `brake_lag` 0: the first push of a small move at light payloads braked late. At
+2 kg a push breaks the piston free and it accelerates at about 10 m/s^2 (the Stribeck drop:
+breakaway 38.5 N against 20 N sliding); the Kalman velocity of eqs 3.5-3.15 lags the slip
+by about 3 ms (traced, a 1-mm step back to -185 mm: true speed 41 mm/s, v_hat 24 mm/s, the
+encoder's difference 35 mm/s), so the stopping prediction was met a sample late, at 50 mm/s,
+and the piston stopped 56 um past the target (5.6 %). A first remedy, a brake lag of 1.5 ms
+(the zero-order hold and the 100 Hz pressure filter of eq 2.125, 1.6 ms), added distance
+for the delay but not the missing speed. On the wider development grid over noise seeds 1-6
+(2016 S-curves and 2016 steps; tuning/micro_steps/), moves overshooting by more than 1 %:
+97 with the brake lag 1.5 ms (S-curves 22, steps 75), 19 with the encoder lead (2 / 17);
+moves ending beyond 20 um: 4 and 6 of the 2016 S-curves (120-mm S-curves whose first push
+after the move stops just beyond `brake_offset`: the micro-steps that finish them, 5 um per
+about 40 ms, do not end within the dwell; every step within 8 um); no hunting in either. With
+the lead, a brake lag only adds overshoots or errors (seed 1: lags 0.5 / 1 / 1.5 ms, 2 / 2 / 1
+hunting or 20-27 um moves); leads 0.5 / 0.75 / 1.5 / 2 overshoot more or end farther off
+(tuning/micro_steps/README.md). Held out the encoder lead cuts the overshooting moves 4 / 15
+-> 4 / 9 of 540 / 540, with two hunting steps and two S-curves 22-32 um off (the brake lag:
+one and one). The first settings (`FIRST_FINE_SETTINGS`)
 planned one slip per push and hunted at 2 kg, where a slip travels 0.1-0.2 mm.
 
 Decision: F_0 is a setting, not the force measured on entry. A first version held the force
@@ -123,7 +132,7 @@ FINE_DEFAULTS = {
     "detect": 1.99 * ENCODER_COUNT, "decel": 2.0, "brake_offset": 1e-4, "brake_gain": 0.25,
     "brake_time": 0.03, "settled": 2.0, "hold_force": 0.0, "settle_time": 0.3, "preload": 0.8,
     "force_scaling": 1.0, "resettle": 30.0, "track_band": 1e-2, "approach_decel": 5.0,
-    "brake_lag": 1.5e-3,
+    "brake_lag": 0.0, "encoder_lead": 1.0,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
@@ -135,7 +144,7 @@ FIRST_FINE_SETTINGS = {
     "detect": 0.99 * ENCODER_COUNT, "decel": 3.0, "brake_offset": 2e-5, "brake_gain": 0.15,
     "brake_time": 0.03, "settled": 2.0, "hold_force": 0.0, "settle_time": 0.3, "preload": 0.0,
     "force_scaling": 0.0, "resettle": 2.0, "track_band": 0.0, "approach_decel": 0.0,
-    "brake_lag": 0.0,
+    "brake_lag": 0.0, "encoder_lead": 0.0,
 }
 
 FineGains = extended_gains(
@@ -144,7 +153,8 @@ FineGains = extended_gains(
     "`tolerance`, `detect`, `brake_offset` [m]; `v_rest` [m/s]; `ramp` [N/s]; `settled`, "
     "`hold_force`, `resettle` [N]; `settle_time` [s]; `preload`, `force_scaling` (fractions); "
     "`force_gain` and `brake_gain` [V/N]; `decel` [m/s^2]; `brake_time` [s]; `track_band` "
-    "[m]; `approach_decel` [m/s^2]; `brake_lag` [s] (module docstring).\n\n"
+    "[m]; `approach_decel` [m/s^2]; `brake_lag` [s]; `encoder_lead` (a fraction) (module "
+    "docstring).\n\n"
     "    Example (preset `fine universal`: the thesis's two-valve gains and FINE_DEFAULTS):\n\n"
     "    >>> from servopneu_jax.control.presets import preset_gains\n"
     "    >>> gains = preset_gains('fine')\n"
@@ -174,7 +184,7 @@ class FineState(eqx.Module):
     """`two_valve` the move controller's state; `mode` (MOVE .. HOLD); `force_target` F_t [N];
     `x_start` the encoder reading at the push's start [m]; `sense` d (+1 / -1);
     `brake_elapsed` [s]; `still` how long the reference has stood still [s]; `breakaway` B,
-    |F_t - F_0| when the last push braked [N].
+    |F_t - F_0| when the last push braked [N]; `x_last` the last sample's encoder reading [m].
 
     Example:
 
@@ -191,6 +201,7 @@ class FineState(eqx.Module):
     brake_elapsed: jnp.ndarray
     still: jnp.ndarray
     breakaway: jnp.ndarray
+    x_last: jnp.ndarray
 
     @property
     def direction(self):
@@ -232,7 +243,7 @@ class FineController(eqx.Module):
         zero = jnp.asarray(0.0)
         return FineState(two_valve=self.two_valve.init(), mode=jnp.asarray(MOVE),
                          force_target=zero, x_start=zero, sense=jnp.asarray(1.0),
-                         brake_elapsed=zero, still=zero, breakaway=zero)
+                         brake_elapsed=zero, still=zero, breakaway=zero, x_last=zero)
 
     def rest_commands(self):
         """(u_A, u_B) [V] at rest: the two-valve controller's forward equilibrium (Table 2.4).
@@ -313,9 +324,11 @@ class FineController(eqx.Module):
             ((mode == HOLD) & resettled) | enter)
         settle = enter & at_rest & (jnp.abs(error) <= gains.tolerance)
         travel = sense * (obs.x - x_start)
-        onward_speed = sense * obs.v_hat
+        encoder_speed = (obs.x - state.x_last) / self.sample_time  # [m/s]
+        onward_speed = sense * obs.v_hat + gains.encoder_lead * jnp.maximum(
+            0.0, sense * (encoder_speed - obs.v_hat))
         stopping = sense * error <= (onward_speed * gains.brake_lag
-                                     + obs.v_hat**2 / (2.0 * gains.decel) + gains.brake_offset)
+                                     + onward_speed**2 / (2.0 * gains.decel) + gains.brake_offset)
         brake = ((mode == PUSH) & (((travel >= gains.detect) & stopping)
                                    | (travel <= -gains.detect))) | stop_first
         stopped = (mode == BRAKE) & (((sense * obs.v_hat <= 0.0) & settled)
@@ -353,5 +366,6 @@ class FineController(eqx.Module):
              jnp.where(tracking, state.two_valve.integral_bwd, two_valve.integral_bwd)))
         new_state = FineState(two_valve=two_valve, mode=mode, force_target=target,
                               x_start=x_start, sense=sense,
-                              brake_elapsed=elapsed, still=still, breakaway=breakaway)
+                              brake_elapsed=elapsed, still=still, breakaway=breakaway,
+                              x_last=obs.x)
         return new_state, (u_A, u_B)

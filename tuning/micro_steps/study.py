@@ -8,16 +8,18 @@
    move or seed of the held-out grid. Fine positioning on the volume-scaled loop with the
    universal random-search two-valve gains, from the first settings (`FIRST_FINE_SETTINGS`)
    to the micro-steps and then `FINE_DEFAULTS` (pushes that track small moves, the move's
-   approach limit, the brake's lag), and each setting changed alone (S-curves; the last
-   changes also on steps).
+   approach limit, the brake's lag, then the encoder's lead instead), and each setting
+   changed alone (S-curves; the last changes also on steps).
 2. A wider development grid (4 masses, 7 positions, moves +-1.5 to 120 mm, seed 1, still
-   disjoint from the held-out grid) for the tracking's band, the approach limit and the
-   brake lag.
+   disjoint from the held-out grid) for the tracking's band, the approach limit, the brake
+   lag and the encoder's lead; the last choice also over noise seeds 1-6 (counts summed).
 3. Held-out grid (the measurement, after each choice): `servopneu evaluate`'s grid
    (540 S-curves and 540 steps, 2-8 kg, the usable stroke, 1-150 mm, dwell 1.5 s, seed 0),
    FINE_DEFAULTS on the volume-scaled loop (the tuned and the thesis's two-valve gains) and on
-   the unscaled one, and the earlier settings (brake lag 2 ms and none, no approach limit,
-   the micro-steps before tracking); `gains.json` is the first row's gains file.
+   the unscaled one, and the earlier settings (brake lag 1.5 and 2 ms, neither, no approach
+   limit, the micro-steps before tracking); `gains.json` is the first row's gains file. Then
+   FINE_DEFAULTS and the previous defaults (brake lag 1.5 ms) on noise seeds 1 and 2 of the
+   same grid: how much the counts of rare events move with the noise alone.
 """
 
 import pathlib
@@ -47,9 +49,11 @@ def with_settings(gains, **settings):
     return gains_from_dict("fine", {**gains_to_dict(gains), **settings})
 
 
-#: the previous defaults: before the brake allowed for the loop's delay (the fourth held-out
-#: measurement)
-NO_BRAKE_LAG = {"brake_lag": 0.0}
+#: the previous defaults: the brake allowed for the loop's delay, not for the Kalman
+#: velocity's lag (the sixth and seventh held-out measurements)
+BRAKE_LAG = {"brake_lag": 1.5e-3, "encoder_lead": 0.0}
+#: the defaults before: the brake on the Kalman velocity alone (the fourth)
+NO_BRAKE_LAG = {"brake_lag": 0.0, "encoder_lead": 0.0}
 #: the micro-steps before the pushes tracked small moves (the second held-out measurement)
 MICRO_STEPS = {"track_band": 0.0, "approach_decel": 0.0, **NO_BRAKE_LAG}
 #: with the tracking, before the move's error was limited on approach (the third)
@@ -83,9 +87,10 @@ DEVELOPMENT_ROWS = {
     "tracking, track band 7 mm": {**NO_APPROACH_LIMIT, "track_band": 7e-3},
     "tracking, track band 15 mm": {**NO_APPROACH_LIMIT, "track_band": 1.5e-2},
     "... + approach limit 5 m/s^2": NO_BRAKE_LAG,
-    "... + brake lag 1.5 ms = FINE_DEFAULTS": {},
-    "FINE_DEFAULTS, brake lag 2 ms": {"brake_lag": 2e-3},
-    "FINE_DEFAULTS, brake lag 3 ms": {"brake_lag": 3e-3},
+    "... + brake lag 1.5 ms (the previous defaults)": BRAKE_LAG,
+    "brake lag 2 ms": {**BRAKE_LAG, "brake_lag": 2e-3},
+    "brake lag 3 ms": {**BRAKE_LAG, "brake_lag": 3e-3},
+    "approach limit + encoder lead 1, no brake lag = FINE_DEFAULTS": {},
 }
 #: the same on the development grid's steps
 DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "brake_gain": 0.15,
@@ -96,9 +101,10 @@ DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "b
                          "+ approach limit 5 m/s^2": NO_BRAKE_LAG,
                          "approach limit 3 m/s^2": {"approach_decel": 3.0, **NO_BRAKE_LAG},
                          "approach limit 10 m/s^2": {"approach_decel": 10.0, **NO_BRAKE_LAG},
-                         "FINE_DEFAULTS (+ brake lag 1.5 ms)": {},
-                         "FINE_DEFAULTS, brake lag 2 ms": {"brake_lag": 2e-3},
-                         "FINE_DEFAULTS, brake lag 3 ms": {"brake_lag": 3e-3}}
+                         "+ brake lag 1.5 ms (the previous defaults)": BRAKE_LAG,
+                         "brake lag 2 ms": {**BRAKE_LAG, "brake_lag": 2e-3},
+                         "brake lag 3 ms": {**BRAKE_LAG, "brake_lag": 3e-3},
+                         "encoder lead 1, no brake lag = FINE_DEFAULTS": {}}
 #: a second, wider development grid (added with `track_band`, whose hand-over to the move sits
 #: at the move's size: the first grid has no move between 5 and 20 mm), still sharing no mass,
 #: position, move or seed with the held-out grid
@@ -116,22 +122,47 @@ WIDE_DEVELOPMENT_ROWS = {
     "tracking + approach limit 5 m/s^2": NO_BRAKE_LAG,
     "approach limit 3 m/s^2": {"approach_decel": 3.0, **NO_BRAKE_LAG},
     "approach limit 10 m/s^2": {"approach_decel": 10.0, **NO_BRAKE_LAG},
-    "FINE_DEFAULTS (+ brake lag 1.5 ms)": {},
-    "FINE_DEFAULTS, brake lag 1 ms": {"brake_lag": 1e-3},
-    "FINE_DEFAULTS, brake lag 2 ms": {"brake_lag": 2e-3},
-    "FINE_DEFAULTS, brake lag 3 ms": {"brake_lag": 3e-3},
-    "FINE_DEFAULTS, brake lag 4 ms": {"brake_lag": 4e-3},
-    "FINE_DEFAULTS, brake lag 7 ms": {"brake_lag": 7e-3},
+    "+ brake lag 1.5 ms (the previous defaults)": BRAKE_LAG,
+    "brake lag 1 ms": {**BRAKE_LAG, "brake_lag": 1e-3},
+    "brake lag 2 ms": {**BRAKE_LAG, "brake_lag": 2e-3},
+    "brake lag 3 ms": {**BRAKE_LAG, "brake_lag": 3e-3},
+    "brake lag 4 ms": {**BRAKE_LAG, "brake_lag": 4e-3},
+    "brake lag 7 ms": {**BRAKE_LAG, "brake_lag": 7e-3},
+    "encoder lead 1, no brake lag = FINE_DEFAULTS": {},
+    "encoder lead 0.5": {"encoder_lead": 0.5},
+    "encoder lead 0.75": {"encoder_lead": 0.75},
+    "encoder lead 1.5": {"encoder_lead": 1.5},
+    "encoder lead 2": {"encoder_lead": 2.0},
+    "encoder lead 1, brake lag 0.5 ms": {"brake_lag": 5e-4},
+    "encoder lead 1, brake lag 1 ms": {"brake_lag": 1e-3},
+    "encoder lead 1, brake lag 1.5 ms": {"brake_lag": 1.5e-3},
+    "encoder lead 0.5, brake lag 1 ms": {"encoder_lead": 0.5, "brake_lag": 1e-3},
+    "FINE_DEFAULTS, decel 1.5 m/s^2": {"decel": 1.5},
+    "FINE_DEFAULTS, decel 2.5 m/s^2": {"decel": 2.5},
+    "FINE_DEFAULTS, decel 3 m/s^2": {"decel": 3.0},
+    "FINE_DEFAULTS, brake gain 0.2 V/N": {"brake_gain": 0.2},
+    "FINE_DEFAULTS, brake gain 0.3 V/N": {"brake_gain": 0.3},
+    "FINE_DEFAULTS, brake offset 80 um": {"brake_offset": 8e-5},
+    "FINE_DEFAULTS, brake offset 0.12 mm": {"brake_offset": 1.2e-4},
+    "FINE_DEFAULTS, preload 0.85": {"preload": 0.85},
 }
+#: the last choice over several noise seeds of the wider grid: its rare events (a move beyond
+#: 20 um, hunting) are a few per thousand, too few for one seed to rank settings
+SEED_ROWS = {"brake lag 1.5 ms (the previous defaults)": BRAKE_LAG,
+             "encoder lead 1, no brake lag = FINE_DEFAULTS": {},
+             "FINE_DEFAULTS, decel 2.5 m/s^2": {"decel": 2.5}}
+DEVELOPMENT_SEEDS = (1, 2, 3, 4, 5, 6)
 HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
     "FINE_DEFAULTS on the volume-scaled loop, random-search tuned gains": (TUNED, True),
-    "FINE_DEFAULTS with a brake lag of 2 ms, volume-scaled loop, tuned gains": (
-        with_settings(TUNED, brake_lag=2e-3), True),
+    "brake lag 1.5 ms (the previous defaults), volume-scaled loop, tuned gains": (
+        with_settings(TUNED, **BRAKE_LAG), True),
+    "brake lag 2 ms, volume-scaled loop, tuned gains": (
+        with_settings(TUNED, **{**BRAKE_LAG, "brake_lag": 2e-3}), True),
     "FINE_DEFAULTS without the approach limit, volume-scaled loop, tuned gains": (
         with_settings(TUNED, approach_decel=0.0), True),
-    "no brake lag (the previous defaults), volume-scaled loop, tuned gains": (
+    "neither brake lag nor encoder lead, volume-scaled loop, tuned gains": (
         with_settings(TUNED, **NO_BRAKE_LAG), True),
-    "tracking, no approach limit, no brake lag, on the volume-scaled loop, random-search "
+    "tracking, no approach limit, neither lag nor lead, on the volume-scaled loop, random-search "
     "tuned gains": (with_settings(TUNED, **NO_APPROACH_LIMIT), True),
     "micro-steps (track band 0) on the volume-scaled loop, random-search tuned gains": (
         with_settings(TUNED, **MICRO_STEPS), True),
@@ -139,6 +170,13 @@ HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
                                                                        True),
     "FINE_DEFAULTS on the unscaled loop, random-search tuned gains": (TUNED, False),
 }
+#: held out again on other noise seeds (a measurement of the counts' spread, not a choice)
+HELD_OUT_SEED_ROWS = {"FINE_DEFAULTS": TUNED,
+                      "brake lag 1.5 ms (the previous defaults)": with_settings(TUNED,
+                                                                                **BRAKE_LAG)}
+HELD_OUT_OTHER_SEEDS = (1, 2)
+SEED_HEADER = ("| settings | shape | seeds | overshoot > 1 % | beyond 20 um | hunting | unstable "
+               "| max e_ss mm | mean command TV V |\n" + "|---" * 9 + "|")
 HEADER = ("| fine-positioning settings | shape | max e_ss mm | e_ss p50 / p90 / p99 mm | "
           "share <= 20 um | mean e_ss mm | overshoot > 1 % | by move (mm: count) | "
           "max overshoot % | unstable | hunting | mean command TV V | worst |\n"
@@ -146,15 +184,16 @@ HEADER = ("| fine-positioning settings | shape | max e_ss mm | e_ss p50 / p90 / 
 
 
 def evaluate(gains, grid, seed, volume_scaling=True):
-    """Sweep summary plus e_ss percentiles and overshoot counts of one row (all, and by the
-    move's size [mm])."""
+    """Sweep summary plus e_ss percentiles, overshoot counts (all, and by the move's size [mm])
+    and the count of scenarios beyond 20 um of one row."""
     result = run_sweep(grid, "fine", gains, seed=seed, progress=False,
                        volume_scaling=volume_scaling)
     overshoot = result.columns["max_overshoot_pct"]
     move = np.abs(grid.amplitude)
     by_move = {f"{1e3 * a:g}": int(np.sum((overshoot > 1.0) & (move == a))) for a in np.unique(move)}
     return {**distribution_summary(result), "overshoot_over_1pct": int(np.sum(overshoot > 1.0)),
-            "overshoot_over_1pct_by_move_mm": by_move}
+            "overshoot_over_1pct_by_move_mm": by_move,
+            "beyond_20um": int(np.sum(result.columns["max_ess_m"] > 2e-5))}
 
 
 def line(label, shape, s):
@@ -169,8 +208,33 @@ def line(label, shape, s):
             f"{1e3 * w['amplitude_m']:+g} mm |")
 
 
+def seed_line(label, shape, seeds, summaries):
+    """One row of counts summed over noise seeds."""
+    count = lambda key: sum(s[key] for s in summaries)
+    return (f"| {label} | {shape} | {', '.join(map(str, seeds))} | "
+            f"{count('overshoot_over_1pct')} / {count('scenarios')} | "
+            f"{count('beyond_20um')} | "
+            f"{count('hunting_count')} | {count('unstable_count')} | "
+            f"{1e3 * max(s['max_ess_m'] for s in summaries):.3f} | "
+            f"{np.mean([s['mean_command_tv_V'] for s in summaries]):.0f} |")
+
+
+def seed_table(rows, grid_values, seeds, results):
+    """Rows of counts summed over `seeds`, both shapes; each seed's summary into `results`."""
+    table = [SEED_HEADER]
+    for label, gains in rows.items():
+        for shape in ("scurve", "step"):
+            grid = grid_of(shape, DWELL, grid_values)
+            summaries = [evaluate(gains, grid, seed) for seed in seeds]
+            for seed, s in zip(seeds, summaries):
+                results[f"{label} / {shape} / seed {seed}"] = s
+            table.append(seed_line(label, shape, seeds, summaries))
+            print(table[-1], flush=True)
+    return table
+
+
 def main():
-    results = {"held_out": {}}
+    results = {"held_out": {}, "wide development, seeds": {}, "held_out, other seeds": {}}
     development = [HEADER]
     wide = [HEADER]
     for table, key, grid_values, rows in (
@@ -186,6 +250,9 @@ def main():
                 results[key][f"{label} / {shape}"] = s
                 table.append(line(label, shape, s))
                 print(table[-1], flush=True)
+    seeds = seed_table({label: with_settings(TUNED, **settings)
+                        for label, settings in SEED_ROWS.items()}, WIDE_DEVELOPMENT_GRID,
+                       DEVELOPMENT_SEEDS, results["wide development, seeds"])
     held_out = [HEADER]
     for label, (gains, scaling) in HELD_OUT_ROWS.items():
         for shape in ("scurve", "step"):
@@ -193,6 +260,8 @@ def main():
             results["held_out"][f"{label} / {shape}"] = s
             held_out.append(line(label, shape, s))
             print(held_out[-1], flush=True)
+    other_seeds = seed_table(HELD_OUT_SEED_ROWS, HELD_OUT_GRID, HELD_OUT_OTHER_SEEDS,
+                             results["held_out, other seeds"])
     write_gains_json(HERE / "gains.json", "fine", TUNED,
                      {"source": "FINE_DEFAULTS on the two-valve random-search tuning "
                                 "(tuning/universal/baseline.json), tuning/micro_steps/",
@@ -206,9 +275,14 @@ def main():
         f"Wide development grid: masses {WIDE_DEVELOPMENT_GRID[0]}, positions "
         f"{WIDE_DEVELOPMENT_GRID[1]}, amplitudes {WIDE_DEVELOPMENT_GRID[2]}, the rest as above",
         "", *wide, "",
+        f"Wide development grid over noise seeds {', '.join(map(str, DEVELOPMENT_SEEDS))} "
+        "(counts summed over the seeds)", "", *seeds, "",
         f"Held-out grid (the measurement): masses {HELD_OUT_GRID[0]}, positions "
         f"{HELD_OUT_GRID[1]}, amplitudes {HELD_OUT_GRID[2]}, dwell {DWELL} s, noise seed 0, "
-        "thesis plant", "", *held_out, ""])
+        "thesis plant", "", *held_out, "",
+        f"Held-out grid on noise seeds {', '.join(map(str, HELD_OUT_OTHER_SEEDS))} (a "
+        "measurement of the counts' spread with the noise alone; counts summed)", "",
+        *other_seeds, ""])
     atomic_write_text(HERE / "results.md", text)
     print(text)
 
