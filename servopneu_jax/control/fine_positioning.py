@@ -80,26 +80,27 @@ above 1 %: 39 -> 25 of 336 and 18 -> 6 of 120 (3 / 10 m/s^2 do about the same). 
 close to the target, where the limit (it acts for |e| > 2 approach_decel / K_pos^2, 11 mm
 with the tuned K_pos) changes nothing. Held out, the limit cuts the overshooting steps 82 ->
 33 of 540 but one step scenario is then flagged hunting (tuning/micro_steps/README.md).
-`encoder_lead` = 1 (the encoder's backward difference when it runs ahead of the Kalman
+`encoder_lead` = 1 (the encoder's backward difference where it runs ahead of the Kalman
 velocity) and `brake_lag` 0: the first push of a small move at light payloads braked late. At
 2 kg a push breaks the piston free and it accelerates at about 10 m/s^2 (the Stribeck drop:
-breakaway 38.5 N against 20 N sliding); the Kalman velocity of eqs 3.5-3.15 lags the slip
-by about 3 ms (traced, a 1-mm step back to -185 mm: true speed 41 mm/s, v_hat 24 mm/s, the
+breakaway 38.5 N against 20 N sliding); the Kalman velocity of eqs 3.5-3.15 trails the slip
+by about 2 ms (traced, a 1-mm step back to -185 mm: true speed 41 mm/s, v_hat 24 mm/s, the
 encoder's difference 35 mm/s), so the stopping prediction was met a sample late, at 50 mm/s,
-and the piston stopped 56 um past the target (5.6 %). A first remedy, a brake lag of 1.5 ms
-(the zero-order hold and the 100 Hz pressure filter of eq 2.125, 1.6 ms), added distance
-for the delay but not the missing speed. On the wider development grid over noise seeds 1-6
-(2016 S-curves and 2016 steps; tuning/micro_steps/), moves overshooting by more than 1 %:
-97 with the brake lag 1.5 ms (S-curves 22, steps 75), 19 with the encoder lead (2 / 17);
-moves ending beyond 20 um: 4 and 6 of the 2016 S-curves (120-mm S-curves whose first push
-after the move stops just beyond `brake_offset`: the micro-steps that finish them, 5 um per
-about 40 ms, do not end within the dwell; every step within 8 um); no hunting in either. With
-the lead, a brake lag only adds overshoots or errors (seed 1: lags 0.5 / 1 / 1.5 ms, 2 / 2 / 1
-hunting or 20-27 um moves); leads 0.5 / 0.75 / 1.5 / 2 overshoot more or end farther off
-(tuning/micro_steps/README.md). Held out the encoder lead cuts the overshooting moves 4 / 15
--> 4 / 9 of 540 / 540, with two hunting steps and two S-curves 22-32 um off (the brake lag:
-one and one). The first settings (`FIRST_FINE_SETTINGS`)
-planned one slip per push and hunted at 2 kg, where a slip travels 0.1-0.2 mm.
+and the piston stopped 56 um past the target (5.6 %). The first remedy, `brake_lag` = 1.5 ms
+(the zero-order hold and the 100 Hz pressure filter of eq 2.125, 1.6 ms), added distance for
+the delay but not the missing speed. Wider development grid over noise seeds 1-6 (2016
+S-curve and 2016 step scenarios, each a move out and back; tuning/micro_steps/), brake lag
+1.5 ms -> encoder lead: scenarios overshooting by more than 1 % 22 / 75 -> 2 / 17, S-curves
+ending beyond 20 um 4 -> 6 (every step within 8 um), no hunting in either, command activity
++3 % / +5 %. The misses are
+120-mm S-curves whose first push after the move stops just beyond `brake_offset`: the
+micro-steps that finish them, about 5 um per 40 ms, do not end within the dwell. On seed 1,
+leads 0.5 / 0.75 overshoot more (2 / 13 and 3 / 9 against 0 / 5), leads 1.5 / 2 and a brake
+lag on top of the lead (0.5-1.5 ms) leave S-curves 21-37 um off or hunting. Held out (noise
+seeds 0-2, 1620 + 1620 scenarios), the lead cuts the overshooting scenarios 18 / 41 -> 15 /
+28, but S-curves beyond 20 um rise 1 -> 5 and moves flagged hunting 3 -> 4
+(tuning/micro_steps/README.md). The first settings (`FIRST_FINE_SETTINGS`) planned one slip
+per push and hunted at 2 kg, where a slip travels 0.1-0.2 mm.
 
 Decision: F_0 is a setting, not the force measured on entry. A first version held the force
 the piston had stopped under; that force lies anywhere in the stiction band, up to the
