@@ -92,9 +92,9 @@ the delay but not the missing speed. Wider development grid over noise seeds 1-6
 S-curve and 2016 step scenarios, each a move out and back; tuning/micro_steps/), brake lag
 1.5 ms -> encoder lead: scenarios overshooting by more than 1 % 22 / 75 -> 2 / 17, S-curves
 ending beyond 20 um 4 -> 6 (every step within 8 um), no hunting in either, command activity
-+3 % / +5 %. The misses are
-120-mm S-curves whose first push after the move stops just beyond `brake_offset`: the
-micro-steps that finish them, about 5 um per 40 ms, do not end within the dwell. On seed 1,
++3 % / +5 %. The misses are 120-mm S-curves whose first push after the move stops just
+beyond `brake_offset`: the micro-steps that finish them, about 5 um per 40 ms, do not end
+within the dwell. On seed 1,
 leads 0.5 / 0.75 overshoot more (2 / 13 and 3 / 9 against 0 / 5), leads 1.5 / 2 and a brake
 lag on top of the lead (0.5-1.5 ms) leave S-curves 21-37 um off or hunting. Held out (noise
 seeds 0-2, 1620 + 1620 scenarios), the lead cuts the overshooting scenarios 18 / 41 -> 15 /

@@ -162,8 +162,8 @@ HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
         with_settings(TUNED, approach_decel=0.0), True),
     "neither brake lag nor encoder lead, volume-scaled loop, tuned gains": (
         with_settings(TUNED, **NO_BRAKE_LAG), True),
-    "tracking, no approach limit, neither lag nor lead, on the volume-scaled loop, random-search "
-    "tuned gains": (with_settings(TUNED, **NO_APPROACH_LIMIT), True),
+    "tracking, no approach limit, neither lag nor lead, on the volume-scaled loop, "
+    "random-search tuned gains": (with_settings(TUNED, **NO_APPROACH_LIMIT), True),
     "micro-steps (track band 0) on the volume-scaled loop, random-search tuned gains": (
         with_settings(TUNED, **MICRO_STEPS), True),
     "FINE_DEFAULTS on the volume-scaled loop, thesis universal gains": (preset_gains("fine"),
@@ -190,7 +190,8 @@ def evaluate(gains, grid, seed, volume_scaling=True):
                        volume_scaling=volume_scaling)
     overshoot = result.columns["max_overshoot_pct"]
     move = np.abs(grid.amplitude)
-    by_move = {f"{1e3 * a:g}": int(np.sum((overshoot > 1.0) & (move == a))) for a in np.unique(move)}
+    by_move = {f"{1e3 * a:g}": int(np.sum((overshoot > 1.0) & (move == a)))
+               for a in np.unique(move)}
     return {**distribution_summary(result), "overshoot_over_1pct": int(np.sum(overshoot > 1.0)),
             "overshoot_over_1pct_by_move_mm": by_move,
             "beyond_20um": int(np.sum(result.columns["max_ess_m"] > 2e-5))}
