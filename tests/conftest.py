@@ -32,21 +32,6 @@ if _CACHE != "off":
     jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
 
 
-# The longest test files first (measured with --durations, in this order they take 2-6 min of
-# CPU each): with --dist loadfile each xdist worker runs one file at a time, in collection
-# order, so the short files fill in at the end and the two workers finish together instead
-# of one running the last long file alone. Within a file the order is kept.
-LONGEST_FIRST = ("test_cli_closed_loop.py", "test_tuning.py", "test_notebooks.py",
-                 "test_sweep.py", "test_from_trace.py", "test_docstring_examples_workflows.py",
-                 "test_docstrings.py", "test_identification.py", "test_closed_loop.py",
-                 "test_long_runs.py")
-
-
-def pytest_collection_modifyitems(items):
-    rank = {name: i for i, name in enumerate(LONGEST_FIRST)}
-    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))  # a stable sort
-
-
 @pytest.fixture(scope="session")
 def params():
     return thesis_params()
