@@ -109,17 +109,10 @@ def simulate_scenario(model, params, controller, gains, mass, x0, amplitude, uni
                                 x0 + amplitude * unit, amplitude * unit_rate, key, **options)
 
 
-def scenario_lane(kind, gains, params, profile, seed=0, model="full", sensors=Sensors(),
-                  estimator=KalmanEstimator(), integrator=FixedStepIntegrator(),
-                  settings=MetricSettings(), **controller_settings):
-    """The per-scenario function (mass [kg], x0 [m], amplitude [m], index) -> summary dict.
-
-    The scenario is `simulate_scenario`'s closed loop, reduced to its metrics while it runs
-    (`closed_loop_summary`: no trajectory is kept, memory does not grow with the duration).
-    Gains and plant parameters are closed over (one compilation per sweep); `params` may be
-    a `plant.samples.PlantSamples`, and scenario `index` then runs on plant index mod count.
-    The scenario's noise key is `fold_in(key(seed), index)`. `controller_settings` go to
-    `build_controller` (e.g. strategy=1).
+def scenario_lane(kind, gains, params, profile, seed=0, **options):
+    """The per-scenario function (mass [kg], x0 [m], amplitude [m], index) -> summary dict,
+    with `gains` and `params` fixed: `parameterised_lane` with its first two arguments given
+    (the same computation; `options` as there).
 
     Example (one scenario's summary: 4 kg, a 20 mm move from mid-stroke, noise key 0):
 
@@ -130,13 +123,40 @@ def scenario_lane(kind, gains, params, profile, seed=0, model="full", sensors=Se
     >>> float(summary["max_ess_m"]) < 1e-3, bool(summary["unstable"])
     (True, False)
     """
+    lane = parameterised_lane(kind, profile, seed, **options)
+    return lambda mass, x0, amplitude, index: lane(gains, params, mass, x0, amplitude, index)
+
+
+def parameterised_lane(kind, profile, seed=0, model="full", sensors=Sensors(),
+                       estimator=KalmanEstimator(), integrator=FixedStepIntegrator(),
+                       settings=MetricSettings(), **controller_settings):
+    """The per-scenario function (gains, params, mass [kg], x0 [m], amplitude [m], index) ->
+    summary dict.
+
+    The scenario is `simulate_scenario`'s closed loop, reduced to its metrics while it runs
+    (`closed_loop_summary`: no trajectory is kept, memory does not grow with the duration).
+    Gains and plant parameters are arguments, not constants: one compilation serves every
+    gains and plant of the same structure (a tuning's validations, `evaluate` on several
+    gains files; the persistent compilation cache then hits too). `params` may be a
+    `plant.samples.PlantSamples`, and scenario `index` then runs on plant index mod count.
+    The scenario's noise key is `fold_in(key(seed), index)`. `controller_settings` go to
+    `build_controller` (e.g. strategy=1).
+
+    Example (the lane of `scenario_lane`'s example, with the gains and plant as arguments):
+
+    >>> from servopneu_jax.scenarios import ScenarioProfile
+    >>> lane = jax.jit(parameterised_lane("two-valve", ScenarioProfile(period=1.0)))
+    >>> summary = lane(preset_gains("two-valve"), thesis_params(), 4.0, 0.0, 0.02, 0)
+    >>> float(summary["max_ess_m"]) < 1e-3, bool(summary["unstable"])
+    (True, False)
+    """
     controller = build_controller(kind, **controller_settings)
     unit, unit_rate = (jnp.asarray(a) for a in profile.unit())
     windows = profile.windows()
     plant = get_model(model)
     base_key = jax.random.key(seed)
 
-    def lane(mass, x0, amplitude, index):
+    def lane(gains, params, mass, x0, amplitude, index):
         moves, nonfinite_sample = closed_loop_summary(
             plant, with_mass(plant_of_scenario(params, index), mass), controller, gains, x0,
             amplitude, unit, unit_rate, jax.random.fold_in(base_key, index), windows,
@@ -306,15 +326,20 @@ def run_sweep(grid, kind="two-valve", gains=None, params=None, *, seed=0, lanes_
     float_type = jnp.asarray(0.0).dtype
     host = (grid.mass[index].astype(float_type), grid.x0[index].astype(float_type),
             grid.amplitude[index].astype(float_type), index.astype(np.int32))
-    sharding = NamedSharding(mesh, PartitionSpec("scenarios"))
-    lane = scenario_lane(kind, gains, params, grid.profile, seed, **lane_options)
-    spec = PartitionSpec("scenarios")
+    lane = parameterised_lane(kind, grid.profile, seed, **lane_options)
+    spec, whole = PartitionSpec("scenarios"), PartitionSpec()
+    sharding = NamedSharding(mesh, spec)
     # shard_map: each device runs the unpartitioned vmapped lane on its block, exactly the
-    # program one device runs. check_vma=False: the scan carries start from constants (the
-    # controller's initial state) that are the same on every device, which the varying-axes
-    # check would reject although the computation is per device.
-    batched = jax.jit(jax.shard_map(jax.vmap(lane), mesh=mesh, in_specs=spec, out_specs=spec,
-                                    check_vma=False))
+    # program one device runs; the gains and the plant are replicated on every device (global
+    # arrays, as every process holds them whole). check_vma=False: the scan carries start from
+    # constants (the controller's initial state) that are the same on every device, which the
+    # varying-axes check would reject although the computation is per device.
+    batched = jax.jit(jax.shard_map(jax.vmap(lane, in_axes=(None, None, 0, 0, 0, 0)),
+                                    mesh=mesh, in_specs=(whole, whole, spec, spec, spec, spec),
+                                    out_specs=spec, check_vma=False))
+    replicated = NamedSharding(mesh, whole)
+    gains_and_plant = jax.tree_util.tree_map(
+        lambda leaf: _global_array(np.asarray(jnp.asarray(leaf)), replicated), (gains, params))
 
     def chunk(step):
         part = slice(step * per_step, (step + 1) * per_step)
@@ -325,7 +350,7 @@ def run_sweep(grid, kind="two-valve", gains=None, params=None, *, seed=0, lanes_
     digest = sweep_digest(grid, kind, gains, params, seed, block, n_devices, lane_options)
     resumed = _load_checkpoint(checkpoint, digest)  # refused before the compile
     started = time.perf_counter()
-    compiled = batched.lower(*chunk(0)).compile()
+    compiled = batched.lower(*gains_and_plant, *chunk(0)).compile()
     compile_s = time.perf_counter() - started
     run_s = float("inf")
     for _ in range(repeats):
@@ -336,7 +361,7 @@ def run_sweep(grid, kind="two-valve", gains=None, params=None, *, seed=0, lanes_
         for step in range(len(parts), steps):
             if stop_after is not None and step >= stop_after:
                 return None
-            parts.append(_to_host(compiled(*chunk(step))))
+            parts.append(_to_host(compiled(*gains_and_plant, *chunk(step))))
             if checkpoint is not None:
                 _save_checkpoint(checkpoint, digest, parts)
             bar.update(step + 1)

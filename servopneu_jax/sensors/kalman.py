@@ -19,6 +19,7 @@ time-varying filter of eqs 3.5-3.9 (Joseph form) started from `initial_std`.
 """
 
 import equinox as eqx
+import jax
 import jax.numpy as jnp
 
 from servopneu_jax.sensors.measurement import ENCODER_RESOLUTION
@@ -72,18 +73,20 @@ def solve_filter_riccati(A, C, Q, R):
     >>> bool(jnp.max(jnp.abs(residual)) < 1e-20)
     True
     """
-    n = A.shape[0]
-    eye = jnp.eye(n)
-    A_k, G_k, H_k = A.T, C.T @ jnp.linalg.solve(R, C), Q
-    for _ in range(_DOUBLING_STEPS):
+    eye = jnp.eye(A.shape[0])
+
+    def doubling_step(_, matrices):
+        A_k, G_k, H_k = matrices
         W = eye + G_k @ H_k
         W_inv_A = jnp.linalg.solve(W, A_k)
         W_inv_G = jnp.linalg.solve(W, G_k)
-        A_next = A_k @ W_inv_A
-        G_next = G_k + A_k @ W_inv_G @ A_k.T
-        H_k = H_k + A_k.T @ H_k @ W_inv_A
-        A_k, G_k = A_next, G_next
-    return 0.5 * (H_k + H_k.T)
+        return (A_k @ W_inv_A, G_k + A_k @ W_inv_G @ A_k.T, H_k + A_k.T @ H_k @ W_inv_A)
+
+    # a loop, not 40 unrolled copies: every closed loop's program holds this solve, and the
+    # unrolled form was 41 LU factorisations and 160 triangular solves to compile each time
+    start = (A.T, C.T @ jnp.linalg.solve(R, C), Q)
+    _, _, H = jax.lax.fori_loop(0, _DOUBLING_STEPS, doubling_step, start)
+    return 0.5 * (H + H.T)
 
 
 class EstimatorState(eqx.Module):
