@@ -143,7 +143,9 @@ def test_bad_tuning_config_is_refused(tmp_path, run_cli, edit, needle):
 
 
 def test_tuned_lane_gradient_is_finite_through_the_closed_loop(tmp_path, params):
-    """One real lane: every tuned gain gets a finite gradient (the freeze zone is held)."""
+    """The tuning's batch gradient on real lanes (two 20 mm S-curves at 4 kg from
+    mid-stroke): every tuned gain gets a finite gradient (the freeze zone is held). The
+    config and shapes are the tuning tests', so this is the program they compile."""
     from servopneu_jax.tune.config import tuned_names
     from servopneu_jax.tune.objective import make_lane_loss
 
@@ -154,45 +156,46 @@ def test_tuned_lane_gradient_is_finite_through_the_closed_loop(tmp_path, params)
     assert "freeze" not in names and len(names) == 9
     lane = make_lane_loss("two-valve", preset_gains("two-valve"), names, params, 0.8,
                           config.objective, 0)
-    (loss, terms), grad = jax.jit(jax.value_and_grad(lane, has_aux=True))(
-        jnp.zeros(len(names)), 4.0, 0.0, 0.02, False, 0, 5e-5)
-    assert np.isfinite(float(loss)) and np.all(np.isfinite(np.asarray(grad)))
+    batch = jax.jit(make_batch_gradient(lane, config.objective, config.tune.lane_clip))
+    # numpy columns, as `sample_batch` gives them (jnp.full would be weakly typed: another
+    # program)
+    scenarios = [jnp.asarray(column) for column in (np.full(2, 4.0), np.zeros(2),
+                                                    np.full(2, 0.02), np.zeros(2, bool),
+                                                    np.arange(2))]
+    value, grad, diagnostics = batch(jnp.zeros(len(names)), *scenarios, 5e-5)
+    assert np.all(np.asarray(diagnostics["finite"])) and np.isfinite(float(value))
+    assert np.all(np.isfinite(np.asarray(grad)))
     # every gain moves this loss but Ta_P, the anti-windup constant: it acts only while a
     # valve saturates, which a 20 mm move does not
     moving = {name for name, g in zip(names, np.asarray(grad)) if g != 0.0}
     assert moving == set(names) - {"Ta_P"}
-    assert set(terms) == {"ess", "overshoot", "oscillation", "tracking", "activity", "saturation"}
+    assert set(diagnostics["terms"]) == {"ess", "overshoot", "oscillation", "tracking",
+                                         "activity", "saturation"}
 
 
 def test_a_non_finite_step_is_rejected_and_the_tuning_goes_on(tmp_path, monkeypatch):
-    """Fault injection: the batch objective of step 1 is made NaN (selected by that step's
-    relaxation temperature). The step is rejected (gains and optimiser state kept), counted,
-    and the run finishes its 4 steps with finite gains and a valid JSON file."""
+    """Fault injection: step 1's scenarios get a NaN amplitude, so every lane's loss is NaN
+    and the batch objective is not finite (no finite lane is left to aggregate). The step is
+    rejected (gains and optimiser state kept), counted, and the run finishes its 4 steps with
+    finite gains and a valid JSON file. (The fault enters through the scenarios, so the
+    compiled batch gradient is the resume test's.)"""
     from servopneu_jax.tune import loop
 
     path = tmp_path / "tiny.toml"
     path.write_text(TINY)
     config = read_config(path)
-    o = config.objective
-    temperature_1 = o.ess_temperature_start * (o.ess_temperature_end
-                                               / o.ess_temperature_start) ** (1 / 3)
-    real = loop.make_batch_gradient
+    real = loop.sample_batch
 
-    def faulty(lane_loss, objective, lane_clip):
-        batch = real(lane_loss, objective, lane_clip)
+    def faulty(config, step):
+        mass, x0, amplitude, is_step, index = real(config, step)
+        return mass, x0, np.where(step == 1, np.nan, amplitude), is_step, index
 
-        def injected(theta, *scenarios_and_temperature):
-            value, gradient, diagnostics = batch(theta, *scenarios_and_temperature)
-            hit = jnp.abs(scenarios_and_temperature[-1] - temperature_1) < 1e-15
-            return jnp.where(hit, jnp.nan, value), gradient, diagnostics
-
-        return injected
-
-    monkeypatch.setattr(loop, "make_batch_gradient", faulty)
+    monkeypatch.setattr(loop, "sample_batch", faulty)
     document = tune(config, tmp_path / "gains.json", progress=False)
     history = document["tuning"]["history"]
     assert document["tuning"]["rejected_steps"] == 1 and document["tuning"]["steps_done"] == 4
     assert [bool(h.get("rejected")) for h in history] == [False, True, False, False]
+    assert [h["finite_lanes"] for h in history] == [2, 0, 2, 2]
     assert all(np.isfinite(v) for v in document["gains"].values())
     text = (tmp_path / "gains.json").read_text()
     assert "NaN" not in text and json.loads(text)["tuning"]["history"][1]["objective"] is None
