@@ -19,6 +19,7 @@ same program on the same numbers as a single device would.
 """
 
 import dataclasses
+import functools
 import hashlib
 import io
 import math
@@ -288,6 +289,29 @@ def _save_checkpoint(path, digest, parts):
     atomic_write_bytes_via(path, write)
 
 
+def _block_program(kind, profile, seed, mesh, lane_options):
+    """The jitted program of one block: (gains, params, mass, x0, amplitude, index columns)
+    -> summary columns, the lane vmapped over the block and mapped over the mesh."""
+    lane = parameterised_lane(kind, profile, seed, **lane_options)
+    spec, whole = PartitionSpec("scenarios"), PartitionSpec()
+    # shard_map: each device runs the unpartitioned vmapped lane on its block, exactly the
+    # program one device runs; the gains and the plant are replicated on every device (global
+    # arrays, as every process holds them whole). check_vma=False: the scan carries start from
+    # constants (the controller's initial state) that are the same on every device, which the
+    # varying-axes check would reject although the computation is per device.
+    return jax.jit(jax.shard_map(jax.vmap(lane, in_axes=(None, None, 0, 0, 0, 0)),
+                                 mesh=mesh, in_specs=(whole, whole, spec, spec, spec, spec),
+                                 out_specs=spec, check_vma=False))
+
+
+@functools.lru_cache(maxsize=8)
+def _kept_block_program(kind, profile, seed, mesh, float_type, options):
+    """`_block_program`, kept across sweeps of the same controller, profile, seed, mesh,
+    precision and options: jit then reuses its trace and compilation, so the sweeps of one
+    process (a tuning's validations, `evaluate` on several gains files) compile once."""
+    return _block_program(kind, profile, seed, mesh, dict(options))
+
+
 def run_sweep(grid, kind="two-valve", gains=None, params=None, *, seed=0, lanes_per_device=64,
               devices=None, progress=True, repeats=1, checkpoint=None, stop_after=None,
               **lane_options):
@@ -326,18 +350,13 @@ def run_sweep(grid, kind="two-valve", gains=None, params=None, *, seed=0, lanes_
     float_type = jnp.asarray(0.0).dtype
     host = (grid.mass[index].astype(float_type), grid.x0[index].astype(float_type),
             grid.amplitude[index].astype(float_type), index.astype(np.int32))
-    lane = parameterised_lane(kind, grid.profile, seed, **lane_options)
-    spec, whole = PartitionSpec("scenarios"), PartitionSpec()
-    sharding = NamedSharding(mesh, spec)
-    # shard_map: each device runs the unpartitioned vmapped lane on its block, exactly the
-    # program one device runs; the gains and the plant are replicated on every device (global
-    # arrays, as every process holds them whole). check_vma=False: the scan carries start from
-    # constants (the controller's initial state) that are the same on every device, which the
-    # varying-axes check would reject although the computation is per device.
-    batched = jax.jit(jax.shard_map(jax.vmap(lane, in_axes=(None, None, 0, 0, 0, 0)),
-                                    mesh=mesh, in_specs=(whole, whole, spec, spec, spec, spec),
-                                    out_specs=spec, check_vma=False))
-    replicated = NamedSharding(mesh, whole)
+    try:
+        batched = _kept_block_program(kind, grid.profile, seed, mesh, float_type,
+                                      tuple(sorted(lane_options.items())))
+    except TypeError:  # an option that cannot be hashed (an array field): built afresh
+        batched = _block_program(kind, grid.profile, seed, mesh, lane_options)
+    sharding = NamedSharding(mesh, PartitionSpec("scenarios"))
+    replicated = NamedSharding(mesh, PartitionSpec())
     gains_and_plant = jax.tree_util.tree_map(
         lambda leaf: _global_array(np.asarray(jnp.asarray(leaf)), replicated), (gains, params))
 
