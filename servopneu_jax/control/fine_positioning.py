@@ -94,13 +94,13 @@ S-curve and 2016 step scenarios, each a move out and back; tuning/micro_steps/),
 ending beyond 20 um 4 -> 6 (every step within 8 um), no hunting in either, command activity
 +3 % / +5 %. The misses are 120-mm S-curves whose first push after the move stops just
 beyond `brake_offset`: the micro-steps that finish them, about 5 um per 40 ms, do not end
-within the dwell. On seed 1,
-leads 0.5 / 0.75 overshoot more (2 / 13 and 3 / 9 against 0 / 5), leads 1.5 / 2 and a brake
-lag on top of the lead (0.5-1.5 ms) leave S-curves 21-37 um off or hunting. Held out (noise
-seeds 0-2, 1620 + 1620 scenarios), the lead cuts the overshooting scenarios 18 / 41 -> 15 /
-28, but S-curves beyond 20 um rise 1 -> 5 and moves flagged hunting 3 -> 4
-(tuning/micro_steps/README.md). The first settings (`FIRST_FINE_SETTINGS`) planned one slip
-per push and hunted at 2 kg, where a slip travels 0.1-0.2 mm.
+within the dwell. On seed 1, leads 0.5 / 0.75 overshoot more (2 / 13 and 3 / 9 against
+0 / 5), leads 1.5 / 2 and a brake lag on top of the lead (0.5-1.5 ms) leave S-curves
+21-37 um off or hunting. Held out (noise seeds 0-2, 1620 + 1620 scenarios), the lead cuts
+the overshooting scenarios 18 / 41 -> 15 / 28, but S-curves beyond 20 um rise 1 -> 5 and
+moves flagged hunting 3 -> 4 (tuning/micro_steps/README.md). The first settings
+(`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg, where a slip travels
+0.1-0.2 mm.
 
 Decision: F_0 is a setting, not the force measured on entry. A first version held the force
 the piston had stopped under; that force lies anywhere in the stiction band, up to the
