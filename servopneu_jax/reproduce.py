@@ -266,14 +266,26 @@ def _replace(tree, where, value):
     return eqx.tree_at(where, tree, jnp.asarray(value, dtype=float))
 
 
+def _scaled_leakage(params, factor):
+    """`params` with the leakage conductance C_leak of both restrictions times `factor`."""
+    valve = params.valve
+    params = _replace(params, lambda p: p.valve.supply.C_leak, factor * valve.supply.C_leak)
+    return _replace(params, lambda p: p.valve.exhaust.C_leak, factor * valve.exhaust.C_leak)
+
+
 def diagnosis_studies(params, seed=0, model="full"):
-    """Two studies of where this plant departs from the thesis, with the thesis's gains.
+    """Studies of where this plant departs from the thesis, with the thesis's gains.
 
     1. The classical PI-D hunts at 4 kg: S-curve route at 4 kg under friction variants
-       (the Stribeck peak alpha1 removed, the viscous term doubled, both static levels halved).
-    2. The two-valve controller limit-cycles at the stroke ends: a move to +-195 mm under
+       (the Stribeck peak alpha1 removed, the viscous term doubled, both static levels halved)
+       and valve variants (both restrictions' leakage C_leak doubled, halved: the flow near
+       the null, which the thesis does not print).
+    2. The same route under the other readings of what the thesis leaves open in the PI-D
+       (the dead-zone as a switch, the backward equilibrium as the null commands): whether
+       our decisions cause the hunting.
+    3. The two-valve controller limit-cycles at the stroke ends: a move to +-195 mm under
        gain variants (K_vel, K_d halved) and plant variants (dead volume x2).
-    3. The two-valve controller's terms, one removed at a time (the thesis's design steps,
+    4. The two-valve controller's terms, one removed at a time (the thesis's design steps,
        Figs 3.3-3.20), on the S-curve route at 8 kg: no freeze zone, no main-pressure term,
        no epsilon_p term, and switching strategy 1 instead of 2.
     Returns {study title: {variant: (result, moves, summary)}}.
@@ -282,16 +294,27 @@ def diagnosis_studies(params, seed=0, model="full"):
     friction = base.friction
     classical = preset_gains("classical")
     friction_variants = {
-        "thesis friction": (base, classical),
+        "thesis friction, fitted valve": (base, classical),
         "alpha1 = 0 (no Stribeck peak)": (_replace(base, lambda p: p.friction.alpha1, 0.0), classical),
         "sigma2 x 2": (_replace(base, lambda p: p.friction.sigma2, 2 * friction.sigma2), classical),
         "alpha0, alpha1 halved": (
             _replace(_replace(base, lambda p: p.friction.alpha0, 0.5 * friction.alpha0),
                      lambda p: p.friction.alpha1, 0.5 * friction.alpha1), classical),
+        "valve leakage x 2": (_scaled_leakage(base, 2.0), classical),
+        "valve leakage x 0.5": (_scaled_leakage(base, 0.5), classical),
     }
-    studies = {"classical PI-D, S-curve thesis route, 4 kg: friction variants":
-               variant_study("classical", thesis_route("scurve").sampled(), friction_variants,
-                             seed, model)}
+    scurve = thesis_route("scurve").sampled()
+    title = "classical PI-D, S-curve thesis route, 4 kg: friction and valve variants"
+    studies = {title: variant_study("classical", scurve, friction_variants, seed, model)}
+    decided = studies[title]["thesis friction, fitted valve"]
+    studies["classical PI-D, S-curve thesis route, 4 kg: the open choices read the other way"] = {
+        "as decided (dead-zone block, null 4.4 / 4.428 V)": decided,
+        **variant_study("classical", scurve, {"dead-zone as a switch": (base, classical)},
+                        seed, model, dead_zone_form="switch"),
+        **variant_study("classical", scurve,
+                        {"null at the backward equilibrium (4.428 / 4.47 V)": (base, classical)},
+                        seed, model, u_null_A=4.428, u_null_B=4.47),
+    }
     two_valve = preset_gains("two-valve")
     end_variants = {
         "thesis gains and plant": (base, two_valve),
@@ -307,7 +330,6 @@ def diagnosis_studies(params, seed=0, model="full"):
                  "(5 mm from the end stop): gain and plant variants")
         studies[title] = variant_study("two-valve", route, end_variants, seed, model)
     heavy = with_mass(params, 8.0)
-    scurve = thesis_route("scurve").sampled()
     ablations = {
         "all terms (thesis)": (heavy, two_valve),
         "no freeze zone (freeze = 0)": (heavy, eqx.tree_at(lambda g: g.freeze, two_valve, 0.0 * two_valve.freeze)),

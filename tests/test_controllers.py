@@ -44,6 +44,20 @@ def test_classical_terms_dead_zone_and_anti_windup():
     assert float(new.integral) == pytest.approx(expected, rel=1e-12)
 
 
+def test_classical_dead_zone_as_a_switch():
+    """The other reading of the dead-zone: the integral is off inside +-3 mm and sees the whole
+    error outside (a jump at the edge), where the block form sees e - 3 mm."""
+    switch, gains = ClassicalPID(dead_zone_form="switch"), ClassicalGains()
+    state = ClassicalState(integral=jnp.asarray(0.05), direction=jnp.asarray(1.0))
+    new, _ = switch.step(gains, state, observation(x=0.0, x_ref=2.9e-3))
+    assert float(new.integral) == pytest.approx(0.05, abs=1e-15)
+    new, (u_A, _) = switch.step(gains, state, observation(x=0.0, x_ref=-5e-3))
+    assert float(new.integral) == pytest.approx(0.05 - T * 85.0 * 5e-3 / 0.12, rel=1e-12)
+    assert float(u_A) == pytest.approx(4.4 - 85.0 * 5e-3 + 0.05, abs=1e-12)  # P and I as before
+    with pytest.raises(ValueError, match="dead_zone_form"):
+        ClassicalPID(dead_zone_form="window")
+
+
 def two_valve_by_hand(gains, obs, state, forward):
     """Eqs 3.3, 3.4 and the motion loop of Table 3.3, written out for one direction."""
     e_x = obs["x_ref"] - obs["x"]

@@ -314,9 +314,17 @@ thing and shows what it does to the result with the thesis's gains:
   alpha0 + alpha1 = 38.5 N against the sliding level of about 20 N lets the piston jump past
   the +-3 mm integrator dead-zone each time the slowly changing chamber pressures break it
   free. Without the Stribeck peak the same gains give the thesis's kind of result
-  (e_ss of 2-3 mm, no hunting). The thesis's valve characteristic near the null is not
-  printed; ours is fitted (identification/valve), and its pressure build-up at rest decides
-  how often the piston breaks free.
+  (e_ss of 2-3 mm, no hunting). The thesis simulated its rig with these friction numbers, so
+  the peak alone does not explain the difference: the valve characteristic near the null,
+  which the thesis never prints, does most of it. Ours is fitted (identification/valve) to
+  the printed equilibria and the flow-pressure coefficients of Table 2.6, which pin the
+  leakage at the null; its leakage, the flow through the valves about the null, damps the
+  chambers' pressure build-up at rest and so how far each breakaway carries the piston.
+  Doubling it (which would double Table 2.6's G_p) cuts the max e_ss from 6.7 to 3.4 mm
+  (1.2x the thesis's 2.8 mm) and the worst overshoot from 230 to 29 %, though the piston
+  still hunts; halving it gives 17.7 mm. Our own decisions are not the cause: the dead-zone
+  read as a switch (the integral off inside +-3 mm and on the whole error outside) hunts
+  more (11.7 mm), and the backward equilibrium as the null commands changes little (7.0 mm).
 - the two-valve controller is well behaved over the thesis route at 2-8 kg, but within about
   5-15 mm of an end stop the auxiliary chamber is almost all dead volume (5.15e-5 m^3), its
   pressure responds several times faster than at mid-stroke, and the motion loop

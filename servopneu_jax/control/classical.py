@@ -8,7 +8,11 @@ u_A = u_A,null + u, u_B = u_B,null - u (the thesis's "u_A = -u_B"), with
 
 - derivative on the measurement: the Kalman velocity estimate, so no derivative kick on steps;
 - integrator dead-zone dz(e) = e - clip(e, -w, w) (Simulink's dead-zone block: zero inside
-  +-w, continuous outside), w = 3 mm;
+  +-w, continuous outside), w = 3 mm. The thesis draws a dead-zone block (Fig 3.1) and
+  describes it as "an error window where the integral action is turned off" (section 3.3.2),
+  which also reads as a switch, dz(e) = e outside +-w; decided: the block, the shape Fig 3.1
+  names; `dead_zone_form="switch"` gives the other reading (the chapter-4 diagnosis runs
+  both: the switch hunts more, `servopneu reproduce`);
 - anti-windup by back-calculation: the integrator is driven back at rate 1/T_a by the amount
   the command exceeds what the valves can take. sat() limits u so that both valves stay in
   0-10 V.
@@ -67,7 +71,9 @@ def dead_zone(e, width):
 
 
 class ClassicalPID(eqx.Module):
-    """Symmetric PI-D. **Fields:** `u_null_A`, `u_null_B` [V]; `sample_time` [s] (static).
+    """Symmetric PI-D. **Fields:** `u_null_A`, `u_null_B` [V]; `sample_time` [s] (static);
+    `dead_zone_form` (static): "block" (dz(e) = e - clip(e, -w, w), the default) or "switch"
+    (dz(e) = e where |e| > w, else 0).
 
     Example: one sample 10 mm short of the reference, at rest: u = K e = 0.85 V on both
     valves about their nulls; the integrator gets K (e - 3 mm) / T_i for 1 ms (eq 3.1):
@@ -86,6 +92,11 @@ class ClassicalPID(eqx.Module):
     u_null_A: jnp.ndarray = 4.4
     u_null_B: jnp.ndarray = 4.428
     sample_time: float = eqx.field(static=True, default=1e-3)
+    dead_zone_form: str = eqx.field(static=True, default="block")
+
+    def __check_init__(self):
+        if self.dead_zone_form not in ("block", "switch"):
+            raise ValueError(f"dead_zone_form must be 'block' or 'switch', got {self.dead_zone_form!r}")
 
     def init(self):
         """The controller state at rest (integrator at zero, forward).
@@ -137,7 +148,11 @@ class ClassicalPID(eqx.Module):
         u = gains.K * e + state.integral - gains.K_d * obs.v_hat
         lower, upper = self.command_limits()
         u_sat = jnp.clip(u, lower, upper)
-        rate = gains.K * dead_zone(e, gains.dead_zone) / gains.T_i + (u_sat - u) / gains.T_a
+        if self.dead_zone_form == "block":
+            integrated = dead_zone(e, gains.dead_zone)
+        else:
+            integrated = jnp.where(jnp.abs(e) > gains.dead_zone, e, 0.0)
+        rate = gains.K * integrated / gains.T_i + (u_sat - u) / gains.T_a
         integral = state.integral + self.sample_time * rate
         u_A = saturate(self.u_null_A + u_sat)
         u_B = saturate(self.u_null_B - u_sat)
