@@ -151,6 +151,26 @@ def test_the_push_brakes_on_the_encoder_speed_when_it_leads_the_kalman_velocity(
     assert float(state.x_last) == x
 
 
+@pytest.mark.parametrize("brake_margin", [0.0, 1e-5])
+def test_a_push_two_counts_short_brakes_on_its_first_count_within_the_brake_margin(brake_margin):
+    """From hold 15 um short (beyond the 7.5 um tolerance), a micro-step starts; after one
+    count (5 um) the encoder reads 10 um short. Two-count detection alone pushes on (it
+    would brake on reaching the target); within the 10 um margin (FINE_DEFAULTS) the push
+    brakes, and the breakaway force B of the last slip is kept."""
+    controller = build_controller("fine")
+    gains = dataclasses.replace(preset_gains("fine"), brake_margin=jnp.asarray(brake_margin))
+    assert float(gains.detect) > 5e-6 and float(gains.tolerance) < 1.5e-5
+    hold = dataclasses.replace(controller.init(), mode=jnp.asarray(HOLD),
+                               breakaway=jnp.asarray(40.0))
+    p_A = _p_A_for(float(gains.hold_force), controller.cylinder)
+    state, _ = controller.step(gains, hold, _obs(0.01 - 1.5e-5, 0.01, p_A=p_A))
+    assert int(state.mode) == PUSH
+    assert float(state.force_target) == pytest.approx(0.8 * 40.0 + float(gains.ramp) * 1e-3)
+    state, _ = controller.step(gains, state, _obs(0.01 - 1e-5, 0.01, p_A=p_A))
+    assert int(state.mode) == (BRAKE if brake_margin else PUSH)
+    assert float(state.breakaway) == 40.0
+
+
 @pytest.mark.parametrize("track_band", [0.0, 1e-2])
 def test_pushes_track_a_moving_reference_within_the_track_band(track_band):
     """From hold, a reference that starts moving is tracked by pushes while |e| < `track_band`
@@ -223,11 +243,13 @@ def test_force_loop_deviations_scale_with_the_chamber_volumes(force_scaling):
 def test_fine_positioning_cuts_the_steady_state_error_to_a_few_counts(params):
     """Three moves at 2, 4 and 8 kg with the thesis's gains (seed 3): the two-valve controller
     stops 0.19-0.26 mm off; finished by fine positioning (FINE_DEFAULTS, the unscaled loop),
-    measured 9.4 / 4.0 / 2.2 um (with the brake lag 1.5 ms instead of the encoder's lead:
+    measured 13.6 / 8.2 / 7.5 um (their brake margin ends the moves about a count short;
+    with the encoder's lead alone: 9.4 / 4.0 / 2.2 um; with the brake lag 1.5 ms instead:
     5.6 / 4.0 / 5.1 um; with neither: 6.2 / 2.2 / 3.5 um; without tracking either,
     `track_band` 0: 6.4 / 5.3 / 6.7 um; the first settings, preset `first`: 17.9 / 22.5 /
     7.7 um):
-    asserted within 10 um (2 counts)."""
+    asserted within issue 7's 20 um (4 counts), and at least 5x better than the two-valve
+    controller alone."""
     route = route_from_targets([0.1, -0.05, 0.08], period=1.5).sampled()
     masses = jnp.asarray([2.0, 4.0, 8.0])
     worst = {}
@@ -245,5 +267,5 @@ def test_fine_positioning_cuts_the_steady_state_error_to_a_few_counts(params):
             _, summary = result_metrics(single)
             assert not summary["unstable"] and summary["hunting_count"] == 0
             worst[kind].append(summary["max_ess_m"])
-    assert max(worst["fine"]) <= 10e-6, worst
+    assert max(worst["fine"]) <= 20e-6, worst
     assert min(worst["two-valve"]) >= 5 * max(worst["fine"]), worst

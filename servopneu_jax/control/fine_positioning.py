@@ -32,7 +32,9 @@ regulating position with the linear law and steers the friction instead:
                     once if the piston moves `detect` the wrong way. The speed v is the
                     Kalman estimate's, d v_hat, raised by `encoder_lead` times the encoder's
                     lead over it, max(0, d (v_enc - v_hat)), v_enc = (x_k - x_{k-1}) / T the
-                    encoder's backward difference (T the sample time).
+                    encoder's backward difference (T the sample time). A push also ends, on
+                    any movement of the encoder the right way, once the remaining error d e
+                    is at most `brake_margin` (0: off); such an arrival leaves B as it was.
     force loops:    on the volume-scaled loop (`TwoValveController(volume_scaling=True)`)
                     each valve's deviation k (F_t - F) is multiplied by 1 + `force_scaling`
                     (V(x) / V(0) - 1) of its chamber, as the move controller's are: the force
@@ -98,7 +100,22 @@ within the dwell. On seed 1, leads 0.5 / 0.75 overshoot more (2 / 13 and 3 / 9 a
 0 / 5), leads 1.5 / 2 and a brake lag on top of the lead (0.5-1.5 ms) leave S-curves
 21-37 um off or hunting. Held out (noise seeds 0-2, 1620 + 1620 scenarios), the lead cuts
 the overshooting scenarios 18 / 41 -> 15 / 28, but S-curves beyond 20 um rise 1 -> 5 and
-moves flagged hunting 3 -> 4 (tuning/micro_steps/README.md). The first settings
+moves flagged hunting 3 -> 4 (tuning/micro_steps/README.md).
+`brake_margin` = two counts (10 um): the last micro-step of a move braked only after two counts
+of travel, so one that started two counts short braked when the encoder read the target, and
+at 2 kg it then slipped on (traced, held out, a 1-mm S-curve at 2 kg from -92.5 mm: from 12 um
+short the push crept 4 um, broke away, braked on the second count and stopped 29 um past,
+2.9 %). With the margin that push brakes on its first count and the move ends 7 um short.
+The arrival keeps the breakaway force B of the last slip: an arrival can be the one count a
+resting piston creeps at a count edge, with the force still below the breakaway, and
+recording that force made the next pushes start low and finish late (a prototype that did:
+S-curves beyond 20 um 6 -> 12 of 2016). Margins of 5-15 um on the wider development grid
+(seed 1; 7.5-12.5 um over seeds 1-6: tuning/micro_steps/README.md): over seeds 1-6, 10 um cut
+the overshooting scenarios 2 / 17 -> 1 / 9 with the same 6 S-curves beyond 20 um and no
+hunting, at 12-19 % more command activity, the moves ending about one count short (mean
+e_ss 3.3 -> 6.9 um). Held out (seeds 0-2): overshooting 15 / 28 -> 15 / 21 of 1620, S-curves
+beyond 20 um 5 -> 3, scenarios flagged hunting 4 -> 0.
+The first settings
 (`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg, where a slip travels
 0.1-0.2 mm.
 
@@ -133,7 +150,7 @@ FINE_DEFAULTS = {
     "detect": 1.99 * ENCODER_COUNT, "decel": 2.0, "brake_offset": 1e-4, "brake_gain": 0.25,
     "brake_time": 0.03, "settled": 2.0, "hold_force": 0.0, "settle_time": 0.3, "preload": 0.8,
     "force_scaling": 1.0, "resettle": 30.0, "track_band": 1e-2, "approach_decel": 5.0,
-    "brake_lag": 0.0, "encoder_lead": 1.0,
+    "brake_lag": 0.0, "encoder_lead": 1.0, "brake_margin": 2 * ENCODER_COUNT,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
@@ -145,13 +162,13 @@ FIRST_FINE_SETTINGS = {
     "detect": 0.99 * ENCODER_COUNT, "decel": 3.0, "brake_offset": 2e-5, "brake_gain": 0.15,
     "brake_time": 0.03, "settled": 2.0, "hold_force": 0.0, "settle_time": 0.3, "preload": 0.0,
     "force_scaling": 0.0, "resettle": 2.0, "track_band": 0.0, "approach_decel": 0.0,
-    "brake_lag": 0.0, "encoder_lead": 0.0,
+    "brake_lag": 0.0, "encoder_lead": 0.0, "brake_margin": 0.0,
 }
 
 FineGains = extended_gains(
     "FineGains", __name__, FINE_DEFAULTS,
     "The two-valve gains (`TwoValveGains`) and the fine-positioning settings: `band`, "
-    "`tolerance`, `detect`, `brake_offset` [m]; `v_rest` [m/s]; `ramp` [N/s]; `settled`, "
+    "`tolerance`, `detect`, `brake_offset`, `brake_margin` [m]; `v_rest` [m/s]; `ramp` [N/s]; `settled`, "
     "`hold_force`, `resettle` [N]; `settle_time` [s]; `preload`, `force_scaling` (fractions); "
     "`force_gain` and `brake_gain` [V/N]; `decel` [m/s^2]; `brake_time` [s]; `track_band` "
     "[m]; `approach_decel` [m/s^2]; `brake_lag` [s]; `encoder_lead` (a fraction) (module "
@@ -330,14 +347,17 @@ class FineController(eqx.Module):
             0.0, sense * (encoder_speed - obs.v_hat))
         stopping = sense * error <= (onward_speed * gains.brake_lag
                                      + onward_speed**2 / (2.0 * gains.decel) + gains.brake_offset)
-        brake = ((mode == PUSH) & (((travel >= gains.detect) & stopping)
-                                   | (travel <= -gains.detect))) | stop_first
+        slipped = ((travel >= gains.detect) & stopping) | (travel <= -gains.detect)
+        arrived = (gains.brake_margin > 0.0) & (travel > 0.0) & (
+            sense * error <= gains.brake_margin)
+        brake = ((mode == PUSH) & (slipped | arrived)) | stop_first
         stopped = (mode == BRAKE) & (((sense * obs.v_hat <= 0.0) & settled)
                                      | (elapsed >= gains.brake_time))
 
         sense = jnp.where(start, jnp.sign(error), jnp.where(stop_first, jnp.sign(obs.v_hat), sense))
         x_start = jnp.where(start, obs.x, x_start)
-        breakaway = jnp.where(brake & (mode == PUSH), jnp.abs(target - gains.hold_force),
+        # an arrival may be one count of creep before the breakaway: B stays the last slip's
+        breakaway = jnp.where(slipped & (mode == PUSH), jnp.abs(target - gains.hold_force),
                               state.breakaway)
         target = jnp.where(brake | settle, gains.hold_force, target)
         target = jnp.where(start, gains.hold_force + jnp.sign(error) * gains.preload * breakaway,
