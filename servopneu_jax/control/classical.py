@@ -8,11 +8,11 @@ u_A = u_A,null + u, u_B = u_B,null - u (the thesis's "u_A = -u_B"), with
 
 - derivative on the measurement: the Kalman velocity estimate, so no derivative kick on steps;
 - integrator dead-zone dz(e) = e - clip(e, -w, w) (Simulink's dead-zone block: zero inside
-  +-w, continuous outside), w = 3 mm. The thesis draws a dead-zone block (Fig 3.1) and
-  describes it as "an error window where the integral action is turned off" (section 3.3.2),
-  which also reads as a switch, dz(e) = e outside +-w; decided: the block, the shape Fig 3.1
-  names; `dead_zone_form="switch"` gives the other reading (the chapter-4 diagnosis runs
-  both: the switch hunts more, `servopneu reproduce`);
+  +-w, continuous outside), w = 3 mm. The thesis names a dead-zone (Fig 3.1, Table 3.1)
+  and, in section 3.3.2, describes one as "an error window where the integral action is
+  turned off", which also reads as a switch, dz(e) = e outside +-w; decided: the block;
+  `dead_zone_form="switch"` gives the other reading (the chapter-4 diagnosis runs both: the
+  switch hunts more, `servopneu reproduce`);
 - anti-windup by back-calculation: the integrator is driven back at rate 1/T_a by the amount
   the command exceeds what the valves can take. sat() limits u so that both valves stay in
   0-10 V.
@@ -96,7 +96,8 @@ class ClassicalPID(eqx.Module):
 
     def __check_init__(self):
         if self.dead_zone_form not in ("block", "switch"):
-            raise ValueError(f"dead_zone_form must be 'block' or 'switch', got {self.dead_zone_form!r}")
+            raise ValueError("dead_zone_form must be 'block' or 'switch', "
+                             f"got {self.dead_zone_form!r}")
 
     def init(self):
         """The controller state at rest (integrator at zero, forward).

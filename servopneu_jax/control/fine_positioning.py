@@ -168,11 +168,11 @@ FIRST_FINE_SETTINGS = {
 FineGains = extended_gains(
     "FineGains", __name__, FINE_DEFAULTS,
     "The two-valve gains (`TwoValveGains`) and the fine-positioning settings: `band`, "
-    "`tolerance`, `detect`, `brake_offset`, `brake_margin` [m]; `v_rest` [m/s]; `ramp` [N/s]; `settled`, "
-    "`hold_force`, `resettle` [N]; `settle_time` [s]; `preload`, `force_scaling` (fractions); "
-    "`force_gain` and `brake_gain` [V/N]; `decel` [m/s^2]; `brake_time` [s]; `track_band` "
-    "[m]; `approach_decel` [m/s^2]; `brake_lag` [s]; `encoder_lead` (a fraction) (module "
-    "docstring).\n\n"
+    "`tolerance`, `detect`, `brake_offset`, `brake_margin` [m]; `v_rest` [m/s]; `ramp` "
+    "[N/s]; `settled`, `hold_force`, `resettle` [N]; `settle_time` [s]; `preload`, "
+    "`force_scaling` (fractions); `force_gain` and `brake_gain` [V/N]; `decel` [m/s^2]; "
+    "`brake_time` [s]; `track_band` [m]; `approach_decel` [m/s^2]; `brake_lag` [s]; "
+    "`encoder_lead` (a fraction) (module docstring).\n\n"
     "    Example (preset `fine universal`: the thesis's two-valve gains and FINE_DEFAULTS):\n\n"
     "    >>> from servopneu_jax.control.presets import preset_gains\n"
     "    >>> gains = preset_gains('fine')\n"
