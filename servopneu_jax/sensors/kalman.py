@@ -65,12 +65,13 @@ def solve_filter_riccati(A, C, Q, R):
     convergence factor, so 40 steps reach machine precision for any stabilisable case here.
     Returns the a-priori (predicted) steady-state covariance.
 
-    Example (the default filter's P satisfies eq 3.14 to rounding):
+    Example (the default filter's P satisfies eq 3.14 to rounding, relative to its largest
+    entry, the acceleration variance 0.054 m^2/s^4; measured 1.3e-16):
 
     >>> A, C, Q, R = KalmanEstimator().matrices()
     >>> P = solve_filter_riccati(A, C, Q, R)
     >>> residual = A @ P @ A.T - A @ P @ C.T @ jnp.linalg.inv(C @ P @ C.T + R) @ C @ P @ A.T + Q - P
-    >>> bool(jnp.max(jnp.abs(residual)) < 1e-20)
+    >>> bool(jnp.max(jnp.abs(residual)) < 1e-14 * jnp.max(jnp.abs(P)))
     True
     """
     eye = jnp.eye(A.shape[0])
