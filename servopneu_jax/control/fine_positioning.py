@@ -114,8 +114,7 @@ S-curves beyond 20 um 6 -> 12 of 2016). Margins of 5-15 um on the wider developm
 the overshooting scenarios 2 / 17 -> 1 / 9 with the same 6 S-curves beyond 20 um and no
 hunting, at 12-19 % more command activity, the moves ending about one count short (mean
 e_ss 3.3 -> 6.9 um). Held out (seeds 0-2): overshooting 15 / 28 -> 15 / 21 of 1620, S-curves
-beyond 20 um 5 -> 3, scenarios flagged hunting 4 -> 0.
-The first settings
+beyond 20 um 5 -> 3, scenarios flagged hunting 4 -> 0. The first settings
 (`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg, where a slip travels
 0.1-0.2 mm.
 

@@ -19,10 +19,9 @@
    FINE_DEFAULTS on the volume-scaled loop (the tuned and the thesis's two-valve gains) and on
    the unscaled one, and the earlier settings (no brake margin, brake lag 1.5 and 2 ms,
    neither, no approach limit, the micro-steps before tracking); `gains.json` is the first
-   row's gains file. Then
-   FINE_DEFAULTS and the two previous defaults (no brake margin; brake lag 1.5 ms) on noise
-   seeds 1 and 2 of the same grid: how much the counts of rare events move with the noise
-   alone.
+   row's gains file. Then FINE_DEFAULTS and the two previous defaults (no brake margin;
+   brake lag 1.5 ms) on noise seeds 1 and 2 of the same grid: how much the counts of rare
+   events move with the noise alone.
 """
 
 import pathlib
