@@ -121,34 +121,55 @@ def _pushing_forward_1mm_short(controller, gains):
 
 @pytest.mark.parametrize("brake_lag", [0.0, 1.5e-3])
 def test_the_push_brakes_allowing_for_the_distance_covered_before_the_brake_acts(brake_lag):
-    """At 20 mm/s, 2 m/s^2, 0.1 mm offset: brake when the remaining error is at most
-    0.02 brake_lag + 0.02^2 / 4 + 1e-4 m; 0.22 mm left lies between 0.2 mm (no lag) and
-    0.23 mm (1.5 ms), so only the push with the lag brakes (the encoder's lead off: the
-    hand-made readings jump)."""
+    """At 20 mm/s, 2 m/s^2, a push that started 1 mm short after a move (offset
+    `slip_offset`, 30 um): brake when the remaining error is at most 0.02 brake_lag +
+    0.02^2 / 4 + 3e-5 m; 0.15 mm left lies between 0.13 mm (no lag) and 0.16 mm (1.5 ms), so
+    only the push with the lag brakes (the encoder's lead off: the hand-made readings
+    jump)."""
     controller = build_controller("fine")
     gains = dataclasses.replace(preset_gains("fine"), brake_lag=jnp.asarray(brake_lag),
                                 encoder_lead=jnp.asarray(0.0))
-    assert (float(gains.decel), float(gains.brake_offset)) == (2.0, 1e-4)
+    assert (float(gains.decel), float(gains.slip_offset)) == (2.0, 3e-5)
     state = _pushing_forward_1mm_short(controller, gains)
-    state, _ = controller.step(gains, state, _obs(0.01 - 2.2e-4, 0.01, v_hat=0.02))
+    state, _ = controller.step(gains, state, _obs(0.01 - 1.5e-4, 0.01, v_hat=0.02))
     assert int(state.mode) == (BRAKE if brake_lag else PUSH)
 
 
 @pytest.mark.parametrize("encoder_lead", [0.0, 1.0])
 def test_the_push_brakes_on_the_encoder_speed_when_it_leads_the_kalman_velocity(encoder_lead):
-    """0.2 mm left, v_hat 10 mm/s, the encoder 25 um ahead of its last reading (25 mm/s):
-    the predicted stop is 0.01^2 / 4 + 1e-4 = 0.125 mm on the Kalman velocity, (0.01 +
-    encoder_lead 0.015)^2 / 4 + 1e-4 = 0.256 mm with the lead (FINE_DEFAULTS: lead 1, no
-    brake lag), so only the push with the lead brakes."""
+    """0.1 mm left, v_hat 10 mm/s, the encoder 25 um ahead of its last reading (25 mm/s):
+    after the move, the predicted stop is 0.01^2 / 4 + 3e-5 = 0.055 mm on the Kalman
+    velocity, (0.01 + encoder_lead 0.015)^2 / 4 + 3e-5 = 0.186 mm with the lead
+    (FINE_DEFAULTS: lead 1, no brake lag), so only the push with the lead brakes."""
     controller = build_controller("fine")
     gains = dataclasses.replace(preset_gains("fine"), encoder_lead=jnp.asarray(encoder_lead))
     assert float(gains.brake_lag) == 0.0
     state = _pushing_forward_1mm_short(controller, gains)
-    x = 0.01 - 2e-4
+    x = 0.01 - 1e-4
     state = dataclasses.replace(state, x_last=jnp.asarray(x - 2.5e-5))
     state, _ = controller.step(gains, state, _obs(x, 0.01, v_hat=0.01))
     assert int(state.mode) == (BRAKE if encoder_lead else PUSH)
     assert float(state.x_last) == x
+
+
+@pytest.mark.parametrize("after_move", [True, False])
+def test_after_a_move_a_push_from_beyond_the_brake_offset_predicts_with_the_slip_offset(
+        after_move):
+    """A push 1 mm short, 0.12 mm left at 10 mm/s: its predicted stop is 0.01^2 / 4 + offset,
+    0.055 mm with the 30-um slip offset, 0.125 mm with the 0.1-mm brake offset. After a move
+    of the two-valve controller the push goes on; where pushes follow a 1-mm move (within
+    the track band) from hold, it brakes."""
+    controller = build_controller("fine")
+    gains = dataclasses.replace(preset_gains("fine"), encoder_lead=jnp.asarray(0.0))
+    assert (float(gains.slip_offset), float(gains.brake_offset)) == (3e-5, 1e-4)
+    if after_move:
+        state = _pushing_forward_1mm_short(controller, gains)
+    else:
+        hold = dataclasses.replace(controller.init(), mode=jnp.asarray(HOLD))
+        state, _ = controller.step(gains, hold, _obs(0.009, 0.01, moving=True))
+    assert int(state.mode) == PUSH and bool(state.after_move) == after_move
+    state, _ = controller.step(gains, state, _obs(0.01 - 1.2e-4, 0.01, v_hat=0.01))
+    assert int(state.mode) == (PUSH if after_move else BRAKE)
 
 
 @pytest.mark.parametrize("brake_margin", [0.0, 1e-5])
@@ -243,11 +264,11 @@ def test_force_loop_deviations_scale_with_the_chamber_volumes(force_scaling):
 def test_fine_positioning_cuts_the_steady_state_error_to_a_few_counts(params):
     """Three moves at 2, 4 and 8 kg with the thesis's gains (seed 3): the two-valve controller
     stops 0.19-0.26 mm off; finished by fine positioning (FINE_DEFAULTS, the unscaled loop),
-    measured 13.6 / 8.2 / 7.5 um (their brake margin ends the moves about a count short;
-    with the encoder's lead alone: 9.4 / 4.0 / 2.2 um; with the brake lag 1.5 ms instead:
-    5.6 / 4.0 / 5.1 um; with neither: 6.2 / 2.2 / 3.5 um; without tracking either,
-    `track_band` 0: 6.4 / 5.3 / 6.7 um; the first settings, preset `first`: 17.9 / 22.5 /
-    7.7 um):
+    measured 13.6 / 7.4 / 7.4 um (their brake margin ends the moves about a count short;
+    without the slip offset: 13.6 / 8.2 / 7.5 um; with the encoder's lead alone: 9.4 / 4.0 /
+    2.2 um; with the brake lag 1.5 ms instead: 5.6 / 4.0 / 5.1 um; with neither: 6.2 / 2.2 /
+    3.5 um; without tracking either, `track_band` 0: 6.4 / 5.3 / 6.7 um; the first settings,
+    preset `first`: 17.9 / 22.5 / 7.7 um):
     asserted within issue 7's 20 um (4 counts), and at least 5x better than the two-valve
     controller alone."""
     route = route_from_targets([0.1, -0.05, 0.08], period=1.5).sampled()

@@ -29,12 +29,16 @@ regulating position with the linear law and steers the friction instead:
                     the start, the push ends when the remaining error d e is at most what
                     the piston covers before the brake acts, v `brake_lag`, plus its
                     predicted stopping distance v^2 / (2 `decel`) + `brake_offset`, or at
-                    once if the piston moves `detect` the wrong way. The speed v is the
-                    Kalman estimate's, d v_hat, raised by `encoder_lead` times the encoder's
-                    lead over it, max(0, d (v_enc - v_hat)), v_enc = (x_k - x_{k-1}) / T the
-                    encoder's backward difference (T the sample time). A push also ends, on
-                    any movement of the encoder the right way, once the remaining error d e
-                    is at most `brake_margin` (0: off); such an arrival leaves B as it was.
+                    once if the piston moves `detect` the wrong way. A push that starts more
+                    than `brake_offset` from the target after a move of the two-valve
+                    controller (from mode 0 until pushes next follow a moving reference)
+                    predicts with `slip_offset` in place of `brake_offset` (0: off). The
+                    speed v is the Kalman estimate's, d v_hat, raised by `encoder_lead` times
+                    the encoder's lead over it, max(0, d (v_enc - v_hat)), v_enc = (x_k -
+                    x_{k-1}) / T the encoder's backward difference (T the sample time). A
+                    push also ends, on any movement of the encoder the right way, once the
+                    remaining error d e is at most `brake_margin` (0: off); such an arrival
+                    leaves B as it was.
     force loops:    on the volume-scaled loop (`TwoValveController(volume_scaling=True)`)
                     each valve's deviation k (F_t - F) is multiplied by 1 + `force_scaling`
                     (V(x) / V(0) - 1) of its chamber, as the move controller's are: the force
@@ -114,9 +118,22 @@ S-curves beyond 20 um 6 -> 12 of 2016). Margins of 5-15 um on the wider developm
 the overshooting scenarios 2 / 17 -> 1 / 9 with the same 6 S-curves beyond 20 um and no
 hunting, at 12-19 % more command activity, the moves ending about one count short (mean
 e_ss 3.3 -> 6.9 um). Held out (seeds 0-2): overshooting 15 / 28 -> 15 / 21 of 1620, S-curves
-beyond 20 um 5 -> 3, scenarios flagged hunting 4 -> 0. The first settings
-(`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg, where a slip travels
-0.1-0.2 mm.
+beyond 20 um 5 -> 3, scenarios flagged hunting 4 -> 0.
+`slip_offset` = 30 um: the moves that still ended beyond 20 um were long S-curves whose first
+pushes stopped just beyond `brake_offset`, leaving 0.1 mm to micro-steps of about 5 um every
+46 ms (traced, held out, 6.5 kg, the -100-mm S-curve from +46.25 mm: from 498 um short the
+slip braked 312 um short at 33 mm/s and stopped 122 um short, the next push stopped 98 um
+short, and 15 micro-steps left it 23-32 um off when the dwell ended). A smaller brake offset
+for every push finishes them but overshoots the small moves that pushes follow (1.5 and 4 mm,
+where 1 % is 15-40 um; wider development grid, seeds 1-6: 70 / 50 um, no move beyond 20 um,
+overshooting 1 / 9 -> 31 / 70 and 89 / 190), so the smaller offset acts only after a move of
+the two-valve controller, where 1 % is 0.1 mm or more; within `brake_offset` the pushes stay
+micro-steps. After a move, 20 / 30 / 40 / 50 um: overshooting 1 / 9 in each, S-curves beyond
+20 um 6 -> 0 / 0 / 0 / 1, no hunting, command activity 7-13 % lower (fewer micro-steps).
+Held out, seed 0: beyond 20 um 1 -> 0 (max e_ss 0.032 -> 0.017 mm), overshooting 3 / 5 ->
+1 / 6, no hunting; seeds 1-2: 12 / 16 -> 10 / 16, beyond 20 um 2 -> 0 (tuning/micro_steps/).
+The first settings (`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg,
+where a slip travels 0.1-0.2 mm.
 
 Decision: F_0 is a setting, not the force measured on entry. A first version held the force
 the piston had stopped under; that force lies anywhere in the stiction band, up to the
@@ -149,7 +166,7 @@ FINE_DEFAULTS = {
     "detect": 1.99 * ENCODER_COUNT, "decel": 2.0, "brake_offset": 1e-4, "brake_gain": 0.25,
     "brake_time": 0.03, "settled": 2.0, "hold_force": 0.0, "settle_time": 0.3, "preload": 0.8,
     "force_scaling": 1.0, "resettle": 30.0, "track_band": 1e-2, "approach_decel": 5.0,
-    "brake_lag": 0.0, "encoder_lead": 1.0, "brake_margin": 2 * ENCODER_COUNT,
+    "brake_lag": 0.0, "encoder_lead": 1.0, "brake_margin": 2 * ENCODER_COUNT, "slip_offset": 3e-5,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
@@ -161,7 +178,7 @@ FIRST_FINE_SETTINGS = {
     "detect": 0.99 * ENCODER_COUNT, "decel": 3.0, "brake_offset": 2e-5, "brake_gain": 0.15,
     "brake_time": 0.03, "settled": 2.0, "hold_force": 0.0, "settle_time": 0.3, "preload": 0.0,
     "force_scaling": 0.0, "resettle": 2.0, "track_band": 0.0, "approach_decel": 0.0,
-    "brake_lag": 0.0, "encoder_lead": 0.0, "brake_margin": 0.0,
+    "brake_lag": 0.0, "encoder_lead": 0.0, "brake_margin": 0.0, "slip_offset": 0.0,
 }
 
 FineGains = extended_gains(
@@ -171,7 +188,7 @@ FineGains = extended_gains(
     "[N/s]; `settled`, `hold_force`, `resettle` [N]; `settle_time` [s]; `preload`, "
     "`force_scaling` (fractions); `force_gain` and `brake_gain` [V/N]; `decel` [m/s^2]; "
     "`brake_time` [s]; `track_band` [m]; `approach_decel` [m/s^2]; `brake_lag` [s]; "
-    "`encoder_lead` (a fraction) (module docstring).\n\n"
+    "`encoder_lead` (a fraction); `slip_offset` [m] (module docstring).\n\n"
     "    Example (preset `fine universal`: the thesis's two-valve gains and FINE_DEFAULTS):\n\n"
     "    >>> from servopneu_jax.control.presets import preset_gains\n"
     "    >>> gains = preset_gains('fine')\n"
@@ -201,7 +218,9 @@ class FineState(eqx.Module):
     """`two_valve` the move controller's state; `mode` (MOVE .. HOLD); `force_target` F_t [N];
     `x_start` the encoder reading at the push's start [m]; `sense` d (+1 / -1);
     `brake_elapsed` [s]; `still` how long the reference has stood still [s]; `breakaway` B,
-    |F_t - F_0| when the last push braked [N]; `x_last` the last sample's encoder reading [m].
+    |F_t - F_0| when the last push braked [N]; `x_last` the last sample's encoder reading [m];
+    `after_move` whether the pushes finish a move of the two-valve controller (True from
+    mode MOVE until pushes follow a moving reference).
 
     Example:
 
@@ -219,6 +238,7 @@ class FineState(eqx.Module):
     still: jnp.ndarray
     breakaway: jnp.ndarray
     x_last: jnp.ndarray
+    after_move: jnp.ndarray
 
     @property
     def direction(self):
@@ -260,7 +280,8 @@ class FineController(eqx.Module):
         zero = jnp.asarray(0.0)
         return FineState(two_valve=self.two_valve.init(), mode=jnp.asarray(MOVE),
                          force_target=zero, x_start=zero, sense=jnp.asarray(1.0),
-                         brake_elapsed=zero, still=zero, breakaway=zero, x_last=zero)
+                         brake_elapsed=zero, still=zero, breakaway=zero, x_last=zero,
+                         after_move=jnp.asarray(False))
 
     def rest_commands(self):
         """(u_A, u_B) [V] at rest: the two-valve controller's forward equilibrium (Table 2.4).
@@ -344,8 +365,11 @@ class FineController(eqx.Module):
         encoder_speed = (obs.x - state.x_last) / self.sample_time  # [m/s]
         onward_speed = sense * obs.v_hat + gains.encoder_lead * jnp.maximum(
             0.0, sense * (encoder_speed - obs.v_hat))
+        starts_far = sense * (obs.x_ref - x_start) > gains.brake_offset
+        offset = jnp.where((gains.slip_offset > 0.0) & starts_far & state.after_move,
+                           gains.slip_offset, gains.brake_offset)  # [m]
         stopping = sense * error <= (onward_speed * gains.brake_lag
-                                     + onward_speed**2 / (2.0 * gains.decel) + gains.brake_offset)
+                                     + onward_speed**2 / (2.0 * gains.decel) + offset)
         slipped = ((travel >= gains.detect) & stopping) | (travel <= -gains.detect)
         arrived = (gains.brake_margin > 0.0) & (travel > 0.0) & (
             sense * error <= gains.brake_margin)
@@ -368,6 +392,7 @@ class FineController(eqx.Module):
         target = jnp.where((mode == PUSH) & at_rest,
                            target + sense * gains.ramp * self.sample_time, target)
         elapsed = jnp.where(mode == BRAKE, elapsed + self.sample_time, 0.0)
+        after_move = (mode == MOVE) | (state.after_move & ~(moving_reference & (mode != MOVE)))
 
         # commands
         u0_A, u0_B = self.two_valve.rest_commands()
@@ -387,5 +412,5 @@ class FineController(eqx.Module):
         new_state = FineState(two_valve=two_valve, mode=mode, force_target=target,
                               x_start=x_start, sense=sense,
                               brake_elapsed=elapsed, still=still, breakaway=breakaway,
-                              x_last=obs.x)
+                              x_last=obs.x, after_move=after_move)
         return new_state, (u_A, u_B)

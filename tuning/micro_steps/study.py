@@ -1,27 +1,28 @@
 """Fine positioning by micro-steps: how FINE_DEFAULTS were chosen, and what they give held out.
 
-    python tuning/micro_steps/study.py      # 25 min on 2 cores: results.md, evaluation.json,
-                                            # gains.json
+    python tuning/micro_steps/study.py      # about 45 min on 2 cores: results.md,
+                                            # evaluation.json, gains.json
 
 1. Development grid (the choice): masses 2.25, 4.25, 7.25 kg, positions -175, -60, 60, 175 mm,
    moves +-(2, 5, 20, 60, 120) mm, dwell 1.5 s, noise seed 1: no mass, position,
    move or seed of the held-out grid. Fine positioning on the volume-scaled loop with the
    universal random-search two-valve gains, from the first settings (`FIRST_FINE_SETTINGS`)
    to the micro-steps and then `FINE_DEFAULTS` (pushes that track small moves, the move's
-   approach limit, the brake's lag, then the encoder's lead instead, then the brake margin),
+   approach limit, the brake's lag, then the encoder's lead instead, then the brake margin,
+   then the slip offset),
    and each setting changed alone (S-curves; the last changes also on steps).
 2. A wider development grid (4 masses, 7 positions, moves +-1.5 to 120 mm, seed 1, still
    disjoint from the held-out grid) for the tracking's band, the approach limit, the brake
-   lag, the encoder's lead and the brake margin; the last two choices also over noise seeds
-   1-6 (counts summed).
+   lag, the encoder's lead, the brake margin and the slip offset; the last three choices also
+   over noise seeds 1-6 (counts summed).
 3. Held-out grid (the measurement, after each choice): `servopneu evaluate`'s grid
    (540 S-curves and 540 steps, 2-8 kg, the usable stroke, 1-150 mm, dwell 1.5 s, seed 0),
    FINE_DEFAULTS on the volume-scaled loop (the tuned and the thesis's two-valve gains) and on
-   the unscaled one, and the earlier settings (no brake margin, brake lag 1.5 and 2 ms,
-   neither, no approach limit, the micro-steps before tracking); `gains.json` is the first
-   row's gains file. Then FINE_DEFAULTS and the two previous defaults (no brake margin;
-   brake lag 1.5 ms) on noise seeds 1 and 2 of the same grid: how much the counts of rare
-   events move with the noise alone.
+   the unscaled one, and the earlier settings (no slip offset, no brake margin, brake lag 1.5
+   and 2 ms, neither, no approach limit, the micro-steps before tracking); `gains.json` is the
+   first row's gains file. Then FINE_DEFAULTS and the three defaults before (no slip offset;
+   no brake margin; brake lag 1.5 ms) on noise seeds 1 and 2 of the same grid: how much the
+   counts of rare events move with the noise alone.
 """
 
 import pathlib
@@ -51,14 +52,17 @@ def with_settings(gains, **settings):
     return gains_from_dict("fine", {**gains_to_dict(gains), **settings})
 
 
-#: the previous defaults: the stopping prediction on the encoder's lead, no brake margin (the
-#: eighth held-out measurement)
-ENCODER_LEAD = {"brake_margin": 0.0}
-#: the defaults before: the brake allowed for the loop's delay, not for the Kalman
-#: velocity's lag (the sixth and seventh held-out measurements)
-BRAKE_LAG = {"brake_lag": 1.5e-3, "encoder_lead": 0.0, "brake_margin": 0.0}
-#: the defaults before those: the brake on the Kalman velocity alone (the fourth)
-NO_BRAKE_LAG = {"brake_lag": 0.0, "encoder_lead": 0.0, "brake_margin": 0.0}
+#: the defaults before the slip offset: the brake margin, every push predicting its stop with
+#: `brake_offset` (the ninth held-out measurement)
+BRAKE_MARGIN = {"slip_offset": 0.0}
+#: the defaults before the brake margin: the stopping prediction on the encoder's lead (the
+#: eighth)
+ENCODER_LEAD = {"brake_margin": 0.0, **BRAKE_MARGIN}
+#: the defaults before the encoder lead: the brake allowed for the loop's delay, not for the
+#: Kalman velocity's lag (the sixth and seventh)
+BRAKE_LAG = {"brake_lag": 1.5e-3, "encoder_lead": 0.0, **ENCODER_LEAD}
+#: the defaults before the brake lag: the brake on the Kalman velocity alone (the fourth)
+NO_BRAKE_LAG = {"brake_lag": 0.0, "encoder_lead": 0.0, **ENCODER_LEAD}
 #: the micro-steps before the pushes tracked small moves (the second held-out measurement)
 MICRO_STEPS = {"track_band": 0.0, "approach_decel": 0.0, **NO_BRAKE_LAG}
 #: with the tracking, before the move's error was limited on approach (the third)
@@ -92,11 +96,13 @@ DEVELOPMENT_ROWS = {
     "tracking, track band 7 mm": {**NO_APPROACH_LIMIT, "track_band": 7e-3},
     "tracking, track band 15 mm": {**NO_APPROACH_LIMIT, "track_band": 1.5e-2},
     "... + approach limit 5 m/s^2": NO_BRAKE_LAG,
-    "... + brake lag 1.5 ms (the defaults before)": BRAKE_LAG,
+    "... + brake lag 1.5 ms (the defaults before the encoder lead)": BRAKE_LAG,
     "brake lag 2 ms": {**BRAKE_LAG, "brake_lag": 2e-3},
     "brake lag 3 ms": {**BRAKE_LAG, "brake_lag": 3e-3},
-    "approach limit + encoder lead 1, no brake lag (the previous defaults)": ENCODER_LEAD,
-    "... + brake margin 10 um = FINE_DEFAULTS": {},
+    "approach limit + encoder lead 1, no brake lag (the defaults before the brake margin)":
+        ENCODER_LEAD,
+    "... + brake margin 10 um (the defaults before the slip offset)": BRAKE_MARGIN,
+    "... + slip offset 30 um after a move = FINE_DEFAULTS": {},
 }
 #: the same on the development grid's steps
 DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "brake_gain": 0.15,
@@ -107,17 +113,30 @@ DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "b
                          "+ approach limit 5 m/s^2": NO_BRAKE_LAG,
                          "approach limit 3 m/s^2": {"approach_decel": 3.0, **NO_BRAKE_LAG},
                          "approach limit 10 m/s^2": {"approach_decel": 10.0, **NO_BRAKE_LAG},
-                         "+ brake lag 1.5 ms (the defaults before)": BRAKE_LAG,
+                         "+ brake lag 1.5 ms (the defaults before the encoder lead)":
+                             BRAKE_LAG,
                          "brake lag 2 ms": {**BRAKE_LAG, "brake_lag": 2e-3},
                          "brake lag 3 ms": {**BRAKE_LAG, "brake_lag": 3e-3},
-                         "encoder lead 1, no brake lag (the previous defaults)": ENCODER_LEAD,
-                         "+ brake margin 10 um = FINE_DEFAULTS": {}}
+                         "encoder lead 1, no brake lag (the defaults before the brake margin)":
+                             ENCODER_LEAD,
+                         "+ brake margin 10 um (the defaults before the slip offset)":
+                             BRAKE_MARGIN,
+                         "+ slip offset 30 um after a move = FINE_DEFAULTS": {}}
 #: a second, wider development grid (added with `track_band`, whose hand-over to the move sits
 #: at the move's size: the first grid has no move between 5 and 20 mm), still sharing no mass,
 #: position, move or seed with the held-out grid
 WIDE_DEVELOPMENT_GRID = ("2.25,4.25,5.75,7.25", "-0.175,-0.11,-0.06,0.02,0.06,0.11,0.175",
                          "0.0015,0.004,0.008,0.015,0.04,0.12,"
                          "-0.0015,-0.004,-0.008,-0.015,-0.04,-0.12")
+#: the slip offset (`slip_offset`, after a move of the two-valve controller), and the brake
+#: offset lowered for every push instead
+SLIP_OFFSET_ROWS = {
+    **{f"brake offset {1e6 * offset:g} um, every push": {**BRAKE_MARGIN, "brake_offset": offset}
+       for offset in (7e-5, 5e-5)},
+    **{f"slip offset {1e6 * offset:g} um after a move": {"slip_offset": offset}
+       for offset in (2e-5, 4e-5, 5e-5)},
+    "slip offset 30 um after a move = FINE_DEFAULTS": {},
+}
 WIDE_DEVELOPMENT_ROWS = {
     "micro-steps": MICRO_STEPS,
     "tracking, track band 10 mm (no approach limit)": NO_APPROACH_LIMIT,
@@ -129,13 +148,13 @@ WIDE_DEVELOPMENT_ROWS = {
     "tracking + approach limit 5 m/s^2": NO_BRAKE_LAG,
     "approach limit 3 m/s^2": {"approach_decel": 3.0, **NO_BRAKE_LAG},
     "approach limit 10 m/s^2": {"approach_decel": 10.0, **NO_BRAKE_LAG},
-    "+ brake lag 1.5 ms (the defaults before)": BRAKE_LAG,
+    "+ brake lag 1.5 ms (the defaults before the encoder lead)": BRAKE_LAG,
     "brake lag 1 ms": {**BRAKE_LAG, "brake_lag": 1e-3},
     "brake lag 2 ms": {**BRAKE_LAG, "brake_lag": 2e-3},
     "brake lag 3 ms": {**BRAKE_LAG, "brake_lag": 3e-3},
     "brake lag 4 ms": {**BRAKE_LAG, "brake_lag": 4e-3},
     "brake lag 7 ms": {**BRAKE_LAG, "brake_lag": 7e-3},
-    "encoder lead 1, no brake lag (the previous defaults)": ENCODER_LEAD,
+    "encoder lead 1, no brake lag (the defaults before the brake margin)": ENCODER_LEAD,
     "encoder lead 0.5": {**ENCODER_LEAD, "encoder_lead": 0.5},
     "encoder lead 0.75": {**ENCODER_LEAD, "encoder_lead": 0.75},
     "encoder lead 1.5": {**ENCODER_LEAD, "encoder_lead": 1.5},
@@ -152,24 +171,28 @@ WIDE_DEVELOPMENT_ROWS = {
     "encoder lead 1, brake offset 80 um": {**ENCODER_LEAD, "brake_offset": 8e-5},
     "encoder lead 1, brake offset 0.12 mm": {**ENCODER_LEAD, "brake_offset": 1.2e-4},
     "encoder lead 1, preload 0.85": {**ENCODER_LEAD, "preload": 0.85},
-    **{f"brake margin {1e6 * margin:g} um": {"brake_margin": margin}
+    **{f"brake margin {1e6 * margin:g} um": {**BRAKE_MARGIN, "brake_margin": margin}
        for margin in (5e-6, 7.5e-6, 1.25e-5, 1.5e-5)},
-    "brake margin 10 um = FINE_DEFAULTS": {},
+    "brake margin 10 um (the defaults before the slip offset)": BRAKE_MARGIN,
+    **SLIP_OFFSET_ROWS,
 }
 #: the last choice over several noise seeds of the wider grid: its rare events (a move beyond
 #: 20 um, hunting) are a few per thousand, too few for one seed to rank settings
-SEED_ROWS = {"brake lag 1.5 ms (the defaults before)": BRAKE_LAG,
-             "encoder lead 1, no brake lag (the previous defaults)": ENCODER_LEAD,
+SEED_ROWS = {"brake lag 1.5 ms (the defaults before the encoder lead)": BRAKE_LAG,
+             "encoder lead 1, no brake lag (the defaults before the brake margin)": ENCODER_LEAD,
              "encoder lead 1, decel 2.5 m/s^2": {**ENCODER_LEAD, "decel": 2.5},
-             "brake margin 7.5 um": {"brake_margin": 7.5e-6},
-             "brake margin 10 um = FINE_DEFAULTS": {},
-             "brake margin 12.5 um": {"brake_margin": 1.25e-5}}
+             "brake margin 7.5 um": {**BRAKE_MARGIN, "brake_margin": 7.5e-6},
+             "brake margin 10 um (the defaults before the slip offset)": BRAKE_MARGIN,
+             "brake margin 12.5 um": {**BRAKE_MARGIN, "brake_margin": 1.25e-5},
+             **SLIP_OFFSET_ROWS}
 DEVELOPMENT_SEEDS = (1, 2, 3, 4, 5, 6)
 HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
     "FINE_DEFAULTS on the volume-scaled loop, random-search tuned gains": (TUNED, True),
-    "encoder lead, no brake margin (the previous defaults), volume-scaled loop, tuned gains": (
-        with_settings(TUNED, **ENCODER_LEAD), True),
-    "brake lag 1.5 ms (the defaults before), volume-scaled loop, tuned gains": (
+    "brake margin, no slip offset (the defaults before the slip offset), volume-scaled loop, "
+    "tuned gains": (with_settings(TUNED, **BRAKE_MARGIN), True),
+    "encoder lead, no brake margin (the defaults before the brake margin), volume-scaled loop, "
+    "tuned gains": (with_settings(TUNED, **ENCODER_LEAD), True),
+    "brake lag 1.5 ms (the defaults before the encoder lead), volume-scaled loop, tuned gains": (
         with_settings(TUNED, **BRAKE_LAG), True),
     "brake lag 2 ms, volume-scaled loop, tuned gains": (
         with_settings(TUNED, **{**BRAKE_LAG, "brake_lag": 2e-3}), True),
@@ -186,11 +209,13 @@ HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
     "FINE_DEFAULTS on the unscaled loop, random-search tuned gains": (TUNED, False),
 }
 #: held out again on other noise seeds (a measurement of the counts' spread, not a choice)
-HELD_OUT_SEED_ROWS = {"FINE_DEFAULTS": TUNED,
-                      "encoder lead, no brake margin (the previous defaults)": with_settings(
-                          TUNED, **ENCODER_LEAD),
-                      "brake lag 1.5 ms (the defaults before)": with_settings(TUNED,
-                                                                              **BRAKE_LAG)}
+HELD_OUT_SEED_ROWS = {
+    "FINE_DEFAULTS": TUNED,
+    "brake margin, no slip offset (the defaults before the slip offset)": with_settings(
+        TUNED, **BRAKE_MARGIN),
+    "encoder lead, no brake margin (the defaults before the brake margin)": with_settings(
+        TUNED, **ENCODER_LEAD),
+    "brake lag 1.5 ms (the defaults before the encoder lead)": with_settings(TUNED, **BRAKE_LAG)}
 HELD_OUT_OTHER_SEEDS = (1, 2)
 SEED_HEADER = ("| settings | shape | seeds | overshoot > 1 % | beyond 20 um | hunting | unstable "
                "| max e_ss mm | mean command TV V |\n" + "|---" * 9 + "|")
