@@ -123,7 +123,7 @@ beyond 20 um 5 -> 3, scenarios flagged hunting 4 -> 0.
 pushes stopped just beyond `brake_offset`, leaving 0.1 mm to micro-steps of about 5 um every
 46 ms (traced, held out, 6.5 kg, the -100-mm S-curve from +46.25 mm: from 498 um short the
 slip braked 312 um short at 33 mm/s and stopped 122 um short, the next push stopped 98 um
-short, and 15 micro-steps left it 23-32 um off when the dwell ended). A smaller brake offset
+short, and 16 micro-steps left it 23-32 um off when the dwell ended). A smaller brake offset
 for every push finishes them but overshoots the small moves that pushes follow (1.5 and 4 mm,
 where 1 % is 15-40 um; wider development grid, seeds 1-6: 70 / 50 um, no move beyond 20 um,
 overshooting 1 / 9 -> 31 / 70 and 89 / 190), so the smaller offset acts only after a move of
