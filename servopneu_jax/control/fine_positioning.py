@@ -392,7 +392,7 @@ class FineController(eqx.Module):
         target = jnp.where((mode == PUSH) & at_rest,
                            target + sense * gains.ramp * self.sample_time, target)
         elapsed = jnp.where(mode == BRAKE, elapsed + self.sample_time, 0.0)
-        after_move = (mode == MOVE) | (state.after_move & ~(moving_reference & (mode != MOVE)))
+        after_move = (mode == MOVE) | (state.after_move & ~moving_reference)
 
         # commands
         u0_A, u0_B = self.two_valve.rest_commands()
