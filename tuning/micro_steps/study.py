@@ -228,8 +228,12 @@ HEADER = ("| fine-positioning settings | shape | max e_ss mm | e_ss p50 / p90 / 
 def evaluate(gains, grid, seed, volume_scaling=True):
     """Sweep summary plus e_ss percentiles, overshoot counts (all, and by the move's size [mm])
     and the count of scenarios beyond 20 um of one row."""
-    result = run_sweep(grid, "fine", gains, seed=seed, progress=False,
-                       volume_scaling=volume_scaling)
+    return summarise(run_sweep(grid, "fine", gains, seed=seed, progress=False,
+                               volume_scaling=volume_scaling), grid)
+
+
+def summarise(result, grid):
+    """`evaluate`'s summary of one sweep `result` over `grid`."""
     overshoot = result.columns["max_overshoot_pct"]
     move = np.abs(grid.amplitude)
     by_move = {f"{1e3 * a:g}": int(np.sum((overshoot > 1.0) & (move == a)))

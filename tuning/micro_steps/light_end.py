@@ -1,0 +1,86 @@
+"""The light end of the payload range: FINE_DEFAULTS and the defaults before them at 2.1 kg.
+
+    python tuning/micro_steps/light_end.py    # about 25 min on 2 cores: light_end.md,
+                                              # light_end.json
+
+The development grids of study.py stop at 2.25 kg; the held-out grid starts at 2 kg, and most
+of its overshooting moves are 2-kg ones (README.md). This development grid puts the wider
+development grid's positions and moves (+-1.5 to 120 mm) at 2.1 kg, over noise seeds 1-6:
+still no mass, position, move or seed of the held-out grid. Rows: FINE_DEFAULTS, the three
+defaults before (no slip offset; no brake margin; brake lag 1.5 ms) and single settings changed
+around FINE_DEFAULTS; then every FINE_DEFAULTS scenario that overshoots by more than 1 %, ends
+beyond 20 um or hunts. A measurement, not a choice: nothing here changed FINE_DEFAULTS.
+"""
+
+import importlib.util
+import pathlib
+
+import numpy as np
+
+from servopneu_jax.io.atomic import atomic_write_text
+from servopneu_jax.io.json_file import write_json
+from servopneu_jax.sweep import run_sweep
+from servopneu_jax.tune.held_out import grid_of
+
+HERE = pathlib.Path(__file__).resolve().parent
+_spec = importlib.util.spec_from_file_location("micro_steps_study", HERE / "study.py")
+study = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(study)
+
+LIGHT_DEVELOPMENT_GRID = ("2.1", *study.WIDE_DEVELOPMENT_GRID[1:])
+#: label: settings on top of FINE_DEFAULTS (the two-valve part: the tuned gains)
+LIGHT_ROWS = {
+    "FINE_DEFAULTS": {},
+    "brake margin, no slip offset (the defaults before the slip offset)": study.BRAKE_MARGIN,
+    "encoder lead, no brake margin (the defaults before the brake margin)": study.ENCODER_LEAD,
+    "brake lag 1.5 ms (the defaults before the encoder lead)": study.BRAKE_LAG,
+    "slip offset 20 um": {"slip_offset": 2e-5},
+    "slip offset 50 um": {"slip_offset": 5e-5},
+    "decel 2.5 m/s^2": {"decel": 2.5},
+    "track band 7 mm": {"track_band": 7e-3},
+    "track band 15 mm": {"track_band": 1.5e-2},
+}
+
+
+def outliers(result, grid, seed, shape):
+    """Table rows of the scenarios of `result` that overshoot by more than 1 %, end beyond
+    20 um or hunt."""
+    c = result.columns
+    flagged = (c["max_overshoot_pct"] > 1.0) | (c["max_ess_m"] > 2e-5) | (c["hunting_count"] > 0)
+    return [f"| {seed} | {shape} | {1e3 * grid.x0[i]:+g} mm | {1e3 * grid.amplitude[i]:+g} mm | "
+            f"{c['max_overshoot_pct'][i]:.2f} % | {1e6 * c['max_ess_m'][i]:.1f} um | "
+            f"{int(c['hunting_count'][i])} |" for i in np.flatnonzero(flagged)]
+
+
+def main():
+    results, table = {}, [study.SEED_HEADER]
+    listing = ["| seed | shape | start | move | max overshoot | max e_ss | hunting moves |",
+               "|---|---|---|---|---|---|---|"]
+    for label, settings in LIGHT_ROWS.items():
+        gains = study.with_settings(study.TUNED, **settings)
+        for shape in ("scurve", "step"):
+            grid = grid_of(shape, study.DWELL, LIGHT_DEVELOPMENT_GRID)
+            summaries = []
+            for seed in study.DEVELOPMENT_SEEDS:
+                result = run_sweep(grid, "fine", gains, seed=seed, progress=False,
+                                   volume_scaling=True)
+                summaries.append(study.summarise(result, grid))
+                results[f"{label} / {shape} / seed {seed}"] = summaries[-1]
+                if not settings:
+                    listing += outliers(result, grid, seed, shape)
+            table.append(study.seed_line(label, shape, study.DEVELOPMENT_SEEDS, summaries))
+            print(table[-1], flush=True)
+    write_json(HERE / "light_end.json", results)
+    text = "\n".join([
+        f"Light development grid: masses {LIGHT_DEVELOPMENT_GRID[0]}, positions "
+        f"{LIGHT_DEVELOPMENT_GRID[1]}, amplitudes {LIGHT_DEVELOPMENT_GRID[2]}, dwell "
+        f"{study.DWELL} s, noise seeds {', '.join(map(str, study.DEVELOPMENT_SEEDS))} (counts "
+        "summed); volume-scaled loop, random-search tuned two-valve gains", "", *table, "",
+        "FINE_DEFAULTS: the scenarios above 1 % overshoot, beyond 20 um or hunting", "",
+        *listing, ""])
+    atomic_write_text(HERE / "light_end.md", text)
+    print(text)
+
+
+if __name__ == "__main__":
+    main()
