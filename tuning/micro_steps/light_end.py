@@ -66,7 +66,7 @@ def main():
                                    volume_scaling=True)
                 summaries.append(study.summarise(result, grid))
                 results[f"{label} / {shape} / seed {seed}"] = summaries[-1]
-                if not settings:
+                if label == "FINE_DEFAULTS":
                     listing += outliers(result, grid, seed, shape)
             table.append(study.seed_line(label, shape, study.DEVELOPMENT_SEEDS, summaries))
             print(table[-1], flush=True)
