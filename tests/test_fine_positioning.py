@@ -155,21 +155,58 @@ def test_the_push_brakes_on_the_encoder_speed_when_it_leads_the_kalman_velocity(
 @pytest.mark.parametrize("after_move", [True, False])
 def test_after_a_move_a_push_from_beyond_the_brake_offset_predicts_with_the_slip_offset(
         after_move):
-    """A push 1 mm short, 0.12 mm left at 10 mm/s: its predicted stop is 0.01^2 / 4 + offset,
-    0.055 mm with the 30-um slip offset, 0.125 mm with the 0.1-mm brake offset. After a move
+    """A push 1 mm short, 0.08 mm left at 10 mm/s: its predicted stop is 0.01^2 / 4 + offset,
+    0.055 mm with the 30-um slip offset, 0.09 mm with the 65-um brake offset. After a move
     of the two-valve controller the push goes on; where pushes follow a 1-mm move (within
     the track band) from hold, it brakes."""
     controller = build_controller("fine")
     gains = dataclasses.replace(preset_gains("fine"), encoder_lead=jnp.asarray(0.0))
-    assert (float(gains.slip_offset), float(gains.brake_offset)) == (3e-5, 1e-4)
+    assert (float(gains.slip_offset), float(gains.brake_offset)) == (3e-5, 6.5e-5)
     if after_move:
         state = _pushing_forward_1mm_short(controller, gains)
     else:
         hold = dataclasses.replace(controller.init(), mode=jnp.asarray(HOLD))
         state, _ = controller.step(gains, hold, _obs(0.009, 0.01, moving=True))
     assert int(state.mode) == PUSH and bool(state.after_move) == after_move
-    state, _ = controller.step(gains, state, _obs(0.01 - 1.2e-4, 0.01, v_hat=0.01))
+    state, _ = controller.step(gains, state, _obs(0.01 - 8e-5, 0.01, v_hat=0.01))
     assert int(state.mode) == (PUSH if after_move else BRAKE)
+
+
+def test_a_slip_records_its_mean_acceleration_at_the_brake():
+    """A push from 1 mm short that brakes 0.1 mm short at 0.1 m/s, 0.9 mm travelled: its mean
+    acceleration from rest 0.1^2 / (2 x 0.9e-3) = 5.56 m/s^2 is kept through the brake."""
+    controller = build_controller("fine")
+    gains = dataclasses.replace(preset_gains("fine"), encoder_lead=jnp.asarray(0.0))
+    state = _pushing_forward_1mm_short(controller, gains)
+    assert float(state.slip_acceleration) == 0.0
+    state, _ = controller.step(gains, state, _obs(0.0099, 0.01, v_hat=0.1))
+    assert int(state.mode) == BRAKE
+    assert float(state.slip_acceleration) == pytest.approx(0.1**2 / (2 * 0.9e-3), rel=1e-5)
+    state, _ = controller.step(gains, state, _obs(0.00995, 0.01, v_hat=0.05))
+    assert float(state.slip_acceleration) == pytest.approx(0.1**2 / (2 * 0.9e-3), rel=1e-5)
+
+
+@pytest.mark.parametrize("after_move", [True, False])
+@pytest.mark.parametrize("kinematic_speed", [0.0, 1.0])
+def test_a_push_brakes_on_the_last_slips_kinematics(after_move, kinematic_speed):
+    """The last slip accelerated at 8 m/s^2. A push 1 mm short has travelled 0.2 mm at a
+    measured 10 mm/s: as the last slip, it would move at sqrt(2 x 8 x 2e-4) = 57 mm/s and stop
+    within 0.057^2 / 4 = 0.8 mm + the offset (30 um after a move of the two-valve controller,
+    65 um where pushes finish a 1-mm move from hold), so it brakes 0.8 mm short; on the
+    measured speed alone (kinematic speed 0: 0.025 mm + the offset) it goes on."""
+    controller = build_controller("fine")
+    gains = dataclasses.replace(preset_gains("fine"), encoder_lead=jnp.asarray(0.0),
+                                kinematic_speed=jnp.asarray(kinematic_speed))
+    assert (float(gains.decel), float(gains.brake_offset)) == (2.0, 6.5e-5)
+    if after_move:
+        state = _pushing_forward_1mm_short(controller, gains)
+    else:
+        hold = dataclasses.replace(controller.init(), mode=jnp.asarray(HOLD))
+        state, _ = controller.step(gains, hold, _obs(0.009, 0.01, moving=True))
+    assert int(state.mode) == PUSH and bool(state.after_move) == after_move
+    state = dataclasses.replace(state, slip_acceleration=jnp.asarray(8.0))
+    state, _ = controller.step(gains, state, _obs(0.0092, 0.01, v_hat=0.01))
+    assert int(state.mode) == (BRAKE if kinematic_speed else PUSH)
 
 
 @pytest.mark.parametrize("brake_margin", [0.0, 1e-5])

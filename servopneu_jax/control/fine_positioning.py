@@ -35,7 +35,11 @@ regulating position with the linear law and steers the friction instead:
                     predicts with `slip_offset` in place of `brake_offset` (0: off). The
                     speed v is the Kalman estimate's, d v_hat, raised by `encoder_lead` times
                     the encoder's lead over it, max(0, d (v_enc - v_hat)), v_enc = (x_k -
-                    x_{k-1}) / T the encoder's backward difference (T the sample time). A
+                    x_{k-1}) / T the encoder's backward difference (T the sample time), and
+                    with `kinematic_speed` k > 0 at least sqrt(2 k a s), s the push's travel
+                    and a the last slip's mean acceleration from rest, v_m^2 / (2 s) at its
+                    brake, v_m the speed without this bound (recorded once v_m > 2
+                    `v_rest`; 0 before the first slip). A
                     push also ends, on any movement of the encoder the right way, once the
                     remaining error d e is at most `brake_margin` (0: off); such an arrival
                     leaves B as it was.
@@ -59,7 +63,7 @@ regulating position with the linear law and steers the friction instead:
 Why these defaults (tuning/micro_steps/, chosen on a development grid disjoint from the
 held-out one): below the breakaway force the piston moves by pre-sliding (the LuGre bristles,
 eqs 2.7-2.9): a push braked as soon as the encoder has moved two counts advances it 5-6 um and
-it does not slip. `brake_offset` = 0.1 mm makes every push that starts within 0.1 mm of the
+it does not slip. `brake_offset` (65 um, below) makes every push that starts within it of the
 target such a micro-step; `detect` = two counts (one count fires on the bristles' sub-um
 creep when the piston rests on a count edge); `preload` = 0.8 starts each push near the
 force that moved the piston last time instead of ramping 0.1 s from F_0 (without it a
@@ -132,6 +136,19 @@ micro-steps. After a move, 20 / 30 / 40 / 50 um: overshooting 1 / 9 in each, S-c
 20 um 6 -> 0 / 0 / 0 / 1, no hunting, command activity 7-13 % lower (fewer micro-steps).
 Held out, seed 0: beyond 20 um 1 -> 0 (max e_ss 0.032 -> 0.017 mm), overshooting 3 / 5 ->
 1 / 6, no hunting; seeds 1-2: 12 / 16 -> 10 / 16, beyond 20 um 2 -> 0 (tuning/micro_steps/).
+`kinematic_speed` = 1 with `brake_offset` = 65 um: at the light end of the payload range a
+slip accelerates at about 10 m/s^2 and the measured speed trails it by about a sample, so the
+pushes that finish the small moves braked late (light development grid, 2.1 kg, seed 6, the
+-1.5-mm step from -60 mm: braked 129 um short at 33.7 mm/s, stopped 55 um past, 3.86 %). The
+payload and the breakaway force repeat from slip to slip, so the last slip's mean
+acceleration a gives a speed sqrt(2 a s) at travel s that does not trail. Alone it ends those
+overshoots but brakes every push earlier and leaves the 15-mm S-curves at 2.1-2.25 kg to
+micro-steps slowed by drained chambers (21-51 um off); a lower brake offset leaves fewer
+micro-steps. Wider + light development grids, seeds 1-6, S-curves / steps: overshooting
+1 / 9 + 6 / 3 -> 4 / 0 + 4 / 2, hunting 1 -> 0, no move beyond 20 um, command activity within
+2 % (70 um: one S-curve 23 um off; 60 / 50 um: 17 / 31 overshooting). Held out, seed 0:
+overshooting 1 / 6 -> 6 / 1, max e_ss 0.017 / 0.0075 -> 0.0075 / 0.0075 mm, no hunting;
+seeds 1-2: 10 / 16 -> 5 / 7, every move within 7.5 um (tuning/micro_steps/).
 The first settings (`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg,
 where a slip travels 0.1-0.2 mm.
 
@@ -163,10 +180,11 @@ ENCODER_COUNT = 5e-6  # [m]
 #: fractions.
 FINE_DEFAULTS = {
     "band": 3e-3, "tolerance": 7.5e-6, "v_rest": 5e-3, "ramp": 400.0, "force_gain": 0.05,
-    "detect": 1.99 * ENCODER_COUNT, "decel": 2.0, "brake_offset": 1e-4, "brake_gain": 0.25,
+    "detect": 1.99 * ENCODER_COUNT, "decel": 2.0, "brake_offset": 6.5e-5, "brake_gain": 0.25,
     "brake_time": 0.03, "settled": 2.0, "hold_force": 0.0, "settle_time": 0.3, "preload": 0.8,
     "force_scaling": 1.0, "resettle": 30.0, "track_band": 1e-2, "approach_decel": 5.0,
     "brake_lag": 0.0, "encoder_lead": 1.0, "brake_margin": 2 * ENCODER_COUNT, "slip_offset": 3e-5,
+    "kinematic_speed": 1.0,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
@@ -179,6 +197,7 @@ FIRST_FINE_SETTINGS = {
     "brake_time": 0.03, "settled": 2.0, "hold_force": 0.0, "settle_time": 0.3, "preload": 0.0,
     "force_scaling": 0.0, "resettle": 2.0, "track_band": 0.0, "approach_decel": 0.0,
     "brake_lag": 0.0, "encoder_lead": 0.0, "brake_margin": 0.0, "slip_offset": 0.0,
+    "kinematic_speed": 0.0,
 }
 
 FineGains = extended_gains(
@@ -188,7 +207,8 @@ FineGains = extended_gains(
     "[N/s]; `settled`, `hold_force`, `resettle` [N]; `settle_time` [s]; `preload`, "
     "`force_scaling` (fractions); `force_gain` and `brake_gain` [V/N]; `decel` [m/s^2]; "
     "`brake_time` [s]; `track_band` [m]; `approach_decel` [m/s^2]; `brake_lag` [s]; "
-    "`encoder_lead` (a fraction); `slip_offset` [m] (module docstring).\n\n"
+    "`encoder_lead` (a fraction); `slip_offset` [m]; `kinematic_speed` (a fraction) (module "
+    "docstring).\n\n"
     "    Example (preset `fine universal`: the thesis's two-valve gains and FINE_DEFAULTS):\n\n"
     "    >>> from servopneu_jax.control.presets import preset_gains\n"
     "    >>> gains = preset_gains('fine')\n"
@@ -220,13 +240,14 @@ class FineState(eqx.Module):
     `brake_elapsed` [s]; `still` how long the reference has stood still [s]; `breakaway` B,
     |F_t - F_0| when the last push braked [N]; `x_last` the last sample's encoder reading [m];
     `after_move` whether the pushes finish a move of the two-valve controller (True from
-    mode MOVE until pushes follow a moving reference).
+    mode MOVE until pushes follow a moving reference); `slip_acceleration` a, the last slip's
+    mean acceleration from rest v^2 / (2 travel) at its brake [m/s^2] (0 before the first).
 
     Example:
 
     >>> state = FineController().init()
-    >>> int(state.mode) == MOVE, float(state.breakaway), float(state.direction)
-    (True, 0.0, 1.0)
+    >>> int(state.mode) == MOVE, float(state.breakaway), float(state.slip_acceleration)
+    (True, 0.0, 0.0)
     """
 
     two_valve: TwoValveState
@@ -239,6 +260,7 @@ class FineState(eqx.Module):
     breakaway: jnp.ndarray
     x_last: jnp.ndarray
     after_move: jnp.ndarray
+    slip_acceleration: jnp.ndarray
 
     @property
     def direction(self):
@@ -281,7 +303,7 @@ class FineController(eqx.Module):
         return FineState(two_valve=self.two_valve.init(), mode=jnp.asarray(MOVE),
                          force_target=zero, x_start=zero, sense=jnp.asarray(1.0),
                          brake_elapsed=zero, still=zero, breakaway=zero, x_last=zero,
-                         after_move=jnp.asarray(False))
+                         after_move=jnp.asarray(False), slip_acceleration=zero)
 
     def rest_commands(self):
         """(u_A, u_B) [V] at rest: the two-valve controller's forward equilibrium (Table 2.4).
@@ -363,8 +385,15 @@ class FineController(eqx.Module):
         settle = enter & at_rest & (jnp.abs(error) <= gains.tolerance)
         travel = sense * (obs.x - x_start)
         encoder_speed = (obs.x - state.x_last) / self.sample_time  # [m/s]
-        onward_speed = sense * obs.v_hat + gains.encoder_lead * jnp.maximum(
-            0.0, sense * (encoder_speed - obs.v_hat))
+        measured_speed = sense * obs.v_hat + gains.encoder_lead * jnp.maximum(
+            0.0, sense * (encoder_speed - obs.v_hat))  # [m/s]
+        # a push accelerates from rest as the last slip did (the payload and the breakaway
+        # force repeat): sqrt(2 a travel) does not trail the slip as the measured speed does
+        squared = 2.0 * gains.kinematic_speed * state.slip_acceleration * jnp.maximum(travel, 0.0)
+        kinematic = jnp.where(squared > 0.0, jnp.sqrt(jnp.where(squared > 0.0, squared, 1.0)),
+                              0.0)  # [m/s], kept off the gradient of sqrt at 0
+        onward_speed = jnp.where(gains.kinematic_speed > 0.0,
+                                 jnp.maximum(measured_speed, kinematic), measured_speed)
         starts_far = sense * (obs.x_ref - x_start) > gains.brake_offset
         offset = jnp.where((gains.slip_offset > 0.0) & starts_far & state.after_move,
                            gains.slip_offset, gains.brake_offset)  # [m]
@@ -382,6 +411,11 @@ class FineController(eqx.Module):
         # an arrival may be one count of creep before the breakaway: B stays the last slip's
         breakaway = jnp.where(slipped & (mode == PUSH), jnp.abs(target - gains.hold_force),
                               state.breakaway)
+        # a slip's mean acceleration from rest, measured once it is faster than creep
+        slip_acceleration = jnp.where(
+            slipped & (mode == PUSH) & (travel > 0.0) & (measured_speed > 2.0 * gains.v_rest),
+            measured_speed**2 / (2.0 * jnp.maximum(travel, ENCODER_COUNT)),
+            state.slip_acceleration)  # [m/s^2]
         target = jnp.where(brake | settle, gains.hold_force, target)
         target = jnp.where(start, gains.hold_force + jnp.sign(error) * gains.preload * breakaway,
                            target)
@@ -412,5 +446,6 @@ class FineController(eqx.Module):
         new_state = FineState(two_valve=two_valve, mode=mode, force_target=target,
                               x_start=x_start, sense=sense,
                               brake_elapsed=elapsed, still=still, breakaway=breakaway,
-                              x_last=obs.x, after_move=after_move)
+                              x_last=obs.x, after_move=after_move,
+                              slip_acceleration=slip_acceleration)
         return new_state, (u_A, u_B)

@@ -9,20 +9,21 @@
    universal random-search two-valve gains, from the first settings (`FIRST_FINE_SETTINGS`)
    to the micro-steps and then `FINE_DEFAULTS` (pushes that track small moves, the move's
    approach limit, the brake's lag, then the encoder's lead instead, then the brake margin,
-   then the slip offset),
+   then the slip offset, then the kinematic speed with a lower brake offset),
    and each setting changed alone (S-curves; the last changes also on steps).
 2. A wider development grid (4 masses, 7 positions, moves +-1.5 to 120 mm, seed 1, still
    disjoint from the held-out grid) for the tracking's band, the approach limit, the brake
-   lag, the encoder's lead, the brake margin and the slip offset; the last three choices also
-   over noise seeds 1-6 (counts summed).
+   lag, the encoder's lead, the brake margin, the slip offset and the kinematic speed; the last
+   four choices also over noise seeds 1-6 (counts summed).
 3. Held-out grid (the measurement, after each choice): `servopneu evaluate`'s grid
    (540 S-curves and 540 steps, 2-8 kg, the usable stroke, 1-150 mm, dwell 1.5 s, seed 0),
    FINE_DEFAULTS on the volume-scaled loop (the tuned and the thesis's two-valve gains) and on
-   the unscaled one, and the earlier settings (no slip offset, no brake margin, brake lag 1.5
-   and 2 ms, neither, no approach limit, the micro-steps before tracking); `gains.json` is the
-   first row's gains file. Then FINE_DEFAULTS and the three defaults before (no slip offset;
-   no brake margin; brake lag 1.5 ms) on noise seeds 1 and 2 of the same grid: how much the
-   counts of rare events move with the noise alone.
+   the unscaled one, and the earlier settings (no kinematic speed, no slip offset, no brake
+   margin, brake lag 1.5 and 2 ms, neither, no approach limit, the micro-steps before
+   tracking); `gains.json` is the first row's gains file. Then FINE_DEFAULTS and the four
+   defaults before (no kinematic speed; no slip offset; no brake margin; brake lag 1.5 ms) on
+   noise seeds 1 and 2 of the same grid: how much the counts of rare events move with the
+   noise alone.
 """
 
 import pathlib
@@ -52,9 +53,12 @@ def with_settings(gains, **settings):
     return gains_from_dict("fine", {**gains_to_dict(gains), **settings})
 
 
+#: the defaults before the kinematic speed: every push braked on the measured speed, micro-steps
+#: within 0.1 mm (the tenth held-out measurement)
+SLIP_OFFSET = {"kinematic_speed": 0.0, "brake_offset": 1e-4}
 #: the defaults before the slip offset: the brake margin, every push predicting its stop with
 #: `brake_offset` (the ninth held-out measurement)
-BRAKE_MARGIN = {"slip_offset": 0.0}
+BRAKE_MARGIN = {"slip_offset": 0.0, **SLIP_OFFSET}
 #: the defaults before the brake margin: the stopping prediction on the encoder's lead (the
 #: eighth)
 ENCODER_LEAD = {"brake_margin": 0.0, **BRAKE_MARGIN}
@@ -102,7 +106,9 @@ DEVELOPMENT_ROWS = {
     "approach limit + encoder lead 1, no brake lag (the defaults before the brake margin)":
         ENCODER_LEAD,
     "... + brake margin 10 um (the defaults before the slip offset)": BRAKE_MARGIN,
-    "... + slip offset 30 um after a move = FINE_DEFAULTS": {},
+    "... + slip offset 30 um after a move (the defaults before the kinematic speed)":
+        SLIP_OFFSET,
+    "... + kinematic speed 1, brake offset 65 um = FINE_DEFAULTS": {},
 }
 #: the same on the development grid's steps
 DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "brake_gain": 0.15,
@@ -121,7 +127,9 @@ DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "b
                              ENCODER_LEAD,
                          "+ brake margin 10 um (the defaults before the slip offset)":
                              BRAKE_MARGIN,
-                         "+ slip offset 30 um after a move = FINE_DEFAULTS": {}}
+                         "+ slip offset 30 um after a move (the defaults before the kinematic "
+                         "speed)": SLIP_OFFSET,
+                         "+ kinematic speed 1, brake offset 65 um = FINE_DEFAULTS": {}}
 #: a second, wider development grid (added with `track_band`, whose hand-over to the move sits
 #: at the move's size: the first grid has no move between 5 and 20 mm), still sharing no mass,
 #: position, move or seed with the held-out grid
@@ -133,9 +141,16 @@ WIDE_DEVELOPMENT_GRID = ("2.25,4.25,5.75,7.25", "-0.175,-0.11,-0.06,0.02,0.06,0.
 SLIP_OFFSET_ROWS = {
     **{f"brake offset {1e6 * offset:g} um, every push": {**BRAKE_MARGIN, "brake_offset": offset}
        for offset in (7e-5, 5e-5)},
-    **{f"slip offset {1e6 * offset:g} um after a move": {"slip_offset": offset}
+    **{f"slip offset {1e6 * offset:g} um after a move": {**SLIP_OFFSET, "slip_offset": offset}
        for offset in (2e-5, 4e-5, 5e-5)},
-    "slip offset 30 um after a move = FINE_DEFAULTS": {},
+    "slip offset 30 um after a move (the defaults before the kinematic speed)": SLIP_OFFSET,
+}
+#: the kinematic speed (the last slip's sqrt(2 a s)) and the brake offset lowered with it
+KINEMATIC_ROWS = {
+    "kinematic speed 1, brake offset 0.1 mm": {"brake_offset": 1e-4},
+    **{f"kinematic speed 1, brake offset {1e6 * offset:g} um": {"brake_offset": offset}
+       for offset in (7e-5, 6e-5, 5e-5)},
+    "kinematic speed 1, brake offset 65 um = FINE_DEFAULTS": {},
 }
 WIDE_DEVELOPMENT_ROWS = {
     "micro-steps": MICRO_STEPS,
@@ -175,6 +190,7 @@ WIDE_DEVELOPMENT_ROWS = {
        for margin in (5e-6, 7.5e-6, 1.25e-5, 1.5e-5)},
     "brake margin 10 um (the defaults before the slip offset)": BRAKE_MARGIN,
     **SLIP_OFFSET_ROWS,
+    **KINEMATIC_ROWS,
 }
 #: the last choice over several noise seeds of the wider grid: its rare events (a move beyond
 #: 20 um, hunting) are a few per thousand, too few for one seed to rank settings
@@ -184,10 +200,12 @@ SEED_ROWS = {"brake lag 1.5 ms (the defaults before the encoder lead)": BRAKE_LA
              "brake margin 7.5 um": {**BRAKE_MARGIN, "brake_margin": 7.5e-6},
              "brake margin 10 um (the defaults before the slip offset)": BRAKE_MARGIN,
              "brake margin 12.5 um": {**BRAKE_MARGIN, "brake_margin": 1.25e-5},
-             **SLIP_OFFSET_ROWS}
+             **SLIP_OFFSET_ROWS, **KINEMATIC_ROWS}
 DEVELOPMENT_SEEDS = (1, 2, 3, 4, 5, 6)
 HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
     "FINE_DEFAULTS on the volume-scaled loop, random-search tuned gains": (TUNED, True),
+    "slip offset, no kinematic speed (the defaults before the kinematic speed), volume-scaled "
+    "loop, tuned gains": (with_settings(TUNED, **SLIP_OFFSET), True),
     "brake margin, no slip offset (the defaults before the slip offset), volume-scaled loop, "
     "tuned gains": (with_settings(TUNED, **BRAKE_MARGIN), True),
     "encoder lead, no brake margin (the defaults before the brake margin), volume-scaled loop, "
@@ -211,6 +229,8 @@ HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
 #: held out again on other noise seeds (a measurement of the counts' spread, not a choice)
 HELD_OUT_SEED_ROWS = {
     "FINE_DEFAULTS": TUNED,
+    "slip offset, no kinematic speed (the defaults before the kinematic speed)": with_settings(
+        TUNED, **SLIP_OFFSET),
     "brake margin, no slip offset (the defaults before the slip offset)": with_settings(
         TUNED, **BRAKE_MARGIN),
     "encoder lead, no brake margin (the defaults before the brake margin)": with_settings(
