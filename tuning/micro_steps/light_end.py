@@ -1,6 +1,6 @@
 """The light end of the payload range: FINE_DEFAULTS and the defaults before them at 2.1 kg.
 
-    python tuning/micro_steps/light_end.py    # about 16 min on 2 cores: light_end.md,
+    python tuning/micro_steps/light_end.py    # about 19 min on 2 cores: light_end.md,
                                               # light_end.json
 
 The development grids of study.py stop at 2.25 kg; the held-out grid starts at 2 kg, and most
