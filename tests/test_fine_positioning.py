@@ -119,6 +119,18 @@ def _pushing_forward_1mm_short(controller, gains):
     return state
 
 
+def _pushing_1mm_short(controller, gains, after_move):
+    """A push forward 1 mm short of the reference at 10 mm: after a move of the two-valve
+    controller (the reference standing), or from hold following a moving reference."""
+    if after_move:
+        state = _pushing_forward_1mm_short(controller, gains)
+    else:
+        hold = dataclasses.replace(controller.init(), mode=jnp.asarray(HOLD))
+        state, _ = controller.step(gains, hold, _obs(0.009, 0.01, moving=True))
+    assert int(state.mode) == PUSH and bool(state.after_move) == after_move
+    return state
+
+
 @pytest.mark.parametrize("brake_lag", [0.0, 1.5e-3])
 def test_the_push_brakes_allowing_for_the_distance_covered_before_the_brake_acts(brake_lag):
     """At 20 mm/s, 2 m/s^2, a push that started 1 mm short after a move (offset
@@ -162,12 +174,7 @@ def test_after_a_move_a_push_from_beyond_the_brake_offset_predicts_with_the_slip
     controller = build_controller("fine")
     gains = dataclasses.replace(preset_gains("fine"), encoder_lead=jnp.asarray(0.0))
     assert (float(gains.slip_offset), float(gains.brake_offset)) == (3e-5, 6.5e-5)
-    if after_move:
-        state = _pushing_forward_1mm_short(controller, gains)
-    else:
-        hold = dataclasses.replace(controller.init(), mode=jnp.asarray(HOLD))
-        state, _ = controller.step(gains, hold, _obs(0.009, 0.01, moving=True))
-    assert int(state.mode) == PUSH and bool(state.after_move) == after_move
+    state = _pushing_1mm_short(controller, gains, after_move)
     state, _ = controller.step(gains, state, _obs(0.01 - 8e-5, 0.01, v_hat=0.01))
     assert int(state.mode) == (PUSH if after_move else BRAKE)
 
@@ -198,12 +205,7 @@ def test_a_push_brakes_on_the_last_slips_kinematics(after_move, kinematic_speed)
     gains = dataclasses.replace(preset_gains("fine"), encoder_lead=jnp.asarray(0.0),
                                 kinematic_speed=jnp.asarray(kinematic_speed))
     assert (float(gains.decel), float(gains.brake_offset)) == (2.0, 6.5e-5)
-    if after_move:
-        state = _pushing_forward_1mm_short(controller, gains)
-    else:
-        hold = dataclasses.replace(controller.init(), mode=jnp.asarray(HOLD))
-        state, _ = controller.step(gains, hold, _obs(0.009, 0.01, moving=True))
-    assert int(state.mode) == PUSH and bool(state.after_move) == after_move
+    state = _pushing_1mm_short(controller, gains, after_move)
     state = dataclasses.replace(state, slip_acceleration=jnp.asarray(8.0))
     state, _ = controller.step(gains, state, _obs(0.0092, 0.01, v_hat=0.01))
     assert int(state.mode) == (BRAKE if kinematic_speed else PUSH)
