@@ -409,11 +409,11 @@ class FineController(eqx.Module):
         sense = jnp.where(start, jnp.sign(error), jnp.where(stop_first, jnp.sign(obs.v_hat), sense))
         x_start = jnp.where(start, obs.x, x_start)
         # an arrival may be one count of creep before the breakaway: B stays the last slip's
-        breakaway = jnp.where(slipped & (mode == PUSH), jnp.abs(target - gains.hold_force),
-                              state.breakaway)
+        slip_braked = slipped & (mode == PUSH)
+        breakaway = jnp.where(slip_braked, jnp.abs(target - gains.hold_force), state.breakaway)
         # a slip's mean acceleration from rest, measured once it is faster than creep
         slip_acceleration = jnp.where(
-            slipped & (mode == PUSH) & (travel > 0.0) & (measured_speed > 2.0 * gains.v_rest),
+            slip_braked & (travel > 0.0) & (measured_speed > 2.0 * gains.v_rest),
             measured_speed**2 / (2.0 * jnp.maximum(travel, ENCODER_COUNT)),
             state.slip_acceleration)  # [m/s^2]
         target = jnp.where(brake | settle, gains.hold_force, target)
