@@ -53,9 +53,13 @@ def with_settings(gains, **settings):
     return gains_from_dict("fine", {**gains_to_dict(gains), **settings})
 
 
+#: the defaults before the approach stop: a move creeping onto a standing reference is left to
+#: the two-valve controller until the piston rests or `settle_time` passes (the eleventh
+#: held-out measurement)
+KINEMATIC_SPEED = {"approach_stop": 0.0}
 #: the defaults before the kinematic speed: every push braked on the measured speed, micro-steps
 #: within 0.1 mm (the tenth held-out measurement)
-SLIP_OFFSET = {"kinematic_speed": 0.0, "brake_offset": 1e-4}
+SLIP_OFFSET = {"kinematic_speed": 0.0, "brake_offset": 1e-4, **KINEMATIC_SPEED}
 #: the defaults before the slip offset: the brake margin, every push predicting its stop with
 #: `brake_offset` (the ninth held-out measurement)
 BRAKE_MARGIN = {"slip_offset": 0.0, **SLIP_OFFSET}
@@ -108,7 +112,9 @@ DEVELOPMENT_ROWS = {
     "... + brake margin 10 um (the defaults before the slip offset)": BRAKE_MARGIN,
     "... + slip offset 30 um after a move (the defaults before the kinematic speed)":
         SLIP_OFFSET,
-    "... + kinematic speed 1, brake offset 65 um = FINE_DEFAULTS": {},
+    "... + kinematic speed 1, brake offset 65 um (the defaults before the approach stop)":
+        KINEMATIC_SPEED,
+    "... + approach stop 0.1 mm = FINE_DEFAULTS": {},
 }
 #: the same on the development grid's steps
 DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "brake_gain": 0.15,
@@ -129,7 +135,9 @@ DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "b
                              BRAKE_MARGIN,
                          "+ slip offset 30 um after a move (the defaults before the kinematic "
                          "speed)": SLIP_OFFSET,
-                         "+ kinematic speed 1, brake offset 65 um = FINE_DEFAULTS": {}}
+                         "+ kinematic speed 1, brake offset 65 um (the defaults before the "
+                         "approach stop)": KINEMATIC_SPEED,
+                         "+ approach stop 0.1 mm = FINE_DEFAULTS": {}}
 #: a second, wider development grid (added with `track_band`, whose hand-over to the move sits
 #: at the move's size: the first grid has no move between 5 and 20 mm), still sharing no mass,
 #: position, move or seed with the held-out grid
@@ -147,10 +155,20 @@ SLIP_OFFSET_ROWS = {
 }
 #: the kinematic speed (the last slip's sqrt(2 a s)) and the brake offset lowered with it
 KINEMATIC_ROWS = {
-    "kinematic speed 1, brake offset 0.1 mm": {"brake_offset": 1e-4},
-    **{f"kinematic speed 1, brake offset {1e6 * offset:g} um": {"brake_offset": offset}
+    "kinematic speed 1, brake offset 0.1 mm": {**KINEMATIC_SPEED, "brake_offset": 1e-4},
+    **{f"kinematic speed 1, brake offset {1e6 * offset:g} um": {**KINEMATIC_SPEED,
+                                                                "brake_offset": offset}
        for offset in (7e-5, 6e-5, 5e-5)},
-    "kinematic speed 1, brake offset 65 um = FINE_DEFAULTS": {},
+    "kinematic speed 1, brake offset 65 um (the defaults before the approach stop)":
+        KINEMATIC_SPEED,
+}
+#: the approach stop: a move creeping onto a standing reference braked where a brake at `decel`
+#: stops it short of the target by at most this offset (corners.py has the grids that chose it)
+APPROACH_STOP_ROWS = {
+    **{f"approach stop {1e6 * offset:g} um": {"approach_stop": offset}
+       for offset in (2e-5, 4e-5, 6.5e-5)},
+    "approach stop 0.2 mm": {"approach_stop": 2e-4},
+    "approach stop 0.1 mm = FINE_DEFAULTS": {},
 }
 WIDE_DEVELOPMENT_ROWS = {
     "micro-steps": MICRO_STEPS,
@@ -191,6 +209,7 @@ WIDE_DEVELOPMENT_ROWS = {
     "brake margin 10 um (the defaults before the slip offset)": BRAKE_MARGIN,
     **SLIP_OFFSET_ROWS,
     **KINEMATIC_ROWS,
+    **APPROACH_STOP_ROWS,
 }
 #: the last choice over several noise seeds of the wider grid: its rare events (a move beyond
 #: 20 um, hunting) are a few per thousand, too few for one seed to rank settings
@@ -200,10 +219,12 @@ SEED_ROWS = {"brake lag 1.5 ms (the defaults before the encoder lead)": BRAKE_LA
              "brake margin 7.5 um": {**BRAKE_MARGIN, "brake_margin": 7.5e-6},
              "brake margin 10 um (the defaults before the slip offset)": BRAKE_MARGIN,
              "brake margin 12.5 um": {**BRAKE_MARGIN, "brake_margin": 1.25e-5},
-             **SLIP_OFFSET_ROWS, **KINEMATIC_ROWS}
+             **SLIP_OFFSET_ROWS, **KINEMATIC_ROWS, **APPROACH_STOP_ROWS}
 DEVELOPMENT_SEEDS = (1, 2, 3, 4, 5, 6)
 HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
     "FINE_DEFAULTS on the volume-scaled loop, random-search tuned gains": (TUNED, True),
+    "kinematic speed, no approach stop (the defaults before the approach stop), volume-scaled "
+    "loop, tuned gains": (with_settings(TUNED, **KINEMATIC_SPEED), True),
     "slip offset, no kinematic speed (the defaults before the kinematic speed), volume-scaled "
     "loop, tuned gains": (with_settings(TUNED, **SLIP_OFFSET), True),
     "brake margin, no slip offset (the defaults before the slip offset), volume-scaled loop, "
@@ -229,6 +250,8 @@ HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
 #: held out again on other noise seeds (a measurement of the counts' spread, not a choice)
 HELD_OUT_SEED_ROWS = {
     "FINE_DEFAULTS": TUNED,
+    "kinematic speed, no approach stop (the defaults before the approach stop)": with_settings(
+        TUNED, **KINEMATIC_SPEED),
     "slip offset, no kinematic speed (the defaults before the kinematic speed)": with_settings(
         TUNED, **SLIP_OFFSET),
     "brake margin, no slip offset (the defaults before the slip offset)": with_settings(

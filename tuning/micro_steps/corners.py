@@ -1,0 +1,89 @@
+"""20-35-mm moves, and the corners of the payload range and the stroke: the approach stop.
+
+    python tuning/micro_steps/corners.py      # about 12 min on 2 cores: corners.md,
+                                              # corners.json
+
+The held-out grid's 30-mm moves and its 8-kg, +-185-mm scenarios lie outside the development
+grids of study.py and light_end.py (moves of 1.5-15 and 40-120 mm, 2.1-7.25 kg, +-175 mm).
+Two more development grids, still sharing no mass, position, move or noise seed with the
+held-out grid: the corner grid (3.4 and 7.9 kg, +-90 / 130 / 182 mm) and the wider grid's
+masses and positions (2.25-7.25 kg, -175 to +175 mm), both with moves of +-20, 25 and 35 mm,
+over noise seeds 1-6. Rows: the defaults before the approach stop, and `approach_stop` (a move
+creeping onto a standing reference braked where a brake stops it short; README.md) at several
+offsets; then every FINE_DEFAULTS scenario of both grids that overshoots by more than 1 %,
+ends beyond 20 um or hunts.
+"""
+
+import importlib.util
+import pathlib
+
+import numpy as np
+
+from servopneu_jax.io.atomic import atomic_write_text
+from servopneu_jax.io.json_file import write_json
+from servopneu_jax.sweep import run_sweep
+from servopneu_jax.tune.held_out import grid_of
+
+HERE = pathlib.Path(__file__).resolve().parent
+_spec = importlib.util.spec_from_file_location("micro_steps_study", HERE / "study.py")
+study = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(study)
+
+MOVES = "0.02,0.025,0.035,-0.02,-0.025,-0.035"
+#: label: (masses, positions, moves)
+GRIDS = {"corner": ("3.4,7.9", "-0.182,-0.13,-0.09,0.09,0.13,0.182", MOVES),
+         "20-35 mm": (*study.WIDE_DEVELOPMENT_GRID[:2], MOVES)}
+#: grid label: {row label: settings on top of FINE_DEFAULTS (the two-valve part: the tuned
+#: gains)}
+ROWS = {"corner": {"kinematic speed 1, brake offset 65 um (the defaults before the approach "
+                   "stop)": study.KINEMATIC_SPEED, **study.APPROACH_STOP_ROWS},
+        "20-35 mm": {"kinematic speed 1, brake offset 65 um (the defaults before the approach "
+                     "stop)": study.KINEMATIC_SPEED,
+                     **{label: settings for label, settings in study.APPROACH_STOP_ROWS.items()
+                        if label.endswith("= FINE_DEFAULTS")}}}
+
+
+def outliers(result, grid, seed, shape, name):
+    """Table rows of the scenarios of `result` that overshoot by more than 1 %, end beyond
+    20 um or hunt."""
+    c = result.columns
+    flagged = (c["max_overshoot_pct"] > 1.0) | (c["max_ess_m"] > 2e-5) | (c["hunting_count"] > 0)
+    return [f"| {name} | {seed} | {shape} | {grid.mass[i]:g} kg | {1e3 * grid.x0[i]:+g} mm | "
+            f"{1e3 * grid.amplitude[i]:+g} mm | {c['max_overshoot_pct'][i]:.2f} % | "
+            f"{1e6 * c['max_ess_m'][i]:.1f} um | {int(c['hunting_count'][i])} |"
+            for i in np.flatnonzero(flagged)]
+
+
+def main():
+    results, text = {}, []
+    listing = ["| grid | seed | shape | mass | start | move | max overshoot | max e_ss | "
+               "hunting moves |", "|---" * 9 + "|"]
+    for name, grid_values in GRIDS.items():
+        table = [study.SEED_HEADER]
+        for label, settings in ROWS[name].items():
+            gains = study.with_settings(study.TUNED, **settings)
+            for shape in ("scurve", "step"):
+                grid = grid_of(shape, study.DWELL, grid_values)
+                summaries = []
+                for seed in study.DEVELOPMENT_SEEDS:
+                    result = run_sweep(grid, "fine", gains, seed=seed, progress=False,
+                                       volume_scaling=True)
+                    summaries.append(study.summarise(result, grid))
+                    results[f"{name} / {label} / {shape} / seed {seed}"] = summaries[-1]
+                    if label.endswith("= FINE_DEFAULTS"):
+                        listing += outliers(result, grid, seed, shape, name)
+                table.append(study.seed_line(label, shape, study.DEVELOPMENT_SEEDS, summaries))
+                print(table[-1], flush=True)
+        text += [f"{name.capitalize()} development grid: masses {grid_values[0]}, positions "
+                 f"{grid_values[1]}, amplitudes {grid_values[2]}, dwell {study.DWELL} s, noise "
+                 f"seeds {', '.join(map(str, study.DEVELOPMENT_SEEDS))} (counts summed); "
+                 "volume-scaled loop, random-search tuned two-valve gains", "", *table, ""]
+    write_json(HERE / "corners.json", results)
+    text = "\n".join([*text, "FINE_DEFAULTS: the scenarios above 1 % overshoot, beyond 20 um or "
+                      "hunting, both grids", "", *listing, ""])
+    atomic_write_text(HERE / "corners.md", text)
+    print(text)
+
+
+if __name__ == "__main__":
+    main()
