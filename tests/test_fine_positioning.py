@@ -231,18 +231,20 @@ def test_a_push_two_counts_short_brakes_on_its_first_count_within_the_brake_marg
     assert float(state.breakaway) == 40.0
 
 
-@pytest.mark.parametrize("approach_stop", [0.0, 6.5e-5])
+@pytest.mark.parametrize("approach_stop", [0.0, 1e-4])
 @pytest.mark.parametrize("ahead", [5e-5, 1e-4, 2e-4])
 def test_a_move_creeping_onto_a_standing_reference_brakes_where_a_brake_stops_it_short(
         approach_stop, ahead):
     """The two-valve move creeps backwards at 17 mm/s onto a standing reference, `ahead` short
-    of it: a brake at decel 2 m/s^2 stops it within c = 0.017^2 / 4 = 72 um. With `approach_stop`
-    65 um fine positioning brakes at 100 um (c <= 100 um <= c + 65 um); at 200 um it is too
-    early, at 50 um too late for a brake to F_0 (the move brakes on); without it the move goes
-    on in each (the piston moves: not at rest, and the reference has just stopped)."""
+    of it: a brake at decel 2 m/s^2 stops it within c = 0.017^2 / 4 = 72 um. With
+    `approach_stop` 0.1 mm (FINE_DEFAULTS) fine positioning brakes at 100 um (c <= 100 um <=
+    c + 0.1 mm); at 200 um it is too early, at 50 um too late for a brake to F_0 (the move
+    brakes on); without it the move goes on in each (the piston moves: not at rest, and the
+    reference has just stopped)."""
     controller = build_controller("fine")
     gains = dataclasses.replace(preset_gains("fine"), approach_stop=jnp.asarray(approach_stop))
     assert float(gains.decel) == 2.0 and float(gains.band) > ahead
+    assert float(preset_gains("fine").approach_stop) == 1e-4
     state, _ = controller.step(gains, controller.init(), _obs(0.01 + ahead, 0.01, v_hat=-0.017))
     window = approach_stop and ahead == 1e-4
     assert int(state.mode) == (BRAKE if window else MOVE)

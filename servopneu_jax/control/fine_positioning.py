@@ -153,6 +153,22 @@ micro-steps. Wider + light development grids, seeds 1-6, S-curves / steps: overs
 2 % (70 um: one S-curve 23 um off; 60 / 50 um: 17 / 31 overshooting). Held out, seed 0:
 overshooting 1 / 6 -> 6 / 1, max e_ss 0.017 / 0.0075 -> 0.0075 / 0.0075 mm, no hunting;
 seeds 1-2: 10 / 16 -> 5 / 7, every move within 7.5 um (tuning/micro_steps/).
+`approach_stop` = 0.1 mm: near the corners of the payload range and the stroke the 20-35-mm
+steps overshot in the move itself. At 7.9 kg the two-valve move slows to 15-17 mm/s about 3 mm
+short and creeps on, neither resting nor past `settle_time`, so fine positioning did not enter
+and the move's own braking stopped it past the target (traced, corner development grid of
+tuning/micro_steps/corners.py, seed 1, the +20-mm step back to -130 mm: 0.29 mm past,
+1.44 %). Braked once a brake would stop it at most 0.1 mm short, it stops 114 um short and the
+pushes finish it within 7.5 um. The lower bound c <= d e leaves faster approaches to the move's
+active braking: a brake to F_0 decelerates a 7.9-kg piston by friction alone, about
+3.4 m/s^2 (a version without the bound braked the +35-mm step from +90 mm 2 mm short at
+136 mm/s, and it stopped 0.63 mm past). Development grids, seeds 1-6, S-curves / steps above
+1 %: corner grid (3.4 / 7.9 kg, +-90-182 mm, +-20-35 mm) 1 / 17 -> 1 / 0 of 432, the 20-35-mm
+moves on the wider grid's masses and positions 2 / 20 -> 2 / 0 of 1008, the wider and light
+grids unchanged (4 / 0, 4 / 2); 20 / 40 / 65 um / 0.2 mm: corner-grid steps 4 / 1 / 1 / 0, no
+hunting and no move beyond 20 um in any; command activity within 4 %. Held out, seed 0:
+overshooting 6 / 1 -> 6 / 0, seeds 1-2: 5 / 7 -> 5 / 4, no hunting, every move within 7.5 um
+(tuning/micro_steps/).
 The first settings (`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg,
 where a slip travels 0.1-0.2 mm.
 

@@ -21,8 +21,6 @@ import numpy as np
 
 from servopneu_jax.io.atomic import atomic_write_text
 from servopneu_jax.io.json_file import write_json
-from servopneu_jax.sweep import run_sweep
-from servopneu_jax.tune.held_out import grid_of
 
 HERE = pathlib.Path(__file__).resolve().parent
 _spec = importlib.util.spec_from_file_location("micro_steps_study", HERE / "study.py")
@@ -59,21 +57,15 @@ def main():
     listing = ["| grid | seed | shape | mass | start | move | max overshoot | max e_ss | "
                "hunting moves |", "|---" * 9 + "|"]
     for name, grid_values in GRIDS.items():
-        table = [study.SEED_HEADER]
-        for label, settings in ROWS[name].items():
-            gains = study.with_settings(study.TUNED, **settings)
-            for shape in ("scurve", "step"):
-                grid = grid_of(shape, study.DWELL, grid_values)
-                summaries = []
-                for seed in study.DEVELOPMENT_SEEDS:
-                    result = run_sweep(grid, "fine", gains, seed=seed, progress=False,
-                                       volume_scaling=True)
-                    summaries.append(study.summarise(result, grid))
-                    results[f"{name} / {label} / {shape} / seed {seed}"] = summaries[-1]
-                    if label.endswith("= FINE_DEFAULTS"):
-                        listing += outliers(result, grid, seed, shape, name)
-                table.append(study.seed_line(label, shape, study.DEVELOPMENT_SEEDS, summaries))
-                print(table[-1], flush=True)
+        def list_outliers(label, shape, seed, result, grid):
+            if label.endswith("= FINE_DEFAULTS"):
+                listing.extend(outliers(result, grid, seed, shape, name))
+
+        rows = {label: study.with_settings(study.TUNED, **settings)
+                for label, settings in ROWS[name].items()}
+        results[name] = {}
+        table = study.seed_table(rows, grid_values, study.DEVELOPMENT_SEEDS, results[name],
+                                 list_outliers)
         text += [f"{name.capitalize()} development grid: masses {grid_values[0]}, positions "
                  f"{grid_values[1]}, amplitudes {grid_values[2]}, dwell {study.DWELL} s, noise "
                  f"seeds {', '.join(map(str, study.DEVELOPMENT_SEEDS))} (counts summed); "

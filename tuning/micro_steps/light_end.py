@@ -1,6 +1,6 @@
 """The light end of the payload range: FINE_DEFAULTS and the defaults before them at 2.1 kg.
 
-    python tuning/micro_steps/light_end.py    # about 19 min on 2 cores: light_end.md,
+    python tuning/micro_steps/light_end.py    # about 37 min on 2 cores: light_end.md,
                                               # light_end.json
 
 The development grids of study.py stop at 2.25 kg; the held-out grid starts at 2 kg, and most
@@ -22,8 +22,6 @@ import numpy as np
 
 from servopneu_jax.io.atomic import atomic_write_text
 from servopneu_jax.io.json_file import write_json
-from servopneu_jax.sweep import run_sweep
-from servopneu_jax.tune.held_out import grid_of
 
 HERE = pathlib.Path(__file__).resolve().parent
 _spec = importlib.util.spec_from_file_location("micro_steps_study", HERE / "study.py")
@@ -61,23 +59,18 @@ def outliers(result, grid, seed, shape):
 
 
 def main():
-    results, table = {}, [study.SEED_HEADER]
+    results = {}
     listing = ["| seed | shape | start | move | max overshoot | max e_ss | hunting moves |",
                "|---|---|---|---|---|---|---|"]
-    for label, settings in LIGHT_ROWS.items():
-        gains = study.with_settings(study.TUNED, **settings)
-        for shape in ("scurve", "step"):
-            grid = grid_of(shape, study.DWELL, LIGHT_DEVELOPMENT_GRID)
-            summaries = []
-            for seed in study.DEVELOPMENT_SEEDS:
-                result = run_sweep(grid, "fine", gains, seed=seed, progress=False,
-                                   volume_scaling=True)
-                summaries.append(study.summarise(result, grid))
-                results[f"{label} / {shape} / seed {seed}"] = summaries[-1]
-                if label == "FINE_DEFAULTS":
-                    listing += outliers(result, grid, seed, shape)
-            table.append(study.seed_line(label, shape, study.DEVELOPMENT_SEEDS, summaries))
-            print(table[-1], flush=True)
+
+    def list_outliers(label, shape, seed, result, grid):
+        if label == "FINE_DEFAULTS":
+            listing.extend(outliers(result, grid, seed, shape))
+
+    rows = {label: study.with_settings(study.TUNED, **settings)
+            for label, settings in LIGHT_ROWS.items()}
+    table = study.seed_table(rows, LIGHT_DEVELOPMENT_GRID, study.DEVELOPMENT_SEEDS, results,
+                             list_outliers)
     write_json(HERE / "light_end.json", results)
     text = "\n".join([
         f"Light development grid: masses {LIGHT_DEVELOPMENT_GRID[0]}, positions "

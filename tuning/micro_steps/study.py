@@ -1,6 +1,6 @@
 """Fine positioning by micro-steps: how FINE_DEFAULTS were chosen, and what they give held out.
 
-    python tuning/micro_steps/study.py      # about 50 min on 2 cores: results.md,
+    python tuning/micro_steps/study.py      # about 62 min on 2 cores: results.md,
                                             # evaluation.json, gains.json
 
 1. Development grid (the choice): masses 2.25, 4.25, 7.25 kg, positions -175, -60, 60, 175 mm,
@@ -9,21 +9,22 @@
    universal random-search two-valve gains, from the first settings (`FIRST_FINE_SETTINGS`)
    to the micro-steps and then `FINE_DEFAULTS` (pushes that track small moves, the move's
    approach limit, the brake's lag, then the encoder's lead instead, then the brake margin,
-   then the slip offset, then the kinematic speed with a lower brake offset),
-   and each setting changed alone (S-curves; the last changes also on steps).
+   then the slip offset, then the kinematic speed with a lower brake offset, then the
+   approach stop), and each setting changed alone (S-curves; the last changes also on steps).
 2. A wider development grid (4 masses, 7 positions, moves +-1.5 to 120 mm, seed 1, still
    disjoint from the held-out grid) for the tracking's band, the approach limit, the brake
-   lag, the encoder's lead, the brake margin, the slip offset and the kinematic speed; the last
-   four choices also over noise seeds 1-6 (counts summed).
+   lag, the encoder's lead, the brake margin, the slip offset, the kinematic speed and the
+   approach stop; the last five choices also over noise seeds 1-6 (counts summed; the approach
+   stop was chosen on the grids of corners.py too).
 3. Held-out grid (the measurement, after each choice): `servopneu evaluate`'s grid
    (540 S-curves and 540 steps, 2-8 kg, the usable stroke, 1-150 mm, dwell 1.5 s, seed 0),
    FINE_DEFAULTS on the volume-scaled loop (the tuned and the thesis's two-valve gains) and on
-   the unscaled one, and the earlier settings (no kinematic speed, no slip offset, no brake
-   margin, brake lag 1.5 and 2 ms, neither, no approach limit, the micro-steps before
-   tracking); `gains.json` is the first row's gains file. Then FINE_DEFAULTS and the four
-   defaults before (no kinematic speed; no slip offset; no brake margin; brake lag 1.5 ms) on
-   noise seeds 1 and 2 of the same grid: how much the counts of rare events move with the
-   noise alone.
+   the unscaled one, and the earlier settings (no approach stop, no kinematic speed, no slip
+   offset, no brake margin, brake lag 1.5 and 2 ms, neither, no approach limit, the micro-steps
+   before tracking); `gains.json` is the first row's gains file. Then FINE_DEFAULTS and the five
+   defaults before (no approach stop; no kinematic speed; no slip offset; no brake margin;
+   brake lag 1.5 ms) on noise seeds 1 and 2 of the same grid: how much the counts of rare
+   events move with the noise alone.
 """
 
 import pathlib
@@ -309,15 +310,21 @@ def seed_line(label, shape, seeds, summaries):
             f"{np.mean([s['mean_command_tv_V'] for s in summaries]):.0f} |")
 
 
-def seed_table(rows, grid_values, seeds, results):
-    """Rows of counts summed over `seeds`, both shapes; each seed's summary into `results`."""
+def seed_table(rows, grid_values, seeds, results, on_sweep=None):
+    """Rows of counts summed over `seeds`, both shapes; each seed's summary into `results`;
+    `on_sweep(label, shape, seed, result, grid)`, when given, sees each sweep's result."""
     table = [SEED_HEADER]
     for label, gains in rows.items():
         for shape in ("scurve", "step"):
             grid = grid_of(shape, DWELL, grid_values)
-            summaries = [evaluate(gains, grid, seed) for seed in seeds]
-            for seed, s in zip(seeds, summaries):
-                results[f"{label} / {shape} / seed {seed}"] = s
+            summaries = []
+            for seed in seeds:
+                result = run_sweep(grid, "fine", gains, seed=seed, progress=False,
+                                   volume_scaling=True)
+                if on_sweep is not None:
+                    on_sweep(label, shape, seed, result, grid)
+                summaries.append(summarise(result, grid))
+                results[f"{label} / {shape} / seed {seed}"] = summaries[-1]
             table.append(seed_line(label, shape, seeds, summaries))
             print(table[-1], flush=True)
     return table
