@@ -251,6 +251,28 @@ def test_a_move_creeping_onto_a_standing_reference_brakes_where_a_brake_stops_it
     assert float(state.sense) == (-1.0 if window else 1.0)  # a brake's sense: the motion's
 
 
+@pytest.mark.parametrize("ending_speed", [0.0, 1e-2])
+@pytest.mark.parametrize("reference_speed", [8e-3, 1.5e-2, "step"])
+def test_a_move_creeping_onto_an_ending_reference_brakes_where_a_brake_stops_it_short(
+        ending_speed, reference_speed):
+    """The creeping move of the test above, 100 um short, while the reference still moves the
+    same way: with `ending_speed` 10 mm/s (FINE_DEFAULTS) a reference that moved 8 um in the
+    last sample (8 mm/s) is ending and the approach stop brakes; at 15 mm/s, on a step (the
+    set-point jumped this sample) or with `ending_speed` 0 the move goes on."""
+    controller = build_controller("fine")
+    gains = dataclasses.replace(preset_gains("fine"), ending_speed=jnp.asarray(ending_speed))
+    assert float(preset_gains("fine").ending_speed) == 1e-2
+    x_ref = 0.01
+    shift = 5e-3 if reference_speed == "step" else reference_speed * 1e-3
+    obs = Observation(x=jnp.asarray(x_ref + 1e-4), p_A=jnp.asarray(3e5), p_B=jnp.asarray(3e5),
+                      v_hat=jnp.asarray(-0.017), a_hat=jnp.asarray(0.0), x_ref=jnp.asarray(x_ref),
+                      v_ref=jnp.asarray(0.0 if reference_speed == "step" else -reference_speed),
+                      x_ref_prev=jnp.asarray(x_ref + shift))
+    state, _ = controller.step(gains, controller.init(), obs)
+    ends = ending_speed and reference_speed == 8e-3
+    assert int(state.mode) == (BRAKE if ends else MOVE)
+
+
 @pytest.mark.parametrize("track_band", [0.0, 1e-2])
 def test_pushes_track_a_moving_reference_within_the_track_band(track_band):
     """From hold, a reference that starts moving is tracked by pushes while |e| < `track_band`

@@ -11,13 +11,14 @@ regulating position with the linear law and steers the friction instead:
                     sign(e) min(|e|, sqrt(2 `approach_decel` |e|) / K_pos): its velocity
                     command K_pos e then asks no more than the speed from which the piston
                     stops within |e| at `approach_decel` [m/s^2] (0: no limit).
-    enter:          the reference stands still, |e| < `band` (e = x_ref - x), and the piston
-                    rests (|v_hat| < `v_rest`), or the reference has stood still for
-                    `settle_time` [s], or (`approach_stop` > 0 [m]) a brake at `decel`
-                    would stop the piston short of the target by at most `approach_stop`:
-                    c <= d e <= c + `approach_stop`, c = v_hat^2 / (2 `decel`), d = sign of
-                    v_hat (d e < c: too late for a brake to F_0, the move brakes on): if it
-                    still moves, brake (mode 2, d = sign of v_hat);
+    enter:          |e| < `band` (e = x_ref - x), and the reference stands still and the
+                    piston rests (|v_hat| < `v_rest`) or the reference has stood still for
+                    `settle_time` [s]; or (`approach_stop` > 0 [m]) the reference stands
+                    still or ends (it moved slower than `ending_speed` [m/s] over the last
+                    sample) and a brake at `decel` would stop the piston short of x_ref by
+                    at most `approach_stop`: c <= d e <= c + `approach_stop`, c = v_hat^2 /
+                    (2 `decel`), d = sign of v_hat (d e < c: too late for a brake to F_0,
+                    the move brakes on): if it still moves, brake (mode 2, d = sign of v_hat);
                     else hold (mode 3) if |e| <= `tolerance`, else push. (The two-valve
                     controller limit-cycles within a few mm of the end stops, where the
                     auxiliary chamber is mostly dead volume; `settle_time` ends that.)
@@ -204,7 +205,7 @@ FINE_DEFAULTS = {
     "brake_time": 0.03, "settled": 2.0, "hold_force": 0.0, "settle_time": 0.3, "preload": 0.8,
     "force_scaling": 1.0, "resettle": 30.0, "track_band": 1e-2, "approach_decel": 5.0,
     "brake_lag": 0.0, "encoder_lead": 1.0, "brake_margin": 2 * ENCODER_COUNT, "slip_offset": 3e-5,
-    "kinematic_speed": 1.0, "approach_stop": 1e-4,
+    "kinematic_speed": 1.0, "approach_stop": 1e-4, "ending_speed": 1e-2,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
@@ -217,7 +218,7 @@ FIRST_FINE_SETTINGS = {
     "brake_time": 0.03, "settled": 2.0, "hold_force": 0.0, "settle_time": 0.3, "preload": 0.0,
     "force_scaling": 0.0, "resettle": 2.0, "track_band": 0.0, "approach_decel": 0.0,
     "brake_lag": 0.0, "encoder_lead": 0.0, "brake_margin": 0.0, "slip_offset": 0.0,
-    "kinematic_speed": 0.0, "approach_stop": 0.0,
+    "kinematic_speed": 0.0, "approach_stop": 0.0, "ending_speed": 0.0,
 }
 
 FineGains = extended_gains(
@@ -228,7 +229,7 @@ FineGains = extended_gains(
     "`force_scaling` (fractions); `force_gain` and `brake_gain` [V/N]; `decel` [m/s^2]; "
     "`brake_time` [s]; `track_band` [m]; `approach_decel` [m/s^2]; `brake_lag` [s]; "
     "`encoder_lead` (a fraction); `slip_offset` [m]; `kinematic_speed` (a fraction); "
-    "`approach_stop` [m] (module docstring).\n\n"
+    "`approach_stop` [m]; `ending_speed` [m/s] (module docstring).\n\n"
     "    Example (preset `fine universal`: the thesis's two-valve gains and FINE_DEFAULTS):\n\n"
     "    >>> from servopneu_jax.control.presets import preset_gains\n"
     "    >>> gains = preset_gains('fine')\n"
@@ -395,13 +396,17 @@ class FineController(eqx.Module):
         still = jnp.where(moving_reference, 0.0, state.still + self.sample_time)
         off_hold = jnp.abs(force - gains.hold_force)  # [N]
         settled = off_hold < gains.settled
-        # a move that creeps onto a standing reference is braked where a brake stops it short
+        # a move that creeps onto a standing or ending reference is braked where a brake
+        # stops it short
+        reference_speed = jnp.abs(obs.x_ref - obs.x_ref_prev) / self.sample_time  # [m/s]
+        ending = ~moving_reference | (reference_speed < gains.ending_speed)
         ahead = jnp.sign(obs.v_hat) * error  # [m] the error in the direction of motion
         coasting = obs.v_hat**2 / (2.0 * gains.decel)  # [m] a brake's stop at `decel`
-        brake_stops_short = (gains.approach_stop > 0.0) & (ahead >= coasting) & (
-            ahead <= coasting + gains.approach_stop)
-        enter = (mode == MOVE) & (jnp.abs(error) < gains.band) & ~moving_reference & (
-            at_rest | (still >= gains.settle_time) | brake_stops_short)
+        brake_stops_short = (gains.approach_stop > 0.0) & ending & (ahead > 0.0) & (
+            ahead >= coasting) & (ahead <= coasting + gains.approach_stop)
+        enter = (mode == MOVE) & (jnp.abs(error) < gains.band) & (
+            (~moving_reference & (at_rest | (still >= gains.settle_time)))
+            | brake_stops_short)
         stop_first = enter & ~at_rest
         onward = jnp.sign(error) == sense  # the next push goes the same way as the last
         resettled = off_hold < jnp.where(onward | moving_reference, gains.resettle, gains.settled)

@@ -1,6 +1,7 @@
-"""20-35-mm moves, and the corners of the payload range and the stroke: the approach stop.
+"""20-35-mm moves, and the corners of the payload range and the stroke: the approach stop and
+the ending reference.
 
-    python tuning/micro_steps/corners.py      # about 12 min on 2 cores: corners.md,
+    python tuning/micro_steps/corners.py      # about 25 min on 2 cores: corners.md,
                                               # corners.json
 
 The held-out grid's 30-mm moves and its 8-kg, +-185-mm scenarios lie outside the development
@@ -8,10 +9,11 @@ grids of study.py and light_end.py (moves of 1.5-15 and 40-120 mm, 2.1-7.25 kg, 
 Two more development grids, still sharing no mass, position, move or noise seed with the
 held-out grid: the corner grid (3.4 and 7.9 kg, +-90 / 130 / 182 mm) and the wider grid's
 masses and positions (2.25-7.25 kg, -175 to +175 mm), both with moves of +-20, 25 and 35 mm,
-over noise seeds 1-6. Rows: the defaults before the approach stop, and `approach_stop` (a move
+over noise seeds 1-6. Rows: the defaults before the approach stop, `approach_stop` (a move
 creeping onto a standing reference braked where a brake stops it short; README.md) at several
-offsets; then every FINE_DEFAULTS scenario of both grids that overshoots by more than 1 %,
-ends beyond 20 um or hunts.
+offsets, and `ending_speed` (the approach stop also on a reference that ends, slower than this
+speed) at three speeds; then every FINE_DEFAULTS scenario of both grids that overshoots by more
+than 1 %, ends beyond 20 um or hunts.
 """
 
 import importlib.util
@@ -33,12 +35,13 @@ GRIDS = {"corner": ("3.4,7.9", "-0.182,-0.13,-0.09,0.09,0.13,0.182", MOVES),
          "20-35 mm": (*study.WIDE_DEVELOPMENT_GRID[:2], MOVES)}
 #: grid label: {row label: settings on top of FINE_DEFAULTS (the two-valve part: the tuned
 #: gains)}
-ROWS = {"corner": {"kinematic speed 1, brake offset 65 um (the defaults before the approach "
-                   "stop)": study.KINEMATIC_SPEED, **study.APPROACH_STOP_ROWS},
-        "20-35 mm": {"kinematic speed 1, brake offset 65 um (the defaults before the approach "
-                     "stop)": study.KINEMATIC_SPEED,
-                     **{label: settings for label, settings in study.APPROACH_STOP_ROWS.items()
-                        if label.endswith("= FINE_DEFAULTS")}}}
+BEFORE_APPROACH_STOP = {"kinematic speed 1, brake offset 65 um (the defaults before the "
+                        "approach stop)": study.KINEMATIC_SPEED}
+ROWS = {"corner": {**BEFORE_APPROACH_STOP, **study.APPROACH_STOP_ROWS, **study.ENDING_ROWS},
+        "20-35 mm": {**BEFORE_APPROACH_STOP,
+                     "approach stop 0.1 mm (the defaults before the ending reference)":
+                         study.APPROACH_STOP,
+                     **study.ENDING_ROWS}}
 
 
 def outliers(result, grid, seed, shape, name):

@@ -6,9 +6,10 @@
 The development grids of study.py stop at 2.25 kg; the held-out grid starts at 2 kg, and most
 of its overshooting moves are 2-kg ones (README.md). This development grid puts the wider
 development grid's positions and moves (+-1.5 to 120 mm) at 2.1 kg, over noise seeds 1-6:
-still no mass, position, move or seed of the held-out grid. Rows: FINE_DEFAULTS, the approach
-stop's other offsets (chosen here, on the wider grid's seeds 1-6, study.py, and on the grids
-of corners.py), the kinematic speed's brake offsets (chosen here and on the wider grid's seeds
+still no mass, position, move or seed of the held-out grid. Rows: FINE_DEFAULTS, the ending
+reference's other speeds and the approach stop's offsets with the defaults before the ending
+reference (both chosen here, on the wider grid's seeds 1-6, study.py, and on the grids of
+corners.py), the kinematic speed's brake offsets (chosen here and on the wider grid's seeds
 1-6) with the defaults before the approach stop, the four defaults before those (no kinematic
 speed; no slip offset; no brake margin; brake lag 1.5 ms) and single settings changed around
 FINE_DEFAULTS; then every FINE_DEFAULTS scenario that overshoots by more than 1 %, ends beyond
@@ -32,8 +33,9 @@ LIGHT_DEVELOPMENT_GRID = ("2.1", *study.WIDE_DEVELOPMENT_GRID[1:])
 #: label: settings on top of FINE_DEFAULTS (the two-valve part: the tuned gains)
 LIGHT_ROWS = {
     "FINE_DEFAULTS": {},
-    **{label: settings for label, settings in study.APPROACH_STOP_ROWS.items()
+    **{label: settings for label, settings in study.ENDING_ROWS.items()
        if not label.endswith("= FINE_DEFAULTS")},
+    **study.APPROACH_STOP_ROWS,
     **study.KINEMATIC_ROWS,
     "slip offset, no kinematic speed (the defaults before the kinematic speed)":
         study.SLIP_OFFSET,

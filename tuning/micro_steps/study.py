@@ -54,10 +54,12 @@ def with_settings(gains, **settings):
     return gains_from_dict("fine", {**gains_to_dict(gains), **settings})
 
 
+#: the defaults before the ending reference: the approach stop acts on a standing reference only
+#: (the twelfth held-out measurement)
+APPROACH_STOP = {"ending_speed": 0.0}
 #: the defaults before the approach stop: a move creeping onto a standing reference is left to
-#: the two-valve controller until the piston rests or `settle_time` passes (the eleventh
-#: held-out measurement)
-KINEMATIC_SPEED = {"approach_stop": 0.0}
+#: the two-valve controller until the piston rests or `settle_time` passes (the eleventh)
+KINEMATIC_SPEED = {"approach_stop": 0.0, **APPROACH_STOP}
 #: the defaults before the kinematic speed: every push braked on the measured speed, micro-steps
 #: within 0.1 mm (the tenth held-out measurement)
 SLIP_OFFSET = {"kinematic_speed": 0.0, "brake_offset": 1e-4, **KINEMATIC_SPEED}
@@ -115,7 +117,8 @@ DEVELOPMENT_ROWS = {
         SLIP_OFFSET,
     "... + kinematic speed 1, brake offset 65 um (the defaults before the approach stop)":
         KINEMATIC_SPEED,
-    "... + approach stop 0.1 mm = FINE_DEFAULTS": {},
+    "... + approach stop 0.1 mm (the defaults before the ending reference)": APPROACH_STOP,
+    "... + approach stop on a reference ending below 10 mm/s = FINE_DEFAULTS": {},
 }
 #: the same on the development grid's steps
 DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "brake_gain": 0.15,
@@ -138,7 +141,10 @@ DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "b
                          "speed)": SLIP_OFFSET,
                          "+ kinematic speed 1, brake offset 65 um (the defaults before the "
                          "approach stop)": KINEMATIC_SPEED,
-                         "+ approach stop 0.1 mm = FINE_DEFAULTS": {}}
+                         "+ approach stop 0.1 mm (the defaults before the ending "
+                         "reference)": APPROACH_STOP,
+                         "+ approach stop on a reference ending below 10 mm/s = "
+                         "FINE_DEFAULTS": {}}
 #: a second, wider development grid (added with `track_band`, whose hand-over to the move sits
 #: at the move's size: the first grid has no move between 5 and 20 mm), still sharing no mass,
 #: position, move or seed with the held-out grid
@@ -166,10 +172,17 @@ KINEMATIC_ROWS = {
 #: the approach stop: a move creeping onto a standing reference braked where a brake at `decel`
 #: stops it short of the target by at most this offset (corners.py has the grids that chose it)
 APPROACH_STOP_ROWS = {
-    **{f"approach stop {1e6 * offset:g} um": {"approach_stop": offset}
+    **{f"approach stop {1e6 * offset:g} um": {**APPROACH_STOP, "approach_stop": offset}
        for offset in (2e-5, 4e-5, 6.5e-5)},
-    "approach stop 0.2 mm": {"approach_stop": 2e-4},
-    "approach stop 0.1 mm = FINE_DEFAULTS": {},
+    "approach stop 0.2 mm": {**APPROACH_STOP, "approach_stop": 2e-4},
+    "approach stop 0.1 mm (the defaults before the ending reference)": APPROACH_STOP,
+}
+#: the ending reference: the approach stop also acts while the reference moves slower than this
+#: speed (the end of a move)
+ENDING_ROWS = {
+    "approach stop on a reference ending below 5 mm/s": {"ending_speed": 5e-3},
+    "approach stop on a reference ending below 20 mm/s": {"ending_speed": 2e-2},
+    "approach stop on a reference ending below 10 mm/s = FINE_DEFAULTS": {},
 }
 WIDE_DEVELOPMENT_ROWS = {
     "micro-steps": MICRO_STEPS,
@@ -211,6 +224,7 @@ WIDE_DEVELOPMENT_ROWS = {
     **SLIP_OFFSET_ROWS,
     **KINEMATIC_ROWS,
     **APPROACH_STOP_ROWS,
+    **ENDING_ROWS,
 }
 #: the last choice over several noise seeds of the wider grid: its rare events (a move beyond
 #: 20 um, hunting) are a few per thousand, too few for one seed to rank settings
@@ -220,10 +234,12 @@ SEED_ROWS = {"brake lag 1.5 ms (the defaults before the encoder lead)": BRAKE_LA
              "brake margin 7.5 um": {**BRAKE_MARGIN, "brake_margin": 7.5e-6},
              "brake margin 10 um (the defaults before the slip offset)": BRAKE_MARGIN,
              "brake margin 12.5 um": {**BRAKE_MARGIN, "brake_margin": 1.25e-5},
-             **SLIP_OFFSET_ROWS, **KINEMATIC_ROWS, **APPROACH_STOP_ROWS}
+             **SLIP_OFFSET_ROWS, **KINEMATIC_ROWS, **APPROACH_STOP_ROWS, **ENDING_ROWS}
 DEVELOPMENT_SEEDS = (1, 2, 3, 4, 5, 6)
 HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
     "FINE_DEFAULTS on the volume-scaled loop, random-search tuned gains": (TUNED, True),
+    "approach stop on a standing reference only (the defaults before the ending reference), "
+    "volume-scaled loop, tuned gains": (with_settings(TUNED, **APPROACH_STOP), True),
     "kinematic speed, no approach stop (the defaults before the approach stop), volume-scaled "
     "loop, tuned gains": (with_settings(TUNED, **KINEMATIC_SPEED), True),
     "slip offset, no kinematic speed (the defaults before the kinematic speed), volume-scaled "
@@ -251,6 +267,8 @@ HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
 #: held out again on other noise seeds (a measurement of the counts' spread, not a choice)
 HELD_OUT_SEED_ROWS = {
     "FINE_DEFAULTS": TUNED,
+    "approach stop on a standing reference only (the defaults before the ending reference)":
+        with_settings(TUNED, **APPROACH_STOP),
     "kinematic speed, no approach stop (the defaults before the approach stop)": with_settings(
         TUNED, **KINEMATIC_SPEED),
     "slip offset, no kinematic speed (the defaults before the kinematic speed)": with_settings(
