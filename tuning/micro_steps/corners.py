@@ -19,8 +19,6 @@ than 1 %, ends beyond 20 um or hunts.
 import importlib.util
 import pathlib
 
-import numpy as np
-
 from servopneu_jax.io.atomic import atomic_write_text
 from servopneu_jax.io.json_file import write_json
 
@@ -44,17 +42,6 @@ ROWS = {"corner": {**BEFORE_APPROACH_STOP, **study.APPROACH_STOP_ROWS, **study.E
                      **study.ENDING_ROWS}}
 
 
-def outliers(result, grid, seed, shape, name):
-    """Table rows of the scenarios of `result` that overshoot by more than 1 %, end beyond
-    20 um or hunt."""
-    c = result.columns
-    flagged = (c["max_overshoot_pct"] > 1.0) | (c["max_ess_m"] > 2e-5) | (c["hunting_count"] > 0)
-    return [f"| {name} | {seed} | {shape} | {grid.mass[i]:g} kg | {1e3 * grid.x0[i]:+g} mm | "
-            f"{1e3 * grid.amplitude[i]:+g} mm | {c['max_overshoot_pct'][i]:.2f} % | "
-            f"{1e6 * c['max_ess_m'][i]:.1f} um | {int(c['hunting_count'][i])} |"
-            for i in np.flatnonzero(flagged)]
-
-
 def main():
     results, text = {}, []
     listing = ["| grid | seed | shape | mass | start | move | max overshoot | max e_ss | "
@@ -62,7 +49,7 @@ def main():
     for name, grid_values in GRIDS.items():
         def list_outliers(label, shape, seed, result, grid):
             if label.endswith("= FINE_DEFAULTS"):
-                listing.extend(outliers(result, grid, seed, shape, name))
+                listing.extend(study.outlier_rows(result, grid, seed, shape, name))
 
         rows = {label: study.with_settings(study.TUNED, **settings)
                 for label, settings in ROWS[name].items()}

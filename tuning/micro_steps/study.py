@@ -1,6 +1,6 @@
 """Fine positioning by micro-steps: how FINE_DEFAULTS were chosen, and what they give held out.
 
-    python tuning/micro_steps/study.py      # about 62 min on 2 cores: results.md,
+    python tuning/micro_steps/study.py      # about 70 min on 2 cores: results.md,
                                             # evaluation.json, gains.json
 
 1. Development grid (the choice): masses 2.25, 4.25, 7.25 kg, positions -175, -60, 60, 175 mm,
@@ -10,21 +10,22 @@
    to the micro-steps and then `FINE_DEFAULTS` (pushes that track small moves, the move's
    approach limit, the brake's lag, then the encoder's lead instead, then the brake margin,
    then the slip offset, then the kinematic speed with a lower brake offset, then the
-   approach stop), and each setting changed alone (S-curves; the last changes also on steps).
+   approach stop, then the ending reference), and each setting changed alone (S-curves; the
+   last changes also on steps).
 2. A wider development grid (4 masses, 7 positions, moves +-1.5 to 120 mm, seed 1, still
    disjoint from the held-out grid) for the tracking's band, the approach limit, the brake
-   lag, the encoder's lead, the brake margin, the slip offset, the kinematic speed and the
-   approach stop; the last five choices also over noise seeds 1-6 (counts summed; the approach
-   stop was chosen on the grids of corners.py too).
+   lag, the encoder's lead, the brake margin, the slip offset, the kinematic speed, the
+   approach stop and the ending reference; the last six choices also over noise seeds 1-6
+   (counts summed; the last two were chosen on the grids of corners.py too).
 3. Held-out grid (the measurement, after each choice): `servopneu evaluate`'s grid
    (540 S-curves and 540 steps, 2-8 kg, the usable stroke, 1-150 mm, dwell 1.5 s, seed 0),
    FINE_DEFAULTS on the volume-scaled loop (the tuned and the thesis's two-valve gains) and on
-   the unscaled one, and the earlier settings (no approach stop, no kinematic speed, no slip
-   offset, no brake margin, brake lag 1.5 and 2 ms, neither, no approach limit, the micro-steps
-   before tracking); `gains.json` is the first row's gains file. Then FINE_DEFAULTS and the five
-   defaults before (no approach stop; no kinematic speed; no slip offset; no brake margin;
-   brake lag 1.5 ms) on noise seeds 1 and 2 of the same grid: how much the counts of rare
-   events move with the noise alone.
+   the unscaled one, and the earlier settings (no ending reference, no approach stop, no
+   kinematic speed, no slip offset, no brake margin, brake lag 1.5 and 2 ms, neither, no
+   approach limit, the micro-steps before tracking); `gains.json` is the first row's gains
+   file. Then FINE_DEFAULTS and the six defaults before (no ending reference; no approach stop;
+   no kinematic speed; no slip offset; no brake margin; brake lag 1.5 ms) on noise seeds 1 and
+   2 of the same grid: how much the counts of rare events move with the noise alone.
 """
 
 import pathlib
@@ -326,6 +327,17 @@ def seed_line(label, shape, seeds, summaries):
             f"{count('hunting_count')} | {count('unstable_count')} | "
             f"{1e3 * max(s['max_ess_m'] for s in summaries):.3f} | "
             f"{np.mean([s['mean_command_tv_V'] for s in summaries]):.0f} |")
+
+
+def outlier_rows(result, grid, seed, shape, name):
+    """Table rows (| `name` | seed | shape | mass | start | move | overshoot | e_ss | hunting |)
+    of the scenarios of `result` that overshoot by more than 1 %, end beyond 20 um or hunt."""
+    c = result.columns
+    flagged = (c["max_overshoot_pct"] > 1.0) | (c["max_ess_m"] > 2e-5) | (c["hunting_count"] > 0)
+    return [f"| {name} | {seed} | {shape} | {grid.mass[i]:g} kg | {1e3 * grid.x0[i]:+g} mm | "
+            f"{1e3 * grid.amplitude[i]:+g} mm | {c['max_overshoot_pct'][i]:.2f} % | "
+            f"{1e6 * c['max_ess_m'][i]:.1f} um | {int(c['hunting_count'][i])} |"
+            for i in np.flatnonzero(flagged)]
 
 
 def seed_table(rows, grid_values, seeds, results, on_sweep=None):

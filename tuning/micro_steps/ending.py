@@ -1,0 +1,76 @@
+"""The ending reference (`ending_speed`): its choice over noise seeds, and what it gives held out.
+
+    python tuning/micro_steps/ending.py       # about 25 min on 2 cores: ending.md, ending.json
+
+study.py's tables (results.md, evaluation.json) were last run with the approach stop, before
+the ending reference; until study.py (70 min) is rerun, the ending reference's rows of its
+second and third parts are measured here:
+1. The wider development grid over noise seeds 1-6 (study.py's seed table): the ending
+   reference at 5, 10 (FINE_DEFAULTS) and 20 mm/s; the defaults before it are that table's
+   "approach stop 0.1 mm" row in results.md (the same code path: `ending_speed` acts only
+   through the approach stop).
+2. The held-out grid (`servopneu evaluate`'s, dwell 1.5 s) on noise seed 0, then seeds 1-2:
+   FINE_DEFAULTS and the defaults before the ending reference on the volume-scaled loop with the
+   random-search two-valve gains, and FINE_DEFAULTS with the thesis's gains (seed 0).
+3. The held-out grid on noise seeds 3 and 4, which no study had run before this choice:
+   FINE_DEFAULTS and the defaults before the ending reference.
+Then every FINE_DEFAULTS held-out scenario that overshoots by more than 1 %, ends beyond 20 um
+or hunts.
+"""
+
+import importlib.util
+import pathlib
+
+from servopneu_jax.control.presets import preset_gains
+from servopneu_jax.io.atomic import atomic_write_text
+from servopneu_jax.io.json_file import write_json
+from servopneu_jax.tune.held_out import HELD_OUT_GRID
+
+HERE = pathlib.Path(__file__).resolve().parent
+_spec = importlib.util.spec_from_file_location("micro_steps_study", HERE / "study.py")
+study = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(study)
+
+BEFORE = "approach stop on a standing reference only (the defaults before the ending reference)"
+#: section: (grid values, noise seeds, {row label: gains})
+SECTIONS = {
+    "wider development grid": (study.WIDE_DEVELOPMENT_GRID, study.DEVELOPMENT_SEEDS, {
+        label: study.with_settings(study.TUNED, **settings)
+        for label, settings in study.ENDING_ROWS.items()}),
+    "held-out grid, seed 0": (HELD_OUT_GRID, (0,), {
+        "FINE_DEFAULTS": study.TUNED,
+        BEFORE: study.with_settings(study.TUNED, **study.APPROACH_STOP),
+        "FINE_DEFAULTS, thesis universal gains": preset_gains("fine")}),
+    "held-out grid, seeds 1-2": (HELD_OUT_GRID, study.HELD_OUT_OTHER_SEEDS, {
+        "FINE_DEFAULTS": study.TUNED,
+        BEFORE: study.with_settings(study.TUNED, **study.APPROACH_STOP)}),
+    "held-out grid, seeds 3-4 (new)": (HELD_OUT_GRID, (3, 4), {
+        "FINE_DEFAULTS": study.TUNED,
+        BEFORE: study.with_settings(study.TUNED, **study.APPROACH_STOP)}),
+}
+
+
+def main():
+    results, text = {}, []
+    listing = ["| held-out grid | seed | shape | mass | start | move | max overshoot | max e_ss | "
+               "hunting moves |", "|---" * 9 + "|"]
+    for name, (grid_values, seeds, rows) in SECTIONS.items():
+        def list_outliers(label, shape, seed, result, grid):
+            if name.startswith("held-out") and label == "FINE_DEFAULTS":
+                listing.extend(study.outlier_rows(result, grid, seed, shape, "FINE_DEFAULTS"))
+
+        results[name] = {}
+        table = study.seed_table(rows, grid_values, seeds, results[name], list_outliers)
+        text += [f"{name[0].upper()}{name[1:]}: masses {grid_values[0]}, positions "
+                 f"{grid_values[1]}, amplitudes {grid_values[2]}, dwell {study.DWELL} s, noise "
+                 f"seeds {', '.join(map(str, seeds))} (counts summed); volume-scaled loop, "
+                 "random-search tuned two-valve gains unless named", "", *table, ""]
+    write_json(HERE / "ending.json", results)
+    text += ["FINE_DEFAULTS on the held-out grid: the scenarios above 1 % overshoot, beyond 20 um "
+             "or hunting", "", *listing, ""]
+    atomic_write_text(HERE / "ending.md", "\n".join(text))
+    print("\n".join(text))
+
+
+if __name__ == "__main__":
+    main()
