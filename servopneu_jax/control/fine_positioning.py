@@ -170,6 +170,20 @@ grids unchanged (4 / 0, 4 / 2); 20 / 40 / 65 um / 0.2 mm: corner-grid steps 4 / 
 hunting and no move beyond 20 um in any; command activity within 4 %. Held out, seed 0:
 overshooting 6 / 1 -> 6 / 0, seeds 1-2: 5 / 7 -> 5 / 4, no hunting, every move within 7.5 um
 (tuning/micro_steps/).
+`ending_speed` = 10 mm/s: the approach stop on a standing reference came too late for moves
+that catch up with the end of an S-curve. Traced (corner development grid, seed 2, 3.4 kg, the
+-35-mm S-curve back to +182 mm): the two-valve move sticks 0.79 mm short while the reference
+ends, breaks away in its last 10 ms and crosses the target at 60 mm/s, stopping 0.89 mm past
+(2.54 %); once the reference stands still a brake to F_0 can no longer stop it short. With the
+approach stop on a reference slower than 10 mm/s it is braked 0.53 mm short at 44 mm/s, stops
+0.30 mm short and the pushes finish it. The speed is the reference's backward difference, so
+a step (a jump of the set-point) never counts as ending. Development grids, seeds 1-6,
+S-curves / steps above 1 %: corner grid 1 / 0 -> 0 / 0, the 20-35-mm moves, the wider and the
+light grids unchanged (2 / 0, 4 / 0, 4 / 2), the same with 5 and 20 mm/s; no hunting and no
+move beyond 20 um in any; command activity within 1.1 %. Held out, S-curves / steps above 1 %:
+seed 0 6 / 0 -> 3 / 0, seeds 1-2 5 / 4 -> 2 / 4 (these seeds were seen before the choice),
+seeds 3-4 (first run after it) 14 / 1 -> 10 / 1, no hunting, every move within 7.5 um
+(tuning/micro_steps/ending.md).
 The first settings (`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg,
 where a slip travels 0.1-0.2 mm.
 
