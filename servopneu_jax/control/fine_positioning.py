@@ -182,7 +182,7 @@ S-curves / steps above 1 %: corner grid 1 / 0 -> 0 / 0, the 20-35-mm moves, the 
 light grids unchanged (2 / 0, 4 / 0, 4 / 2), the same with 5 and 20 mm/s; no hunting and no
 move beyond 20 um in any; command activity within 1.1 %. Held out, S-curves / steps above 1 %:
 seed 0 6 / 0 -> 3 / 0, seeds 1-2 5 / 4 -> 2 / 4 (these seeds were seen before the choice),
-seeds 3-4 (first run after it) 14 / 1 -> 10 / 1, no hunting, every move within 7.5 um
+seeds 3-4 (first run after it) 14 / 1 -> 10 / 1, no hunting, every move within 8.1 um
 (tuning/micro_steps/ending.md).
 The first settings (`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg,
 where a slip travels 0.1-0.2 mm.
