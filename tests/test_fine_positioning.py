@@ -263,10 +263,11 @@ def test_a_move_creeping_onto_an_ending_reference_brakes_where_a_brake_stops_it_
     gains = dataclasses.replace(preset_gains("fine"), ending_speed=jnp.asarray(ending_speed))
     assert float(preset_gains("fine").ending_speed) == 1e-2
     x_ref = 0.01
-    shift = 5e-3 if reference_speed == "step" else reference_speed * 1e-3
+    step = reference_speed == "step"
+    shift, v_ref = (5e-3, 0.0) if step else (reference_speed * 1e-3, -reference_speed)
     obs = Observation(x=jnp.asarray(x_ref + 1e-4), p_A=jnp.asarray(3e5), p_B=jnp.asarray(3e5),
                       v_hat=jnp.asarray(-0.017), a_hat=jnp.asarray(0.0),
-                      x_ref=jnp.asarray(x_ref), v_ref=jnp.asarray(0.0 if reference_speed == "step" else -reference_speed),
+                      x_ref=jnp.asarray(x_ref), v_ref=jnp.asarray(v_ref),
                       x_ref_prev=jnp.asarray(x_ref + shift))
     state, _ = controller.step(gains, controller.init(), obs)
     ends = ending_speed and reference_speed == 8e-3

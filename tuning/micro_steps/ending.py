@@ -1,6 +1,6 @@
 """The ending reference (`ending_speed`): its choice over noise seeds, and what it gives held out.
 
-    python tuning/micro_steps/ending.py       # about 25 min on 2 cores: ending.md, ending.json
+    python tuning/micro_steps/ending.py       # about 10 min on 2 cores: ending.md, ending.json
 
 study.py's tables (results.md, evaluation.json) were last run with the approach stop, before
 the ending reference; until study.py (70 min) is rerun, the ending reference's rows of its
