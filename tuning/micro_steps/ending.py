@@ -32,21 +32,18 @@ study = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(study)
 
 BEFORE = "approach stop on a standing reference only (the defaults before the ending reference)"
+#: FINE_DEFAULTS and the defaults before the ending reference, side by side
+BEFORE_AND_AFTER = {"FINE_DEFAULTS": study.TUNED,
+                    BEFORE: study.with_settings(study.TUNED, **study.APPROACH_STOP)}
 #: section: (grid values, noise seeds, {row label: gains})
 SECTIONS = {
     "wider development grid": (study.WIDE_DEVELOPMENT_GRID, study.DEVELOPMENT_SEEDS, {
         label: study.with_settings(study.TUNED, **settings)
         for label, settings in study.ENDING_ROWS.items()}),
     "held-out grid, seed 0": (HELD_OUT_GRID, (0,), {
-        "FINE_DEFAULTS": study.TUNED,
-        BEFORE: study.with_settings(study.TUNED, **study.APPROACH_STOP),
-        "FINE_DEFAULTS, thesis universal gains": preset_gains("fine")}),
-    "held-out grid, seeds 1-2": (HELD_OUT_GRID, study.HELD_OUT_OTHER_SEEDS, {
-        "FINE_DEFAULTS": study.TUNED,
-        BEFORE: study.with_settings(study.TUNED, **study.APPROACH_STOP)}),
-    "held-out grid, seeds 3-4 (new)": (HELD_OUT_GRID, (3, 4), {
-        "FINE_DEFAULTS": study.TUNED,
-        BEFORE: study.with_settings(study.TUNED, **study.APPROACH_STOP)}),
+        **BEFORE_AND_AFTER, "FINE_DEFAULTS, thesis universal gains": preset_gains("fine")}),
+    "held-out grid, seeds 1-2": (HELD_OUT_GRID, study.HELD_OUT_OTHER_SEEDS, BEFORE_AND_AFTER),
+    "held-out grid, seeds 3-4 (new)": (HELD_OUT_GRID, (3, 4), BEFORE_AND_AFTER),
 }
 
 

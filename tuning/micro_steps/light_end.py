@@ -19,8 +19,6 @@ FINE_DEFAULTS; then every FINE_DEFAULTS scenario that overshoots by more than 1 
 import importlib.util
 import pathlib
 
-import numpy as np
-
 from servopneu_jax.io.atomic import atomic_write_text
 from servopneu_jax.io.json_file import write_json
 
@@ -51,13 +49,12 @@ LIGHT_ROWS = {
 
 
 def outliers(result, grid, seed, shape):
-    """Table rows of the scenarios of `result` that overshoot by more than 1 %, end beyond
-    20 um or hunt."""
+    """Table rows (| seed | shape | start | move | overshoot | e_ss | hunting |) of
+    `study.outliers` of `result` (one mass: no mass column)."""
     c = result.columns
-    flagged = (c["max_overshoot_pct"] > 1.0) | (c["max_ess_m"] > 2e-5) | (c["hunting_count"] > 0)
     return [f"| {seed} | {shape} | {1e3 * grid.x0[i]:+g} mm | {1e3 * grid.amplitude[i]:+g} mm | "
             f"{c['max_overshoot_pct'][i]:.2f} % | {1e6 * c['max_ess_m'][i]:.1f} um | "
-            f"{int(c['hunting_count'][i])} |" for i in np.flatnonzero(flagged)]
+            f"{int(c['hunting_count'][i])} |" for i in study.outliers(result)]
 
 
 def main():

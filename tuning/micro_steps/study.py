@@ -288,11 +288,16 @@ HEADER = ("| fine-positioning settings | shape | max e_ss mm | e_ss p50 / p90 / 
           + "|---" * 13 + "|")
 
 
+def sweep(gains, grid, seed, volume_scaling=True):
+    """The fine-positioning `SweepResult` of one row: `gains` over `grid` on noise `seed`."""
+    return run_sweep(grid, "fine", gains, seed=seed, progress=False,
+                     volume_scaling=volume_scaling)
+
+
 def evaluate(gains, grid, seed, volume_scaling=True):
     """Sweep summary plus e_ss percentiles, overshoot counts (all, and by the move's size [mm])
     and the count of scenarios beyond 20 um of one row."""
-    return summarise(run_sweep(grid, "fine", gains, seed=seed, progress=False,
-                               volume_scaling=volume_scaling), grid)
+    return summarise(sweep(gains, grid, seed, volume_scaling), grid)
 
 
 def summarise(result, grid):
@@ -329,15 +334,22 @@ def seed_line(label, shape, seeds, summaries):
             f"{np.mean([s['mean_command_tv_V'] for s in summaries]):.0f} |")
 
 
+def outliers(result):
+    """Indices of the scenarios of `result` that overshoot by more than 1 %, end beyond 20 um
+    or hunt."""
+    c = result.columns
+    return np.flatnonzero((c["max_overshoot_pct"] > 1.0) | (c["max_ess_m"] > 2e-5)
+                          | (c["hunting_count"] > 0))
+
+
 def outlier_rows(result, grid, seed, shape, name):
     """Table rows (| `name` | seed | shape | mass | start | move | overshoot | e_ss | hunting |)
-    of the scenarios of `result` that overshoot by more than 1 %, end beyond 20 um or hunt."""
+    of the `outliers` of `result`."""
     c = result.columns
-    flagged = (c["max_overshoot_pct"] > 1.0) | (c["max_ess_m"] > 2e-5) | (c["hunting_count"] > 0)
     return [f"| {name} | {seed} | {shape} | {grid.mass[i]:g} kg | {1e3 * grid.x0[i]:+g} mm | "
             f"{1e3 * grid.amplitude[i]:+g} mm | {c['max_overshoot_pct'][i]:.2f} % | "
             f"{1e6 * c['max_ess_m'][i]:.1f} um | {int(c['hunting_count'][i])} |"
-            for i in np.flatnonzero(flagged)]
+            for i in outliers(result)]
 
 
 def seed_table(rows, grid_values, seeds, results, on_sweep=None):
@@ -349,8 +361,7 @@ def seed_table(rows, grid_values, seeds, results, on_sweep=None):
             grid = grid_of(shape, DWELL, grid_values)
             summaries = []
             for seed in seeds:
-                result = run_sweep(grid, "fine", gains, seed=seed, progress=False,
-                                   volume_scaling=True)
+                result = sweep(gains, grid, seed)
                 if on_sweep is not None:
                     on_sweep(label, shape, seed, result, grid)
                 summaries.append(summarise(result, grid))
