@@ -2,9 +2,8 @@
 
     python tuning/micro_steps/ending.py       # about 10 min on 2 cores: ending.md, ending.json
 
-study.py's tables (results.md, evaluation.json) were last run with the approach stop, before
-the ending reference; until study.py (70 min) is rerun, the ending reference's rows of its
-second and third parts are measured here:
+The measurement the ending reference was chosen on and held out with (study.py, rerun since,
+repeats parts 1-2 among its own rows; part 3 is only here):
 1. The wider development grid over noise seeds 1-6 (study.py's seed table): the ending
    reference at 5, 10 (FINE_DEFAULTS) and 20 mm/s; the defaults before it are that table's
    "approach stop 0.1 mm" row in results.md (the same code path: `ending_speed` acts only

@@ -1,0 +1,76 @@
+"""The smallest moves at the light end: a development grid where their overshoot shows.
+
+    python tuning/micro_steps/smallest.py     # about 25 min on 2 cores: smallest.md,
+                                              # smallest.json
+
+What issue 7's overshoot target still misses on the held-out grid is mostly 1- and 3-mm moves
+at 2 and 3.5 kg that end 10-20 um past the target (README.md, "The ending reference"). The
+development grids of study.py, light_end.py and corners.py hold no move shorter than 1.5 mm,
+and at 2.1 kg FINE_DEFAULTS overshoot in only 4 / 2 of 504 + 504 moves there, too few to choose
+by. This grid holds moves of +-0.8, 1.2 and 2.5 mm at 2.05, 2.6 and 3.2 kg from the wider
+development grid's positions, over noise seeds 1-6 (756 S-curves + 756 steps): still no mass,
+position, move or seed of the held-out grid. Rows: FINE_DEFAULTS and single settings that brake
+a push earlier (a brake lag, a larger kinematic speed) or ramp its force more slowly, on this
+grid and then on light_end.py's (2.1 kg, +-1.5-120 mm) and study.py's wider development grid
+(2.25-7.25 kg), where braking earlier has left moves unfinished before (README.md); then every
+FINE_DEFAULTS scenario of this grid that overshoots by more than 1 %, ends beyond 20 um or
+hunts.
+"""
+
+import importlib.util
+import pathlib
+
+from servopneu_jax.io.atomic import atomic_write_text
+from servopneu_jax.io.json_file import write_json
+
+HERE = pathlib.Path(__file__).resolve().parent
+_spec = importlib.util.spec_from_file_location("micro_steps_study", HERE / "study.py")
+study = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(study)
+
+SMALLEST_DEVELOPMENT_GRID = ("2.05,2.6,3.2", study.WIDE_DEVELOPMENT_GRID[1],
+                             "0.0008,0.0012,0.0025,-0.0008,-0.0012,-0.0025")
+#: label: settings on top of FINE_DEFAULTS (the two-valve part: the tuned gains)
+SMALLEST_ROWS = {
+    "FINE_DEFAULTS": {},
+    "brake lag 0.75 ms": {"brake_lag": 0.75e-3},
+    "brake lag 1.5 ms": {"brake_lag": 1.5e-3},
+    "brake lag 3 ms": {"brake_lag": 3e-3},
+    "kinematic speed 1.5": {"kinematic_speed": 1.5},
+    "ramp 360 N/s": {"ramp": 360.0},
+    "ramp 320 N/s": {"ramp": 320.0},
+}
+#: grid label: grid values (masses, positions, amplitudes)
+GRIDS = {"smallest-move development grid": SMALLEST_DEVELOPMENT_GRID,
+         "light development grid (light_end.py)": ("2.1", *study.WIDE_DEVELOPMENT_GRID[1:]),
+         "wider development grid (study.py)": study.WIDE_DEVELOPMENT_GRID}
+
+
+def main():
+    listing = ["| grid | seed | shape | mass | start | move | max overshoot | max e_ss | "
+               "hunting moves |", "|---" * 9 + "|"]
+    rows = {label: study.with_settings(study.TUNED, **settings)
+            for label, settings in SMALLEST_ROWS.items()}
+    results, text = {}, []
+    for name, grid_values in GRIDS.items():
+        def list_outliers(label, shape, seed, result, grid):
+            if label == "FINE_DEFAULTS" and grid_values == SMALLEST_DEVELOPMENT_GRID:
+                listing.extend(study.outlier_rows(result, grid, seed, shape, "smallest"))
+
+        results[name] = {}
+        table = study.seed_table(rows, grid_values, study.DEVELOPMENT_SEEDS, results[name],
+                                 list_outliers)
+        text += [f"{name[0].upper()}{name[1:]}: masses {grid_values[0]}, positions "
+                 f"{grid_values[1]}, amplitudes {grid_values[2]}, dwell {study.DWELL} s, noise "
+                 f"seeds {', '.join(map(str, study.DEVELOPMENT_SEEDS))} (counts summed); "
+                 "volume-scaled loop, random-search tuned two-valve gains", "", *table, ""]
+        print("\n".join(text[-len(table) - 3:]), flush=True)
+    text += ["FINE_DEFAULTS on the smallest-move grid: the scenarios above 1 % overshoot, beyond "
+             "20 um or hunting", "", *listing, ""]
+    write_json(HERE / "smallest.json", results)
+    atomic_write_text(HERE / "smallest.md", "\n".join(text))
+    print("\n".join(listing))
+
+
+if __name__ == "__main__":
+    main()
