@@ -1,6 +1,6 @@
 """The smallest moves at the light end: a development grid where their overshoot shows.
 
-    python tuning/micro_steps/smallest.py     # about 25 min on 2 cores: smallest.md,
+    python tuning/micro_steps/smallest.py     # about 30 min on 2 cores: smallest.md,
                                               # smallest.json
 
 What issue 7's overshoot target still misses on the held-out grid is mostly 1- and 3-mm moves
