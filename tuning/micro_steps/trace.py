@@ -1,0 +1,129 @@
+"""Trace one scenario of the micro-step studies sample by sample, as their sweeps ran it.
+
+    python tuning/micro_steps/trace.py light scurve 2.1 -0.06 0.0015 --seed 4 --start 1.0 --stop 1.1
+    python tuning/micro_steps/trace.py light scurve 2.1 0.175 -0.015 --seed 6 --set brake_lag=0.00075
+
+The studies list their outliers by grid, noise seed, shape, mass, start and move; this prints
+what the fine-positioning controller (FINE_DEFAULTS on the volume-scaled loop, the random-search
+two-valve gains, `--set` to change a setting) saw and did in one of them. The scenario is found
+in its grid, and its noise key is the sweep's (`fold_in(key(seed), index)`, index its place in
+the grid), so the trace is the scenario the tables count; the sweep's own summary of it is
+printed first as the check. Grids: `GRIDS`. Columns: t [s]; x_ref, x (true), e = x_ref - x [mm];
+`travel` the encoder's travel since the push started [um]; v (true), v_hat (Kalman) [mm/s]; F
+the pneumatic force from the filtered pressure readings (what the controller measures), `target`
+its force target and B the breakaway force it keeps [N]; `a` the slip acceleration it keeps
+[m/s^2]; the mode (0 move, 1 push, 2 brake, 3 hold). Printed: the samples where the mode
+changes, within [--start, --stop] s, and every `--every`-th sample there.
+"""
+
+import argparse
+import importlib.util
+import pathlib
+import sys
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from servopneu_jax.control.observation import measured_pneumatic_force
+from servopneu_jax.control.presets import build_controller
+from servopneu_jax.plant.models import get_model
+from servopneu_jax.plant.params import thesis_params
+from servopneu_jax.sweep import scenario_lane, simulate_scenario
+from servopneu_jax.tune.held_out import HELD_OUT_GRID, grid_of
+
+HERE = pathlib.Path(__file__).resolve().parent
+
+
+def _load(name):
+    spec = importlib.util.spec_from_file_location(f"micro_steps_{name}", HERE / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+study, light_end, corners, smallest = (_load(name) for name in
+                                       ("study", "light_end", "corners", "smallest"))
+#: name: (masses, positions, amplitudes), as the studies' tables name them
+GRIDS = {"development": study.DEVELOPMENT_GRID, "wider": study.WIDE_DEVELOPMENT_GRID,
+         "light": light_end.LIGHT_DEVELOPMENT_GRID, "corner": corners.GRIDS["corner"],
+         "20-35 mm": corners.GRIDS["20-35 mm"],
+         "smallest": smallest.SMALLEST_DEVELOPMENT_GRID, "held-out": HELD_OUT_GRID}
+
+
+def parse_settings(pairs):
+    """{name: value} from 'name=value' strings."""
+    settings = {}
+    for pair in pairs:
+        name, separator, value = pair.partition("=")
+        try:
+            settings[name] = float(value)
+        except ValueError:
+            separator = ""
+        if not separator:
+            sys.exit(f"trace.py: --set takes name=number, got {pair!r}")
+    return settings
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("grid", choices=sorted(GRIDS))
+    parser.add_argument("shape", choices=("scurve", "step"))
+    parser.add_argument("mass", type=float, help="[kg]")
+    parser.add_argument("x0", type=float, help="start [m]")
+    parser.add_argument("move", type=float, help="amplitude [m]")
+    parser.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
+    parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                        help="a fine-positioning setting on top of FINE_DEFAULTS (repeatable)")
+    parser.add_argument("--start", type=float, default=0.0, help="[s]")
+    parser.add_argument("--stop", type=float, default=float("inf"), help="[s]")
+    parser.add_argument("--every", type=int, default=0, help="also every N-th sample")
+    args = parser.parse_args()
+
+    grid = grid_of(args.shape, study.DWELL, GRIDS[args.grid])
+    matches = np.flatnonzero(np.isclose(grid.mass, args.mass) & np.isclose(grid.x0, args.x0)
+                             & np.isclose(grid.amplitude, args.move))
+    if len(matches) != 1:
+        sys.exit(f"trace.py: no scenario {args.mass} kg from {args.x0} m by {args.move} m in "
+                 f"the {args.grid} grid {GRIDS[args.grid]}")
+    index = int(matches[0])
+    try:
+        gains = study.with_settings(study.TUNED, **parse_settings(args.set))
+    except (KeyError, TypeError, ValueError) as error:
+        sys.exit(f"trace.py: {error}")
+    lane = scenario_lane("fine", gains, thesis_params(), grid.profile, args.seed,
+                         volume_scaling=True)
+    summary = lane(args.mass, args.x0, args.move, index)
+    print(f"{args.grid} grid, scenario {index}, seed {args.seed}: max overshoot "
+          f"{float(summary['max_overshoot_pct']):.2f} %, max e_ss "
+          f"{1e6 * float(summary['max_ess_m']):.1f} um (the sweep's summary)")
+
+    unit, unit_rate = (jnp.asarray(a) for a in grid.profile.unit())
+    controller = build_controller("fine", volume_scaling=True)
+    result = jax.jit(lambda: simulate_scenario(
+        get_model("full"), thesis_params(), controller, gains, args.mass, args.x0, args.move,
+        unit, unit_rate, jax.random.fold_in(jax.random.key(args.seed), index)))()
+    states, memory = result.states, result.controller_states
+    x, v = np.asarray(states.x[:-1]), np.asarray(states.v[:-1])  # at each sample's reading
+    x_ref, encoder = np.asarray(result.x_ref), np.asarray(result.x_measured)
+    v_hat = np.asarray(result.estimates[:, 1])
+    force = np.asarray(measured_pneumatic_force(result.p_A_measured, result.p_B_measured))
+    mode, target = np.asarray(memory.mode), np.asarray(memory.force_target)
+    breakaway, acceleration = np.asarray(memory.breakaway), np.asarray(memory.slip_acceleration)
+    travel = np.asarray(memory.sense) * (encoder - np.asarray(memory.x_start))
+    print("t s | x_ref mm | x mm | e mm | travel um | v mm/s | v_hat mm/s | F N | target N | "
+          "B N | a m/s^2 | mode")
+    for k in range(len(x_ref)):
+        t = k * controller.sample_time
+        changed = k > 0 and mode[k] != mode[k - 1]
+        periodic = args.every > 0 and k % args.every == 0
+        if args.start <= t <= args.stop and (changed or periodic):
+            print(f"{t:.3f} | {1e3 * x_ref[k]:+.3f} | {1e3 * x[k]:+.3f} | "
+                  f"{1e3 * (x_ref[k] - x[k]):+.3f} | {1e6 * travel[k]:+.0f} | {1e3 * v[k]:+.1f} | "
+                  f"{1e3 * v_hat[k]:+.1f} | {force[k]:+.1f} | {target[k]:+.1f} | "
+                  f"{breakaway[k]:.1f} | {acceleration[k]:.1f} | {int(mode[k])}"
+                  f"{' <-' if changed else ''}")
+
+
+if __name__ == "__main__":
+    main()
