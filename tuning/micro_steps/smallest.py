@@ -4,7 +4,7 @@
                                               # smallest.json
 
 What issue 7's overshoot target still misses on the held-out grid is mostly 1- and 3-mm moves
-at 2 and 3.5 kg that end 10-20 um past the target (README.md, "The ending reference"). The
+at 2 and 3.5 kg that pass the target by 11-33 um (README.md, "The ending reference"). The
 development grids of study.py, light_end.py and corners.py hold no move shorter than 1.5 mm,
 and at 2.1 kg FINE_DEFAULTS overshoot in only 4 / 2 of 504 + 504 moves there, too few to choose
 by. This grid holds moves of +-0.8, 1.2 and 2.5 mm at 2.05, 2.6 and 3.2 kg from the wider
