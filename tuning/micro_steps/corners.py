@@ -44,8 +44,7 @@ ROWS = {"corner": {**BEFORE_APPROACH_STOP, **study.APPROACH_STOP_ROWS, **study.E
 
 def main():
     results, text = {}, []
-    listing = ["| grid | seed | shape | mass | start | move | max overshoot | max e_ss | "
-               "hunting moves |", "|---" * 9 + "|"]
+    listing = study.outlier_header()
     for name, grid_values in GRIDS.items():
         def list_outliers(label, shape, seed, result, grid):
             if label.endswith("= FINE_DEFAULTS"):
@@ -56,10 +55,8 @@ def main():
         results[name] = {}
         table = study.seed_table(rows, grid_values, study.DEVELOPMENT_SEEDS, results[name],
                                  list_outliers)
-        text += [f"{name.capitalize()} development grid: masses {grid_values[0]}, positions "
-                 f"{grid_values[1]}, amplitudes {grid_values[2]}, dwell {study.DWELL} s, noise "
-                 f"seeds {', '.join(map(str, study.DEVELOPMENT_SEEDS))} (counts summed); "
-                 "volume-scaled loop, random-search tuned two-valve gains", "", *table, ""]
+        text += [study.seed_table_caption(f"{name.capitalize()} development grid", grid_values,
+                                          study.DEVELOPMENT_SEEDS), "", *table, ""]
     write_json(HERE / "corners.json", results)
     text = "\n".join([*text, "FINE_DEFAULTS: the scenarios above 1 % overshoot, beyond 20 um or "
                       "hunting, both grids", "", *listing, ""])

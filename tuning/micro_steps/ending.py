@@ -48,8 +48,7 @@ SECTIONS = {
 
 def main():
     results, text = {}, []
-    listing = ["| held-out grid | seed | shape | mass | start | move | max overshoot | max e_ss | "
-               "hunting moves |", "|---" * 9 + "|"]
+    listing = study.outlier_header("held-out grid")
     for name, (grid_values, seeds, rows) in SECTIONS.items():
         def list_outliers(label, shape, seed, result, grid):
             if name.startswith("held-out") and label == "FINE_DEFAULTS":
@@ -57,10 +56,8 @@ def main():
 
         results[name] = {}
         table = study.seed_table(rows, grid_values, seeds, results[name], list_outliers)
-        text += [f"{name[0].upper()}{name[1:]}: masses {grid_values[0]}, positions "
-                 f"{grid_values[1]}, amplitudes {grid_values[2]}, dwell {study.DWELL} s, noise "
-                 f"seeds {', '.join(map(str, seeds))} (counts summed); volume-scaled loop, "
-                 "random-search tuned two-valve gains unless named", "", *table, ""]
+        text += [study.seed_table_caption(f"{name[0].upper()}{name[1:]}", grid_values, seeds)
+                 + " unless named", "", *table, ""]
     write_json(HERE / "ending.json", results)
     text += ["FINE_DEFAULTS on the held-out grid: the scenarios above 1 % overshoot, beyond 20 um "
              "or hunting", "", *listing, ""]

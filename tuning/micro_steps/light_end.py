@@ -72,10 +72,8 @@ def main():
                              list_outliers)
     write_json(HERE / "light_end.json", results)
     text = "\n".join([
-        f"Light development grid: masses {LIGHT_DEVELOPMENT_GRID[0]}, positions "
-        f"{LIGHT_DEVELOPMENT_GRID[1]}, amplitudes {LIGHT_DEVELOPMENT_GRID[2]}, dwell "
-        f"{study.DWELL} s, noise seeds {', '.join(map(str, study.DEVELOPMENT_SEEDS))} (counts "
-        "summed); volume-scaled loop, random-search tuned two-valve gains", "", *table, "",
+        study.seed_table_caption("Light development grid", LIGHT_DEVELOPMENT_GRID,
+                                 study.DEVELOPMENT_SEEDS), "", *table, "",
         "FINE_DEFAULTS: the scenarios above 1 % overshoot, beyond 20 um or hunting", "",
         *listing, ""])
     atomic_write_text(HERE / "light_end.md", text)

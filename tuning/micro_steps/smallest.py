@@ -47,8 +47,7 @@ GRIDS = {"smallest-move development grid": SMALLEST_DEVELOPMENT_GRID,
 
 
 def main():
-    listing = ["| grid | seed | shape | mass | start | move | max overshoot | max e_ss | "
-               "hunting moves |", "|---" * 9 + "|"]
+    listing = study.outlier_header()
     rows = {label: study.with_settings(study.TUNED, **settings)
             for label, settings in SMALLEST_ROWS.items()}
     results, text = {}, []
@@ -60,10 +59,8 @@ def main():
         results[name] = {}
         table = study.seed_table(rows, grid_values, study.DEVELOPMENT_SEEDS, results[name],
                                  list_outliers)
-        text += [f"{name[0].upper()}{name[1:]}: masses {grid_values[0]}, positions "
-                 f"{grid_values[1]}, amplitudes {grid_values[2]}, dwell {study.DWELL} s, noise "
-                 f"seeds {', '.join(map(str, study.DEVELOPMENT_SEEDS))} (counts summed); "
-                 "volume-scaled loop, random-search tuned two-valve gains", "", *table, ""]
+        text += [study.seed_table_caption(f"{name[0].upper()}{name[1:]}", grid_values,
+                                          study.DEVELOPMENT_SEEDS), "", *table, ""]
         print("\n".join(text[-len(table) - 3:]), flush=True)
     text += ["FINE_DEFAULTS on the smallest-move grid: the scenarios above 1 % overshoot, beyond "
              "20 um or hunting", "", *listing, ""]

@@ -352,6 +352,20 @@ def outlier_rows(result, grid, seed, shape, name):
             for i in outliers(result)]
 
 
+def outlier_header(first_column="grid"):
+    """The header lines of a table of `outlier_rows`, its first column named `first_column`."""
+    return [f"| {first_column} | seed | shape | mass | start | move | max overshoot | max e_ss | "
+            "hunting moves |", "|---" * 9 + "|"]
+
+
+def seed_table_caption(title, grid_values, seeds):
+    """The line above a `seed_table`: `title`, then the grid's values, the dwell, the noise
+    seeds, the loop and the two-valve gains."""
+    return (f"{title}: masses {grid_values[0]}, positions {grid_values[1]}, amplitudes "
+            f"{grid_values[2]}, dwell {DWELL} s, noise seeds {', '.join(map(str, seeds))} "
+            "(counts summed); volume-scaled loop, random-search tuned two-valve gains")
+
+
 def seed_table(rows, grid_values, seeds, results, on_sweep=None):
     """Rows of counts summed over `seeds`, both shapes; each seed's summary into `results`;
     `on_sweep(label, shape, seed, result, grid)`, when given, sees each sweep's result."""
