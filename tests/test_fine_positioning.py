@@ -152,10 +152,10 @@ def test_the_push_brakes_on_the_encoder_speed_when_it_leads_the_kalman_velocity(
     """0.1 mm left, v_hat 10 mm/s, the encoder 25 um ahead of its last reading (25 mm/s):
     after the move, the predicted stop is 0.01^2 / 4 + 3e-5 = 0.055 mm on the Kalman
     velocity, (0.01 + encoder_lead 0.015)^2 / 4 + 3e-5 = 0.186 mm with the lead
-    (FINE_DEFAULTS: lead 1, no brake lag), so only the push with the lead brakes."""
+    (FINE_DEFAULTS' lead 1, the brake lag set to 0), so only the push with the lead brakes."""
     controller = build_controller("fine")
-    gains = dataclasses.replace(preset_gains("fine"), encoder_lead=jnp.asarray(encoder_lead))
-    assert float(gains.brake_lag) == 0.0
+    gains = dataclasses.replace(preset_gains("fine"), encoder_lead=jnp.asarray(encoder_lead),
+                                brake_lag=jnp.asarray(0.0))
     state = _pushing_forward_1mm_short(controller, gains)
     x = 0.01 - 1e-4
     state = dataclasses.replace(state, x_last=jnp.asarray(x - 2.5e-5))
@@ -193,6 +193,22 @@ def test_a_slip_records_its_mean_acceleration_at_the_brake():
     assert float(state.slip_acceleration) == pytest.approx(0.1**2 / (2 * 0.9e-3), rel=1e-5)
 
 
+@pytest.mark.parametrize("record_speed", [0.01, 0.02])
+def test_a_slip_records_its_acceleration_only_when_braked_faster_than_the_record_speed(
+        record_speed):
+    """A push from 1 mm short brakes 70 um short at a measured 15 mm/s (its predicted stop
+    0.015^2 / 4 + 30 um = 86 um): its mean acceleration 0.015^2 / (2 x 0.93e-3) is recorded
+    with `record_speed` 10 mm/s, not with 20 mm/s (a slow brake's speed trails the slip)."""
+    controller = build_controller("fine")
+    gains = dataclasses.replace(preset_gains("fine"), encoder_lead=jnp.asarray(0.0),
+                                record_speed=jnp.asarray(record_speed))
+    state = _pushing_forward_1mm_short(controller, gains)
+    state, _ = controller.step(gains, state, _obs(0.01 - 7e-5, 0.01, v_hat=0.015))
+    assert int(state.mode) == BRAKE
+    expected = 0.015**2 / (2 * 0.93e-3) if record_speed < 0.015 else 0.0
+    assert float(state.slip_acceleration) == pytest.approx(expected, rel=1e-4, abs=1e-9)
+
+
 @pytest.mark.parametrize("after_move", [True, False])
 @pytest.mark.parametrize("kinematic_speed", [0.0, 1.0])
 def test_a_push_brakes_on_the_last_slips_kinematics(after_move, kinematic_speed):
@@ -209,6 +225,32 @@ def test_a_push_brakes_on_the_last_slips_kinematics(after_move, kinematic_speed)
     state = dataclasses.replace(state, slip_acceleration=jnp.asarray(8.0))
     state, _ = controller.step(gains, state, _obs(0.0092, 0.01, v_hat=0.01))
     assert int(state.mode) == (BRAKE if kinematic_speed else PUSH)
+
+
+@pytest.mark.parametrize("slip_speed, interval, brakes", [
+    (0.0, 0.002, True), (0.0, 0.02, True), (1e-3, 0.002, True), (1e-3, 0.02, False)])
+def test_the_kinematic_speed_counts_only_while_the_counts_come_fast(slip_speed, interval,
+                                                                    brakes):
+    """The last slip accelerated at 30 m/s^2. A push that started 0.1 mm short after a move
+    counts once a sample later and again `interval` later, 90 um short: as the last slip it
+    would move at sqrt(2 x 30 x 1e-5) = 24.5 mm/s and stop within 0.15 mm + the 30-um slip
+    offset, so it brakes; on the measured speed (the encoder's 5 mm/s) it would stop within
+    0.04 mm and go on. With `slip_speed` 1 mm/s the kinematic speed counts only when the
+    second count comes within 5 um / 1 mm/s = 5 ms of the first: a slip (2 ms, 2.5 mm/s), not
+    a creep on the bristles (20 ms, 0.25 mm/s); with 0 it always counts."""
+    controller = build_controller("fine")
+    gains = dataclasses.replace(preset_gains("fine"), slip_speed=jnp.asarray(slip_speed))
+    state = controller.init()
+    state, _ = controller.step(gains, state, _obs(0.0, 0.01, v_hat=0.1, moving=True))
+    state, _ = controller.step(gains, state, _obs(0.0099, 0.01))
+    assert int(state.mode) == PUSH and bool(state.after_move)
+    state = dataclasses.replace(state, slip_acceleration=jnp.asarray(30.0))
+    for _ in range(round(interval / 1e-3)):
+        state, _ = controller.step(gains, state, _obs(0.0099 + 5e-6, 0.01))
+    assert int(state.mode) == PUSH
+    state, _ = controller.step(gains, state, _obs(0.0099 + 1e-5, 0.01))
+    assert float(state.count_speed) == pytest.approx(5e-6 / interval, rel=1e-4)
+    assert int(state.mode) == (BRAKE if brakes else PUSH)
 
 
 @pytest.mark.parametrize("brake_margin", [0.0, 1e-5])

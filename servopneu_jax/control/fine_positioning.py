@@ -43,9 +43,12 @@ regulating position with the linear law and steers the friction instead:
                     x_{k-1}) / T the encoder's backward difference (T the sample time), and
                     with `kinematic_speed` k > 0 at least sqrt(2 k a s), s the push's travel
                     and a the last slip's mean acceleration from rest, v_m^2 / (2 s) at its
-                    brake, v_m the speed without this bound (recorded once v_m > 2
-                    `v_rest`; 0 before the first slip). A
-                    push also ends, on any movement of the encoder the right way, once the
+                    brake, v_m the speed without this bound (recorded once v_m >
+                    `record_speed`; 0 before the first slip), while the encoder counts at
+                    `slip_speed` or faster (0: always): the speed between counts, the
+                    travel gained at the last count over the time since the count before (or
+                    since the push's start), at least the counts beyond one gained in one
+                    sample, over the sample time. A push also ends, on any movement of the encoder the right way, once the
                     remaining error d e is at most `brake_margin` (0: off); such an arrival
                     leaves B as it was.
     force loops:    on the volume-scaled loop (`TwoValveController(volume_scaling=True)`)
@@ -96,7 +99,8 @@ close to the target, where the limit (it acts for |e| > 2 approach_decel / K_pos
 with the tuned K_pos) changes nothing. Held out, the limit cuts the overshooting steps 82 ->
 33 of 540 but one step scenario is then flagged hunting (tuning/micro_steps/README.md).
 `encoder_lead` = 1 (the encoder's backward difference where it runs ahead of the Kalman
-velocity) and `brake_lag` 0: the first push of a small move at light payloads braked late. At
+velocity) and `brake_lag` 0 (0.75 ms since `slip_speed`, below): the first push of a small
+move at light payloads braked late. At
 2 kg a push breaks the piston free and it accelerates at about 10 m/s^2 (the Stribeck drop:
 breakaway 38.5 N against 20 N sliding); the Kalman velocity of eqs 3.5-3.15 trails the slip
 by about 2 ms (traced, a 1-mm step back to -185 mm: true speed 41 mm/s, v_hat 24 mm/s, the
@@ -184,6 +188,30 @@ move beyond 20 um in any; command activity within 1.1 %. Held out, S-curves / st
 seed 0 6 / 0 -> 3 / 0, seeds 1-2 5 / 4 -> 2 / 4 (these seeds were seen before the choice),
 seeds 3-4 (first run after it) 14 / 1 -> 10 / 1, no hunting, every move within 8.1 um
 (tuning/micro_steps/ending.md).
+`slip_speed` = 1 mm/s, `record_speed` = 20 mm/s, `brake_lag` = 0.75 ms: at 2-3 kg the pushes
+that finish the smallest moves slipped past the target (development grid of
+tuning/micro_steps/smallest.py, +-0.8-2.5-mm moves at 2.05-3.2 kg: 24 / 25 of 756 + 756 above
+1 %). Traced (light development grid, seed 4, 2.1 kg, the +1.5-mm S-curve from -60 mm, 1.67 %):
+a push from 91 um short creeps 5 um, breaks away and is braked at 19 mm/s; it stops 25 um
+past. A brake lag brakes such slips earlier, but alone it also braked, on their second count,
+the pushes from beyond `brake_offset` that only crept on the bristles (the kinematic speed
+takes every push for a slip): they moved 5 um per 50 ms and a 15-mm S-curve at 2.1 kg ended
+60 um short when the dwell ended. In the encoder's last sample the two look the same (one
+count); the time between the counts tells them apart: 3 ms for the slip, 34 ms for the creep.
+With the kinematic speed counted only while the counts come at 1 mm/s or faster, a creeping
+push goes on to its breakaway and its slip is braked (that S-curve: 7.3 um off). A slip's
+acceleration is recorded only from brakes faster than 20 mm/s: a slower brake's measured speed
+trails the slip (traced, smallest grid, seed 1, 2.6 kg, the -0.8-mm step back to -60 mm: a
+push braked at a measured 10 mm/s, 17.6 mm/s true, recorded 1.4 m/s^2 against 7.3 before, and
+the next push stopped 29 um past, 4.0 %). Development grids, seeds 1-6, S-curves / steps
+above 1 %: smallest 24 / 25 -> 17 / 16, light 4 / 2 -> 2 / 1, wider 4 / 0 -> 0 / 0, corner
+0 / 0 -> 0 / 0, 20-35 mm 2 / 0 -> 1 / 0; no move beyond 20 um and no hunting in any (every
+move within 17 um); command activity +3-10 %. Brake lag 1.5 ms instead: 17 / 12, 0 / 3, 0 / 1,
+0 / 0, 3 / 0 but 5 moves 21-28 um off; the counts' speed without the record speed: 16 / 18,
+1 / 2, 0 / 0 with one wider-grid S-curve hunting; the counts' speed alone: 25 / 23, 4 / 1,
+4 / 0. Held out, seeds 3-4 (first run after the choice): 10 / 1 -> 6 / 0, no hunting, every
+move within 14 um (brake lag 1.5 ms, run first: 4 / 1); seed 0 and seeds 1-2 in
+tuning/micro_steps/results.md.
 The first settings (`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg,
 where a slip travels 0.1-0.2 mm.
 
@@ -218,8 +246,9 @@ FINE_DEFAULTS = {
     "detect": 1.99 * ENCODER_COUNT, "decel": 2.0, "brake_offset": 6.5e-5, "brake_gain": 0.25,
     "brake_time": 0.03, "settled": 2.0, "hold_force": 0.0, "settle_time": 0.3, "preload": 0.8,
     "force_scaling": 1.0, "resettle": 30.0, "track_band": 1e-2, "approach_decel": 5.0,
-    "brake_lag": 0.0, "encoder_lead": 1.0, "brake_margin": 2 * ENCODER_COUNT, "slip_offset": 3e-5,
-    "kinematic_speed": 1.0, "approach_stop": 1e-4, "ending_speed": 1e-2,
+    "brake_lag": 7.5e-4, "encoder_lead": 1.0, "brake_margin": 2 * ENCODER_COUNT,
+    "slip_offset": 3e-5, "kinematic_speed": 1.0, "approach_stop": 1e-4, "ending_speed": 1e-2,
+    "slip_speed": 1e-3, "record_speed": 2e-2,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
@@ -232,7 +261,8 @@ FIRST_FINE_SETTINGS = {
     "brake_time": 0.03, "settled": 2.0, "hold_force": 0.0, "settle_time": 0.3, "preload": 0.0,
     "force_scaling": 0.0, "resettle": 2.0, "track_band": 0.0, "approach_decel": 0.0,
     "brake_lag": 0.0, "encoder_lead": 0.0, "brake_margin": 0.0, "slip_offset": 0.0,
-    "kinematic_speed": 0.0, "approach_stop": 0.0, "ending_speed": 0.0,
+    "kinematic_speed": 0.0, "approach_stop": 0.0, "ending_speed": 0.0, "slip_speed": 0.0,
+    "record_speed": 1e-2,
 }
 
 FineGains = extended_gains(
@@ -243,7 +273,8 @@ FineGains = extended_gains(
     "`force_scaling` (fractions); `force_gain` and `brake_gain` [V/N]; `decel` [m/s^2]; "
     "`brake_time` [s]; `track_band` [m]; `approach_decel` [m/s^2]; `brake_lag` [s]; "
     "`encoder_lead` (a fraction); `slip_offset` [m]; `kinematic_speed` (a fraction); "
-    "`approach_stop` [m]; `ending_speed` [m/s] (module docstring).\n\n"
+    "`approach_stop` [m]; `ending_speed`, `slip_speed`, `record_speed` [m/s] (module "
+    "docstring).\n\n"
     "    Example (preset `fine universal`: the thesis's two-valve gains and FINE_DEFAULTS):\n\n"
     "    >>> from servopneu_jax.control.presets import preset_gains\n"
     "    >>> gains = preset_gains('fine')\n"
@@ -276,7 +307,9 @@ class FineState(eqx.Module):
     |F_t - F_0| when the last push braked [N]; `x_last` the last sample's encoder reading [m];
     `after_move` whether the pushes finish a move of the two-valve controller (True from
     mode MOVE until pushes follow a moving reference); `slip_acceleration` a, the last slip's
-    mean acceleration from rest v^2 / (2 travel) at its brake [m/s^2] (0 before the first).
+    mean acceleration from rest v^2 / (2 travel) at its brake [m/s^2] (0 before the first);
+    `count_age` the time since the encoder last counted the push's way (or since the push
+    started) [s]; `count_speed` the speed between counts at the last count [m/s].
 
     Example:
 
@@ -296,6 +329,8 @@ class FineState(eqx.Module):
     x_last: jnp.ndarray
     after_move: jnp.ndarray
     slip_acceleration: jnp.ndarray
+    count_age: jnp.ndarray
+    count_speed: jnp.ndarray
 
     @property
     def direction(self):
@@ -338,7 +373,8 @@ class FineController(eqx.Module):
         return FineState(two_valve=self.two_valve.init(), mode=jnp.asarray(MOVE),
                          force_target=zero, x_start=zero, sense=jnp.asarray(1.0),
                          brake_elapsed=zero, still=zero, breakaway=zero, x_last=zero,
-                         after_move=jnp.asarray(False), slip_acceleration=zero)
+                         after_move=jnp.asarray(False), slip_acceleration=zero,
+                         count_age=zero, count_speed=zero)
 
     def rest_commands(self):
         """(u_A, u_B) [V] at rest: the two-valve controller's forward equilibrium (Table 2.4).
@@ -429,6 +465,14 @@ class FineController(eqx.Module):
         settle = enter & at_rest & (jnp.abs(error) <= gains.tolerance)
         travel = sense * (obs.x - x_start)
         encoder_speed = (obs.x - state.x_last) / self.sample_time  # [m/s]
+        # the speed between counts: the counts gained this sample over the time since the
+        # encoder last counted the push's way (at least the counts beyond one in this sample)
+        gained = sense * (obs.x - state.x_last)  # [m]
+        counted = gained > 0.5 * ENCODER_COUNT
+        age = state.count_age + self.sample_time
+        count_speed = jnp.where(counted, jnp.maximum(gained / age, (
+            gained - ENCODER_COUNT) / self.sample_time), state.count_speed)  # [m/s]
+        slipping = (gains.slip_speed <= 0.0) | (count_speed >= gains.slip_speed)
         measured_speed = sense * obs.v_hat + gains.encoder_lead * jnp.maximum(
             0.0, sense * (encoder_speed - obs.v_hat))  # [m/s]
         # a push accelerates from rest as the last slip did (the payload and the breakaway
@@ -436,7 +480,7 @@ class FineController(eqx.Module):
         squared = 2.0 * gains.kinematic_speed * state.slip_acceleration * jnp.maximum(travel, 0.0)
         kinematic = jnp.where(squared > 0.0, jnp.sqrt(jnp.where(squared > 0.0, squared, 1.0)),
                               0.0)  # [m/s], kept off the gradient of sqrt at 0
-        onward_speed = jnp.where(gains.kinematic_speed > 0.0,
+        onward_speed = jnp.where((gains.kinematic_speed > 0.0) & slipping,
                                  jnp.maximum(measured_speed, kinematic), measured_speed)
         starts_far = sense * (obs.x_ref - x_start) > gains.brake_offset
         offset = jnp.where((gains.slip_offset > 0.0) & starts_far & state.after_move,
@@ -452,12 +496,14 @@ class FineController(eqx.Module):
 
         sense = jnp.where(start, jnp.sign(error), jnp.where(stop_first, jnp.sign(obs.v_hat), sense))
         x_start = jnp.where(start, obs.x, x_start)
+        count_age = jnp.where(start | counted, 0.0, age)
+        count_speed = jnp.where(start, 0.0, count_speed)
         # an arrival may be one count of creep before the breakaway: B stays the last slip's
         slip_braked = slipped & (mode == PUSH)
         breakaway = jnp.where(slip_braked, jnp.abs(target - gains.hold_force), state.breakaway)
         # a slip's mean acceleration from rest, measured once it is faster than creep
         slip_acceleration = jnp.where(
-            slip_braked & (travel > 0.0) & (measured_speed > 2.0 * gains.v_rest),
+            slip_braked & (travel > 0.0) & (measured_speed > gains.record_speed),
             measured_speed**2 / (2.0 * jnp.maximum(travel, ENCODER_COUNT)),
             state.slip_acceleration)  # [m/s^2]
         target = jnp.where(brake | settle, gains.hold_force, target)
@@ -491,5 +537,6 @@ class FineController(eqx.Module):
                               x_start=x_start, sense=sense,
                               brake_elapsed=elapsed, still=still, breakaway=breakaway,
                               x_last=obs.x, after_move=after_move,
-                              slip_acceleration=slip_acceleration)
+                              slip_acceleration=slip_acceleration, count_age=count_age,
+                              count_speed=count_speed)
         return new_state, (u_A, u_B)

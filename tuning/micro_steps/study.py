@@ -55,9 +55,13 @@ def with_settings(gains, **settings):
     return gains_from_dict("fine", {**gains_to_dict(gains), **settings})
 
 
+#: the defaults before the counts' speed: the kinematic speed for every push, the slip's
+#: acceleration recorded from brakes faster than 10 mm/s, no brake lag (the thirteenth
+#: held-out measurement)
+ENDING_REFERENCE = {"slip_speed": 0.0, "record_speed": 1e-2, "brake_lag": 0.0}
 #: the defaults before the ending reference: the approach stop acts on a standing reference only
-#: (the twelfth held-out measurement)
-APPROACH_STOP = {"ending_speed": 0.0}
+#: (the twelfth)
+APPROACH_STOP = {"ending_speed": 0.0, **ENDING_REFERENCE}
 #: the defaults before the approach stop: a move creeping onto a standing reference is left to
 #: the two-valve controller until the piston rests or `settle_time` passes (the eleventh)
 KINEMATIC_SPEED = {"approach_stop": 0.0, **APPROACH_STOP}
@@ -72,7 +76,7 @@ BRAKE_MARGIN = {"slip_offset": 0.0, **SLIP_OFFSET}
 ENCODER_LEAD = {"brake_margin": 0.0, **BRAKE_MARGIN}
 #: the defaults before the encoder lead: the brake allowed for the loop's delay, not for the
 #: Kalman velocity's lag (the sixth and seventh)
-BRAKE_LAG = {"brake_lag": 1.5e-3, "encoder_lead": 0.0, **ENCODER_LEAD}
+BRAKE_LAG = {**ENCODER_LEAD, "brake_lag": 1.5e-3, "encoder_lead": 0.0}
 #: the defaults before the brake lag: the brake on the Kalman velocity alone (the fourth)
 NO_BRAKE_LAG = {"brake_lag": 0.0, "encoder_lead": 0.0, **ENCODER_LEAD}
 #: the micro-steps before the pushes tracked small moves (the second held-out measurement)
@@ -119,7 +123,9 @@ DEVELOPMENT_ROWS = {
     "... + kinematic speed 1, brake offset 65 um (the defaults before the approach stop)":
         KINEMATIC_SPEED,
     "... + approach stop 0.1 mm (the defaults before the ending reference)": APPROACH_STOP,
-    "... + approach stop on a reference ending below 10 mm/s = FINE_DEFAULTS": {},
+    "... + approach stop on a reference ending below 10 mm/s (the defaults before the counts' "
+    "speed)": ENDING_REFERENCE,
+    "... + counts' speed 1 mm/s, record speed 20 mm/s, brake lag 0.75 ms = FINE_DEFAULTS": {},
 }
 #: the same on the development grid's steps
 DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "brake_gain": 0.15,
@@ -144,7 +150,9 @@ DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "b
                          "approach stop)": KINEMATIC_SPEED,
                          "+ approach stop 0.1 mm (the defaults before the ending "
                          "reference)": APPROACH_STOP,
-                         "+ approach stop on a reference ending below 10 mm/s = "
+                         "+ approach stop on a reference ending below 10 mm/s (the "
+                         "defaults before the counts' speed)": ENDING_REFERENCE,
+                         "+ counts' speed 1 mm/s, record speed 20 mm/s, brake lag 0.75 ms = "
                          "FINE_DEFAULTS": {}}
 #: a second, wider development grid (added with `track_band`, whose hand-over to the move sits
 #: at the move's size: the first grid has no move between 5 and 20 mm), still sharing no mass,
@@ -181,9 +189,22 @@ APPROACH_STOP_ROWS = {
 #: the ending reference: the approach stop also acts while the reference moves slower than this
 #: speed (the end of a move)
 ENDING_ROWS = {
-    "approach stop on a reference ending below 5 mm/s": {"ending_speed": 5e-3},
-    "approach stop on a reference ending below 20 mm/s": {"ending_speed": 2e-2},
-    "approach stop on a reference ending below 10 mm/s = FINE_DEFAULTS": {},
+    "approach stop on a reference ending below 5 mm/s": {**ENDING_REFERENCE,
+                                                         "ending_speed": 5e-3},
+    "approach stop on a reference ending below 20 mm/s": {**ENDING_REFERENCE,
+                                                          "ending_speed": 2e-2},
+    "approach stop on a reference ending below 10 mm/s (the defaults before the counts' speed)":
+        ENDING_REFERENCE,
+}
+#: the counts' speed: the kinematic speed only while the encoder counts at `slip_speed` or
+#: faster, the slip's acceleration recorded from brakes faster than `record_speed`, and the
+#: brake lag they allow (smallest.py has the grids that chose them)
+COUNT_SPEED_ROWS = {
+    "counts' speed 1 mm/s alone (record speed 10 mm/s, no brake lag)": {
+        **ENDING_REFERENCE, "slip_speed": 1e-3},
+    "counts' speed 1 mm/s, brake lag 0.75 ms, record speed 10 mm/s": {"record_speed": 1e-2},
+    "counts' speed 1 mm/s, record speed 20 mm/s, brake lag 1.5 ms": {"brake_lag": 1.5e-3},
+    "counts' speed 1 mm/s, record speed 20 mm/s, brake lag 0.75 ms = FINE_DEFAULTS": {},
 }
 WIDE_DEVELOPMENT_ROWS = {
     "micro-steps": MICRO_STEPS,
@@ -226,6 +247,7 @@ WIDE_DEVELOPMENT_ROWS = {
     **KINEMATIC_ROWS,
     **APPROACH_STOP_ROWS,
     **ENDING_ROWS,
+    **COUNT_SPEED_ROWS,
 }
 #: the last choice over several noise seeds of the wider grid: its rare events (a move beyond
 #: 20 um, hunting) are a few per thousand, too few for one seed to rank settings
@@ -235,10 +257,13 @@ SEED_ROWS = {"brake lag 1.5 ms (the defaults before the encoder lead)": BRAKE_LA
              "brake margin 7.5 um": {**BRAKE_MARGIN, "brake_margin": 7.5e-6},
              "brake margin 10 um (the defaults before the slip offset)": BRAKE_MARGIN,
              "brake margin 12.5 um": {**BRAKE_MARGIN, "brake_margin": 1.25e-5},
-             **SLIP_OFFSET_ROWS, **KINEMATIC_ROWS, **APPROACH_STOP_ROWS, **ENDING_ROWS}
+             **SLIP_OFFSET_ROWS, **KINEMATIC_ROWS, **APPROACH_STOP_ROWS, **ENDING_ROWS,
+             **COUNT_SPEED_ROWS}
 DEVELOPMENT_SEEDS = (1, 2, 3, 4, 5, 6)
 HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
     "FINE_DEFAULTS on the volume-scaled loop, random-search tuned gains": (TUNED, True),
+    "ending reference, no counts' speed (the defaults before the counts' speed), volume-scaled "
+    "loop, tuned gains": (with_settings(TUNED, **ENDING_REFERENCE), True),
     "approach stop on a standing reference only (the defaults before the ending reference), "
     "volume-scaled loop, tuned gains": (with_settings(TUNED, **APPROACH_STOP), True),
     "kinematic speed, no approach stop (the defaults before the approach stop), volume-scaled "
@@ -268,6 +293,8 @@ HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
 #: held out again on other noise seeds (a measurement of the counts' spread, not a choice)
 HELD_OUT_SEED_ROWS = {
     "FINE_DEFAULTS": TUNED,
+    "ending reference, no counts' speed (the defaults before the counts' speed)": with_settings(
+        TUNED, **ENDING_REFERENCE),
     "approach stop on a standing reference only (the defaults before the ending reference)":
         with_settings(TUNED, **APPROACH_STOP),
     "kinematic speed, no approach stop (the defaults before the approach stop)": with_settings(
