@@ -48,9 +48,9 @@ regulating position with the linear law and steers the friction instead:
                     `slip_speed` or faster (0: always): the speed between counts, the
                     travel gained at the last count over the time since the count before (or
                     since the push's start), at least the counts beyond one gained in one
-                    sample, over the sample time. A push also ends, on any movement of the encoder the right way, once the
-                    remaining error d e is at most `brake_margin` (0: off); such an arrival
-                    leaves B as it was.
+                    sample, over the sample time. A push also ends, on any movement of the
+                    encoder the right way, once the remaining error d e is at most
+                    `brake_margin` (0: off); such an arrival leaves B as it was.
     force loops:    on the volume-scaled loop (`TwoValveController(volume_scaling=True)`)
                     each valve's deviation k (F_t - F) is multiplied by 1 + `force_scaling`
                     (V(x) / V(0) - 1) of its chamber, as the move controller's are: the force
@@ -190,28 +190,27 @@ seeds 3-4 (first run after it) 14 / 1 -> 10 / 1, no hunting, every move within 8
 (tuning/micro_steps/ending.md).
 `slip_speed` = 1 mm/s, `record_speed` = 20 mm/s, `brake_lag` = 0.75 ms: at 2-3 kg the pushes
 that finish the smallest moves slipped past the target (development grid of
-tuning/micro_steps/smallest.py, +-0.8-2.5-mm moves at 2.05-3.2 kg: 24 / 25 of 756 + 756 above
-1 %). Traced (light development grid, seed 4, 2.1 kg, the +1.5-mm S-curve from -60 mm, 1.67 %):
-a push from 91 um short creeps 5 um, breaks away and is braked at 19 mm/s; it stops 25 um
-past. A brake lag brakes such slips earlier, but alone it also braked, on their second count,
-the pushes from beyond `brake_offset` that only crept on the bristles (the kinematic speed
-takes every push for a slip): they moved 5 um per 50 ms and a 15-mm S-curve at 2.1 kg ended
-60 um short when the dwell ended. In the encoder's last sample the two look the same (one
-count); the time between the counts tells them apart: 3 ms for the slip, 34 ms for the creep.
-With the kinematic speed counted only while the counts come at 1 mm/s or faster, a creeping
-push goes on to its breakaway and its slip is braked (that S-curve: 7.3 um off). A slip's
-acceleration is recorded only from brakes faster than 20 mm/s: a slower brake's measured speed
-trails the slip (traced, smallest grid, seed 1, 2.6 kg, the -0.8-mm step back to -60 mm: a
-push braked at a measured 10 mm/s, 17.6 mm/s true, recorded 1.4 m/s^2 against 7.3 before, and
-the next push stopped 29 um past, 4.0 %). Development grids, seeds 1-6, S-curves / steps
-above 1 %: smallest 24 / 25 -> 17 / 16, light 4 / 2 -> 2 / 1, wider 4 / 0 -> 0 / 0, corner
-0 / 0 -> 0 / 0, 20-35 mm 2 / 0 -> 1 / 0; no move beyond 20 um and no hunting in any (every
-move within 17 um); command activity +3-10 %. Brake lag 1.5 ms instead: 17 / 12, 0 / 3, 0 / 1,
-0 / 0, 3 / 0 but 5 moves 21-28 um off; the counts' speed without the record speed: 16 / 18,
-1 / 2, 0 / 0 with one wider-grid S-curve hunting; the counts' speed alone: 25 / 23, 4 / 1,
-4 / 0. Held out, seeds 3-4 (first run after the choice): 10 / 1 -> 6 / 0, no hunting, every
-move within 14 um (brake lag 1.5 ms, run first: 4 / 1); seed 0 and seeds 1-2 in
-tuning/micro_steps/results.md.
+tuning/micro_steps/smallest.py, +-0.8-2.5-mm moves at 2.05-3.2 kg: 24 / 25 of 756 + 756 above 1
+%). Traced (light development grid, seed 4, 2.1 kg, the +1.5-mm S-curve from -60 mm, 1.67 %): a
+push from 91 um short creeps 5 um, breaks away and is braked at 19 mm/s; it stops 25 um past. A
+brake lag brakes such slips earlier, but alone it also braked, on their second count, the pushes
+from beyond `brake_offset` that only crept on the bristles (the kinematic speed takes every push
+for a slip): they moved 5 um per 50 ms and a 15-mm S-curve at 2.1 kg ended 60 um short when the
+dwell ended. In the encoder's last sample the two look the same (one count); the time between
+the counts tells them apart: 3 ms for the slip, 34 ms for the creep. With the kinematic speed
+counted only while the counts come at 1 mm/s or faster, a creeping push goes on to its breakaway
+and its slip is braked (that S-curve: 7.3 um off). A slip's acceleration is recorded only from
+brakes faster than 20 mm/s: a slower brake's measured speed trails the slip (traced, smallest
+grid, seed 1, 2.6 kg, the -0.8-mm step back to -60 mm: a push braked at a measured 10 mm/s, 17.6
+mm/s true, recorded 1.4 m/s^2 against 7.3 before, and the next push passed the target by 32 um,
+4.03 %). Development grids (tuning/micro_steps/count_speed.md), seeds 1-6, S-curves / steps
+above 1 %: smallest 24 / 25 -> 17 / 16, light 4 / 2 -> 2 / 1, wider 4 / 0 -> 0 / 0, corner 0 / 0
+-> 0 / 0, 20-35 mm 2 / 0 -> 1 / 0; no move beyond 20 um and no hunting in any (every move within
+17 um); command activity +3-10 %. Brake lag 1.5 ms instead: 17 / 12, 0 / 3, 0 / 1, 0 / 0, 3 / 0
+but 5 moves 21-28 um off; the counts' speed without the record speed: 16 / 18, 1 / 2, 0 / 0 with
+one wider-grid S-curve hunting; the counts' speed alone: 25 / 23, 4 / 1, 4 / 0. Held out, seeds
+3-4 (first run after the choice): 10 / 1 -> 6 / 0, no hunting, every move within 14 um (brake
+lag 1.5 ms, run first: 4 / 1); seed 0 and seeds 1-2 in tuning/micro_steps/results.md.
 The first settings (`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg,
 where a slip travels 0.1-0.2 mm.
 

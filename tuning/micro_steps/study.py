@@ -10,22 +10,24 @@
    to the micro-steps and then `FINE_DEFAULTS` (pushes that track small moves, the move's
    approach limit, the brake's lag, then the encoder's lead instead, then the brake margin,
    then the slip offset, then the kinematic speed with a lower brake offset, then the
-   approach stop, then the ending reference), and each setting changed alone (S-curves; the
-   last changes also on steps).
+   approach stop, then the ending reference, then the counts' speed with the record speed and
+   a brake lag), and each setting changed alone (S-curves; the last changes also on steps).
 2. A wider development grid (4 masses, 7 positions, moves +-1.5 to 120 mm, seed 1, still
    disjoint from the held-out grid) for the tracking's band, the approach limit, the brake
    lag, the encoder's lead, the brake margin, the slip offset, the kinematic speed, the
-   approach stop and the ending reference; the last six choices also over noise seeds 1-6
-   (counts summed; the last two were chosen on the grids of corners.py too).
+   approach stop, the ending reference and the counts' speed; the last seven choices also
+   over noise seeds 1-6 (counts summed; the approach stop and the ending reference were chosen
+   on the grids of corners.py too, the counts' speed on those and on smallest.py's).
 3. Held-out grid (the measurement, after each choice): `servopneu evaluate`'s grid
    (540 S-curves and 540 steps, 2-8 kg, the usable stroke, 1-150 mm, dwell 1.5 s, seed 0),
    FINE_DEFAULTS on the volume-scaled loop (the tuned and the thesis's two-valve gains) and on
-   the unscaled one, and the earlier settings (no ending reference, no approach stop, no
-   kinematic speed, no slip offset, no brake margin, brake lag 1.5 and 2 ms, neither, no
-   approach limit, the micro-steps before tracking); `gains.json` is the first row's gains
-   file. Then FINE_DEFAULTS and the six defaults before (no ending reference; no approach stop;
-   no kinematic speed; no slip offset; no brake margin; brake lag 1.5 ms) on noise seeds 1 and
-   2 of the same grid: how much the counts of rare events move with the noise alone.
+   the unscaled one, and the earlier settings (no counts' speed, no ending reference, no
+   approach stop, no kinematic speed, no slip offset, no brake margin, brake lag 1.5 and 2 ms,
+   neither, no approach limit, the micro-steps before tracking); `gains.json` is the first
+   row's gains file. Then FINE_DEFAULTS and the seven defaults before (no counts' speed; no ending
+   reference; no approach stop; no kinematic speed; no slip offset; no brake margin; brake lag
+   1.5 ms) on noise seeds 1 and 2 of the same grid: how much the counts of rare events move
+   with the noise alone.
 """
 
 import pathlib
