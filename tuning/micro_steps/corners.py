@@ -12,8 +12,10 @@ masses and positions (2.25-7.25 kg, -175 to +175 mm), both with moves of +-20, 2
 over noise seeds 1-6. Rows: the defaults before the approach stop, `approach_stop` (a move
 creeping onto a standing reference braked where a brake stops it short; README.md) at several
 offsets, and `ending_speed` (the approach stop also on a reference that ends, slower than this
-speed) at three speeds; then every FINE_DEFAULTS scenario of both grids that overshoots by more
-than 1 %, ends beyond 20 um or hunts.
+speed) at three speeds; then every scenario of both grids that overshoots by more than 1 %,
+ends beyond 20 um or hunts with the ending reference at 10 mm/s (FINE_DEFAULTS until the
+counts' speed, study.ENDING_REFERENCE: corners.md was measured then, and a rerun gives it
+again).
 """
 
 import importlib.util
@@ -47,7 +49,7 @@ def main():
     listing = study.outlier_header()
     for name, grid_values in GRIDS.items():
         def list_outliers(label, shape, seed, result, grid):
-            if label.endswith("= FINE_DEFAULTS"):
+            if label.endswith("(the defaults before the counts' speed)"):
                 listing.extend(study.outlier_rows(result, grid, seed, shape, name))
 
         rows = {label: study.with_settings(study.TUNED, **settings)
@@ -58,8 +60,8 @@ def main():
         text += [study.seed_table_caption(f"{name.capitalize()} development grid", grid_values,
                                           study.DEVELOPMENT_SEEDS), "", *table, ""]
     write_json(HERE / "corners.json", results)
-    text = "\n".join([*text, "FINE_DEFAULTS: the scenarios above 1 % overshoot, beyond 20 um or "
-                      "hunting, both grids", "", *listing, ""])
+    text = "\n".join([*text, f"{study.ENDING_REFERENCE_LABEL}: the scenarios above 1 % "
+                      "overshoot, beyond 20 um or hunting, both grids", "", *listing, ""])
     atomic_write_text(HERE / "corners.md", text)
     print(text)
 

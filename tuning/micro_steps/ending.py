@@ -14,7 +14,8 @@ repeats parts 1-2 among its own rows; part 3 is only here):
 3. The held-out grid on noise seeds 3 and 4, which no study had run before this choice:
    FINE_DEFAULTS and the defaults before the ending reference.
 Then every FINE_DEFAULTS held-out scenario that overshoots by more than 1 %, ends beyond 20 um
-or hunts.
+or hunts. FINE_DEFAULTS here are those of the time, before the counts' speed
+(study.ENDING_REFERENCE): ending.md was measured then, and a rerun gives it again.
 """
 
 import importlib.util
@@ -32,7 +33,8 @@ _spec.loader.exec_module(study)
 
 BEFORE = "approach stop on a standing reference only (the defaults before the ending reference)"
 #: FINE_DEFAULTS and the defaults before the ending reference, side by side
-BEFORE_AND_AFTER = {"FINE_DEFAULTS": study.TUNED,
+THEN = study.with_settings(study.TUNED, **study.ENDING_REFERENCE)
+BEFORE_AND_AFTER = {study.ENDING_REFERENCE_LABEL: THEN,
                     BEFORE: study.with_settings(study.TUNED, **study.APPROACH_STOP)}
 #: section: (grid values, noise seeds, {row label: gains})
 SECTIONS = {
@@ -40,7 +42,8 @@ SECTIONS = {
         label: study.with_settings(study.TUNED, **settings)
         for label, settings in study.ENDING_ROWS.items()}),
     "held-out grid, seed 0": (HELD_OUT_GRID, (0,), {
-        **BEFORE_AND_AFTER, "FINE_DEFAULTS, thesis universal gains": preset_gains("fine")}),
+        **BEFORE_AND_AFTER, f"{study.ENDING_REFERENCE_LABEL}, thesis universal gains":
+            study.with_settings(preset_gains("fine"), **study.ENDING_REFERENCE)}),
     "held-out grid, seeds 1-2": (HELD_OUT_GRID, study.HELD_OUT_OTHER_SEEDS, BEFORE_AND_AFTER),
     "held-out grid, seeds 3-4 (new)": (HELD_OUT_GRID, (3, 4), BEFORE_AND_AFTER),
 }
@@ -51,16 +54,17 @@ def main():
     listing = study.outlier_header("held-out grid")
     for name, (grid_values, seeds, rows) in SECTIONS.items():
         def list_outliers(label, shape, seed, result, grid):
-            if name.startswith("held-out") and label == "FINE_DEFAULTS":
-                listing.extend(study.outlier_rows(result, grid, seed, shape, "FINE_DEFAULTS"))
+            if name.startswith("held-out") and label == study.ENDING_REFERENCE_LABEL:
+                listing.extend(study.outlier_rows(result, grid, seed, shape,
+                                                  study.ENDING_REFERENCE_LABEL))
 
         results[name] = {}
         table = study.seed_table(rows, grid_values, seeds, results[name], list_outliers)
         text += [study.seed_table_caption(f"{name[0].upper()}{name[1:]}", grid_values, seeds)
                  + " unless named", "", *table, ""]
     write_json(HERE / "ending.json", results)
-    text += ["FINE_DEFAULTS on the held-out grid: the scenarios above 1 % overshoot, beyond 20 um "
-             "or hunting", "", *listing, ""]
+    text += [f"{study.ENDING_REFERENCE_LABEL} on the held-out grid: the scenarios above 1 % "
+             "overshoot, beyond 20 um or hunting", "", *listing, ""]
     atomic_write_text(HERE / "ending.md", "\n".join(text))
     print("\n".join(text))
 

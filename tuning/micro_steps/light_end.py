@@ -13,7 +13,9 @@ corners.py), the kinematic speed's brake offsets (chosen here and on the wider g
 1-6) with the defaults before the approach stop, the four defaults before those (no kinematic
 speed; no slip offset; no brake margin; brake lag 1.5 ms) and single settings changed around
 FINE_DEFAULTS; then every FINE_DEFAULTS scenario that overshoots by more than 1 %, ends beyond
-20 um or hunts.
+20 um or hunts. FINE_DEFAULTS here are those of the time, before the counts' speed
+(study.ENDING_REFERENCE, under which every row is run): light_end.md was measured then, and a
+rerun gives it again.
 """
 
 import importlib.util
@@ -28,11 +30,12 @@ study = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(study)
 
 LIGHT_DEVELOPMENT_GRID = ("2.1", *study.WIDE_DEVELOPMENT_GRID[1:])
-#: label: settings on top of FINE_DEFAULTS (the two-valve part: the tuned gains)
+#: label: settings on top of the defaults before the counts' speed (the two-valve part: the
+#: tuned gains)
 LIGHT_ROWS = {
-    "FINE_DEFAULTS": {},
+    study.ENDING_REFERENCE_LABEL: {},
     **{label: settings for label, settings in study.ENDING_ROWS.items()
-       if not label.endswith("= FINE_DEFAULTS")},
+       if settings is not study.ENDING_REFERENCE},
     **study.APPROACH_STOP_ROWS,
     **study.KINEMATIC_ROWS,
     "slip offset, no kinematic speed (the defaults before the kinematic speed)":
@@ -63,10 +66,10 @@ def main():
                "|---|---|---|---|---|---|---|"]
 
     def list_outliers(label, shape, seed, result, grid):
-        if label == "FINE_DEFAULTS":
+        if label == study.ENDING_REFERENCE_LABEL:
             listing.extend(outliers(result, grid, seed, shape))
 
-    rows = {label: study.with_settings(study.TUNED, **settings)
+    rows = {label: study.with_settings(study.TUNED, **{**study.ENDING_REFERENCE, **settings})
             for label, settings in LIGHT_ROWS.items()}
     table = study.seed_table(rows, LIGHT_DEVELOPMENT_GRID, study.DEVELOPMENT_SEEDS, results,
                              list_outliers)
@@ -74,7 +77,8 @@ def main():
     text = "\n".join([
         study.seed_table_caption("Light development grid", LIGHT_DEVELOPMENT_GRID,
                                  study.DEVELOPMENT_SEEDS), "", *table, "",
-        "FINE_DEFAULTS: the scenarios above 1 % overshoot, beyond 20 um or hunting", "",
+        f"{study.ENDING_REFERENCE_LABEL}: the scenarios above 1 % overshoot, beyond 20 um or "
+        "hunting", "",
         *listing, ""])
     atomic_write_text(HERE / "light_end.md", text)
     print(text)

@@ -14,7 +14,9 @@ a push earlier (a brake lag, a larger kinematic speed) or ramp its force more sl
 grid and then on light_end.py's (2.1 kg, +-1.5-120 mm) and study.py's wider development grid
 (2.25-7.25 kg), where braking earlier has left moves unfinished before (README.md); then every
 FINE_DEFAULTS scenario of this grid that overshoots by more than 1 %, ends beyond 20 um or
-hunts.
+hunts. FINE_DEFAULTS here are those of the time, before the counts' speed
+(study.ENDING_REFERENCE, under which every row is run): smallest.md was measured then, and a
+rerun gives it again (count_speed.py has the choice that followed).
 """
 
 import importlib.util
@@ -30,9 +32,10 @@ _spec.loader.exec_module(study)
 
 SMALLEST_DEVELOPMENT_GRID = ("2.05,2.6,3.2", study.WIDE_DEVELOPMENT_GRID[1],
                              "0.0008,0.0012,0.0025,-0.0008,-0.0012,-0.0025")
-#: label: settings on top of FINE_DEFAULTS (the two-valve part: the tuned gains)
+#: label: settings on top of the defaults before the counts' speed (the two-valve part: the
+#: tuned gains)
 SMALLEST_ROWS = {
-    "FINE_DEFAULTS": {},
+    study.ENDING_REFERENCE_LABEL: {},
     "brake lag 0.75 ms": {"brake_lag": 0.75e-3},
     "brake lag 1.5 ms": {"brake_lag": 1.5e-3},
     "brake lag 3 ms": {"brake_lag": 3e-3},
@@ -48,12 +51,13 @@ GRIDS = {"smallest-move development grid": SMALLEST_DEVELOPMENT_GRID,
 
 def main():
     listing = study.outlier_header()
-    rows = {label: study.with_settings(study.TUNED, **settings)
+    rows = {label: study.with_settings(study.TUNED, **{**study.ENDING_REFERENCE, **settings})
             for label, settings in SMALLEST_ROWS.items()}
     results, text = {}, []
     for name, grid_values in GRIDS.items():
         def list_outliers(label, shape, seed, result, grid):
-            if label == "FINE_DEFAULTS" and grid_values == SMALLEST_DEVELOPMENT_GRID:
+            if (label == study.ENDING_REFERENCE_LABEL
+                    and grid_values == SMALLEST_DEVELOPMENT_GRID):
                 listing.extend(study.outlier_rows(result, grid, seed, shape, "smallest"))
 
         results[name] = {}
@@ -62,8 +66,8 @@ def main():
         text += [study.seed_table_caption(f"{name[0].upper()}{name[1:]}", grid_values,
                                           study.DEVELOPMENT_SEEDS), "", *table, ""]
         print("\n".join(text[-len(table) - 3:]), flush=True)
-    text += ["FINE_DEFAULTS on the smallest-move grid: the scenarios above 1 % overshoot, beyond "
-             "20 um or hunting", "", *listing, ""]
+    text += [f"{study.ENDING_REFERENCE_LABEL} on the smallest-move grid: the scenarios above 1 % "
+             "overshoot, beyond 20 um or hunting", "", *listing, ""]
     write_json(HERE / "smallest.json", results)
     atomic_write_text(HERE / "smallest.md", "\n".join(text))
     print("\n".join(listing))

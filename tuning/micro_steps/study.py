@@ -61,6 +61,9 @@ def with_settings(gains, **settings):
 #: acceleration recorded from brakes faster than 10 mm/s, no brake lag (the thirteenth
 #: held-out measurement)
 ENDING_REFERENCE = {"slip_speed": 0.0, "record_speed": 1e-2, "brake_lag": 0.0}
+#: the label of ENDING_REFERENCE in the scripts run before the counts' speed (corners.py,
+#: ending.py, light_end.py, smallest.py: their rows are on top of it)
+ENDING_REFERENCE_LABEL = "FINE_DEFAULTS before the counts' speed"
 #: the defaults before the ending reference: the approach stop acts on a standing reference only
 #: (the twelfth)
 APPROACH_STOP = {"ending_speed": 0.0, **ENDING_REFERENCE}
