@@ -210,7 +210,11 @@ above 1 %: smallest 24 / 25 -> 17 / 16, light 4 / 2 -> 2 / 1, wider 4 / 0 -> 0 /
 but 5 moves 21-28 um off; the counts' speed without the record speed: 16 / 18, 1 / 2, 0 / 0 with
 one wider-grid S-curve hunting; the counts' speed alone: 25 / 23, 4 / 1, 4 / 0. Held out, seeds
 3-4 (first run after the choice): 10 / 1 -> 6 / 0, no hunting, every move within 14 um (brake
-lag 1.5 ms, run first: 4 / 1); seed 0 and seeds 1-2 in tuning/micro_steps/results.md.
+lag 1.5 ms, run first: 4 / 1); seed 0 3 / 0 -> 1 / 1, seeds 1-2 2 / 4 -> 3 / 4, every move
+within 7.5 um, no hunting, command activity 1256 / 904 -> 1329 / 995 V
+(tuning/micro_steps/results.md). The seed-0 S-curve (6.5 kg, 1 mm from +92.5 mm, 4.0 %) is a
+slip at 6.5 kg braked on the measured speed alone: there the slips brake slower than 20 mm/s, so
+no acceleration is recorded and the kinematic speed never acts.
 The first settings (`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg,
 where a slip travels 0.1-0.2 mm.
 
