@@ -43,12 +43,17 @@ def test_running_summary_equals_the_route_metrics_of_the_stored_trajectory(param
         *arguments[:4], x0, amplitude, unit, rate, arguments[-1], profile.windows())))()
     assert len(moves) == 2
     # round-off only: the sums add in another order, and the reference is formed at the
-    # sample (x0 + A unit[k]) rather than as a stored array, which XLA may round differently
+    # sample (x0 + A unit[k]) rather than as a stored array, which XLA may round differently.
+    # An error is a difference of positions near 0.05 m, so its round-off scales with the
+    # position, not with the error: 1e-14 m absolute (measured: 3.7e-16 m on one CPU, 1.4e-12
+    # relative to a 0.27-mm error)
     for key in ("max_tracking_rms_m", "command_tv_V", "max_ess_m", "mean_ess_m",
                 "max_overshoot_pct", "max_settling_time_s"):
-        np.testing.assert_allclose(float(running[key]), summary[key], rtol=1e-12, err_msg=key)
+        atol = 1e-14 if key.endswith("_m") else 0.0
+        np.testing.assert_allclose(float(running[key]), summary[key], rtol=1e-12, atol=atol,
+                                   err_msg=key)
     np.testing.assert_allclose([float(running["ess_out_m"]), float(running["ess_back_m"])],
-                               [moves[0]["ess_m"], moves[1]["ess_m"]], rtol=1e-12)
+                               [moves[0]["ess_m"], moves[1]["ess_m"]], rtol=1e-12, atol=1e-14)
     assert bool(running["unstable"]) == summary["unstable"]
     assert int(running["hunting_count"]) == summary["hunting_count"]
     assert summary["command_tv_V"] > 0 and summary["max_overshoot_pct"] > 0

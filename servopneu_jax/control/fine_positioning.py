@@ -467,10 +467,11 @@ class FineController(eqx.Module):
             ((mode == HOLD) & resettled) | enter)
         settle = enter & at_rest & (jnp.abs(error) <= gains.tolerance)
         travel = sense * (obs.x - x_start)
-        encoder_speed = (obs.x - state.x_last) / self.sample_time  # [m/s]
+        encoder_step = obs.x - state.x_last  # [m] since the last sample
+        encoder_speed = encoder_step / self.sample_time  # [m/s]
         # the speed between counts: the counts gained this sample over the time since the
         # encoder last counted the push's way (at least the counts beyond one in this sample)
-        gained = sense * (obs.x - state.x_last)  # [m]
+        gained = sense * encoder_step  # [m]
         counted = gained > 0.5 * ENCODER_COUNT
         age = state.count_age + self.sample_time
         count_speed = jnp.where(counted, jnp.maximum(gained / age, (

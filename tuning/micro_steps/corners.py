@@ -55,10 +55,8 @@ def main():
         rows = {label: study.with_settings(study.TUNED, **settings)
                 for label, settings in ROWS[name].items()}
         results[name] = {}
-        table = study.seed_table(rows, grid_values, study.DEVELOPMENT_SEEDS, results[name],
-                                 list_outliers)
-        text += [study.seed_table_caption(f"{name.capitalize()} development grid", grid_values,
-                                          study.DEVELOPMENT_SEEDS), "", *table, ""]
+        text += study.seed_section(f"{name.capitalize()} development grid", rows, grid_values,
+                                   study.DEVELOPMENT_SEEDS, results[name], list_outliers)
     write_json(HERE / "corners.json", results)
     text = "\n".join([*text, f"{study.ENDING_REFERENCE_LABEL}: the scenarios above 1 % "
                       "overshoot, beyond 20 um or hunting, both grids", "", *listing, ""])

@@ -72,11 +72,10 @@ def main():
 
         rows = {label: study.with_settings(study.TUNED, **ROWS[label]) for label in labels}
         results[name] = {}
-        table = study.seed_table(rows, grid_values, study.DEVELOPMENT_SEEDS, results[name],
-                                 list_outliers)
-        text += [study.seed_table_caption(f"{name[0].upper()}{name[1:]}", grid_values,
-                                          study.DEVELOPMENT_SEEDS), "", *table, ""]
-        print("\n".join(text[-len(table) - 3:]), flush=True)
+        section = study.seed_section(f"{name[0].upper()}{name[1:]}", rows, grid_values,
+                                     study.DEVELOPMENT_SEEDS, results[name], list_outliers)
+        text += section
+        print("\n".join(section), flush=True)
     text += ["FINE_DEFAULTS on these grids: the scenarios above 1 % overshoot, beyond 20 um or "
              "hunting", "", *listing, ""]
     write_json(HERE / "count_speed.json", results)

@@ -417,6 +417,13 @@ def seed_table(rows, grid_values, seeds, results, on_sweep=None):
     return table
 
 
+def seed_section(title, rows, grid_values, seeds, results, on_sweep=None):
+    """A `seed_table` under its `seed_table_caption(title, ...)`, with a blank line after
+    each: the lines of one grid's section of a .md file."""
+    table = seed_table(rows, grid_values, seeds, results, on_sweep)
+    return [seed_table_caption(title, grid_values, seeds), "", *table, ""]
+
+
 def main():
     results = {"held_out": {}, "wide development, seeds": {}, "held_out, other seeds": {}}
     development = [HEADER]
