@@ -193,19 +193,24 @@ def test_a_slip_records_its_mean_acceleration_at_the_brake():
     assert float(state.slip_acceleration) == pytest.approx(0.1**2 / (2 * 0.9e-3), rel=1e-5)
 
 
-@pytest.mark.parametrize("record_speed", [0.01, 0.02])
+@pytest.mark.parametrize("record_speed, first_record_speed, before, expected", [
+    (0.01, 0.01, 0.0, 0.015**2 / (2 * 0.93e-3)), (0.02, 0.02, 0.0, 0.0),
+    (0.02, 0.01, 0.0, 0.015**2 / (2 * 0.93e-3)), (0.02, 0.01, 7.3, 7.3)])
 def test_a_slip_records_its_acceleration_only_when_braked_faster_than_the_record_speed(
-        record_speed):
+        record_speed, first_record_speed, before, expected):
     """A push from 1 mm short brakes 70 um short at a measured 15 mm/s (its predicted stop
     0.015^2 / 4 + 30 um = 86 um): its mean acceleration 0.015^2 / (2 x 0.93e-3) is recorded
-    with `record_speed` 10 mm/s, not with 20 mm/s (a slow brake's speed trails the slip)."""
+    with `record_speed` 10 mm/s, not with 20 mm/s (a slow brake's speed trails the slip),
+    unless no slip is recorded yet and `first_record_speed` is 10 mm/s (FINE_DEFAULTS' first
+    record); a slip recorded before (7.3 m/s^2) is then kept."""
     controller = build_controller("fine")
     gains = dataclasses.replace(preset_gains("fine"), encoder_lead=jnp.asarray(0.0),
-                                record_speed=jnp.asarray(record_speed))
+                                record_speed=jnp.asarray(record_speed),
+                                first_record_speed=jnp.asarray(first_record_speed))
     state = _pushing_forward_1mm_short(controller, gains)
+    state = dataclasses.replace(state, slip_acceleration=jnp.asarray(before))
     state, _ = controller.step(gains, state, _obs(0.01 - 7e-5, 0.01, v_hat=0.015))
     assert int(state.mode) == BRAKE
-    expected = 0.015**2 / (2 * 0.93e-3) if record_speed < 0.015 else 0.0
     assert float(state.slip_acceleration) == pytest.approx(expected, rel=1e-4, abs=1e-9)
 
 

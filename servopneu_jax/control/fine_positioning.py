@@ -44,7 +44,8 @@ regulating position with the linear law and steers the friction instead:
                     with `kinematic_speed` k > 0 at least sqrt(2 k a s), s the push's travel
                     and a the last slip's mean acceleration from rest, v_m^2 / (2 s) at its
                     brake, v_m the speed without this bound (recorded once v_m >
-                    `record_speed`; 0 before the first slip), while the encoder counts at
+                    `record_speed`, or > `first_record_speed` while none is recorded; 0
+                    before the first slip), while the encoder counts at
                     `slip_speed` or faster (0: always): the speed between counts, the
                     travel gained at the last count over the time since the count before (or
                     since the push's start), at least the counts beyond one gained in one
@@ -251,7 +252,7 @@ FINE_DEFAULTS = {
     "force_scaling": 1.0, "resettle": 30.0, "track_band": 1e-2, "approach_decel": 5.0,
     "brake_lag": 7.5e-4, "encoder_lead": 1.0, "brake_margin": 2 * ENCODER_COUNT,
     "slip_offset": 3e-5, "kinematic_speed": 1.0, "approach_stop": 1e-4, "ending_speed": 1e-2,
-    "slip_speed": 1e-3, "record_speed": 2e-2,
+    "slip_speed": 1e-3, "record_speed": 2e-2, "first_record_speed": 1e-2,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
@@ -265,7 +266,7 @@ FIRST_FINE_SETTINGS = {
     "force_scaling": 0.0, "resettle": 2.0, "track_band": 0.0, "approach_decel": 0.0,
     "brake_lag": 0.0, "encoder_lead": 0.0, "brake_margin": 0.0, "slip_offset": 0.0,
     "kinematic_speed": 0.0, "approach_stop": 0.0, "ending_speed": 0.0, "slip_speed": 0.0,
-    "record_speed": 1e-2,
+    "record_speed": 1e-2, "first_record_speed": 1e-2,
 }
 
 FineGains = extended_gains(
@@ -276,8 +277,8 @@ FineGains = extended_gains(
     "`force_scaling` (fractions); `force_gain` and `brake_gain` [V/N]; `decel` [m/s^2]; "
     "`brake_time` [s]; `track_band` [m]; `approach_decel` [m/s^2]; `brake_lag` [s]; "
     "`encoder_lead` (a fraction); `slip_offset` [m]; `kinematic_speed` (a fraction); "
-    "`approach_stop` [m]; `ending_speed`, `slip_speed`, `record_speed` [m/s] (module "
-    "docstring).\n\n"
+    "`approach_stop` [m]; `ending_speed`, `slip_speed`, `record_speed`, "
+    "`first_record_speed` [m/s] (module docstring).\n\n"
     "    Example (preset `fine universal`: the thesis's two-valve gains and FINE_DEFAULTS):\n\n"
     "    >>> from servopneu_jax.control.presets import preset_gains\n"
     "    >>> gains = preset_gains('fine')\n"
@@ -505,9 +506,12 @@ class FineController(eqx.Module):
         # an arrival may be one count of creep before the breakaway: B stays the last slip's
         slip_braked = slipped & (mode == PUSH)
         breakaway = jnp.where(slip_braked, jnp.abs(target - gains.hold_force), state.breakaway)
-        # a slip's mean acceleration from rest, measured once it is faster than creep
+        # a slip's mean acceleration from rest, measured once it is faster than creep: from a
+        # brake faster than `record_speed`, or than `first_record_speed` while none is recorded
+        record_from = jnp.where(state.slip_acceleration > 0.0, gains.record_speed,
+                                gains.first_record_speed)  # [m/s]
         slip_acceleration = jnp.where(
-            slip_braked & (travel > 0.0) & (measured_speed > gains.record_speed),
+            slip_braked & (travel > 0.0) & (measured_speed > record_from),
             measured_speed**2 / (2.0 * jnp.maximum(travel, ENCODER_COUNT)),
             state.slip_acceleration)  # [m/s^2]
         target = jnp.where(brake | settle, gains.hold_force, target)

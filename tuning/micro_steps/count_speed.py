@@ -7,12 +7,12 @@ A brake lag braked the light-end slips earlier but left moves unfinished: the ki
 took every push beyond `brake_offset` for a slip and braked the pushes that only crept on the
 bristles on their second count (README.md, "Tried after the ending reference"). The counts'
 speed lets the kinematic speed act only while the encoder counts fast; the record speed keeps
-a slow brake's trailing speed out of the slip's acceleration. Rows, on top of FINE_DEFAULTS:
-the defaults before (no counts' speed, record speed 10 mm/s, no brake lag), the counts' speed
-alone and with a brake lag, the record speed alone and with a brake lag or a slower ramp, and
-FINE_DEFAULTS, over noise seeds 1-6 on smallest.py's grid (0.8-2.5-mm moves, 2.05-3.2 kg),
+a slow brake's trailing speed out of the slip's acceleration. Rows, on top of FINE_DEFAULTS
+before the first record (first_record.py, run later): the defaults before (no counts' speed,
+record speed 10 mm/s, no brake lag), the counts' speed alone and with a brake lag, the record
+speed alone and with a brake lag or a slower ramp, and the choice, over noise seeds 1-6 on smallest.py's grid (0.8-2.5-mm moves, 2.05-3.2 kg),
 light_end.py's (2.1 kg, 1.5-120 mm) and corners.py's two (the corners of payload and stroke,
-the 20-35-mm moves; there the defaults before, FINE_DEFAULTS and the two runners-up). study.py
+the 20-35-mm moves; there the defaults before, the choice and the two runners-up). study.py
 has the same rows on the wider development grid (`COUNT_SPEED_ROWS`). None of these grids
 shares a mass, position, move or seed with the held-out grid.
 """
@@ -36,22 +36,28 @@ def _load(name):
 study, smallest, corners = _load("study"), _load("smallest"), _load("corners")
 
 BEFORE = "the defaults before the counts' speed (ending reference)"
-#: label: settings on top of FINE_DEFAULTS (the two-valve part: the tuned gains)
+CHOSEN = ("counts' speed 1 mm/s, record speed 20 mm/s, brake lag 0.75 ms (the defaults before "
+          "the first record)")
+#: label: settings on top of FINE_DEFAULTS (the two-valve part: the tuned gains); the rows on
+#: a record speed of 20 mm/s record the first slip from it too (study.COUNT_SPEED: the
+#: defaults of the time, before first_record.py)
 ROWS = {
     BEFORE: study.ENDING_REFERENCE,
     "counts' speed 1 mm/s alone": {**study.ENDING_REFERENCE, "slip_speed": 1e-3},
-    "counts' speed 1 mm/s, brake lag 0.75 ms": {"record_speed": 1e-2},
-    "counts' speed 1 mm/s, brake lag 1.5 ms": {"record_speed": 1e-2, "brake_lag": 1.5e-3},
-    "counts' speed 1 mm/s, record speed 20 mm/s": {"brake_lag": 0.0},
-    "counts' speed 1 mm/s, record speed 20 mm/s, brake lag 1.5 ms": {"brake_lag": 1.5e-3},
-    "counts' speed 1 mm/s, record speed 20 mm/s, ramp 320 N/s": {"brake_lag": 0.0,
+    "counts' speed 1 mm/s, brake lag 0.75 ms": {"record_speed": 1e-2, "first_record_speed": 1e-2},
+    "counts' speed 1 mm/s, brake lag 1.5 ms": {"record_speed": 1e-2, "first_record_speed": 1e-2,
+                                               "brake_lag": 1.5e-3},
+    "counts' speed 1 mm/s, record speed 20 mm/s": {**study.COUNT_SPEED, "brake_lag": 0.0},
+    "counts' speed 1 mm/s, record speed 20 mm/s, brake lag 1.5 ms": {**study.COUNT_SPEED,
+                                                                      "brake_lag": 1.5e-3},
+    "counts' speed 1 mm/s, record speed 20 mm/s, ramp 320 N/s": {**study.COUNT_SPEED,
+                                                                  "brake_lag": 0.0,
                                                                   "ramp": 320.0},
-    "counts' speed 1 mm/s, record speed 20 mm/s, brake lag 0.75 ms = FINE_DEFAULTS": {},
+    CHOSEN: study.COUNT_SPEED,
 }
 #: the rows run on the corner grids
 CORNER_ROWS = (BEFORE, "counts' speed 1 mm/s, record speed 20 mm/s",
-               "counts' speed 1 mm/s, record speed 20 mm/s, brake lag 1.5 ms",
-               "counts' speed 1 mm/s, record speed 20 mm/s, brake lag 0.75 ms = FINE_DEFAULTS")
+               "counts' speed 1 mm/s, record speed 20 mm/s, brake lag 1.5 ms", CHOSEN)
 #: grid label: (grid values, row labels)
 GRIDS = {"smallest-move development grid (smallest.py)": (smallest.SMALLEST_DEVELOPMENT_GRID,
                                                            tuple(ROWS)),
@@ -66,7 +72,7 @@ def main():
     results, text = {}, []
     for name, (grid_values, labels) in GRIDS.items():
         def list_outliers(label, shape, seed, result, grid):
-            if label.endswith("FINE_DEFAULTS"):
+            if label == CHOSEN:
                 listing.extend(study.outlier_rows(result, grid, seed, shape,
                                                   name.split(" (")[0]))
 
@@ -76,8 +82,8 @@ def main():
                                      study.DEVELOPMENT_SEEDS, results[name], list_outliers)
         text += section
         print("\n".join(section), flush=True)
-    text += ["FINE_DEFAULTS on these grids: the scenarios above 1 % overshoot, beyond 20 um or "
-             "hunting", "", *listing, ""]
+    text += ["The choice (the defaults before the first record) on these grids: the scenarios "
+             "above 1 % overshoot, beyond 20 um or hunting", "", *listing, ""]
     write_json(HERE / "count_speed.json", results)
     atomic_write_text(HERE / "count_speed.md", "\n".join(text))
     print("\n".join(listing))

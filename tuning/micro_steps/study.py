@@ -1,6 +1,6 @@
 """Fine positioning by micro-steps: how FINE_DEFAULTS were chosen, and what they give held out.
 
-    python tuning/micro_steps/study.py      # about 70 min on 2 cores: results.md,
+    python tuning/micro_steps/study.py      # about 80 min on 2 cores: results.md,
                                             # evaluation.json, gains.json
 
 1. Development grid (the choice): masses 2.25, 4.25, 7.25 kg, positions -175, -60, 60, 175 mm,
@@ -11,23 +11,25 @@
    approach limit, the brake's lag, then the encoder's lead instead, then the brake margin,
    then the slip offset, then the kinematic speed with a lower brake offset, then the
    approach stop, then the ending reference, then the counts' speed with the record speed and
-   a brake lag), and each setting changed alone (S-curves; the last changes also on steps).
+   a brake lag, then the first record), and each setting changed alone (S-curves; the last
+   changes also on steps).
 2. A wider development grid (4 masses, 7 positions, moves +-1.5 to 120 mm, seed 1, still
    disjoint from the held-out grid) for the tracking's band, the approach limit, the brake
    lag, the encoder's lead, the brake margin, the slip offset, the kinematic speed, the
-   approach stop, the ending reference and the counts' speed; the last seven choices also
-   over noise seeds 1-6 (counts summed; the approach stop and the ending reference were chosen
-   on the grids of corners.py too, the counts' speed on those and on smallest.py's).
+   approach stop, the ending reference, the counts' speed and the first record; the last eight
+   choices also over noise seeds 1-6 (counts summed; the approach stop and the ending reference
+   were chosen on the grids of corners.py too, the counts' speed and the first record on those
+   and on smallest.py's: count_speed.py, first_record.py).
 3. Held-out grid (the measurement, after each choice): `servopneu evaluate`'s grid
    (540 S-curves and 540 steps, 2-8 kg, the usable stroke, 1-150 mm, dwell 1.5 s, seed 0),
    FINE_DEFAULTS on the volume-scaled loop (the tuned and the thesis's two-valve gains) and on
-   the unscaled one, and the earlier settings (no counts' speed, no ending reference, no
-   approach stop, no kinematic speed, no slip offset, no brake margin, brake lag 1.5 and 2 ms,
-   neither, no approach limit, the micro-steps before tracking); `gains.json` is the first
-   row's gains file. Then FINE_DEFAULTS and the seven defaults before (no counts' speed; no ending
-   reference; no approach stop; no kinematic speed; no slip offset; no brake margin; brake lag
-   1.5 ms) on noise seeds 1 and 2 of the same grid: how much the counts of rare events move
-   with the noise alone.
+   the unscaled one, and the earlier settings (no first record, no counts' speed, no ending
+   reference, no approach stop, no kinematic speed, no slip offset, no brake margin, brake lag
+   1.5 and 2 ms, neither, no approach limit, the micro-steps before tracking); `gains.json` is
+   the first row's gains file. Then FINE_DEFAULTS and the eight defaults before (no first
+   record; no counts' speed; no ending reference; no approach stop; no kinematic speed; no slip
+   offset; no brake margin; brake lag 1.5 ms) on noise seeds 1 and 2 of the same grid: how much
+   the counts of rare events move with the noise alone.
 """
 
 import pathlib
@@ -60,10 +62,14 @@ def with_settings(gains, **settings):
 #: the defaults before the counts' speed: the kinematic speed for every push, the slip's
 #: acceleration recorded from brakes faster than 10 mm/s, no brake lag (the thirteenth
 #: held-out measurement)
-ENDING_REFERENCE = {"slip_speed": 0.0, "record_speed": 1e-2, "brake_lag": 0.0}
+ENDING_REFERENCE = {"slip_speed": 0.0, "record_speed": 1e-2, "first_record_speed": 1e-2,
+                    "brake_lag": 0.0}
 #: the label of ENDING_REFERENCE in the scripts run before the counts' speed (corners.py,
 #: ending.py, light_end.py, smallest.py: their rows are on top of it)
 ENDING_REFERENCE_LABEL = "FINE_DEFAULTS before the counts' speed"
+#: the defaults before the first record: a slip's acceleration recorded only from brakes faster
+#: than `record_speed` (20 mm/s), the first slip's too (the fourteenth held-out measurement)
+COUNT_SPEED = {"first_record_speed": 2e-2}
 #: the defaults before the ending reference: the approach stop acts on a standing reference only
 #: (the twelfth)
 APPROACH_STOP = {"ending_speed": 0.0, **ENDING_REFERENCE}
@@ -130,7 +136,9 @@ DEVELOPMENT_ROWS = {
     "... + approach stop 0.1 mm (the defaults before the ending reference)": APPROACH_STOP,
     "... + approach stop on a reference ending below 10 mm/s (the defaults before the counts' "
     "speed)": ENDING_REFERENCE,
-    "... + counts' speed 1 mm/s, record speed 20 mm/s, brake lag 0.75 ms = FINE_DEFAULTS": {},
+    "... + counts' speed 1 mm/s, record speed 20 mm/s, brake lag 0.75 ms (the defaults before "
+    "the first record)": COUNT_SPEED,
+    "... + first record from 10 mm/s = FINE_DEFAULTS": {},
 }
 #: the same on the development grid's steps
 DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "brake_gain": 0.15,
@@ -157,8 +165,9 @@ DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "b
                          "reference)": APPROACH_STOP,
                          "+ approach stop on a reference ending below 10 mm/s (the "
                          "defaults before the counts' speed)": ENDING_REFERENCE,
-                         "+ counts' speed 1 mm/s, record speed 20 mm/s, brake lag 0.75 ms = "
-                         "FINE_DEFAULTS": {}}
+                         "+ counts' speed 1 mm/s, record speed 20 mm/s, brake lag 0.75 ms "
+                         "(the defaults before the first record)": COUNT_SPEED,
+                         "+ first record from 10 mm/s = FINE_DEFAULTS": {}}
 #: a second, wider development grid (added with `track_band`, whose hand-over to the move sits
 #: at the move's size: the first grid has no move between 5 and 20 mm), still sharing no mass,
 #: position, move or seed with the held-out grid
@@ -207,9 +216,19 @@ ENDING_ROWS = {
 COUNT_SPEED_ROWS = {
     "counts' speed 1 mm/s alone (record speed 10 mm/s, no brake lag)": {
         **ENDING_REFERENCE, "slip_speed": 1e-3},
-    "counts' speed 1 mm/s, brake lag 0.75 ms, record speed 10 mm/s": {"record_speed": 1e-2},
-    "counts' speed 1 mm/s, record speed 20 mm/s, brake lag 1.5 ms": {"brake_lag": 1.5e-3},
-    "counts' speed 1 mm/s, record speed 20 mm/s, brake lag 0.75 ms = FINE_DEFAULTS": {},
+    "counts' speed 1 mm/s, brake lag 0.75 ms, record speed 10 mm/s": {
+        "record_speed": 1e-2, "first_record_speed": 1e-2},
+    "counts' speed 1 mm/s, record speed 20 mm/s, brake lag 1.5 ms": {**COUNT_SPEED,
+                                                                      "brake_lag": 1.5e-3},
+    "counts' speed 1 mm/s, record speed 20 mm/s, brake lag 0.75 ms (the defaults before the "
+    "first record)": COUNT_SPEED,
+}
+#: the first record: while no slip's acceleration is recorded, one is recorded from a brake
+#: faster than `first_record_speed` (first_record.py has the other grids that chose it)
+FIRST_RECORD_ROWS = {
+    "first record from 5 mm/s": {"first_record_speed": 5e-3},
+    "first record from 15 mm/s": {"first_record_speed": 1.5e-2},
+    "first record from 10 mm/s = FINE_DEFAULTS": {},
 }
 WIDE_DEVELOPMENT_ROWS = {
     "micro-steps": MICRO_STEPS,
@@ -253,6 +272,7 @@ WIDE_DEVELOPMENT_ROWS = {
     **APPROACH_STOP_ROWS,
     **ENDING_ROWS,
     **COUNT_SPEED_ROWS,
+    **FIRST_RECORD_ROWS,
 }
 #: the last choice over several noise seeds of the wider grid: its rare events (a move beyond
 #: 20 um, hunting) are a few per thousand, too few for one seed to rank settings
@@ -263,10 +283,12 @@ SEED_ROWS = {"brake lag 1.5 ms (the defaults before the encoder lead)": BRAKE_LA
              "brake margin 10 um (the defaults before the slip offset)": BRAKE_MARGIN,
              "brake margin 12.5 um": {**BRAKE_MARGIN, "brake_margin": 1.25e-5},
              **SLIP_OFFSET_ROWS, **KINEMATIC_ROWS, **APPROACH_STOP_ROWS, **ENDING_ROWS,
-             **COUNT_SPEED_ROWS}
+             **COUNT_SPEED_ROWS, **FIRST_RECORD_ROWS}
 DEVELOPMENT_SEEDS = (1, 2, 3, 4, 5, 6)
 HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
     "FINE_DEFAULTS on the volume-scaled loop, random-search tuned gains": (TUNED, True),
+    "counts' speed, no first record (the defaults before the first record), volume-scaled loop, "
+    "tuned gains": (with_settings(TUNED, **COUNT_SPEED), True),
     "ending reference, no counts' speed (the defaults before the counts' speed), volume-scaled "
     "loop, tuned gains": (with_settings(TUNED, **ENDING_REFERENCE), True),
     "approach stop on a standing reference only (the defaults before the ending reference), "
@@ -298,6 +320,8 @@ HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
 #: held out again on other noise seeds (a measurement of the counts' spread, not a choice)
 HELD_OUT_SEED_ROWS = {
     "FINE_DEFAULTS": TUNED,
+    "counts' speed, no first record (the defaults before the first record)": with_settings(
+        TUNED, **COUNT_SPEED),
     "ending reference, no counts' speed (the defaults before the counts' speed)": with_settings(
         TUNED, **ENDING_REFERENCE),
     "approach stop on a standing reference only (the defaults before the ending reference)":
