@@ -213,9 +213,22 @@ one wider-grid S-curve hunting; the counts' speed alone: 25 / 23, 4 / 1, 4 / 0. 
 3-4 (first run after the choice): 10 / 1 -> 6 / 0, no hunting, every move within 14 um (brake
 lag 1.5 ms, run first: 4 / 1); seed 0 3 / 0 -> 1 / 1, seeds 1-2 2 / 4 -> 3 / 4, every move
 within 7.5 um, no hunting, command activity 1256 / 904 -> 1329 / 995 V
-(tuning/micro_steps/results.md). The seed-0 S-curve (6.5 kg, 1 mm from +92.5 mm, 4.0 %) is a
-slip at 6.5 kg braked on the measured speed alone: there the slips brake slower than 20 mm/s, so
-no acceleration is recorded and the kinematic speed never acts.
+(tuning/micro_steps/results.md).
+`first_record_speed` = 10 mm/s: the seed-0 S-curve left above (6.5 kg, 1 mm from +92.5 mm,
+4.0 %) is a slip at 6.5 kg braked on the measured speed alone: at that payload every slip brakes
+slower than 20 mm/s, so no acceleration was recorded and the kinematic speed never acted. While
+none is recorded, the first slip braked faster than 10 mm/s (2 `v_rest`, the record speed
+before) is recorded; after that only those faster than `record_speed`. Development grids
+(tuning/micro_steps/first_record.md, results.md), seeds 1-6, S-curves / steps above 1 %:
+smallest 17 / 16 -> 9 / 16, light 2 / 1, wider 0 / 0, corner 0 / 0 and 20-35 mm 1 / 0
+unchanged (5 and 15 mm/s: the same counts), none beyond 20 um, no hunting, command activity
+within 2 %. Held out: seeds 5-6 (the
+first check after the choice) 3 / 6 -> 6 / 6 of 1080 + 1080, every one a 1-mm move at 2 kg;
+seed 0 1 / 1 -> 0 / 1 (the 6.5-kg S-curve within 1 %: 0.70 %), seeds 1-2 3 / 4 -> 2 / 4;
+every move within 7.5 um, no hunting, command activity +0.3 %. The 1-mm moves at 2 kg
+that remain are one mechanism: a push from 22-27 um short slips, is braked on its second count
+(10 um) already at 5-7 mm/s, and coasts 15-30 um more; the first record changes only which of
+them slip (tuning/micro_steps/README.md, "The first record").
 The first settings (`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg,
 where a slip travels 0.1-0.2 mm.
 
