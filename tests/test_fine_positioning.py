@@ -278,6 +278,30 @@ def test_a_push_two_counts_short_brakes_on_its_first_count_within_the_brake_marg
     assert float(state.breakaway) == 40.0
 
 
+@pytest.mark.parametrize("near_band, short, force, brakes", [
+    (0.0, 2.5e-5, 40.0, False), (3e-5, 2.5e-5, 40.0, True), (3e-5, 2.5e-5, 36.0, False),
+    (3e-5, 3.5e-5, 40.0, False)])
+def test_a_push_near_the_target_at_the_breakaway_force_brakes_on_its_first_count(
+        near_band, short, force, brakes):
+    """A micro-step from hold `short` of the target, the last breakaway force B 40 N, its force
+    target now `force` above F_0; the encoder counts once. With two-count detection it pushes
+    on; within `near_band` 30 um of the target, once the force has reached `near_force` B
+    (1: 40 N), the count is taken for the slip's start and the push brakes (the brake offset,
+    65 um, covers the remaining error, so the stopping prediction always holds; one count
+    short of the brake margin's 10 um)."""
+    controller = build_controller("fine")
+    gains = dataclasses.replace(preset_gains("fine"), near_band=jnp.asarray(near_band))
+    assert float(gains.near_force) == 1.0 and float(gains.brake_offset) > short
+    hold = dataclasses.replace(controller.init(), mode=jnp.asarray(HOLD),
+                               breakaway=jnp.asarray(40.0))
+    p_A = _p_A_for(float(gains.hold_force), controller.cylinder)
+    state, _ = controller.step(gains, hold, _obs(0.01 - short, 0.01, p_A=p_A))
+    assert int(state.mode) == PUSH
+    state = dataclasses.replace(state, force_target=gains.hold_force + force)
+    state, _ = controller.step(gains, state, _obs(0.01 - short + 5e-6, 0.01, p_A=p_A))
+    assert int(state.mode) == (BRAKE if brakes else PUSH)
+
+
 @pytest.mark.parametrize("approach_stop", [0.0, 1e-4])
 @pytest.mark.parametrize("ahead", [5e-5, 1e-4, 2e-4])
 def test_a_move_creeping_onto_a_standing_reference_brakes_where_a_brake_stops_it_short(

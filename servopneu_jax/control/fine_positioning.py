@@ -51,7 +51,9 @@ regulating position with the linear law and steers the friction instead:
                     since the push's start), at least the counts beyond one gained in one
                     sample, over the sample time. A push also ends, on any movement of the
                     encoder the right way, once the remaining error d e is at most
-                    `brake_margin` (0: off); such an arrival leaves B as it was.
+                    `brake_margin` (0: off); such an arrival leaves B as it was. A push
+                    that starts within `near_band` of the target (0: off) detects at one
+                    count once its force |F_t - F_0| has reached `near_force` B.
     force loops:    on the volume-scaled loop (`TwoValveController(volume_scaling=True)`)
                     each valve's deviation k (F_t - F) is multiplied by 1 + `force_scaling`
                     (V(x) / V(0) - 1) of its chamber, as the move controller's are: the force
@@ -265,7 +267,8 @@ FINE_DEFAULTS = {
     "force_scaling": 1.0, "resettle": 30.0, "track_band": 1e-2, "approach_decel": 5.0,
     "brake_lag": 7.5e-4, "encoder_lead": 1.0, "brake_margin": 2 * ENCODER_COUNT,
     "slip_offset": 3e-5, "kinematic_speed": 1.0, "approach_stop": 1e-4, "ending_speed": 1e-2,
-    "slip_speed": 1e-3, "record_speed": 2e-2, "first_record_speed": 1e-2,
+    "slip_speed": 1e-3, "record_speed": 2e-2, "first_record_speed": 1e-2, "near_band": 0.0,
+    "near_force": 1.0,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
@@ -279,7 +282,7 @@ FIRST_FINE_SETTINGS = {
     "force_scaling": 0.0, "resettle": 2.0, "track_band": 0.0, "approach_decel": 0.0,
     "brake_lag": 0.0, "encoder_lead": 0.0, "brake_margin": 0.0, "slip_offset": 0.0,
     "kinematic_speed": 0.0, "approach_stop": 0.0, "ending_speed": 0.0, "slip_speed": 0.0,
-    "record_speed": 1e-2, "first_record_speed": 1e-2,
+    "record_speed": 1e-2, "first_record_speed": 1e-2, "near_band": 0.0, "near_force": 1.0,
 }
 
 FineGains = extended_gains(
@@ -291,7 +294,8 @@ FineGains = extended_gains(
     "`brake_time` [s]; `track_band` [m]; `approach_decel` [m/s^2]; `brake_lag` [s]; "
     "`encoder_lead` (a fraction); `slip_offset` [m]; `kinematic_speed` (a fraction); "
     "`approach_stop` [m]; `ending_speed`, `slip_speed`, `record_speed`, "
-    "`first_record_speed` [m/s] (module docstring).\n\n"
+    "`first_record_speed` [m/s]; `near_band` [m]; `near_force` (a fraction of the last "
+    "breakaway force) (module docstring).\n\n"
     "    Example (preset `fine universal`: the thesis's two-valve gains and FINE_DEFAULTS):\n\n"
     "    >>> from servopneu_jax.control.presets import preset_gains\n"
     "    >>> gains = preset_gains('fine')\n"
@@ -500,12 +504,19 @@ class FineController(eqx.Module):
                               0.0)  # [m/s], kept off the gradient of sqrt at 0
         onward_speed = jnp.where((gains.kinematic_speed > 0.0) & slipping,
                                  jnp.maximum(measured_speed, kinematic), measured_speed)
-        starts_far = sense * (obs.x_ref - x_start) > gains.brake_offset
+        start_error = sense * (obs.x_ref - x_start)  # [m] from the push's start
+        starts_far = start_error > gains.brake_offset
         offset = jnp.where((gains.slip_offset > 0.0) & starts_far & state.after_move,
                            gains.slip_offset, gains.brake_offset)  # [m]
         stopping = sense * error <= (onward_speed * gains.brake_lag
                                      + onward_speed**2 / (2.0 * gains.decel) + offset)
-        slipped = ((travel >= gains.detect) & stopping) | (travel <= -gains.detect)
+        # near the target, once the force has reached the last breakaway force B, a count is
+        # the slip's start, not the bristles' creep: detected at one count
+        at_breakaway = (state.breakaway > 0.0) & (
+            jnp.abs(target - gains.hold_force) >= gains.near_force * state.breakaway)
+        detect = jnp.where((gains.near_band > 0.0) & (start_error <= gains.near_band)
+                           & at_breakaway, 0.99 * ENCODER_COUNT, gains.detect)  # [m]
+        slipped = ((travel >= detect) & stopping) | (travel <= -gains.detect)
         arrived = (gains.brake_margin > 0.0) & (travel > 0.0) & (
             sense * error <= gains.brake_margin)
         brake = ((mode == PUSH) & (slipped | arrived)) | stop_first
