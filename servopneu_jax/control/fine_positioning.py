@@ -231,6 +231,13 @@ every move within 7.5 um, no hunting, command activity +0.3 %. The 1-mm moves at
 that remain are one mechanism: a push from 22-27 um short slips, is braked on its second count
 (10 um) already at 5-7 mm/s, and coasts 15-30 um more; the first record changes only which of
 them slip (tuning/micro_steps/README.md, "The first record").
+`near_band` = 0 (off), `near_force` = 1: once a push's force has reached the last breakaway
+force B, a count is the slip's start, not the bristles' creep, so a push from within
+`near_band` of the target may brake on its first count. 30 um is what the choice rule takes
+(tuning/micro_steps/near_band.md: development grids, seeds 1-6, 29 -> 9 moves above 1 %, every
+move within 19 um, command activity +5-7 % / +9-16 %; held out, seeds 7-8, first check, 5 -> 2
+of 2160; seeds 0-2 and 5-6 19 -> 3); it is not in FINE_DEFAULTS until study.py is rerun with it
+(tuning/micro_steps/near_band_gains.json holds it).
 The first settings (`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg,
 where a slip travels 0.1-0.2 mm.
 

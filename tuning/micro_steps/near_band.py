@@ -1,6 +1,6 @@
 """One-count detection near the target (`near_band`, `near_force`): a prototype measured.
 
-    python tuning/micro_steps/near_band.py    # about 45 min on 2 cores: near_band.md,
+    python tuning/micro_steps/near_band.py    # about 50 min on 2 cores: near_band.md,
                                               # near_band.json
 
 What the first record left above 1 % is one mechanism (README.md, "The first record"): at
