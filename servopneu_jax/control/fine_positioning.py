@@ -222,18 +222,17 @@ slower than 20 mm/s, so no acceleration was recorded and the kinematic speed nev
 none is recorded, the first slip braked faster than 10 mm/s (2 `v_rest`, the record speed
 before) is recorded; after that only those faster than `record_speed`. Development grids
 (tuning/micro_steps/first_record.md, results.md), seeds 1-6, S-curves / steps above 1 %:
-smallest 17 / 16 -> 9 / 16, light 2 / 1, wider 0 / 0, corner 0 / 0 and 20-35 mm 1 / 0
-unchanged (5 and 15 mm/s: the same counts), none beyond 20 um, no hunting, command activity
-within 2 %. Held out: seeds 5-6 (the
-first check after the choice) 3 / 6 -> 6 / 6 of 1080 + 1080, every one a 1-mm move at 2 kg;
-seed 0 1 / 1 -> 0 / 1 (the 6.5-kg S-curve within 1 %: 0.70 %), seeds 1-2 3 / 4 -> 2 / 4;
-every move within 7.5 um, no hunting, command activity +0.3 %. The 1-mm moves at 2 kg
-that remain are one mechanism: a push from 22-27 um short slips, is braked on its second count
-(10 um) already at 5-7 mm/s, and coasts 15-30 um more; the first record changes only which of
-them slip (tuning/micro_steps/README.md, "The first record").
+smallest 17 / 16 -> 9 / 16, light 2 / 1, wider 0 / 0, corner 0 / 0 and 20-35 mm 1 / 0 unchanged
+(5 and 15 mm/s: the same counts), none beyond 20 um, no hunting, command activity within 2 %.
+Held out: seeds 5-6 (the first check after the choice) 3 / 6 -> 6 / 6 of 1080 + 1080, every one
+a 1-mm move at 2 kg; seed 0 1 / 1 -> 0 / 1 (the 6.5-kg S-curve within 1 %: 0.70 %), seeds
+1-2 3 / 4 -> 2 / 4; every move within 7.5 um, no hunting, command activity +0.3 %. The 1-mm
+moves at 2 kg that remain are one mechanism: a push from 22-27 um short slips, is braked on its
+second count (10 um) already at 5-7 mm/s, and coasts 15-30 um more; the first record changes
+only which of them slip (tuning/micro_steps/README.md, "The first record").
 `near_band` = 0 (off), `near_force` = 1: once a push's force has reached the last breakaway
-force B, a count is the slip's start, not the bristles' creep, so a push from within
-`near_band` of the target may brake on its first count. 30 um is what the choice rule takes
+force B, a count is the slip's start, not the bristles' creep, so a push from within `near_band`
+of the target may brake on its first count. 30 um is what the choice rule takes
 (tuning/micro_steps/near_band.md: development grids, seeds 1-6, 29 -> 9 moves above 1 %, every
 move within 19 um, command activity +5-7 % / +9-16 %; held out, seeds 7-8, first check, 5 -> 2
 of 2160; seeds 0-2 and 5-6 19 -> 3); it is not in FINE_DEFAULTS until study.py is rerun with it

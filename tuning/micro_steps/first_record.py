@@ -1,6 +1,6 @@
 """The first record (`first_record_speed`): how it was chosen.
 
-    python tuning/micro_steps/first_record.py    # about 50 min on 2 cores: first_record.md,
+    python tuning/micro_steps/first_record.py    # about 26 min on 2 cores: first_record.md,
                                                  # first_record.json
 
 The record speed (20 mm/s, count_speed.py) keeps a slow brake's trailing speed out of the
