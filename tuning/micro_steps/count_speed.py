@@ -8,7 +8,8 @@ took every push beyond `brake_offset` for a slip and braked the pushes that only
 bristles on their second count (README.md, "Tried after the ending reference"). The counts'
 speed lets the kinematic speed act only while the encoder counts fast; the record speed keeps
 a slow brake's trailing speed out of the slip's acceleration. Rows, on top of FINE_DEFAULTS
-before the first record (first_record.py, run later): the defaults before (no counts' speed,
+before the first record (first_record.py, run later) and the near band (near_band.py; every
+row pins study.FIRST_RECORD, so a rerun gives count_speed.md again): the defaults before (no counts' speed,
 record speed 10 mm/s, no brake lag), the counts' speed alone and with a brake lag, the record
 speed alone and with a brake lag or a slower ramp, and the choice, over noise seeds 1-6 on smallest.py's grid (0.8-2.5-mm moves, 2.05-3.2 kg),
 light_end.py's (2.1 kg, 1.5-120 mm) and corners.py's two (the corners of payload and stroke,
@@ -44,9 +45,10 @@ CHOSEN = ("counts' speed 1 mm/s, record speed 20 mm/s, brake lag 0.75 ms (the de
 ROWS = {
     BEFORE: study.ENDING_REFERENCE,
     "counts' speed 1 mm/s alone": {**study.ENDING_REFERENCE, "slip_speed": 1e-3},
-    "counts' speed 1 mm/s, brake lag 0.75 ms": {"record_speed": 1e-2, "first_record_speed": 1e-2},
+    "counts' speed 1 mm/s, brake lag 0.75 ms": {"record_speed": 1e-2, "first_record_speed": 1e-2,
+                                                **study.FIRST_RECORD},
     "counts' speed 1 mm/s, brake lag 1.5 ms": {"record_speed": 1e-2, "first_record_speed": 1e-2,
-                                               "brake_lag": 1.5e-3},
+                                               "brake_lag": 1.5e-3, **study.FIRST_RECORD},
     "counts' speed 1 mm/s, record speed 20 mm/s": {**study.COUNT_SPEED, "brake_lag": 0.0},
     "counts' speed 1 mm/s, record speed 20 mm/s, brake lag 1.5 ms": {**study.COUNT_SPEED,
                                                                       "brake_lag": 1.5e-3},

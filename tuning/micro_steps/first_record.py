@@ -16,6 +16,9 @@ development grid (`FIRST_RECORD_ROWS`). None of these grids shares a mass, posit
 seed with the held-out grid. Then the defaults before and FINE_DEFAULTS on the held-out grid on
 noise seeds 5 and 6: the first held-out check of the choice (seed 0 and seeds 1-2 are study.py's;
 seeds 0 and 3-4 had been seen by a scratch prototype of the first record before the choice).
+FINE_DEFAULTS here are those of the time, before the near band (study.FIRST_RECORD, which
+every row now pins): first_record.md was measured then, under the label FINE_DEFAULTS for
+the first record from 10 mm/s, and a rerun gives its numbers again.
 """
 
 import importlib.util
@@ -38,6 +41,7 @@ def _load(name):
 study, smallest, corners = _load("study"), _load("smallest"), _load("corners")
 
 BEFORE = "the defaults before the first record (the first slip recorded from 20 mm/s too)"
+CHOSEN = "first record from 10 mm/s (the defaults before the near band)"
 #: label: settings on top of FINE_DEFAULTS (the two-valve part: the tuned gains)
 ROWS = {BEFORE: study.COUNT_SPEED, **study.FIRST_RECORD_ROWS}
 #: grid label: grid values
@@ -55,7 +59,7 @@ def main():
     rows = {label: study.with_settings(study.TUNED, **settings) for label, settings in ROWS.items()}
     for name, grid_values in GRIDS.items():
         def list_outliers(label, shape, seed, result, grid):
-            if label.endswith("FINE_DEFAULTS"):
+            if label == CHOSEN:
                 listing.extend(study.outlier_rows(result, grid, seed, shape,
                                                   name.split(" (")[0]))
 
@@ -71,10 +75,10 @@ def main():
 
     results[HELD_OUT] = {}
     section = study.seed_section(f"{HELD_OUT[0].upper()}{HELD_OUT[1:]}",
-                                 {BEFORE: rows[BEFORE], "FINE_DEFAULTS": study.TUNED},
+                                 {BEFORE: rows[BEFORE], CHOSEN: rows[CHOSEN]},
                                  HELD_OUT_GRID, HELD_OUT_SEEDS, results[HELD_OUT], list_held_out)
     print("\n".join(section), flush=True)
-    text += ["FINE_DEFAULTS on these grids: the scenarios above 1 % overshoot, beyond 20 um or "
+    text += [f"{CHOSEN} on these grids: the scenarios above 1 % overshoot, beyond 20 um or "
              "hunting", "", *listing, "", *section,
              "The held-out scenarios above 1 % overshoot, beyond 20 um or hunting", "",
              *held_out_listing, ""]

@@ -9,12 +9,12 @@ What the first record left above 1 % is one mechanism (README.md, "The first rec
 a count's edge from being taken for a slip; once a push's force has reached the last breakaway
 force B, a count is the slip's start. With `near_band` > 0, a push that starts within it of the
 target detects at one count once |F_t - F_0| >= `near_force` B. Rows, on top of FINE_DEFAULTS
-(near_band 0: off): bands of 20, 30 and 40 um at `near_force` 1, over noise seeds 1-6 on the
+of the time (near_band 0: off; the first row pins it, study.FIRST_RECORD): bands of 20, 30 and 40 um at `near_force` 1, over noise seeds 1-6 on the
 five development grids of first_record.py and study.py (smallest, light, wider, corner,
 20-35 mm). The choice rule of README.md picks a row (every move within 20 um and no hunting,
 then the fewest above 1 % summed over the grids); that row and FINE_DEFAULTS are then held
-out on noise seeds 7 and 8, seen by nothing before. FINE_DEFAULTS stay as they are until
-study.py is rerun with the choice.
+out on noise seeds 7 and 8, seen by nothing before. study.py, rerun with the choice, made
+it FINE_DEFAULTS (near_band 30 um).
 """
 
 import importlib.util
@@ -37,7 +37,7 @@ def _load(name):
 study, first_record = _load("study"), _load("first_record")
 
 #: label: settings on top of FINE_DEFAULTS
-ROWS = {"FINE_DEFAULTS (two-count detection)": {},
+ROWS = {"FINE_DEFAULTS (two-count detection)": study.FIRST_RECORD,
         **{f"one count within {round(band * 1e6)} um at B": {"near_band": band,
                                                              "near_force": 1.0}
            for band in (2e-5, 3e-5, 4e-5)}}

@@ -59,17 +59,20 @@ def with_settings(gains, **settings):
     return gains_from_dict("fine", {**gains_to_dict(gains), **settings})
 
 
+#: the defaults before the near band: two-count detection for every push (the fifteenth
+#: held-out measurement); every older row below builds on it
+FIRST_RECORD = {"near_band": 0.0}
 #: the defaults before the counts' speed: the kinematic speed for every push, the slip's
 #: acceleration recorded from brakes faster than 10 mm/s, no brake lag (the thirteenth
 #: held-out measurement)
 ENDING_REFERENCE = {"slip_speed": 0.0, "record_speed": 1e-2, "first_record_speed": 1e-2,
-                    "brake_lag": 0.0}
+                    "brake_lag": 0.0, **FIRST_RECORD}
 #: the label of ENDING_REFERENCE in the scripts run before the counts' speed (corners.py,
 #: ending.py, light_end.py, smallest.py: their rows are on top of it)
 ENDING_REFERENCE_LABEL = "FINE_DEFAULTS before the counts' speed"
 #: the defaults before the first record: a slip's acceleration recorded only from brakes faster
 #: than `record_speed` (20 mm/s), the first slip's too (the fourteenth held-out measurement)
-COUNT_SPEED = {"first_record_speed": 2e-2}
+COUNT_SPEED = {"first_record_speed": 2e-2, **FIRST_RECORD}
 #: the defaults before the ending reference: the approach stop acts on a standing reference only
 #: (the twelfth)
 APPROACH_STOP = {"ending_speed": 0.0, **ENDING_REFERENCE}
@@ -138,7 +141,8 @@ DEVELOPMENT_ROWS = {
     "speed)": ENDING_REFERENCE,
     "... + counts' speed 1 mm/s, record speed 20 mm/s, brake lag 0.75 ms (the defaults before "
     "the first record)": COUNT_SPEED,
-    "... + first record from 10 mm/s = FINE_DEFAULTS": {},
+    "... + first record from 10 mm/s (the defaults before the near band)": FIRST_RECORD,
+    "... + one count within 30 um at B = FINE_DEFAULTS": {},
 }
 #: the same on the development grid's steps
 DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "brake_gain": 0.15,
@@ -167,7 +171,9 @@ DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "b
                          "defaults before the counts' speed)": ENDING_REFERENCE,
                          "+ counts' speed 1 mm/s, record speed 20 mm/s, brake lag 0.75 ms "
                          "(the defaults before the first record)": COUNT_SPEED,
-                         "+ first record from 10 mm/s = FINE_DEFAULTS": {}}
+                         "+ first record from 10 mm/s (the defaults before the near band)":
+                             FIRST_RECORD,
+                         "+ one count within 30 um at B = FINE_DEFAULTS": {}}
 #: a second, wider development grid (added with `track_band`, whose hand-over to the move sits
 #: at the move's size: the first grid has no move between 5 and 20 mm), still sharing no mass,
 #: position, move or seed with the held-out grid
@@ -217,7 +223,7 @@ COUNT_SPEED_ROWS = {
     "counts' speed 1 mm/s alone (record speed 10 mm/s, no brake lag)": {
         **ENDING_REFERENCE, "slip_speed": 1e-3},
     "counts' speed 1 mm/s, brake lag 0.75 ms, record speed 10 mm/s": {
-        "record_speed": 1e-2, "first_record_speed": 1e-2},
+        "record_speed": 1e-2, "first_record_speed": 1e-2, **FIRST_RECORD},
     "counts' speed 1 mm/s, record speed 20 mm/s, brake lag 1.5 ms": {**COUNT_SPEED,
                                                                       "brake_lag": 1.5e-3},
     "counts' speed 1 mm/s, record speed 20 mm/s, brake lag 0.75 ms (the defaults before the "
@@ -226,9 +232,17 @@ COUNT_SPEED_ROWS = {
 #: the first record: while no slip's acceleration is recorded, one is recorded from a brake
 #: faster than `first_record_speed` (first_record.py has the other grids that chose it)
 FIRST_RECORD_ROWS = {
-    "first record from 5 mm/s": {"first_record_speed": 5e-3},
-    "first record from 15 mm/s": {"first_record_speed": 1.5e-2},
-    "first record from 10 mm/s = FINE_DEFAULTS": {},
+    "first record from 5 mm/s": {"first_record_speed": 5e-3, **FIRST_RECORD},
+    "first record from 15 mm/s": {"first_record_speed": 1.5e-2, **FIRST_RECORD},
+    "first record from 10 mm/s (the defaults before the near band)": FIRST_RECORD,
+}
+#: the near band: a push that starts within `near_band` of the target detects at one count once
+#: its force has reached the last breakaway force (near_band.py has the other grids that chose
+#: it)
+NEAR_BAND_ROWS = {
+    "one count within 20 um at B": {"near_band": 2e-5},
+    "one count within 40 um at B": {"near_band": 4e-5},
+    "one count within 30 um at B = FINE_DEFAULTS": {},
 }
 WIDE_DEVELOPMENT_ROWS = {
     "micro-steps": MICRO_STEPS,
@@ -273,6 +287,7 @@ WIDE_DEVELOPMENT_ROWS = {
     **ENDING_ROWS,
     **COUNT_SPEED_ROWS,
     **FIRST_RECORD_ROWS,
+    **NEAR_BAND_ROWS,
 }
 #: the last choice over several noise seeds of the wider grid: its rare events (a move beyond
 #: 20 um, hunting) are a few per thousand, too few for one seed to rank settings
@@ -283,10 +298,12 @@ SEED_ROWS = {"brake lag 1.5 ms (the defaults before the encoder lead)": BRAKE_LA
              "brake margin 10 um (the defaults before the slip offset)": BRAKE_MARGIN,
              "brake margin 12.5 um": {**BRAKE_MARGIN, "brake_margin": 1.25e-5},
              **SLIP_OFFSET_ROWS, **KINEMATIC_ROWS, **APPROACH_STOP_ROWS, **ENDING_ROWS,
-             **COUNT_SPEED_ROWS, **FIRST_RECORD_ROWS}
+             **COUNT_SPEED_ROWS, **FIRST_RECORD_ROWS, **NEAR_BAND_ROWS}
 DEVELOPMENT_SEEDS = (1, 2, 3, 4, 5, 6)
 HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
     "FINE_DEFAULTS on the volume-scaled loop, random-search tuned gains": (TUNED, True),
+    "first record, two-count detection (the defaults before the near band), volume-scaled "
+    "loop, tuned gains": (with_settings(TUNED, **FIRST_RECORD), True),
     "counts' speed, no first record (the defaults before the first record), volume-scaled loop, "
     "tuned gains": (with_settings(TUNED, **COUNT_SPEED), True),
     "ending reference, no counts' speed (the defaults before the counts' speed), volume-scaled "
@@ -320,6 +337,8 @@ HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
 #: held out again on other noise seeds (a measurement of the counts' spread, not a choice)
 HELD_OUT_SEED_ROWS = {
     "FINE_DEFAULTS": TUNED,
+    "first record, two-count detection (the defaults before the near band)": with_settings(
+        TUNED, **FIRST_RECORD),
     "counts' speed, no first record (the defaults before the first record)": with_settings(
         TUNED, **COUNT_SPEED),
     "ending reference, no counts' speed (the defaults before the counts' speed)": with_settings(

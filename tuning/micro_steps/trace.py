@@ -87,13 +87,16 @@ def main():
         sys.exit(f"trace.py: no scenario {args.mass} kg from {args.x0} m by {args.move} m in "
                  f"the {args.grid} grid {GRIDS[args.grid]}")
     index = int(matches[0])
+    # the grid's own values, not the parsed ones: -0.13875 parsed and the grid's
+    # -0.13874999999999998 differ by 3e-17 m, and that alone changes some traced outcomes
+    mass, x0, move = grid.mass[index], grid.x0[index], grid.amplitude[index]
     try:
         gains = study.with_settings(study.TUNED, **parse_settings(args.set))
     except (KeyError, TypeError, ValueError) as error:
         sys.exit(f"trace.py: {error}")
     lane = scenario_lane("fine", gains, thesis_params(), grid.profile, args.seed,
                          volume_scaling=True)
-    summary = lane(args.mass, args.x0, args.move, index)
+    summary = lane(mass, x0, move, index)
     print(f"{args.grid} grid, scenario {index}, seed {args.seed}: max overshoot "
           f"{float(summary['max_overshoot_pct']):.2f} %, max e_ss "
           f"{1e6 * float(summary['max_ess_m']):.1f} um (the sweep's summary)")
@@ -101,7 +104,7 @@ def main():
     unit, unit_rate = (jnp.asarray(a) for a in grid.profile.unit())
     controller = build_controller("fine", volume_scaling=True)
     result = jax.jit(lambda: simulate_scenario(
-        get_model("full"), thesis_params(), controller, gains, args.mass, args.x0, args.move,
+        get_model("full"), thesis_params(), controller, gains, mass, x0, move,
         unit, unit_rate, jax.random.fold_in(jax.random.key(args.seed), index)))()
     states, memory = result.states, result.controller_states
     x, v = np.asarray(states.x[:-1]), np.asarray(states.v[:-1])  # at each sample's reading
