@@ -18,6 +18,7 @@ device count, and its noise key is `fold_in(key(seed), g)`. Each device therefor
 same program on the same numbers as a single device would.
 """
 
+import collections
 import dataclasses
 import functools
 import hashlib
@@ -170,7 +171,8 @@ def parameterised_lane(kind, profile, seed=0, model="full", sensors=Sensors(),
 @dataclasses.dataclass(frozen=True)
 class SweepResult:
     """`columns` (name -> numpy array, one entry per scenario of `grid`, SUMMARY_COLUMNS),
-    the timings `compile_s` and `run_s` [s], the `devices` and `processes` used, and the
+    the timings `compile_s` (the block program's compile time, measured when this process
+    first compiled it) and `run_s` [s], the `devices` and `processes` used, and the
     `lanes_per_device` of each block.
 
     Example (a sweep of two payloads):
@@ -304,12 +306,35 @@ def _block_program(kind, profile, seed, mesh, lane_options):
                                  out_specs=spec, check_vma=False))
 
 
-@functools.lru_cache(maxsize=8)
+@functools.lru_cache(maxsize=32)
 def _kept_block_program(kind, profile, seed, mesh, float_type, options):
     """`_block_program`, kept across sweeps of the same controller, profile, seed, mesh,
-    precision and options: jit then reuses its trace and compilation, so the sweeps of one
-    process (a tuning's validations, `evaluate` on several gains files) compile once."""
+    precision and options, so that `_compiled_block` finds its compilation again."""
     return _block_program(kind, profile, seed, mesh, dict(options))
+
+
+#: (program, the arguments' structure, shapes, dtypes and shardings) -> (compiled, compile_s);
+#: at most `_KEPT_COMPILATIONS`, the oldest dropped first
+_compilations = collections.OrderedDict()
+_KEPT_COMPILATIONS = 32
+
+
+def _compiled_block(batched, arguments):
+    """`batched` compiled for `arguments` and the seconds its compilation took, kept across
+    sweeps: a `Lowered.compile()` is not cached by jit, and a study that runs many gains on
+    the same grids and seeds (`tuning/micro_steps/study.py`: 12 grid-shape-seed programs, 40
+    rows) compiled once per sweep, 13 s each. The compile time reported is the program's own,
+    measured when it was compiled (by this sweep or an earlier one of this process)."""
+    leaves, structure = jax.tree_util.tree_flatten(arguments)
+    key = (batched, structure, tuple((leaf.shape, leaf.dtype, leaf.sharding) for leaf in leaves))
+    if key not in _compilations:
+        started = time.perf_counter()
+        compiled = batched.lower(*arguments).compile()
+        _compilations[key] = (compiled, time.perf_counter() - started)
+        while len(_compilations) > _KEPT_COMPILATIONS:
+            _compilations.popitem(last=False)
+    _compilations.move_to_end(key)
+    return _compilations[key]
 
 
 def run_sweep(grid, kind="two-valve", gains=None, params=None, *, seed=0, lanes_per_device=64,
@@ -368,9 +393,7 @@ def run_sweep(grid, kind="two-valve", gains=None, params=None, *, seed=0, lanes_
         checkpoint = None
     digest = sweep_digest(grid, kind, gains, params, seed, block, n_devices, lane_options)
     resumed = _load_checkpoint(checkpoint, digest)  # refused before the compile
-    started = time.perf_counter()
-    compiled = batched.lower(*gains_and_plant, *chunk(0)).compile()
-    compile_s = time.perf_counter() - started
+    compiled, compile_s = _compiled_block(batched, (*gains_and_plant, *chunk(0)))
     run_s = float("inf")
     for _ in range(repeats):
         bar = Progress(steps, f"sweep of {len(grid)} scenarios on {n_devices} device(s)",

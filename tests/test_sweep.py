@@ -1,6 +1,7 @@
 """Sweeps: the on-device summary is the route metrics, rows do not depend on the devices or
 processes, float32 tracks float64, and bad grids are refused."""
 
+import collections
 import json
 import os
 import signal
@@ -14,6 +15,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
+from servopneu_jax import sweep as sweep_module
 from servopneu_jax.control.presets import build_controller, preset_gains
 from servopneu_jax.metrics import result_metrics, window_metrics
 from servopneu_jax.plant.models import FullModel
@@ -21,7 +23,7 @@ from servopneu_jax.plant.params import with_mass
 from servopneu_jax.running_metrics import RunningMoveMetrics
 from servopneu_jax.scenarios import ScenarioProfile, scenario_grid
 from servopneu_jax.sim.closed_loop import closed_loop_summary, simulate_closed_loop
-from servopneu_jax.sweep import scenario_summary
+from servopneu_jax.sweep import run_sweep, scenario_summary
 
 GRID = ["--masses", "2,8", "--positions", "-0.19,0.1", "--amplitudes", "0.003,-0.04"]
 SCENARIO_COLUMNS = ("mass_kg", "x0_m", "amplitude_m", "max_ess_m", "max_overshoot_pct",
@@ -159,6 +161,23 @@ def sweeps(tmp_path_factory):
     results["float32"] = _finish(_cli([*GRID, "--dtype", "float32", "--out",
                                        str(out / "float32.csv")]))
     return out, results
+
+
+def test_sweeps_of_other_gains_reuse_the_compilation_and_give_a_fresh_ones_rows(monkeypatch):
+    """One compiled block program serves sweeps of the same grid with other gains (study.py
+    runs 40 rows on 12 grid-shape-seed programs), and its rows are those a fresh compilation
+    gives."""
+    monkeypatch.setattr(sweep_module, "_compilations", collections.OrderedDict())
+    grid = scenario_grid([2.0, 8.0], [0.0], [0.02], ScenarioProfile(period=1.0))
+    thesis = run_sweep(grid, "two-valve", preset_gains("two-valve"), progress=False)
+    tuned = run_sweep(grid, "two-valve", preset_gains("two-valve", "tuned"), progress=False)
+    assert len(sweep_module._compilations) == 1 and tuned.compile_s == thesis.compile_s > 0
+    sweep_module._compilations.clear()
+    fresh = run_sweep(grid, "two-valve", preset_gains("two-valve", "tuned"), progress=False)
+    assert len(sweep_module._compilations) == 1
+    for name, column in fresh.columns.items():
+        np.testing.assert_array_equal(tuned.columns[name], column, err_msg=name)
+    assert not np.array_equal(thesis.columns["max_ess_m"], tuned.columns["max_ess_m"])
 
 
 def test_sweep_cli_writes_rows_heatmaps_and_a_summary(sweeps):
