@@ -230,13 +230,15 @@ a 1-mm move at 2 kg; seed 0 1 / 1 -> 0 / 1 (the 6.5-kg S-curve within 1 %: 0.70 
 moves at 2 kg that remain are one mechanism: a push from 22-27 um short slips, is braked on its
 second count (10 um) already at 5-7 mm/s, and coasts 15-30 um more; the first record changes
 only which of them slip (tuning/micro_steps/README.md, "The first record").
-`near_band` = 0 (off), `near_force` = 1: once a push's force has reached the last breakaway
+`near_band` = 30 um, `near_force` = 1: once a push's force has reached the last breakaway
 force B, a count is the slip's start, not the bristles' creep, so a push from within `near_band`
-of the target may brake on its first count. 30 um is what the choice rule takes
-(tuning/micro_steps/near_band.md: development grids, seeds 1-6, 29 -> 9 moves above 1 %, every
-move within 19 um, command activity +5-7 % / +9-16 %; held out, seeds 7-8, first check, 5 -> 2
-of 2160; seeds 0-2 and 5-6 19 -> 3); it is not in FINE_DEFAULTS until study.py is rerun with it
-(tuning/micro_steps/near_band_gains.json holds it).
+of the target brakes on its first count (0: off, the code before). Development grids
+(tuning/micro_steps/near_band.md), seeds 1-6: 29 -> 9 of 9432 moves above 1 %, every move within
+19 um, command activity +5-7 % (S-curves) / +9-16 % (steps); 20 um left 16, 40 um 3 but two
+moves 21 um off; without the force condition the band stalled moves on a count's edge. Held
+out: seeds 7-8 (the first check) 3 / 2 -> 1 / 1 S-curves / steps above 1 % of 1080 + 1080,
+seeds 0-6 10 / 11 -> 3 / 1 (tuning/micro_steps/results.md, README.md "One count near the
+target"); every move within 14 um, no hunting, command activity +6 % / +10 %.
 The first settings (`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg,
 where a slip travels 0.1-0.2 mm.
 
