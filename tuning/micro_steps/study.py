@@ -1,6 +1,6 @@
 """Fine positioning by micro-steps: how FINE_DEFAULTS were chosen, and what they give held out.
 
-    python tuning/micro_steps/study.py      # about 80 min on 2 cores: results.md,
+    python tuning/micro_steps/study.py      # about 60 min on 2 cores: results.md,
                                             # evaluation.json, gains.json
 
 1. Development grid (the choice): masses 2.25, 4.25, 7.25 kg, positions -175, -60, 60, 175 mm,
@@ -11,25 +11,27 @@
    approach limit, the brake's lag, then the encoder's lead instead, then the brake margin,
    then the slip offset, then the kinematic speed with a lower brake offset, then the
    approach stop, then the ending reference, then the counts' speed with the record speed and
-   a brake lag, then the first record), and each setting changed alone (S-curves; the last
-   changes also on steps).
+   a brake lag, then the first record, then one count near the target), and each setting
+   changed alone (S-curves; the last changes also on steps).
 2. A wider development grid (4 masses, 7 positions, moves +-1.5 to 120 mm, seed 1, still
    disjoint from the held-out grid) for the tracking's band, the approach limit, the brake
    lag, the encoder's lead, the brake margin, the slip offset, the kinematic speed, the
-   approach stop, the ending reference, the counts' speed and the first record; the last eight
-   choices also over noise seeds 1-6 (counts summed; the approach stop and the ending reference
-   were chosen on the grids of corners.py too, the counts' speed and the first record on those
-   and on smallest.py's: count_speed.py, first_record.py).
+   approach stop, the ending reference, the counts' speed, the first record and the near band;
+   the last nine choices also over noise seeds 1-6 (counts summed; the approach stop and the
+   ending reference were chosen on the grids of corners.py too, the counts' speed, the first
+   record and the near band on those and on smallest.py's: count_speed.py, first_record.py,
+   near_band.py).
 3. Held-out grid (the measurement, after each choice): `servopneu evaluate`'s grid
    (540 S-curves and 540 steps, 2-8 kg, the usable stroke, 1-150 mm, dwell 1.5 s, seed 0),
    FINE_DEFAULTS on the volume-scaled loop (the tuned and the thesis's two-valve gains) and on
-   the unscaled one, and the earlier settings (no first record, no counts' speed, no ending
-   reference, no approach stop, no kinematic speed, no slip offset, no brake margin, brake lag
-   1.5 and 2 ms, neither, no approach limit, the micro-steps before tracking); `gains.json` is
-   the first row's gains file. Then FINE_DEFAULTS and the eight defaults before (no first
-   record; no counts' speed; no ending reference; no approach stop; no kinematic speed; no slip
-   offset; no brake margin; brake lag 1.5 ms) on noise seeds 1 and 2 of the same grid: how much
-   the counts of rare events move with the noise alone.
+   the unscaled one, and the earlier settings (two-count detection, no first record, no
+   counts' speed, no ending reference, no approach stop, no kinematic speed, no slip offset, no
+   brake margin, brake lag 1.5 and 2 ms, neither, no approach limit, the micro-steps before
+   tracking); `gains.json` is the first row's gains file. Then FINE_DEFAULTS and the nine
+   defaults before (two-count detection; no first record; no counts' speed; no ending
+   reference; no approach stop; no kinematic speed; no slip offset; no brake margin; brake lag
+   1.5 ms) on noise seeds 1 and 2 of the same grid: how much the counts of rare events move
+   with the noise alone.
 """
 
 import pathlib
