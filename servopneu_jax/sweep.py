@@ -320,11 +320,11 @@ _KEPT_COMPILATIONS = 32
 
 
 def _compiled_block(batched, arguments):
-    """`batched` compiled for `arguments` and the seconds its compilation took, kept across
-    sweeps: a `Lowered.compile()` is not cached by jit, and a study that runs many gains on
-    the same grids and seeds (`tuning/micro_steps/study.py`: 12 grid-shape-seed programs, 40
-    rows) compiled once per sweep, 13 s each. The compile time reported is the program's own,
-    measured when it was compiled (by this sweep or an earlier one of this process)."""
+    """`batched` compiled for `arguments` and the seconds its compilation took, kept across sweeps:
+    a `Lowered.compile()` is not cached by jit, and a study that runs many gains on the same
+    grids and seeds (`tuning/micro_steps/study.py`'s seed table: 35 rows on 12 grid-shape-seed
+    programs) compiled once per sweep, 13 s each. The compile time reported is the program's
+    own, measured when it was compiled (by this sweep or an earlier one of this process)."""
     leaves, structure = jax.tree_util.tree_flatten(arguments)
     key = (batched, structure, tuple((leaf.shape, leaf.dtype, leaf.sharding) for leaf in leaves))
     if key not in _compilations:

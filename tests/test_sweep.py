@@ -164,9 +164,9 @@ def sweeps(tmp_path_factory):
 
 
 def test_sweeps_of_other_gains_reuse_the_compilation_and_give_a_fresh_ones_rows(monkeypatch):
-    """One compiled block program serves sweeps of the same grid with other gains (study.py
-    runs 40 rows on 12 grid-shape-seed programs), and its rows are those a fresh compilation
-    gives."""
+    """One compiled block program serves sweeps of the same grid with other gains (study.py's
+    seed table runs 35 rows on 12 grid-shape-seed programs), and its rows are those a fresh
+    compilation gives."""
     monkeypatch.setattr(sweep_module, "_compilations", collections.OrderedDict())
     grid = scenario_grid([2.0, 8.0], [0.0], [0.02], ScenarioProfile(period=1.0))
     thesis = run_sweep(grid, "two-valve", preset_gains("two-valve"), progress=False)

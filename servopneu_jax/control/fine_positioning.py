@@ -238,7 +238,7 @@ of the target brakes on its first count (0: off, the code before). Development g
 moves 21 um off; without the force condition the band stalled moves on a count's edge. Held
 out: seeds 7-8 (the first check) 3 / 2 -> 1 / 1 S-curves / steps above 1 % of 1080 + 1080,
 seeds 0-6 10 / 11 -> 3 / 1 (tuning/micro_steps/results.md, README.md "One count near the
-target"); every move within 14 um, no hunting, command activity +6 % / +10 %.
+target"); every move within 14 um, no hunting, command activity +6-7 % / +9-10 %.
 The first settings (`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg,
 where a slip travels 0.1-0.2 mm.
 

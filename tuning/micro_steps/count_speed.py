@@ -6,16 +6,17 @@
 A brake lag braked the light-end slips earlier but left moves unfinished: the kinematic speed
 took every push beyond `brake_offset` for a slip and braked the pushes that only crept on the
 bristles on their second count (README.md, "Tried after the ending reference"). The counts'
-speed lets the kinematic speed act only while the encoder counts fast; the record speed keeps
-a slow brake's trailing speed out of the slip's acceleration. Rows, on top of FINE_DEFAULTS
-before the first record (first_record.py, run later) and the near band (near_band.py; every
-row pins study.FIRST_RECORD, so a rerun gives count_speed.md again): the defaults before (no counts' speed,
-record speed 10 mm/s, no brake lag), the counts' speed alone and with a brake lag, the record
-speed alone and with a brake lag or a slower ramp, and the choice, over noise seeds 1-6 on smallest.py's grid (0.8-2.5-mm moves, 2.05-3.2 kg),
-light_end.py's (2.1 kg, 1.5-120 mm) and corners.py's two (the corners of payload and stroke,
-the 20-35-mm moves; there the defaults before, the choice and the two runners-up). study.py
-has the same rows on the wider development grid (`COUNT_SPEED_ROWS`). None of these grids
-shares a mass, position, move or seed with the held-out grid.
+speed lets the kinematic speed act only while the encoder counts fast; the record speed keeps a
+slow brake's trailing speed out of the slip's acceleration. Rows, on top of FINE_DEFAULTS before
+the first record (first_record.py, run later) and the near band (near_band.py; every row pins
+study.FIRST_RECORD, so a rerun gives count_speed.md again): the defaults before (no counts'
+speed, record speed 10 mm/s, no brake lag), the counts' speed alone and with a brake lag, the
+record speed alone and with a brake lag or a slower ramp, and the choice, over noise seeds 1-6
+on smallest.py's grid (0.8-2.5-mm moves, 2.05-3.2 kg), light_end.py's (2.1 kg, 1.5-120 mm) and
+corners.py's two (the corners of payload and stroke, the 20-35-mm moves; there the defaults
+before, the choice and the two runners-up). study.py has the same rows on the wider development
+grid (`COUNT_SPEED_ROWS`). None of these grids shares a mass, position, move or seed with the
+held-out grid.
 """
 
 import importlib.util

@@ -3,18 +3,18 @@
     python tuning/micro_steps/near_band.py    # about 50 min on 2 cores: near_band.md,
                                               # near_band.json
 
-What the first record left above 1 % is one mechanism (README.md, "The first record"): at
-2-2.6 kg a micro-step from 20-30 um short breaks away, is braked at its two-count detection
-(10 um), already at 5-7 mm/s, and coasts 15-30 um more. Two counts keep the bristles' creep on
-a count's edge from being taken for a slip; once a push's force has reached the last breakaway
-force B, a count is the slip's start. With `near_band` > 0, a push that starts within it of the
-target detects at one count once |F_t - F_0| >= `near_force` B. Rows, on top of FINE_DEFAULTS
-of the time (near_band 0: off; the first row pins it, study.FIRST_RECORD): bands of 20, 30 and 40 um at `near_force` 1, over noise seeds 1-6 on the
-five development grids of first_record.py and study.py (smallest, light, wider, corner,
-20-35 mm). The choice rule of README.md picks a row (every move within 20 um and no hunting,
-then the fewest above 1 % summed over the grids); that row and FINE_DEFAULTS are then held
-out on noise seeds 7 and 8, seen by nothing before. study.py, rerun with the choice, made
-it FINE_DEFAULTS (near_band 30 um).
+What the first record left above 1 % is one mechanism (README.md, "The first record"): at 2-2.6
+kg a micro-step from 20-30 um short breaks away, is braked at its two-count detection (10 um),
+already at 5-7 mm/s, and coasts 15-30 um more. Two counts keep the bristles' creep on a count's
+edge from being taken for a slip; once a push's force has reached the last breakaway force B, a
+count is the slip's start. With `near_band` > 0, a push that starts within it of the target
+detects at one count once |F_t - F_0| >= `near_force` B. Rows, on top of FINE_DEFAULTS of the
+time (near_band 0: off; the first row pins it, study.FIRST_RECORD): bands of 20, 30 and 40 um at
+`near_force` 1, over noise seeds 1-6 on the five development grids of first_record.py and
+study.py (smallest, light, wider, corner, 20-35 mm). The choice rule of README.md picks a row
+(every move within 20 um and no hunting, then the fewest above 1 % summed over the grids); that
+row and FINE_DEFAULTS are then held out on noise seeds 7 and 8, seen by nothing before.
+study.py, rerun with the choice, made it FINE_DEFAULTS (near_band 30 um).
 """
 
 import importlib.util
