@@ -319,18 +319,23 @@ _compilations = collections.OrderedDict()
 _KEPT_COMPILATIONS = 32
 
 
+def _compile(batched, arguments):
+    """`batched` compiled for `arguments`, and the seconds the compilation took."""
+    started = time.perf_counter()
+    compiled = batched.lower(*arguments).compile()
+    return compiled, time.perf_counter() - started
+
+
 def _compiled_block(batched, arguments):
-    """`batched` compiled for `arguments` and the seconds its compilation took, kept across sweeps:
-    a `Lowered.compile()` is not cached by jit, and a study that runs many gains on the same
-    grids and seeds (`tuning/micro_steps/study.py`'s seed table: 35 rows on 12 grid-shape-seed
-    programs) compiled once per sweep, 13 s each. The compile time reported is the program's
+    """`_compile(batched, arguments)`, kept across sweeps: a `Lowered.compile()` is not cached
+    by jit, and a study that runs many gains on the same grids and seeds
+    (`tuning/micro_steps/study.py`'s seed table: 35 rows on 12 grid-shape-seed programs)
+    compiled once per sweep, 13 s each. The compile time reported is the program's
     own, measured when it was compiled (by this sweep or an earlier one of this process)."""
     leaves, structure = jax.tree_util.tree_flatten(arguments)
     key = (batched, structure, tuple((leaf.shape, leaf.dtype, leaf.sharding) for leaf in leaves))
     if key not in _compilations:
-        started = time.perf_counter()
-        compiled = batched.lower(*arguments).compile()
-        _compilations[key] = (compiled, time.perf_counter() - started)
+        _compilations[key] = _compile(batched, arguments)
         while len(_compilations) > _KEPT_COMPILATIONS:
             _compilations.popitem(last=False)
     _compilations.move_to_end(key)
@@ -378,8 +383,11 @@ def run_sweep(grid, kind="two-valve", gains=None, params=None, *, seed=0, lanes_
     try:
         batched = _kept_block_program(kind, grid.profile, seed, mesh, float_type,
                                       tuple(sorted(lane_options.items())))
-    except TypeError:  # an option that cannot be hashed (an array field): built afresh
+        compile_block = _compiled_block
+    except TypeError:  # an option that cannot be hashed (an array field): built afresh, and
+        # compiled afresh (a program no later sweep meets would only fill _compilations)
         batched = _block_program(kind, grid.profile, seed, mesh, lane_options)
+        compile_block = _compile
     sharding = NamedSharding(mesh, PartitionSpec("scenarios"))
     replicated = NamedSharding(mesh, PartitionSpec())
     gains_and_plant = jax.tree_util.tree_map(
@@ -393,7 +401,7 @@ def run_sweep(grid, kind="two-valve", gains=None, params=None, *, seed=0, lanes_
         checkpoint = None
     digest = sweep_digest(grid, kind, gains, params, seed, block, n_devices, lane_options)
     resumed = _load_checkpoint(checkpoint, digest)  # refused before the compile
-    compiled, compile_s = _compiled_block(batched, (*gains_and_plant, *chunk(0)))
+    compiled, compile_s = compile_block(batched, (*gains_and_plant, *chunk(0)))
     run_s = float("inf")
     for _ in range(repeats):
         bar = Progress(steps, f"sweep of {len(grid)} scenarios on {n_devices} device(s)",
