@@ -3,7 +3,6 @@
 import json
 import pathlib
 
-import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
@@ -145,18 +144,16 @@ def test_bad_tuning_config_is_refused(tmp_path, run_cli, edit, needle):
 def test_tuned_lane_gradient_is_finite_through_the_closed_loop(tmp_path, params):
     """The tuning's batch gradient on real lanes (two 20 mm S-curves at 4 kg from
     mid-stroke): every tuned gain gets a finite gradient (the freeze zone is held). The
-    config and shapes are the tuning tests', so this is the program they compile."""
+    config is the tuning tests', so this is the function they run (kept by `batch_gradient`)."""
     from servopneu_jax.tune.config import tuned_names
-    from servopneu_jax.tune.objective import make_lane_loss
+    from servopneu_jax.tune.loop import batch_gradient, start_gains
 
     path = tmp_path / "tiny.toml"
     path.write_text(TINY)
     config = read_config(path)
     names = tuned_names(config)
     assert "freeze" not in names and len(names) == 9
-    lane = make_lane_loss("two-valve", preset_gains("two-valve"), names, params, 0.8,
-                          config.objective, 0)
-    batch = jax.jit(make_batch_gradient(lane, config.objective, config.tune.lane_clip))
+    batch = batch_gradient(config, params, start_gains(config), names)
     # numpy columns, as `sample_batch` gives them (jnp.full would be weakly typed: another
     # program)
     scenarios = [jnp.asarray(column) for column in (np.full(2, 4.0), np.zeros(2),

@@ -20,8 +20,13 @@ document.)
 - The checkpoint (pickle, written atomically every `checkpoint_every` steps and after each
   validation) holds theta, the optimiser state, the best result and the history; a run
   started again with the same configuration continues from it.
+- The jitted batch gradient is kept per process for the last `KEPT_GRADIENTS` (configuration,
+  plant, start gains): a tuning run again or resumed in the same process (a notebook cell run
+  twice, the tests of resume) traces and compiles it once (the tests' 4-step tuning: 6 s of
+  tracing and 17 s of compilation of its 44 s).
 """
 
+import collections
 import hashlib
 import json
 import math
@@ -152,6 +157,44 @@ def config_hash(config, params=None):
     return digest.hexdigest()[:16]
 
 
+#: How many jitted batch gradients `batch_gradient` keeps (each holds its compiled program).
+KEPT_GRADIENTS = 4
+_gradients = collections.OrderedDict()
+
+
+def batch_gradient(config, params, start, names):
+    """The jitted `make_batch_gradient` of a tuning: `config`, the plant `params`, its start
+    gains `start` and its tuned gain `names`; the same inputs again give the same function (its
+    compilation kept), the last `KEPT_GRADIENTS` of them.
+
+    Example (the start gains are part of the key: a file's gains may change between runs):
+
+    >>> import dataclasses
+    >>> from servopneu_jax.control.presets import preset_gains
+    >>> from servopneu_jax.tune.config import (ObjectiveSection, ScenarioSection, TuneConfig,
+    ...                                        TuneSection, ValidationSection)
+    >>> config = TuneConfig(TuneSection(), ScenarioSection(), ObjectiveSection(),
+    ...                     ValidationSection())
+    >>> gains, names = preset_gains("two-valve"), ("K_pos",)
+    >>> first = batch_gradient(config, thesis_params(), gains, names)
+    >>> first is batch_gradient(config, thesis_params(), gains, names)
+    True
+    >>> first is batch_gradient(config, thesis_params(),
+    ...                         dataclasses.replace(gains, K_pos=30.0), names)
+    False
+    """
+    key = (config_hash(config, params), config_hash(config, start), tuple(names))
+    if key not in _gradients:
+        t, o = config.tune, config.objective
+        lane_loss = make_lane_loss(t.controller, start, names, params, config.scenarios.dwell,
+                                   o, t.seed, **controller_settings(config))
+        _gradients[key] = jax.jit(make_batch_gradient(lane_loss, o, t.lane_clip))
+        while len(_gradients) > KEPT_GRADIENTS:
+            _gradients.popitem(last=False)
+    _gradients.move_to_end(key)
+    return _gradients[key]
+
+
 def save_checkpoint(path, state):
     """Pickle `state` (its JAX arrays as numpy) to `path` atomically.
 
@@ -249,9 +292,7 @@ def tune(config, out_path, checkpoint_path=None, params=None, progress=True, sto
     schedule = optax.warmup_cosine_decay_schedule(
         0.0, t.learning_rate, max(t.warmup, 1), max(t.steps, t.warmup + 1), 0.1 * t.learning_rate)
     optimiser = optax.chain(optax.clip_by_global_norm(t.clip), optax.adam(schedule))
-    lane_loss = make_lane_loss(kind, start, names, params, config.scenarios.dwell, o, t.seed,
-                               **controller_settings(config))
-    batch = jax.jit(make_batch_gradient(lane_loss, o, t.lane_clip))
+    batch = batch_gradient(config, params, start, names)
 
     if os.path.exists(checkpoint_path):
         state = load_checkpoint(checkpoint_path, digest)
