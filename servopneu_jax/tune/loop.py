@@ -20,10 +20,11 @@ document.)
 - The checkpoint (pickle, written atomically every `checkpoint_every` steps and after each
   validation) holds theta, the optimiser state, the best result and the history; a run
   started again with the same configuration continues from it.
-- The jitted batch gradient is kept per process for the last `KEPT_GRADIENTS` (configuration,
-  plant, start gains): a tuning run again or resumed in the same process (a notebook cell run
-  twice, the tests of resume) traces and compiles it once (the tests' 4-step tuning: 6 s of
-  tracing and 17 s of compilation of its 44 s).
+- The jitted batch gradient (and the random search's candidate objectives) is kept per
+  process for the last `KEPT_PROGRAMS` (configuration, plant, start gains): a tuning run again
+  or resumed in the same process (a notebook cell run twice, the tests of resume) traces and
+  compiles it once (the tests' 4-step tuning: 6 s of tracing and 17 s of compilation of its
+  44 s).
 """
 
 import collections
@@ -157,15 +158,63 @@ def config_hash(config, params=None):
     return digest.hexdigest()[:16]
 
 
-#: How many jitted batch gradients `batch_gradient` keeps (each holds its compiled program).
-KEPT_GRADIENTS = 4
-_gradients = collections.OrderedDict()
+#: How many jitted tuning functions `kept_jit` keeps (each holds its compiled program).
+KEPT_PROGRAMS = 4
+_kept = collections.OrderedDict()
+
+
+def kept_jit(label, config, params, start, names, build):
+    """`jax.jit(build())`, kept per process for `label` (what `build` makes), the tuning's
+    `config`, its plant `params`, its start gains `start` and its tuned gain `names`: the same
+    inputs again give the same function and its compilation, for the last `KEPT_PROGRAMS` of
+    them. `build()` must depend on nothing else.
+
+    Example (a stand-in `build`: a second call with the same key returns the kept function and
+    does not build):
+
+    >>> from servopneu_jax.control.presets import preset_gains
+    >>> from servopneu_jax.tune.config import (ObjectiveSection, ScenarioSection, TuneConfig,
+    ...                                        TuneSection, ValidationSection)
+    >>> config = TuneConfig(TuneSection(), ScenarioSection(), ObjectiveSection(),
+    ...                     ValidationSection())
+    >>> key = (config, thesis_params(), preset_gains("two-valve"), ("K_pos",))
+    >>> square = kept_jit("square", *key, lambda: lambda x: x**2)
+    >>> float(square(3.0)), square is kept_jit("square", *key, lambda: None)
+    (9.0, True)
+    """
+    key = (label, config_hash(config, params), config_hash(config, start), tuple(names))
+    if key not in _kept:
+        _kept[key] = jax.jit(build())
+        while len(_kept) > KEPT_PROGRAMS:
+            _kept.popitem(last=False)
+    _kept.move_to_end(key)
+    return _kept[key]
+
+
+def tuning_lane_loss(config, params, start, names):
+    """The tuning's `make_lane_loss` (its controller, dwell, objective, seed and settings):
+    lane_loss(theta, mass, x0, amplitude, is_step, index, ess_temperature) -> (L, terms).
+
+    Example:
+
+    >>> from servopneu_jax.control.presets import preset_gains
+    >>> from servopneu_jax.tune.config import (ObjectiveSection, ScenarioSection, TuneConfig,
+    ...                                        TuneSection, ValidationSection)
+    >>> config = TuneConfig(TuneSection(), ScenarioSection(), ObjectiveSection(),
+    ...                     ValidationSection())
+    >>> lane_loss = tuning_lane_loss(config, thesis_params(), preset_gains("two-valve"),
+    ...                              ("K_pos",))
+    >>> lane_loss.__name__
+    'lane_loss'
+    """
+    t = config.tune
+    return make_lane_loss(t.controller, start, names, params, config.scenarios.dwell,
+                          config.objective, t.seed, **controller_settings(config))
 
 
 def batch_gradient(config, params, start, names):
-    """The jitted `make_batch_gradient` of a tuning: `config`, the plant `params`, its start
-    gains `start` and its tuned gain `names`; the same inputs again give the same function (its
-    compilation kept), the last `KEPT_GRADIENTS` of them.
+    """The jitted `make_batch_gradient` of a tuning (`kept_jit`: one trace and compilation
+    per process for the same tuning).
 
     Example (the start gains are part of the key: a file's gains may change between runs):
 
@@ -183,16 +232,9 @@ def batch_gradient(config, params, start, names):
     ...                         dataclasses.replace(gains, K_pos=30.0), names)
     False
     """
-    key = (config_hash(config, params), config_hash(config, start), tuple(names))
-    if key not in _gradients:
-        t, o = config.tune, config.objective
-        lane_loss = make_lane_loss(t.controller, start, names, params, config.scenarios.dwell,
-                                   o, t.seed, **controller_settings(config))
-        _gradients[key] = jax.jit(make_batch_gradient(lane_loss, o, t.lane_clip))
-        while len(_gradients) > KEPT_GRADIENTS:
-            _gradients.popitem(last=False)
-    _gradients.move_to_end(key)
-    return _gradients[key]
+    return kept_jit("batch gradient", config, params, start, names, lambda: make_batch_gradient(
+        tuning_lane_loss(config, params, start, names), config.objective,
+        config.tune.lane_clip))
 
 
 def save_checkpoint(path, state):

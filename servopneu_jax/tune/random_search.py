@@ -27,13 +27,15 @@ import numpy as np
 from servopneu_jax.control.presets import gains_to_dict
 from servopneu_jax.plant.params import thesis_params
 from servopneu_jax.progress import Progress
-from servopneu_jax.tune.config import controller_settings, tuned_names
+from servopneu_jax.tune.config import tuned_names
 from servopneu_jax.tune.loop import (
     config_hash,
+    kept_jit,
     load_checkpoint,
     sample_batch,
     save_checkpoint,
     start_gains,
+    tuning_lane_loss,
     validate,
     validation_score,
 )
@@ -41,8 +43,38 @@ from servopneu_jax.tune.objective import (
     batch_objective,
     compressed_losses,
     gains_from_theta,
-    make_lane_loss,
 )
+
+
+def candidate_objectives(lane_loss, objective):
+    """candidates(thetas, scenarios..., ess_temperature) -> J per row of `thetas`: the batch
+    objective (`objective.batch_objective`) of each candidate, inf for one with a non-finite
+    lane (a candidate that fails loses).
+
+    Example (a stand-in lane loss (theta - mass)^2 on two lanes, two candidates; each lane's
+    compressed loss for theta = 1.5 is log(1 + 0.25) = 0.2231, and J, a soft maximum over the
+    lanes, lies above it):
+
+    >>> from servopneu_jax.tune.config import ObjectiveSection
+    >>> def lane_loss(theta, mass, x0, amplitude, is_step, index, temperature):
+    ...     loss = jnp.sum((theta - mass) ** 2)
+    ...     return loss, {"ess": loss}
+    >>> candidates = candidate_objectives(lane_loss, ObjectiveSection())
+    >>> values = candidates(jnp.array([[1.5], [jnp.nan]]), jnp.array([1.0, 2.0]), jnp.zeros(2),
+    ...                     jnp.zeros(2), jnp.zeros(2, bool), jnp.arange(2), 5e-6)
+    >>> round(float(values[0]), 4), float(values[1])
+    (0.5697, inf)
+    """
+    per_lane = jax.vmap(lambda theta, *lane: lane_loss(theta, *lane)[0],
+                        in_axes=(None, 0, 0, 0, 0, 0, None))
+
+    def candidate(theta, *batch):
+        losses, _ = compressed_losses(per_lane(theta, *batch), objective)
+        finite = jnp.isfinite(losses)
+        value, _ = batch_objective(losses, finite, objective)
+        return jnp.where(jnp.all(finite), value, jnp.inf)
+
+    return jax.vmap(candidate, in_axes=(0, None, None, None, None, None, None))
 
 
 def random_search(config, simulations, population=7, sigma=0.2, params=None, progress=True,
@@ -60,18 +92,9 @@ def random_search(config, simulations, population=7, sigma=0.2, params=None, pro
     kind, t, o = config.tune.controller, config.tune, config.objective
     names = tuned_names(config)
     start = start_gains(config)
-    lane_loss = make_lane_loss(kind, start, names, params, config.scenarios.dwell, o, t.seed,
-                               **controller_settings(config))
-    per_lane = jax.vmap(lambda theta, *lane: lane_loss(theta, *lane)[0],
-                        in_axes=(None, 0, 0, 0, 0, 0, None))
-
-    def objective(theta, *batch):
-        losses, _ = compressed_losses(per_lane(theta, *batch), o)
-        finite = jnp.isfinite(losses)
-        value, _ = batch_objective(losses, finite, o)
-        return jnp.where(jnp.all(finite), value, jnp.inf)  # a candidate that fails loses
-
-    candidates = jax.jit(jax.vmap(objective, in_axes=(0, None, None, None, None, None, None)))
+    candidates = kept_jit("random search candidates", config, params, start, names,
+                          lambda: candidate_objectives(
+                              tuning_lane_loss(config, params, start, names), o))
     generations = max(1, simulations // ((population + 1) * t.batch))
     digest = (config_hash(config, params)
               + f"/rs{simulations},{population},{sigma},{validate_every}")
