@@ -143,14 +143,13 @@ def _free_port():
 
 @pytest.fixture(scope="module")
 def sweeps(tmp_path_factory):
-    """The same 8-scenario sweep on 1 device, 4 devices, 3 devices (8 is no multiple of 3 x 2:
-    padded), 2 processes through jax.distributed on localhost, and in float32."""
+    """The same 8-scenario sweep on 1 device, 3 devices (8 is no multiple of 3 x 2: padded, the
+    general case of sharding; an even split on 4 devices ran here until the suite neared its
+    15 min), 2 processes through jax.distributed on localhost, and in float32."""
     out = tmp_path_factory.mktemp("sweeps")
-    four = {"XLA_FLAGS": "--xla_force_host_platform_device_count=4"}
     three = {"XLA_FLAGS": "--xla_force_host_platform_device_count=3"}
     single = _cli([*GRID, "--chunk", "2", "--out", str(out / "single.csv"), "--json"])
     results = {"single": _finish(single)}
-    results["four"] = _finish(_cli([*GRID, "--chunk", "2", "--out", str(out / "four.csv")], four))
     results["three"] = _finish(_cli([*GRID, "--chunk", "2", "--out", str(out / "three.csv")],
                                     three))
     address = f"127.0.0.1:{_free_port()}"
@@ -192,14 +191,14 @@ def test_sweep_cli_writes_rows_heatmaps_and_a_summary(sweeps):
     assert rows.shape == (len(SCENARIO_COLUMNS), 8) and metadata["controller"] == "two-valve"
     assert summary["max_ess_m"] == pytest.approx(rows[3].max(), rel=1e-9)
     assert (out / "single_ess.png").read_bytes()[:4] == b"\x89PNG"
-    progress_out, progress_err = results["four"]
-    assert "ETA" in progress_err and "4 device(s)" in progress_out
+    progress_out, progress_err = results["three"]
+    assert "ETA" in progress_err and "3 device(s)" in progress_out
 
 
 def test_rows_do_not_depend_on_devices_or_processes(sweeps):
     out, results = sweeps
     reference, _ = _rows(out / "single.csv")
-    for name in ("four", "three", "multi"):
+    for name in ("three", "multi"):
         rows, _ = _rows(out / f"{name}.csv")
         np.testing.assert_array_equal(rows, reference, err_msg=name)
     assert "2 process(es)" in results["multi"][0][0]
