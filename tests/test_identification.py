@@ -1,6 +1,8 @@
 """Identification: trace handling, the mechanics against SciPy, the structured least squares
 against a dense solve, and end-to-end friction fits on simulated recordings."""
 
+import contextlib
+import io
 import json
 import pickle
 import signal
@@ -13,6 +15,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from servopneu_jax.cli.main import main
 from servopneu_jax.identify.excitation import (
     excitation_reference,
     force_driven_trace,
@@ -192,10 +195,24 @@ def rig_trace(tmp_path_factory, params):
     return path
 
 
-def test_rig_fit_identifies_the_sliding_friction_and_flags_sigma0(rig_trace, tmp_path, run_cli):
-    out, report = tmp_path / "fit.json", tmp_path / "report"
-    status, _, stderr = run_cli("identify", "friction", "--trace", str(rig_trace), "--mass", "4",
-                                "--out", str(out), "--report", str(report))
+RIG_FIT = ("identify", "friction", "--mass", "4")
+
+
+@pytest.fixture(scope="module")
+def rig_fit(rig_trace, tmp_path_factory):
+    """`identify friction` on the rig trace, uninterrupted, with its report: (exit status,
+    stderr, the result JSON's path, the report's folder). The resume test compares with it."""
+    folder = tmp_path_factory.mktemp("rig_fit")
+    out, report = folder / "fit.json", folder / "report"
+    stderr = io.StringIO()
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(stderr):
+        status = main([*RIG_FIT, "--trace", str(rig_trace), "--out", str(out),
+                       "--report", str(report)])
+    return status, stderr.getvalue(), out, report
+
+
+def test_rig_fit_identifies_the_sliding_friction_and_flags_sigma0(rig_fit):
+    status, stderr, out, report = rig_fit
     assert status == 0, stderr
     document = json.loads(out.read_text())
     assert "held-parameter check" in (report / "report.md").read_text()
@@ -238,14 +255,16 @@ def test_unknown_initial_guess_key_is_refused(force_trace, tmp_path, run_cli):
 
 # --- valve ------------------------------------------------------------------------------------
 
-def test_a_killed_fit_resumes_from_its_checkpoint_to_the_same_result(rig_trace, tmp_path,
-                                                                     run_cli):
+def test_a_killed_fit_resumes_from_its_checkpoint_to_the_same_result(rig_trace, rig_fit,
+                                                                     tmp_path, run_cli):
     """SIGKILL `identify friction` in its second solve; the rerun replays the first solve from
     the checkpoint, continues the second from its saved step, and writes what an
-    uninterrupted fit writes (every number); the checkpoint is then removed."""
-    whole, resumed = tmp_path / "whole.json", tmp_path / "resumed.json"
-    argv = ["identify", "friction", "--trace", str(rig_trace), "--mass", "4"]
-    assert run_cli(*argv, "--out", str(whole))[0] == 0
+    uninterrupted fit writes (every number: `rig_fit`'s; its report changes no number); the
+    checkpoint is then removed."""
+    status, stderr, whole, _ = rig_fit
+    assert status == 0, stderr
+    resumed = tmp_path / "resumed.json"
+    argv = [*RIG_FIT, "--trace", str(rig_trace)]
     checkpoint = tmp_path / "resumed.json.checkpoint"
     process = subprocess.Popen([sys.executable, "-m", "servopneu_jax.cli.main", *argv, "--out",
                                 str(resumed)], stdout=subprocess.DEVNULL,
