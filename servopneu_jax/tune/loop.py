@@ -182,7 +182,7 @@ def kept_jit(label, config, params, start, names, build):
     >>> float(square(3.0)), square is kept_jit("square", *key, lambda: None)
     (9.0, True)
     """
-    key = (label, config_hash(config, params), config_hash(config, start), tuple(names))
+    key = (label, config_hash(config, (params, start)), tuple(names))
     if key not in _kept:
         _kept[key] = jax.jit(build())
         while len(_kept) > KEPT_PROGRAMS:
