@@ -302,6 +302,43 @@ def test_a_push_near_the_target_at_the_breakaway_force_brakes_on_its_first_count
     assert int(state.mode) == (BRAKE if brakes else PUSH)
 
 
+@pytest.mark.parametrize("cap, cap_below, move, last, recorded", [
+    (0.0, 0.0, 1e-3, 45.0, 60.0), (1.4, 2e-3, 1e-3, 45.0, 56.0), (1.4, 2e-3, 1e-3, 58.0, 58.0),
+    (1.4, 2e-3, 3e-3, 45.0, 60.0), (1.4, 0.0, 3e-3, 45.0, 56.0)])
+def test_a_slip_on_a_short_move_records_a_breakaway_force_capped_by_the_measured_one(
+        cap, cap_below, move, last, recorded):
+    """A push from hold 25 um short of a reference that came `move` from where it started;
+    the last breakaway force B `last`, the force target 60 N above F_0 and the measured force
+    40 N; the encoder counts twice: the slip is braked and B recorded. Without a cap B is the
+    target (60 N); with `breakaway_cap` 1.4 on a move shorter than `cap_below` (0: any move) it
+    rises above max(B, 1.4 x 40 N = 56 N) no further; on a longer move the cap does not act."""
+    controller = build_controller("fine")
+    gains = dataclasses.replace(preset_gains("fine"), breakaway_cap=jnp.asarray(cap),
+                                cap_below=jnp.asarray(cap_below))
+    hold = dataclasses.replace(controller.init(), mode=jnp.asarray(HOLD),
+                               breakaway=jnp.asarray(last), move_from=jnp.asarray(0.01 - move))
+    state, _ = controller.step(gains, hold, _obs(0.01 - 2.5e-5, 0.01,
+                                                 p_A=_p_A_for(float(gains.hold_force))))
+    assert int(state.mode) == PUSH
+    state = dataclasses.replace(state, force_target=gains.hold_force + 60.0)
+    state, _ = controller.step(gains, state, _obs(0.01 - 1.5e-5, 0.01, p_A=_p_A_for(
+        float(gains.hold_force) + 40.0)))
+    assert int(state.mode) == BRAKE
+    np.testing.assert_allclose(float(state.breakaway), recorded, rtol=1e-5)
+
+
+def test_the_move_is_measured_from_where_the_reference_started_to_move():
+    """`move_from` is the reference of the sample before it starts to move, kept while it moves
+    and after it stops, until it moves again."""
+    controller, gains = build_controller("fine"), preset_gains("fine")
+    state = controller.init()
+    for x_ref, moving, move_from in ((0.0, False, 0.0), (0.002, True, 0.0019),
+                                     (0.003, True, 0.0019), (0.003, False, 0.0019),
+                                     (0.005, True, 0.0049)):
+        state, _ = controller.step(gains, state, _obs(0.0, x_ref, moving=moving))
+        np.testing.assert_allclose(float(state.move_from), move_from, atol=1e-12)
+
+
 @pytest.mark.parametrize("approach_stop", [0.0, 1e-4])
 @pytest.mark.parametrize("ahead", [5e-5, 1e-4, 2e-4])
 def test_a_move_creeping_onto_a_standing_reference_brakes_where_a_brake_stops_it_short(

@@ -53,7 +53,10 @@ regulating position with the linear law and steers the friction instead:
                     encoder the right way, once the remaining error d e is at most
                     `brake_margin` (0: off); such an arrival leaves B as it was. A push
                     that starts within `near_band` of the target (0: off) detects at one
-                    count once its force |F_t - F_0| has reached `near_force` B.
+                    count once its force |F_t - F_0| has reached `near_force` B. With
+                    `breakaway_cap` c > 0, on moves shorter than `cap_below` (0: every
+                    move; the move: |x_ref - the reference where it last started to move|),
+                    a slip's B rises above max(B, c |F - F_0|) no further.
     force loops:    on the volume-scaled loop (`TwoValveController(volume_scaling=True)`)
                     each valve's deviation k (F_t - F) is multiplied by 1 + `force_scaling`
                     (V(x) / V(0) - 1) of its chamber, as the move controller's are: the force
@@ -276,7 +279,7 @@ FINE_DEFAULTS = {
     "brake_lag": 7.5e-4, "encoder_lead": 1.0, "brake_margin": 2 * ENCODER_COUNT,
     "slip_offset": 3e-5, "kinematic_speed": 1.0, "approach_stop": 1e-4, "ending_speed": 1e-2,
     "slip_speed": 1e-3, "record_speed": 2e-2, "first_record_speed": 1e-2, "near_band": 3e-5,
-    "near_force": 1.0,
+    "near_force": 1.0, "breakaway_cap": 0.0, "cap_below": 0.0,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
@@ -291,6 +294,7 @@ FIRST_FINE_SETTINGS = {
     "brake_lag": 0.0, "encoder_lead": 0.0, "brake_margin": 0.0, "slip_offset": 0.0,
     "kinematic_speed": 0.0, "approach_stop": 0.0, "ending_speed": 0.0, "slip_speed": 0.0,
     "record_speed": 1e-2, "first_record_speed": 1e-2, "near_band": 0.0, "near_force": 1.0,
+    "breakaway_cap": 0.0, "cap_below": 0.0,
 }
 
 FineGains = extended_gains(
@@ -303,7 +307,8 @@ FineGains = extended_gains(
     "`encoder_lead` (a fraction); `slip_offset` [m]; `kinematic_speed` (a fraction); "
     "`approach_stop` [m]; `ending_speed`, `slip_speed`, `record_speed`, "
     "`first_record_speed` [m/s]; `near_band` [m]; `near_force` (a fraction of the last "
-    "breakaway force) (module docstring).\n\n"
+    "breakaway force); `breakaway_cap` (a ratio to the measured force); `cap_below` [m] "
+    "(module docstring).\n\n"
     "    Example (preset `fine universal`: the thesis's two-valve gains and FINE_DEFAULTS):\n\n"
     "    >>> from servopneu_jax.control.presets import preset_gains\n"
     "    >>> gains = preset_gains('fine')\n"
@@ -338,7 +343,9 @@ class FineState(eqx.Module):
     mode MOVE until pushes follow a moving reference); `slip_acceleration` a, the last slip's
     mean acceleration from rest v^2 / (2 travel) at its brake [m/s^2] (0 before the first);
     `count_age` the time since the encoder last counted the push's way (or since the push
-    started) [s]; `count_speed` the speed between counts at the last count [m/s].
+    started) [s]; `count_speed` the speed between counts at the last count [m/s];
+    `move_from` the reference where it last started to move [m]; `reference_moved` whether
+    the reference moved in the last sample.
 
     Example:
 
@@ -360,6 +367,8 @@ class FineState(eqx.Module):
     slip_acceleration: jnp.ndarray
     count_age: jnp.ndarray
     count_speed: jnp.ndarray
+    move_from: jnp.ndarray
+    reference_moved: jnp.ndarray
 
     @property
     def direction(self):
@@ -403,7 +412,8 @@ class FineController(eqx.Module):
                          force_target=zero, x_start=zero, sense=jnp.asarray(1.0),
                          brake_elapsed=zero, still=zero, breakaway=zero, x_last=zero,
                          after_move=jnp.asarray(False), slip_acceleration=zero,
-                         count_age=zero, count_speed=zero)
+                         count_age=zero, count_speed=zero, move_from=zero,
+                         reference_moved=jnp.asarray(False))
 
     def rest_commands(self):
         """(u_A, u_B) [V] at rest: the two-valve controller's forward equilibrium (Table 2.4).
@@ -537,7 +547,17 @@ class FineController(eqx.Module):
         count_speed = jnp.where(start, 0.0, count_speed)
         # an arrival may be one count of creep before the breakaway: B stays the last slip's
         slip_braked = slipped & (mode == PUSH)
-        breakaway = jnp.where(slip_braked, jnp.abs(target - gains.hold_force), state.breakaway)
+        # B is the force target at the slip, and the target leads the measured force (the
+        # pressures lag the ramp): on a short move, where 1 % is less than a slip's overshoot,
+        # `breakaway_cap` c > 0 keeps B from rising above max(B, c |F - F_0|)
+        move_from = jnp.where(moving_reference & ~state.reference_moved, obs.x_ref_prev,
+                              state.move_from)  # [m]
+        capped = (gains.breakaway_cap > 0.0) & (
+            (gains.cap_below <= 0.0) | (jnp.abs(obs.x_ref - move_from) < gains.cap_below))
+        recorded = jnp.abs(target - gains.hold_force)  # [N]
+        recorded = jnp.where(capped, jnp.minimum(
+            recorded, jnp.maximum(state.breakaway, gains.breakaway_cap * off_hold)), recorded)
+        breakaway = jnp.where(slip_braked, recorded, state.breakaway)
         # a slip's mean acceleration from rest, measured once it is faster than creep: from a
         # brake faster than `record_speed`, or than `first_record_speed` while none is recorded
         record_from = jnp.where(state.slip_acceleration > 0.0, gains.record_speed,
@@ -578,5 +598,6 @@ class FineController(eqx.Module):
                               brake_elapsed=elapsed, still=still, breakaway=breakaway,
                               x_last=obs.x, after_move=after_move,
                               slip_acceleration=slip_acceleration, count_age=count_age,
-                              count_speed=count_speed)
+                              count_speed=count_speed, move_from=move_from,
+                              reference_moved=moving_reference)
         return new_state, (u_A, u_B)
