@@ -78,15 +78,19 @@ def main():
     parser.add_argument("--start", type=float, default=0.0, help="[s]")
     parser.add_argument("--stop", type=float, default=float("inf"), help="[s]")
     parser.add_argument("--every", type=int, default=0, help="also every N-th sample")
+    parser.add_argument("--nth", type=int, default=0,
+                        help="which of the scenarios that match, in grid order (a move the grid "
+                             "mirrored at a stroke end matches twice; default 0)")
     args = parser.parse_args()
 
     grid = grid_of(args.shape, study.DWELL, GRIDS[args.grid])
     matches = np.flatnonzero(np.isclose(grid.mass, args.mass) & np.isclose(grid.x0, args.x0)
                              & np.isclose(grid.amplitude, args.move))
-    if len(matches) != 1:
-        sys.exit(f"trace.py: no scenario {args.mass} kg from {args.x0} m by {args.move} m in "
-                 f"the {args.grid} grid {GRIDS[args.grid]}")
-    index = int(matches[0])
+    if not 0 <= args.nth < len(matches):
+        sys.exit(f"trace.py: {len(matches)} scenarios {args.mass} kg from {args.x0} m by "
+                 f"{args.move} m in the {args.grid} grid {GRIDS[args.grid]}, no --nth "
+                 f"{args.nth}")
+    index = int(matches[args.nth])
     # the grid's own values, not the parsed ones: -0.13875 parsed and the grid's
     # -0.13874999999999998 differ by 3e-17 m, and that alone changes some traced outcomes
     mass, x0, move = grid.mass[index], grid.x0[index], grid.amplitude[index]
