@@ -55,7 +55,8 @@ regulating position with the linear law and steers the friction instead:
                     that starts within `near_band` of the target (0: off) detects at one
                     count once its force |F_t - F_0| has reached `near_force` B. With
                     `breakaway_cap` c > 0, on moves shorter than `cap_below` (0: every
-                    move; the move: |x_ref - the reference where it last started to move|),
+                    move; the move: |x_ref - the reference where it last started to move|,
+                    the travel so far: a longer move's first `cap_below` counts too),
                     a slip's B rises above max(B, c |F - F_0|) no further.
     force loops:    on the volume-scaled loop (`TwoValveController(volume_scaling=True)`)
                     each valve's deviation k (F_t - F) is multiplied by 1 + `force_scaling`
@@ -242,6 +243,20 @@ moves 21 um off; without the force condition the band stalled moves on a count's
 out: seeds 7-8 (the first check) 3 / 2 -> 1 / 1 S-curves / steps above 1 % of 1080 + 1080,
 seeds 0-6 10 / 11 -> 3 / 1 (tuning/micro_steps/results.md, README.md "One count near the
 target"); every move within 14 um, no hunting, command activity +6-7 % / +9-10 %.
+`breakaway_cap` = 1.4 below `cap_below` = 2 mm: B is the force target at the slip, and the
+target leads the measured force (the pressures lag the ramp), so from push to push B
+ratcheted up (traced, held out, seed 0, the return of the 1-mm S-curve at 2 kg from -138.75
+mm: 50.8 -> 69.6 N over ten pushes while every slip broke away at a measured 38-41 N); the last
+push then starts from 0.8 B, above the breakaway, and its slip runs 14 um past the target.
+Capped at 1.4 times the measured force on every move, B left 13 development moves beyond 20 um
+(S-curves of 15-25 mm, where 1 % is 150-250 um); below 2 mm, where 1 % of the move lies inside
+the 20-um error band, it leaves none. Development grids with such moves
+(tuning/micro_steps/amplitude_cap.md), seeds 1-6: 8 -> 0 of 6552 moves above 1 %, every move
+within 16 um (caps 1.25 / 1.1: 1 / 0 above 1 % but 1 / 9 beyond 20 um). Held out
+(amplitude_cap.md, amplitude_cap_held_out.md), S-curves + steps above 1 % of 540 + 540 per
+seed: seeds 9-10 (the first check) 1 -> 1 (a 3-mm S-curve, a move the cap does not act on),
+fresh seeds 11-16 5 -> 3, seeds 0-8 (whose 1-mm misses led to the gate) 6 -> 1; every move
+within 18 um, no hunting, command activity +1 %.
 The first settings (`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg,
 where a slip travels 0.1-0.2 mm.
 
@@ -279,7 +294,7 @@ FINE_DEFAULTS = {
     "brake_lag": 7.5e-4, "encoder_lead": 1.0, "brake_margin": 2 * ENCODER_COUNT,
     "slip_offset": 3e-5, "kinematic_speed": 1.0, "approach_stop": 1e-4, "ending_speed": 1e-2,
     "slip_speed": 1e-3, "record_speed": 2e-2, "first_record_speed": 1e-2, "near_band": 3e-5,
-    "near_force": 1.0, "breakaway_cap": 0.0, "cap_below": 0.0,
+    "near_force": 1.0, "breakaway_cap": 1.4, "cap_below": 2e-3,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake

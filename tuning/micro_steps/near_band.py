@@ -14,7 +14,8 @@ time (near_band 0: off; the first row pins it, study.FIRST_RECORD): bands of 20,
 study.py (smallest, light, wider, corner, 20-35 mm). The choice rule of README.md picks a row
 (every move within 20 um and no hunting, then the fewest above 1 % summed over the grids); that
 row and FINE_DEFAULTS are then held out on noise seeds 7 and 8, seen by nothing before.
-study.py, rerun with the choice, made it FINE_DEFAULTS (near_band 30 um).
+study.py, rerun with the choice, made it FINE_DEFAULTS (near_band 30 um). Every row pins the
+breakaway cap off (study.NEAR_BAND: it came after), so a rerun gives near_band.md again.
 """
 
 import importlib.util
@@ -39,7 +40,8 @@ study, first_record = _load("study"), _load("first_record")
 #: label: settings on top of FINE_DEFAULTS
 ROWS = {"FINE_DEFAULTS (two-count detection)": study.FIRST_RECORD,
         **{f"one count within {round(band * 1e6)} um at B": {"near_band": band,
-                                                             "near_force": 1.0}
+                                                             "near_force": 1.0,
+                                                             **study.NEAR_BAND}
            for band in (2e-5, 3e-5, 4e-5)}}
 #: grid label: grid values
 GRIDS = {**first_record.GRIDS,

@@ -11,27 +11,29 @@
    approach limit, the brake's lag, then the encoder's lead instead, then the brake margin,
    then the slip offset, then the kinematic speed with a lower brake offset, then the
    approach stop, then the ending reference, then the counts' speed with the record speed and
-   a brake lag, then the first record, then one count near the target), and each setting
-   changed alone (S-curves; the last changes also on steps).
+   a brake lag, then the first record, then one count near the target, then the breakaway
+   cap on short moves), and each setting changed alone (S-curves; the last changes also on
+   steps).
 2. A wider development grid (4 masses, 7 positions, moves +-1.5 to 120 mm, seed 1, still
    disjoint from the held-out grid) for the tracking's band, the approach limit, the brake
    lag, the encoder's lead, the brake margin, the slip offset, the kinematic speed, the
-   approach stop, the ending reference, the counts' speed, the first record and the near band;
-   the last nine choices also over noise seeds 1-6 (counts summed; the approach stop and the
-   ending reference were chosen on the grids of corners.py too, the counts' speed, the first
-   record and the near band on those and on smallest.py's: count_speed.py, first_record.py,
-   near_band.py).
+   approach stop, the ending reference, the counts' speed, the first record, the near band and
+   the breakaway cap; the last ten choices also over noise seeds 1-6 (counts summed; the
+   approach stop and the ending reference were chosen on the grids of corners.py too, the
+   counts' speed, the first record and the near band on those and on smallest.py's, the
+   breakaway cap on smallest.py's and light_end.py's: count_speed.py, first_record.py,
+   near_band.py, amplitude_cap.py).
 3. Held-out grid (the measurement, after each choice): `servopneu evaluate`'s grid
    (540 S-curves and 540 steps, 2-8 kg, the usable stroke, 1-150 mm, dwell 1.5 s, seed 0),
    FINE_DEFAULTS on the volume-scaled loop (the tuned and the thesis's two-valve gains) and on
-   the unscaled one, and the earlier settings (two-count detection, no first record, no
-   counts' speed, no ending reference, no approach stop, no kinematic speed, no slip offset, no
-   brake margin, brake lag 1.5 and 2 ms, neither, no approach limit, the micro-steps before
-   tracking); `gains.json` is the first row's gains file. Then FINE_DEFAULTS and the nine
-   defaults before (two-count detection; no first record; no counts' speed; no ending
-   reference; no approach stop; no kinematic speed; no slip offset; no brake margin; brake lag
-   1.5 ms) on noise seeds 1 and 2 of the same grid: how much the counts of rare events move
-   with the noise alone.
+   the unscaled one, and the earlier settings (no breakaway cap, two-count detection, no first
+   record, no counts' speed, no ending reference, no approach stop, no kinematic speed, no
+   slip offset, no brake margin, brake lag 1.5 and 2 ms, neither, no approach limit, the
+   micro-steps before tracking); `gains.json` is the first row's gains file. Then
+   FINE_DEFAULTS and the ten defaults before (no breakaway cap; two-count detection; no first
+   record; no counts' speed; no ending reference; no approach stop; no kinematic speed; no
+   slip offset; no brake margin; brake lag 1.5 ms) on noise seeds 1 and 2 of the same grid:
+   how much the counts of rare events move with the noise alone.
 """
 
 import pathlib
@@ -61,9 +63,11 @@ def with_settings(gains, **settings):
     return gains_from_dict("fine", {**gains_to_dict(gains), **settings})
 
 
-#: the defaults before the near band: two-count detection for every push (the fifteenth
+#: the defaults before the breakaway cap: B the force target at every slip (the sixteenth
 #: held-out measurement); every older row below builds on it
-FIRST_RECORD = {"near_band": 0.0}
+NEAR_BAND = {"breakaway_cap": 0.0}
+#: the defaults before the near band: two-count detection for every push (the fifteenth)
+FIRST_RECORD = {"near_band": 0.0, **NEAR_BAND}
 #: the defaults before the counts' speed: the kinematic speed for every push, the slip's
 #: acceleration recorded from brakes faster than 10 mm/s, no brake lag (the thirteenth
 #: held-out measurement)
@@ -144,7 +148,8 @@ DEVELOPMENT_ROWS = {
     "... + counts' speed 1 mm/s, record speed 20 mm/s, brake lag 0.75 ms (the defaults before "
     "the first record)": COUNT_SPEED,
     "... + first record from 10 mm/s (the defaults before the near band)": FIRST_RECORD,
-    "... + one count within 30 um at B = FINE_DEFAULTS": {},
+    "... + one count within 30 um at B (the defaults before the breakaway cap)": NEAR_BAND,
+    "... + breakaway cap 1.4 below 2 mm = FINE_DEFAULTS": {},
 }
 #: the same on the development grid's steps
 DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "brake_gain": 0.15,
@@ -175,7 +180,9 @@ DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "b
                          "(the defaults before the first record)": COUNT_SPEED,
                          "+ first record from 10 mm/s (the defaults before the near band)":
                              FIRST_RECORD,
-                         "+ one count within 30 um at B = FINE_DEFAULTS": {}}
+                         "+ one count within 30 um at B (the defaults before the breakaway "
+                         "cap)": NEAR_BAND,
+                         "+ breakaway cap 1.4 below 2 mm = FINE_DEFAULTS": {}}
 #: a second, wider development grid (added with `track_band`, whose hand-over to the move sits
 #: at the move's size: the first grid has no move between 5 and 20 mm), still sharing no mass,
 #: position, move or seed with the held-out grid
@@ -242,9 +249,16 @@ FIRST_RECORD_ROWS = {
 #: its force has reached the last breakaway force (near_band.py has the other grids that chose
 #: it)
 NEAR_BAND_ROWS = {
-    "one count within 20 um at B": {"near_band": 2e-5},
-    "one count within 40 um at B": {"near_band": 4e-5},
-    "one count within 30 um at B = FINE_DEFAULTS": {},
+    "one count within 20 um at B": {"near_band": 2e-5, **NEAR_BAND},
+    "one count within 40 um at B": {"near_band": 4e-5, **NEAR_BAND},
+    "one count within 30 um at B (the defaults before the breakaway cap)": NEAR_BAND,
+}
+#: the breakaway cap: B rises above max(B, 1.4 |F - F_0|) no further, on moves shorter than
+#: `cap_below` (amplitude_cap.py has the other grids that chose it, and its held-out checks)
+BREAKAWAY_CAP_ROWS = {
+    "breakaway cap 1.4 on every move": {"cap_below": 0.0},
+    "breakaway cap 1.25 below 2 mm": {"breakaway_cap": 1.25},
+    "breakaway cap 1.4 below 2 mm = FINE_DEFAULTS": {},
 }
 WIDE_DEVELOPMENT_ROWS = {
     "micro-steps": MICRO_STEPS,
@@ -290,6 +304,7 @@ WIDE_DEVELOPMENT_ROWS = {
     **COUNT_SPEED_ROWS,
     **FIRST_RECORD_ROWS,
     **NEAR_BAND_ROWS,
+    **BREAKAWAY_CAP_ROWS,
 }
 #: the last choice over several noise seeds of the wider grid: its rare events (a move beyond
 #: 20 um, hunting) are a few per thousand, too few for one seed to rank settings
@@ -300,10 +315,12 @@ SEED_ROWS = {"brake lag 1.5 ms (the defaults before the encoder lead)": BRAKE_LA
              "brake margin 10 um (the defaults before the slip offset)": BRAKE_MARGIN,
              "brake margin 12.5 um": {**BRAKE_MARGIN, "brake_margin": 1.25e-5},
              **SLIP_OFFSET_ROWS, **KINEMATIC_ROWS, **APPROACH_STOP_ROWS, **ENDING_ROWS,
-             **COUNT_SPEED_ROWS, **FIRST_RECORD_ROWS, **NEAR_BAND_ROWS}
+             **COUNT_SPEED_ROWS, **FIRST_RECORD_ROWS, **NEAR_BAND_ROWS, **BREAKAWAY_CAP_ROWS}
 DEVELOPMENT_SEEDS = (1, 2, 3, 4, 5, 6)
 HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
     "FINE_DEFAULTS on the volume-scaled loop, random-search tuned gains": (TUNED, True),
+    "one count near the target, no breakaway cap (the defaults before the cap), volume-scaled "
+    "loop, tuned gains": (with_settings(TUNED, **NEAR_BAND), True),
     "first record, two-count detection (the defaults before the near band), volume-scaled "
     "loop, tuned gains": (with_settings(TUNED, **FIRST_RECORD), True),
     "counts' speed, no first record (the defaults before the first record), volume-scaled loop, "
@@ -339,6 +356,8 @@ HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
 #: held out again on other noise seeds (a measurement of the counts' spread, not a choice)
 HELD_OUT_SEED_ROWS = {
     "FINE_DEFAULTS": TUNED,
+    "one count near the target, no breakaway cap (the defaults before the cap)": with_settings(
+        TUNED, **NEAR_BAND),
     "first record, two-count detection (the defaults before the near band)": with_settings(
         TUNED, **FIRST_RECORD),
     "counts' speed, no first record (the defaults before the first record)": with_settings(

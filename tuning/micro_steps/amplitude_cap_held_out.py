@@ -1,0 +1,59 @@
+"""amplitude_cap.py's chosen row against FINE_DEFAULTS on more noise seeds of the held-out grid.
+
+    python tuning/micro_steps/amplitude_cap_held_out.py    # amplitude_cap_held_out.md, .json
+
+amplitude_cap.py held its choice (breakaway cap 1.4 below 2 mm) out on seeds 9 and 10: 1 / 1
+above 1 % of 1080 + 1080 for both rows, the same 3-mm S-curve (a move the cap does not act on).
+Above 1 % is rarer than one in a thousand moves, so two seeds cannot rank the rows: here
+fresh seeds 11-16 first (never run before), then seeds 0-8 (the seeds whose six 1-mm misses at
+2 kg, README.md, led to confining the cap to short moves: not held out for that choice).
+"""
+
+import importlib.util
+import pathlib
+
+from servopneu_jax.cli.main import HELD_OUT_GRID
+from servopneu_jax.io.atomic import atomic_write_text
+from servopneu_jax.io.json_file import write_json
+
+HERE = pathlib.Path(__file__).resolve().parent
+
+
+def _load(name):
+    spec = importlib.util.spec_from_file_location(f"micro_steps_{name}", HERE / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+study, amplitude_cap = _load("study"), _load("amplitude_cap")
+
+CHOSEN = "breakaway cap 1.4 below 2 mm"
+#: section label: noise seeds
+SEEDS = {"fresh noise seeds": (11, 12, 13, 14, 15, 16),
+         "the seeds that led to the gate": (0, 1, 2, 3, 4, 5, 6, 7, 8)}
+
+
+def main():
+    rows = {label: study.with_settings(study.TUNED, **amplitude_cap.ROWS[label])
+            for label in (next(iter(amplitude_cap.ROWS)), CHOSEN)}
+    results, text = {}, []
+    for name, seeds in SEEDS.items():
+        listing = study.outlier_header("settings")
+
+        def list_outliers(label, shape, seed, result, grid):
+            listing.extend(study.outlier_rows(result, grid, seed, shape, label))
+
+        results[name] = {}
+        text += study.seed_section(f"Held-out grid, {name}", rows, HELD_OUT_GRID, seeds,
+                                   results[name], list_outliers)
+        text += [f"The scenarios above 1 % overshoot, beyond 20 um or hunting ({name})", "",
+                 *listing, ""]
+        print("\n".join(text[-len(listing) - 2:]), flush=True)
+    write_json(HERE / "amplitude_cap_held_out.json", results)
+    atomic_write_text(HERE / "amplitude_cap_held_out.md", "\n".join(text))
+    print("\n".join(text))
+
+
+if __name__ == "__main__":
+    main()
