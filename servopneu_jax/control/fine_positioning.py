@@ -252,11 +252,12 @@ Capped at 1.4 times the measured force on every move, B left 13 development move
 (S-curves of 15-25 mm, where 1 % is 150-250 um); below 2 mm, where 1 % of the move lies inside
 the 20-um error band, it leaves none. Development grids with such moves
 (tuning/micro_steps/amplitude_cap.md), seeds 1-6: 8 -> 0 of 6552 moves above 1 %, every move
-within 16 um (caps 1.25 / 1.1: 1 / 0 above 1 % but 1 / 9 beyond 20 um). Held out
-(amplitude_cap.md, amplitude_cap_held_out.md), S-curves + steps above 1 % of 540 + 540 per
-seed: seeds 9-10 (the first check) 1 -> 1 (a 3-mm S-curve, a move the cap does not act on),
-fresh seeds 11-16 5 -> 3, seeds 0-8 (whose 1-mm misses led to the gate) 6 -> 1; every move
-within 18 um, no hunting, command activity +1 %.
+within 16 um (caps 1.25 / 1.1: 1 / 0 above 1 % but 1 / 9 beyond 20 um); the corner and
+20-35-mm grids (amplitude_cap_corners.md) 1 -> 1 of 2880. Held out (amplitude_cap.md,
+amplitude_cap_held_out.md, results.md), S-curves + steps above 1 % of 540 + 540 per seed:
+seeds 9-10 (the first check) 1 -> 1 (a 3-mm S-curve, a move the cap does not act on), fresh
+seeds 11-16 5 -> 3, seeds 0-8 (whose 1-mm misses led to the gate) 6 -> 1, of them seeds 0-2
+2 -> 0; every move within 18 um, no hunting, command activity +1 %.
 The first settings (`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg,
 where a slip travels 0.1-0.2 mm.
 
