@@ -51,21 +51,6 @@ HELD_OUT = "held-out grid (the first check of the chosen row)"
 HELD_OUT_SEEDS = (9, 10)
 
 
-def choose(results):
-    """The label of `ROWS` the choice rule takes from `results` ({grid: {"label / shape /
-    seed N": summary}}): no move beyond 20 um, none hunting or unstable, then the fewest
-    moves above 1 % overshoot summed over the grids and shapes (ties: the first row)."""
-    def counts(label):
-        summaries = [s for grid in results.values() for key, s in grid.items()
-                     if key.startswith(f"{label} / ")]
-        outside = sum(s["beyond_20um"] + s["hunting_count"] + s["unstable_count"]
-                      for s in summaries)
-        return outside, sum(s["overshoot_over_1pct"] for s in summaries)
-
-    eligible = [label for label in ROWS if counts(label)[0] == 0]
-    return min(eligible, key=lambda label: counts(label)[1]) if eligible else None
-
-
 def main():
     results, text = {}, []
     rows = {label: study.with_settings(study.TUNED, **settings) for label, settings in ROWS.items()}
@@ -75,7 +60,7 @@ def main():
                                      study.DEVELOPMENT_SEEDS, results[name])
         text += section
         print("\n".join(section), flush=True)
-    chosen = choose(results)
+    chosen = study.choose(ROWS, results)
     text += [f"The choice rule takes: {chosen}", ""]
     if chosen is not None and chosen != next(iter(ROWS)):
         listing = study.outlier_header("settings")

@@ -481,6 +481,22 @@ def seed_table(rows, grid_values, seeds, results, on_sweep=None):
     return table
 
 
+def choose(rows, results):
+    """The label of `rows` the choice rule (README.md) takes from `results` ({grid: {"label /
+    shape / seed N": summary}}): no move beyond 20 um, none hunting or unstable, then the
+    fewest moves above 1 % overshoot summed over the grids and shapes (ties: the first row);
+    None when no row qualifies."""
+    def counts(label):
+        summaries = [s for grid in results.values() for key, s in grid.items()
+                     if key.startswith(f"{label} / ")]
+        outside = sum(s["beyond_20um"] + s["hunting_count"] + s["unstable_count"]
+                      for s in summaries)
+        return outside, sum(s["overshoot_over_1pct"] for s in summaries)
+
+    eligible = [label for label in rows if counts(label)[0] == 0]
+    return min(eligible, key=lambda label: counts(label)[1]) if eligible else None
+
+
 def seed_section(title, rows, grid_values, seeds, results, on_sweep=None):
     """A `seed_table` under its `seed_table_caption(title, ...)`, with a blank line after
     each: the lines of one grid's section of a .md file."""
