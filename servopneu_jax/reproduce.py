@@ -233,8 +233,10 @@ def variant_study(kind, route, variants, seed=0, model="full", **settings):
     """Run one route under named (params, gains) variants in one vmapped call, all with the
     same sensor noise (key `seed`).
 
-    `settings` configure the controller (e.g. strategy=1). Returns {name: (result, per-move
-    metrics, summary)}: the evidence behind the report's diagnosis.
+    A variant (params, gains, its_route) runs its own route instead of `route`: variants of
+    several routes of one length share a call (one compilation). `settings` configure the
+    controller (e.g. strategy=1). Returns {name: (result, per-move metrics, summary)}: the
+    evidence behind the report's diagnosis.
 
     Example (one route at 4 kg under two friction variants, the same noise):
 
@@ -248,16 +250,21 @@ def variant_study(kind, route, variants, seed=0, model="full", **settings):
     >>> list(out), [summary["moves"] for _, _, summary in out.values()]
     (['thesis', 'no Stribeck'], [1, 1])
     """
+    routes = [variant[2] if len(variant) == 3 else route for variant in variants.values()]
+    if len({len(r.x_ref) for r in routes}) != 1:
+        raise ValueError("the routes of one variant study must have one length")
     controller = build_controller(kind, **settings)
-    params = _stack([p for p, _ in variants.values()])
-    gains = _stack([g for _, g in variants.values()])
+    params = _stack([variant[0] for variant in variants.values()])
+    gains = _stack([variant[1] for variant in variants.values()])
+    x_ref = jnp.asarray(np.stack([r.x_ref for r in routes]))
+    v_ref = jnp.asarray(np.stack([r.v_ref for r in routes]))
     plant = get_model(model)
     key = jax.random.key(seed)
-    results = jax.jit(jax.vmap(lambda p, g: simulate_closed_loop(
-        plant, p, controller, g, route.x_ref, route.v_ref, key)))(params, gains)
+    results = jax.jit(jax.vmap(lambda p, g, xr, vr: simulate_closed_loop(
+        plant, p, controller, g, xr, vr, key)))(params, gains, x_ref, v_ref)
     out = {}
     for i, name in enumerate(variants):
-        single = _cut(jax.tree_util.tree_map(lambda leaf: leaf[i], results), len(route.x_ref))
+        single = _cut(jax.tree_util.tree_map(lambda leaf: leaf[i], results), len(routes[i].x_ref))
         out[name] = (single, *result_metrics(single))
     return out
 
@@ -323,12 +330,17 @@ def diagnosis_studies(params, seed=0, model="full"):
         "dead volume x 2": (_replace(base, lambda p: p.geometry.V_d, 2 * base.geometry.V_d),
                             two_valve),
     }
-    for end in (0.195, -0.195):
-        route = Route(x0=0.0, times=(0.3, 2.3), targets=(0.8 * end, end), duration=5.0,
-                      name=f"to {end * 1e3:+.0f} mm").sampled()
+    ends = (0.195, -0.195)  # both ends in one call
+    routes = {end: Route(x0=0.0, times=(0.3, 2.3), targets=(0.8 * end, end), duration=5.0,
+                         name=f"to {end * 1e3:+.0f} mm").sampled() for end in ends}
+    both = variant_study("two-valve", None, {(end, name): (*variant, routes[end])
+                                             for end in ends
+                                             for name, variant in end_variants.items()},
+                         seed, model)
+    for end in ends:
         title = (f"two-valve, 4 kg, moves 0 -> {0.8e3 * end:+.0f} -> {1e3 * end:+.0f} mm "
                  "(5 mm from the end stop): gain and plant variants")
-        studies[title] = variant_study("two-valve", route, end_variants, seed, model)
+        studies[title] = {name: both[(end, name)] for name in end_variants}
     heavy = with_mass(params, 8.0)
     ablations = {
         "all terms (thesis)": (heavy, two_valve),

@@ -143,18 +143,17 @@ def _free_port():
 
 @pytest.fixture(scope="module")
 def sweeps(tmp_path_factory):
-    """The same 8-scenario sweep on 1 device, 3 devices (8 is no multiple of 3 x 2: padded, the
-    general case of sharding; an even split on 4 devices ran here until the suite neared its
-    15 min), 2 processes through jax.distributed on localhost, and in float32."""
+    """The same 8-scenario sweep on 1 device, on 2 processes through jax.distributed on
+    localhost with 3 devices each (8 scenarios on 6 devices x 2 lanes: padded, the general case
+    of sharding; it replaced a separate 3-device run to keep the suite within its 15 min), and
+    in float32."""
     out = tmp_path_factory.mktemp("sweeps")
-    three = {"XLA_FLAGS": "--xla_force_host_platform_device_count=3"}
     single = _cli([*GRID, "--chunk", "2", "--out", str(out / "single.csv"), "--json"])
     results = {"single": _finish(single)}
-    results["three"] = _finish(_cli([*GRID, "--chunk", "2", "--out", str(out / "three.csv")],
-                                    three))
     address = f"127.0.0.1:{_free_port()}"
+    three = {"XLA_FLAGS": "--xla_force_host_platform_device_count=3"}
     processes = [_cli([*GRID, "--chunk", "2", "--out", str(out / "multi.csv"), "--coordinator",
-                       address, "--num-processes", "2", "--process-id", str(i)])
+                       address, "--num-processes", "2", "--process-id", str(i)], three)
                  for i in range(2)]
     results["multi"] = [_finish(p) for p in processes]
     results["float32"] = _finish(_cli([*GRID, "--dtype", "float32", "--out",
@@ -191,16 +190,15 @@ def test_sweep_cli_writes_rows_heatmaps_and_a_summary(sweeps):
     assert rows.shape == (len(SCENARIO_COLUMNS), 8) and metadata["controller"] == "two-valve"
     assert summary["max_ess_m"] == pytest.approx(rows[3].max(), rel=1e-9)
     assert (out / "single_ess.png").read_bytes()[:4] == b"\x89PNG"
-    progress_out, progress_err = results["three"]
-    assert "ETA" in progress_err and "3 device(s)" in progress_out
+    progress_out, progress_err = results["multi"][0]
+    assert "ETA" in progress_err and "6 device(s)" in progress_out
 
 
 def test_rows_do_not_depend_on_devices_or_processes(sweeps):
     out, results = sweeps
     reference, _ = _rows(out / "single.csv")
-    for name in ("three", "multi"):
-        rows, _ = _rows(out / f"{name}.csv")
-        np.testing.assert_array_equal(rows, reference, err_msg=name)
+    rows, _ = _rows(out / "multi.csv")
+    np.testing.assert_array_equal(rows, reference)
     assert "2 process(es)" in results["multi"][0][0]
     assert "wrote" not in results["multi"][1][0]  # only process 0 writes and reports
 

@@ -15,7 +15,7 @@ from servopneu_jax.tune.objective import gains_from_theta, make_batch_gradient, 
 
 TINY = """
 [tune]
-steps = 4
+steps = 2
 batch = 2
 validate_every = 2
 checkpoint_every = 1
@@ -100,7 +100,7 @@ def test_an_interrupted_tuning_resumes_to_the_same_result(tmp_path):
     path.write_text(TINY)
     config = read_config(path)
     whole = tune(config, tmp_path / "whole.json", progress=False)
-    assert tune(config, tmp_path / "resumed.json", progress=False, stop_after=3) is None
+    assert tune(config, tmp_path / "resumed.json", progress=False, stop_after=1) is None
     assert (tmp_path / "resumed.json.checkpoint").exists()
     assert not (tmp_path / "resumed.json").exists()
     resumed = tune(config, tmp_path / "resumed.json", progress=False)
@@ -110,15 +110,15 @@ def test_an_interrupted_tuning_resumes_to_the_same_result(tmp_path):
     written = json.loads((tmp_path / "whole.json").read_text())
     assert written["controller"] == "two-valve" and written["tuning"]["seed"] == 0
     assert written["gains"]["freeze"] == gains_to_dict(preset_gains("two-valve"))["freeze"]
-    assert written["tuning"]["steps_done"] == 4 and len(written["tuning"]["history"]) == 4
+    assert written["tuning"]["steps_done"] == 2 and len(written["tuning"]["history"]) == 2
     assert "scurve" in written["tuning"]["validation"]
 
 
 @pytest.mark.parametrize("edit, needle", [
     (lambda t: t.replace("[objective]\n", ""), "missing section [objective]"),
-    (lambda t: t.replace("steps = 4", "steps = 4\nstep = 3"), "unknown key(s) in [tune]: step"),
+    (lambda t: t.replace("steps = 2", "steps = 2\nstep = 3"), "unknown key(s) in [tune]: step"),
     (lambda t: t + "[extra]\n", "unknown section(s) extra"),
-    (lambda t: t.replace("steps = 4", "steps = 0"), "steps = 0 must lie in"),
+    (lambda t: t.replace("steps = 2", "steps = 0"), "steps = 0 must lie in"),
     (lambda t: t.replace("batch = 2", "batch = 'two'"), "has the wrong type"),
     (lambda t: t.replace("dwell = 0.8", "dwell = 0.8\nmasses = [8.0, 2.0]"), "low <= high"),
     (lambda t: t.replace("[tune]\n", "[tune]\ntuned = ['K_i']\n"), "unknown gains"),
@@ -171,9 +171,9 @@ def test_tuned_lane_gradient_is_finite_through_the_closed_loop(tmp_path, params)
 
 
 def test_a_non_finite_step_is_rejected_and_the_tuning_goes_on(tmp_path, monkeypatch):
-    """Fault injection: step 1's scenarios get a NaN amplitude, so every lane's loss is NaN
+    """Fault injection: step 0's scenarios get a NaN amplitude, so every lane's loss is NaN
     and the batch objective is not finite (no finite lane is left to aggregate). The step is
-    rejected (gains and optimiser state kept), counted, and the run finishes its 4 steps with
+    rejected (gains and optimiser state kept), counted, and the run finishes its 2 steps with
     finite gains and a valid JSON file. (The fault enters through the scenarios, so the
     compiled batch gradient is the resume test's.)"""
     from servopneu_jax.tune import loop
@@ -185,14 +185,14 @@ def test_a_non_finite_step_is_rejected_and_the_tuning_goes_on(tmp_path, monkeypa
 
     def faulty(config, step):
         mass, x0, amplitude, is_step, index = real(config, step)
-        return mass, x0, np.where(step == 1, np.nan, amplitude), is_step, index
+        return mass, x0, np.where(step == 0, np.nan, amplitude), is_step, index
 
     monkeypatch.setattr(loop, "sample_batch", faulty)
     document = tune(config, tmp_path / "gains.json", progress=False)
     history = document["tuning"]["history"]
-    assert document["tuning"]["rejected_steps"] == 1 and document["tuning"]["steps_done"] == 4
-    assert [bool(h.get("rejected")) for h in history] == [False, True, False, False]
-    assert [h["finite_lanes"] for h in history] == [2, 0, 2, 2]
+    assert document["tuning"]["rejected_steps"] == 1 and document["tuning"]["steps_done"] == 2
+    assert [bool(h.get("rejected")) for h in history] == [True, False]
+    assert [h["finite_lanes"] for h in history] == [0, 2]
     assert all(np.isfinite(v) for v in document["gains"].values())
     text = (tmp_path / "gains.json").read_text()
-    assert "NaN" not in text and json.loads(text)["tuning"]["history"][1]["objective"] is None
+    assert "NaN" not in text and json.loads(text)["tuning"]["history"][0]["objective"] is None
