@@ -113,8 +113,8 @@ def simulate_scenario(model, params, controller, gains, mass, x0, amplitude, uni
 
 def scenario_lane(kind, gains, params, profile, seed=0, **options):
     """The per-scenario function (mass [kg], x0 [m], amplitude [m], index) -> summary dict,
-    with `gains` and `params` fixed: `parameterised_lane` with its first two arguments given
-    (the same computation; `options` as there).
+    with `gains`, `params` and the noise `seed` fixed: `parameterised_lane` with its first
+    three arguments given (the same computation; `options` as there).
 
     Example (one scenario's summary: 4 kg, a 20 mm move from mid-stroke, noise key 0):
 
@@ -125,30 +125,32 @@ def scenario_lane(kind, gains, params, profile, seed=0, **options):
     >>> float(summary["max_ess_m"]) < 1e-3, bool(summary["unstable"])
     (True, False)
     """
-    lane = parameterised_lane(kind, profile, seed, **options)
-    return lambda mass, x0, amplitude, index: lane(gains, params, mass, x0, amplitude, index)
+    lane = parameterised_lane(kind, profile, **options)
+    return lambda mass, x0, amplitude, index: lane(gains, params, seed, mass, x0, amplitude,
+                                                   index)
 
 
-def parameterised_lane(kind, profile, seed=0, model="full", sensors=Sensors(),
+def parameterised_lane(kind, profile, model="full", sensors=Sensors(),
                        estimator=KalmanEstimator(), integrator=FixedStepIntegrator(),
                        settings=MetricSettings(), **controller_settings):
-    """The per-scenario function (gains, params, mass [kg], x0 [m], amplitude [m], index) ->
-    summary dict.
+    """The per-scenario function (gains, params, seed, mass [kg], x0 [m], amplitude [m],
+    index) -> summary dict.
 
     The scenario is `simulate_scenario`'s closed loop, reduced to its metrics while it runs
     (`closed_loop_summary`: no trajectory is kept, memory does not grow with the duration).
-    Gains and plant parameters are arguments, not constants: one compilation serves every
-    gains and plant of the same structure (a tuning's validations, `evaluate` on several
-    gains files; the persistent compilation cache then hits too). `params` may be a
-    `plant.samples.PlantSamples`, and scenario `index` then runs on plant index mod count.
-    The scenario's noise key is `fold_in(key(seed), index)`. `controller_settings` go to
-    `build_controller` (e.g. strategy=1).
+    Gains, plant parameters and the noise seed are arguments, not constants: one compilation
+    serves every gains, plant of the same structure and seed (a tuning's validations,
+    `evaluate` on several gains files, a study's noise seeds; the persistent compilation
+    cache then hits too). `params` may be a `plant.samples.PlantSamples`, and scenario
+    `index` then runs on plant index mod count. The scenario's noise key is
+    `fold_in(key(seed), index)`. `controller_settings` go to `build_controller` (e.g.
+    strategy=1).
 
     Example (the lane of `scenario_lane`'s example, with the gains and plant as arguments):
 
     >>> from servopneu_jax.scenarios import ScenarioProfile
     >>> lane = jax.jit(parameterised_lane("two-valve", ScenarioProfile(period=1.0)))
-    >>> summary = lane(preset_gains("two-valve"), thesis_params(), 4.0, 0.0, 0.02, 0)
+    >>> summary = lane(preset_gains("two-valve"), thesis_params(), 0, 4.0, 0.0, 0.02, 0)
     >>> float(summary["max_ess_m"]) < 1e-3, bool(summary["unstable"])
     (True, False)
     """
@@ -156,12 +158,12 @@ def parameterised_lane(kind, profile, seed=0, model="full", sensors=Sensors(),
     unit, unit_rate = (jnp.asarray(a) for a in profile.unit())
     windows = profile.windows()
     plant = get_model(model)
-    base_key = jax.random.key(seed)
 
-    def lane(gains, params, mass, x0, amplitude, index):
+    def lane(gains, params, seed, mass, x0, amplitude, index):
         moves, nonfinite_sample = closed_loop_summary(
             plant, with_mass(plant_of_scenario(params, index), mass), controller, gains, x0,
-            amplitude, unit, unit_rate, jax.random.fold_in(base_key, index), windows,
+            amplitude, unit, unit_rate, jax.random.fold_in(jax.random.key(seed), index),
+            windows,
             sensors=sensors, estimator=estimator, integrator=integrator, settings=settings)
         return scenario_summary(moves, nonfinite_sample)
 
@@ -291,26 +293,27 @@ def _save_checkpoint(path, digest, parts):
     atomic_write_bytes_via(path, write)
 
 
-def _block_program(kind, profile, seed, mesh, lane_options):
-    """The jitted program of one block: (gains, params, mass, x0, amplitude, index columns)
-    -> summary columns, the lane vmapped over the block and mapped over the mesh."""
-    lane = parameterised_lane(kind, profile, seed, **lane_options)
+def _block_program(kind, profile, mesh, lane_options):
+    """The jitted program of one block: (gains, params, seed, mass, x0, amplitude, index
+    columns) -> summary columns, the lane vmapped over the block and mapped over the mesh."""
+    lane = parameterised_lane(kind, profile, **lane_options)
     spec, whole = PartitionSpec("scenarios"), PartitionSpec()
     # shard_map: each device runs the unpartitioned vmapped lane on its block, exactly the
     # program one device runs; the gains and the plant are replicated on every device (global
     # arrays, as every process holds them whole). check_vma=False: the scan carries start from
     # constants (the controller's initial state) that are the same on every device, which the
     # varying-axes check would reject although the computation is per device.
-    return jax.jit(jax.shard_map(jax.vmap(lane, in_axes=(None, None, 0, 0, 0, 0)),
-                                 mesh=mesh, in_specs=(whole, whole, spec, spec, spec, spec),
+    return jax.jit(jax.shard_map(jax.vmap(lane, in_axes=(None, None, None, 0, 0, 0, 0)),
+                                 mesh=mesh,
+                                 in_specs=(whole, whole, whole, spec, spec, spec, spec),
                                  out_specs=spec, check_vma=False))
 
 
 @functools.lru_cache(maxsize=32)
-def _kept_block_program(kind, profile, seed, mesh, float_type, options):
-    """`_block_program`, kept across sweeps of the same controller, profile, seed, mesh,
+def _kept_block_program(kind, profile, mesh, float_type, options):
+    """`_block_program`, kept across sweeps of the same controller, profile, mesh,
     precision and options, so that `_compiled_block` finds its compilation again."""
-    return _block_program(kind, profile, seed, mesh, dict(options))
+    return _block_program(kind, profile, mesh, dict(options))
 
 
 #: (program, the arguments' structure, shapes, dtypes and shardings) -> (compiled, compile_s);
@@ -328,9 +331,9 @@ def _compile(batched, arguments):
 
 def _compiled_block(batched, arguments):
     """`_compile(batched, arguments)`, kept across sweeps: a `Lowered.compile()` is not cached
-    by jit, and a study that runs many gains on the same grids and seeds
-    (`tuning/micro_steps/study.py`'s seed table: 35 rows on 12 grid-shape-seed programs)
-    compiled once per sweep, 13 s each. The compile time reported is the program's
+    by jit, and a study that runs many gains and noise seeds on the same grids
+    (`tuning/micro_steps/study.py`'s seed table: 35 rows) compiled once per sweep, 13 s
+    each. The compile time reported is the program's
     own, measured when it was compiled (by this sweep or an earlier one of this process)."""
     leaves, structure = jax.tree_util.tree_flatten(arguments)
     key = (batched, structure, tuple((leaf.shape, leaf.dtype, leaf.sharding) for leaf in leaves))
@@ -381,17 +384,19 @@ def run_sweep(grid, kind="two-valve", gains=None, params=None, *, seed=0, lanes_
     host = (grid.mass[index].astype(float_type), grid.x0[index].astype(float_type),
             grid.amplitude[index].astype(float_type), index.astype(np.int32))
     try:
-        batched = _kept_block_program(kind, grid.profile, seed, mesh, float_type,
+        batched = _kept_block_program(kind, grid.profile, mesh, float_type,
                                       tuple(sorted(lane_options.items())))
         compile_block = _compiled_block
     except TypeError:  # an option that cannot be hashed (an array field): built afresh, and
         # compiled afresh (a program no later sweep meets would only fill _compilations)
-        batched = _block_program(kind, grid.profile, seed, mesh, lane_options)
+        batched = _block_program(kind, grid.profile, mesh, lane_options)
         compile_block = _compile
     sharding = NamedSharding(mesh, PartitionSpec("scenarios"))
     replicated = NamedSharding(mesh, PartitionSpec())
-    gains_and_plant = jax.tree_util.tree_map(
-        lambda leaf: _global_array(np.asarray(jnp.asarray(leaf)), replicated), (gains, params))
+    # the seed as the default integer type, as jax.random.key(int) reads a Python int
+    gains_plant_seed = jax.tree_util.tree_map(
+        lambda leaf: _global_array(np.asarray(jnp.asarray(leaf)), replicated),
+        (gains, params, seed))
 
     def chunk(step):
         part = slice(step * per_step, (step + 1) * per_step)
@@ -401,7 +406,7 @@ def run_sweep(grid, kind="two-valve", gains=None, params=None, *, seed=0, lanes_
         checkpoint = None
     digest = sweep_digest(grid, kind, gains, params, seed, block, n_devices, lane_options)
     resumed = _load_checkpoint(checkpoint, digest)  # refused before the compile
-    compiled, compile_s = compile_block(batched, (*gains_and_plant, *chunk(0)))
+    compiled, compile_s = compile_block(batched, (*gains_plant_seed, *chunk(0)))
     run_s = float("inf")
     for _ in range(repeats):
         bar = Progress(steps, f"sweep of {len(grid)} scenarios on {n_devices} device(s)",
@@ -411,7 +416,7 @@ def run_sweep(grid, kind="two-valve", gains=None, params=None, *, seed=0, lanes_
         for step in range(len(parts), steps):
             if stop_after is not None and step >= stop_after:
                 return None
-            parts.append(_to_host(compiled(*gains_and_plant, *chunk(step))))
+            parts.append(_to_host(compiled(*gains_plant_seed, *chunk(step))))
             if checkpoint is not None:
                 _save_checkpoint(checkpoint, digest, parts)
             bar.update(step + 1)

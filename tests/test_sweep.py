@@ -23,7 +23,7 @@ from servopneu_jax.plant.params import with_mass
 from servopneu_jax.running_metrics import RunningMoveMetrics
 from servopneu_jax.scenarios import ScenarioProfile, scenario_grid
 from servopneu_jax.sim.closed_loop import closed_loop_summary, simulate_closed_loop
-from servopneu_jax.sweep import run_sweep, scenario_summary
+from servopneu_jax.sweep import run_sweep, scenario_lane, scenario_summary
 
 GRID = ["--masses", "2,8", "--positions", "-0.19,0.1", "--amplitudes", "0.003,-0.04"]
 SCENARIO_COLUMNS = ("mass_kg", "x0_m", "amplitude_m", "max_ess_m", "max_overshoot_pct",
@@ -161,10 +161,12 @@ def sweeps(tmp_path_factory):
     return out, results
 
 
-def test_sweeps_of_other_gains_reuse_the_compilation_and_give_a_fresh_ones_rows(monkeypatch):
-    """One compiled block program serves sweeps of the same grid with other gains (study.py's
-    seed table runs 35 rows on 12 grid-shape-seed programs), and its rows are those a fresh
-    compilation gives."""
+def test_sweeps_of_other_gains_reuse_the_compilation_and_give_a_fresh_ones_rows(monkeypatch,
+                                                                              params):
+    """One compiled block program serves sweeps of the same grid with other gains and other
+    noise seeds (study.py's seed table runs 35 rows on a few grids and seeds), and its rows
+    are those a fresh compilation gives, and, for another seed, those of one scenario's lane
+    compiled with that seed as a constant."""
     monkeypatch.setattr(sweep_module, "_compilations", collections.OrderedDict())
     grid = scenario_grid([2.0, 8.0], [0.0], [0.02], ScenarioProfile(period=1.0))
     thesis = run_sweep(grid, "two-valve", preset_gains("two-valve"), progress=False)
@@ -176,6 +178,14 @@ def test_sweeps_of_other_gains_reuse_the_compilation_and_give_a_fresh_ones_rows(
     for name, column in fresh.columns.items():
         np.testing.assert_array_equal(tuned.columns[name], column, err_msg=name)
     assert not np.array_equal(thesis.columns["max_ess_m"], tuned.columns["max_ess_m"])
+    seeded = run_sweep(grid, "two-valve", preset_gains("two-valve", "tuned"), seed=1,
+                       progress=False)
+    assert len(sweep_module._compilations) == 1  # the seed is an argument, not a constant
+    assert not np.array_equal(seeded.columns["max_ess_m"], tuned.columns["max_ess_m"])
+    lane = jax.jit(scenario_lane("two-valve", preset_gains("two-valve", "tuned"), params,
+                                 grid.profile, seed=1))
+    alone = lane(grid.mass[1], grid.x0[1], grid.amplitude[1], 1)
+    assert float(alone["max_ess_m"]) == pytest.approx(seeded.columns["max_ess_m"][1], rel=1e-9)
 
 
 def test_sweep_cli_writes_rows_heatmaps_and_a_summary(sweeps):
