@@ -14,6 +14,22 @@ from servopneu_jax.plant.models import FullModel, ReducedModel
 from servopneu_jax.plant.params import thesis_params
 from servopneu_jax.sim.open_loop import simulate_open_loop
 
+# XLA's CPU emitters, for the suite only: it compiles hundreds of programs and runs most of
+# them briefly, and the legacy loop emitters (--xla_cpu_use_fusion_emitters=false) compile
+# faster than the default fusion emitters (measured on jax 0.10.2, cold cache: a closed-loop
+# program 3.0 -> 1.8 s, a sweep block 8.3 -> 5.2 s, the chapter-4 reproduction 91 -> 65 s).
+# Results agree with the default to rounding, not bit for bit (stick-slip can carry a
+# rounding difference further: every test's tolerance holds under both). Set only on the jax
+# version it was measured on (an unknown flag is a fatal error), before the backend starts (no
+# import above starts it); the processes the tests start inherit it, but for the sweep CLI runs
+# of tests/test_sweep.py, compared bit for bit across meshes: that holds with the default
+# emitters, not with these (one of 8 scenarios differed on 6 devices).
+# SERVOPNEU_TEST_XLA_DEFAULT=1 keeps XLA's defaults everywhere.
+SUITE_XLA_FLAG = "--xla_cpu_use_fusion_emitters=false"
+if jax.__version__.startswith("0.10.") and not os.environ.get("SERVOPNEU_TEST_XLA_DEFAULT"):
+    os.environ["XLA_FLAGS"] = " ".join(
+        filter(None, [os.environ.get("XLA_FLAGS", ""), SUITE_XLA_FLAG]))
+
 # JAX's persistent compilation cache, shared by the xdist workers and by the processes the tests
 # start (the environment variables: killed CLI runs, notebook kernels): a computation compiled
 # twice (the same HLO: a resumed tuning, the same sweep from two tests) is compiled once. It

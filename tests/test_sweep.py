@@ -111,7 +111,10 @@ def test_grid_order_mirroring_and_profile():
 
 
 def _cli(args, env_extra=None):
-    env = dict(os.environ, **(env_extra or {}))
+    # XLA's default flags (not the suite's, conftest.py) and the extra ones: these runs are
+    # compared bit for bit across meshes, which holds with XLA's default CPU emitters (with the
+    # suite's, one of the 8 scenarios of the 6-device run differed)
+    env = dict(os.environ)
     env.pop("XLA_FLAGS", None)
     env.update(env_extra or {})
     return subprocess.Popen(
