@@ -139,7 +139,7 @@ def parameterised_lane(kind, profile, model="full", sensors=Sensors(),
     The scenario is `simulate_scenario`'s closed loop, reduced to its metrics while it runs
     (`closed_loop_summary`: no trajectory is kept, memory does not grow with the duration).
     Gains, plant parameters and the noise seed are arguments, not constants: one compilation
-    serves every gains, plant of the same structure and seed (a tuning's validations,
+    serves all gains, plants of the same structure and seeds (a tuning's validations,
     `evaluate` on several gains files, a study's noise seeds; the persistent compilation
     cache then hits too). `params` may be a `plant.samples.PlantSamples`, and scenario
     `index` then runs on plant index mod count. The scenario's noise key is
@@ -163,8 +163,8 @@ def parameterised_lane(kind, profile, model="full", sensors=Sensors(),
         moves, nonfinite_sample = closed_loop_summary(
             plant, with_mass(plant_of_scenario(params, index), mass), controller, gains, x0,
             amplitude, unit, unit_rate, jax.random.fold_in(jax.random.key(seed), index),
-            windows,
-            sensors=sensors, estimator=estimator, integrator=integrator, settings=settings)
+            windows, sensors=sensors, estimator=estimator, integrator=integrator,
+            settings=settings)
         return scenario_summary(moves, nonfinite_sample)
 
     return lane
@@ -333,8 +333,8 @@ def _compiled_block(batched, arguments):
     """`_compile(batched, arguments)`, kept across sweeps: a `Lowered.compile()` is not cached
     by jit, and a study that runs many gains and noise seeds on the same grids
     (`tuning/micro_steps/study.py`'s seed table: 35 rows) compiled once per sweep, 13 s
-    each. The compile time reported is the program's
-    own, measured when it was compiled (by this sweep or an earlier one of this process)."""
+    each. The compile time reported is the program's own, measured when it was compiled (by
+    this sweep or an earlier one of this process)."""
     leaves, structure = jax.tree_util.tree_flatten(arguments)
     key = (batched, structure, tuple((leaf.shape, leaf.dtype, leaf.sharding) for leaf in leaves))
     if key not in _compilations:
