@@ -260,6 +260,8 @@ def test_float32_sweep_tracks_float64(sweeps):
     (["--dwell", "0.2"], "dwell period"),
     (["--chunk", "0"], "--chunk must lie"),
     (["--coordinator", "127.0.0.1:1"], "go together"),
+    (["--seed", "99999999999999999999"], "is not an integer in 0..2147483647"),
+    (["--seed", "-1"], "is not an integer in 0..2147483647"),
 ])
 def test_bad_sweep_input_is_refused_without_output(tmp_path, run_cli, args, needle):
     out = tmp_path / "rows.csv"

@@ -129,6 +129,8 @@ def test_an_interrupted_tuning_resumes_to_the_same_result(tmp_path):
     (lambda t: t.replace("[tune]\n", "[tune]\ncontroller = 'classical'\nvolume_scaling = true\n"),
      "volume_scaling applies to the two-valve"),
     (lambda t: t + "[plant]\nunidentified_range = 0.5\n", "unidentified_range must be > 1"),
+    (lambda t: t.replace("[validation]\n", "[validation]\nseed = -3\n"),
+     "[validation] seed = -3 must be an integer in 0..2147483647"),
 ])
 def test_bad_tuning_config_is_refused(tmp_path, run_cli, edit, needle):
     gains = tmp_path / "classical.json"

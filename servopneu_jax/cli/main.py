@@ -11,7 +11,7 @@ import os
 import re
 import sys
 
-from servopneu_jax.io.errors import InputError
+from servopneu_jax.io.errors import SEED_MAX, InputError, check_seed
 
 EXIT_INPUT = 2
 EXIT_NUMERICAL = 3
@@ -20,6 +20,14 @@ EXIT_NUMERICAL = 3
 CONTROLLER_CHOICES = ("classical", "two-valve", "state-feedback", "scheduled", "decoupled",
                       "fine", "volume-scaled")
 PRESET_CHOICES = ("universal", "specific", "tuned", "lqr", "payload", "design", "first")
+
+
+def _seed(text):
+    """argparse type of --seed: an integer in 0..SEED_MAX (`io.errors.check_seed`)."""
+    try:
+        return check_seed(int(text), "--seed")
+    except (ValueError, InputError):
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer in 0..{SEED_MAX}") from None
 
 
 def _add_params(parser):
@@ -153,7 +161,7 @@ def build_parser():
                                "the scheduled and fine controllers)")
     simulate.add_argument("--ideal-sensors", action="store_true",
                           help="closed loop: exact position and pressures, no noise, no filter")
-    simulate.add_argument("--seed", type=int, default=0,
+    simulate.add_argument("--seed", type=_seed, default=0,
                           help="sensor noise (closed loop) or random route seed")
     _add_mass(simulate)
     simulate.add_argument("--x0", type=float, default=0.0, metavar="M",
@@ -177,7 +185,7 @@ def build_parser():
                                                  "DIR/report.md, DIR/metrics.json, figures")
     reproduce.add_argument("--out", required=True, metavar="DIR")
     reproduce.add_argument("--json", action="store_true", help="also print metrics.json")
-    reproduce.add_argument("--seed", type=int, default=0, help="sensor noise seed")
+    reproduce.add_argument("--seed", type=_seed, default=0, help="sensor noise seed")
     reproduce.add_argument("--draws", type=int, default=3, metavar="N",
                            help="noise draws of the two-valve step and S-curve tests, for their "
                                 "spread (1: the main run only; default 3)")
@@ -342,7 +350,7 @@ def _add_scenario_options(parser, masses, positions, amplitudes):
     parser.add_argument("--shape", choices=("scurve", "step"), default="scurve")
     parser.add_argument("--dwell", type=float, default=2.0, metavar="S",
                         help="time from each move to the next and after the last [s]")
-    parser.add_argument("--seed", type=int, default=0, help="sensor noise seed")
+    parser.add_argument("--seed", type=_seed, default=0, help="sensor noise seed")
     parser.add_argument("--ideal-sensors", action="store_true")
     parser.add_argument("--model", choices=("full", "reduced"), default="full")
     parser.add_argument("--substeps", type=int, default=10)

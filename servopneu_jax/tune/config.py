@@ -33,7 +33,7 @@ import os
 from servopneu_jax.control.decoupled import DESIGN_CONSTANTS
 from servopneu_jax.control.fine_positioning import FINE_DEFAULTS
 from servopneu_jax.control.presets import PRESETS, TWO_VALVE_KINDS, check_kind, gain_names
-from servopneu_jax.io.errors import InputError
+from servopneu_jax.io.errors import InputError, check_seed
 from servopneu_jax.io.params_toml import read_toml_document
 
 METHODS = ("adam", "random-search")
@@ -316,6 +316,8 @@ def check_config(config, path):
         _check(getattr(config.validation, name) >= 0, f"{path}: [validation] {name} must be >= 0")
     _check(set(config.validation.shapes) <= {"scurve", "step"} and config.validation.shapes,
            f"{path}: [validation] shapes must be a non-empty list of 'scurve', 'step'")
+    for section in ("tune", "validation", "plant"):
+        check_seed(getattr(config, section).seed, f"{path}: [{section}] seed")
 
 
 def read_config(path):
