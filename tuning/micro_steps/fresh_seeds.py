@@ -1,0 +1,58 @@
+"""tuning/best/gains.json (FINE_DEFAULTS, breakaway cap included) on noise seeds no study ran.
+
+    python tuning/micro_steps/fresh_seeds.py    # fresh_seeds.md, .json (about 9 min)
+
+Every choice of FINE_DEFAULTS was made, or checked, on seeds 0-22 of the held-out grid, and
+some of those seeds' misses motivated a setting (README.md). Above 1 % overshoot is rarer than
+one move in a thousand there, so here seeds 23-52 (never run before: 30 x 1080 moves), with
+the gains file a user gets, measure how often the issue-7 bounds are missed on unseen noise.
+One compiled program per shape serves every seed (the seed is an argument of the sweep).
+"""
+
+import importlib.util
+import pathlib
+
+from servopneu_jax.cli.main import HELD_OUT_GRID
+from servopneu_jax.control.presets import gains_to_dict
+from servopneu_jax.io.atomic import atomic_write_text
+from servopneu_jax.io.gains_json import read_gains_json
+from servopneu_jax.io.json_file import write_json
+
+HERE = pathlib.Path(__file__).resolve().parent
+BEST = HERE.parent / "best" / "gains.json"
+
+
+def _load(name):
+    spec = importlib.util.spec_from_file_location(f"micro_steps_{name}", HERE / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+study = _load("study")
+
+SEEDS = tuple(range(23, 53))
+LABEL = "tuning/best/gains.json"
+
+
+def main():
+    kind, gains, document = read_gains_json(BEST)
+    # the study's sweeps run the fine kind with volume scaling: the file must say the same
+    assert kind == "fine" and document["settings"] == {"volume_scaling": True}, document
+    assert gains_to_dict(gains) == gains_to_dict(study.TUNED), "tuning/best is not FINE_DEFAULTS"
+    listing = study.outlier_header("gains")
+
+    def list_outliers(label, shape, seed, result, grid):
+        listing.extend(study.outlier_rows(result, grid, seed, shape, label))
+
+    results = {}
+    text = study.seed_section("Held-out grid, fresh noise seeds", {LABEL: gains},
+                              HELD_OUT_GRID, SEEDS, results, list_outliers)
+    text += ["The scenarios above 1 % overshoot, beyond 20 um or hunting", "", *listing, ""]
+    write_json(HERE / "fresh_seeds.json", results)
+    atomic_write_text(HERE / "fresh_seeds.md", "\n".join(text))
+    print("\n".join(text))
+
+
+if __name__ == "__main__":
+    main()
