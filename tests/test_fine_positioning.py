@@ -408,6 +408,41 @@ def test_pushes_track_a_moving_reference_within_the_track_band(track_band):
     assert int(state.mode) == MOVE
 
 
+@pytest.mark.parametrize("decay", [0.0, 0.1])
+@pytest.mark.parametrize("moved_before", [True, False])
+def test_a_hand_over_from_tracking_pushes_offsets_the_move_reference(decay, moved_before):
+    """When tracking pushes fall `track_band` behind a reference that moved in the last sample
+    too, the move controller follows x_ref - d, v_ref + d / tau from the next sample on, d the
+    error at the hand-over decaying as exp(-T / tau) per sample (tau = `handover_decay`); with
+    tau 0, or on a set-point that only now jumped (a step), it sees the reference itself."""
+    controller = build_controller("fine")
+    gains = dataclasses.replace(preset_gains("fine"), handover_decay=jnp.asarray(decay))
+    state = dataclasses.replace(controller.init(), mode=jnp.asarray(PUSH),
+                                reference_moved=jnp.asarray(moved_before))
+    error = float(gains.track_band) + 1e-4
+    state, _ = controller.step(gains, state, _obs(0.0, error, moving=True))
+    assert int(state.mode) == MOVE
+    d = error if decay > 0.0 and moved_before else 0.0
+    assert float(state.handover_offset) == pytest.approx(d, rel=1e-12, abs=0.0)
+
+    obs = _obs(1e-3, error + 1e-4, v_hat=0.2, moving=True)
+    new_state, commands = controller.step(gains, state, obs)
+    handed = dataclasses.replace(obs, x_ref=obs.x_ref - d, x_ref_prev=obs.x_ref_prev - d,
+                                 v_ref=obs.v_ref + (d / decay if d else 0.0))
+    move_gains = two_valve_part(gains)
+    _, expected = controller.two_valve.step(
+        move_gains, state.two_valve, controller.approach(move_gains, gains.approach_decel,
+                                                         handed))
+    assert [float(u) for u in commands] == pytest.approx([float(u) for u in expected],
+                                                         rel=1e-12, abs=1e-12)
+    assert float(new_state.handover_offset) == pytest.approx(
+        d * np.exp(-controller.sample_time / decay) if d else 0.0, rel=1e-12, abs=0.0)
+    if d:  # the offset changes what the move controller commands
+        _, plain = controller.two_valve.step(move_gains, state.two_valve, controller.approach(
+            move_gains, gains.approach_decel, obs))
+        assert [float(u) for u in commands] != [float(u) for u in plain]
+
+
 def test_the_move_sees_its_error_limited_to_what_it_can_brake_from():
     """With a standing reference the move controller's error is sign(e) min(|e|,
     sqrt(2 approach_decel |e|) / K_pos), by hand at 150 mm; both reference samples move alike

@@ -74,6 +74,12 @@ regulating position with the linear law and steers the friction instead:
                     direction) until |e| leaves the band, and the two-valve controller's
                     integrators are held meanwhile, so that it takes over from the values
                     it had. A move shorter than `track_band` is pushed all the way.
+                    With `handover_decay` tau > 0 [s] (0: off), when the pushes hand a
+                    moving reference over (it moved in this and the last sample: not a
+                    step), the move controller follows x_ref - d with velocity reference
+                    v_ref + d / tau from the next sample on, d the error at the hand-over
+                    decaying as exp(-t / tau): it starts from where the piston is instead
+                    of from an error step of `track_band`.
 
 Why these defaults (tuning/micro_steps/, chosen on a development grid disjoint from the
 held-out one): below the breakaway force the piston moves by pre-sliding (the LuGre bristles,
@@ -295,7 +301,7 @@ FINE_DEFAULTS = {
     "brake_lag": 7.5e-4, "encoder_lead": 1.0, "brake_margin": 2 * ENCODER_COUNT,
     "slip_offset": 3e-5, "kinematic_speed": 1.0, "approach_stop": 1e-4, "ending_speed": 1e-2,
     "slip_speed": 1e-3, "record_speed": 2e-2, "first_record_speed": 1e-2, "near_band": 3e-5,
-    "near_force": 1.0, "breakaway_cap": 1.4, "cap_below": 2e-3,
+    "near_force": 1.0, "breakaway_cap": 1.4, "cap_below": 2e-3, "handover_decay": 0.0,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
@@ -310,7 +316,7 @@ FIRST_FINE_SETTINGS = {
     "brake_lag": 0.0, "encoder_lead": 0.0, "brake_margin": 0.0, "slip_offset": 0.0,
     "kinematic_speed": 0.0, "approach_stop": 0.0, "ending_speed": 0.0, "slip_speed": 0.0,
     "record_speed": 1e-2, "first_record_speed": 1e-2, "near_band": 0.0, "near_force": 1.0,
-    "breakaway_cap": 0.0, "cap_below": 0.0,
+    "breakaway_cap": 0.0, "cap_below": 0.0, "handover_decay": 0.0,
 }
 
 FineGains = extended_gains(
@@ -323,8 +329,8 @@ FineGains = extended_gains(
     "`encoder_lead` (a fraction); `slip_offset` [m]; `kinematic_speed` (a fraction); "
     "`approach_stop` [m]; `ending_speed`, `slip_speed`, `record_speed`, "
     "`first_record_speed` [m/s]; `near_band` [m]; `near_force` (a fraction of the last "
-    "breakaway force); `breakaway_cap` (a ratio to the measured force); `cap_below` [m] "
-    "(module docstring).\n\n"
+    "breakaway force); `breakaway_cap` (a ratio to the measured force); `cap_below` [m]; "
+    "`handover_decay` [s] (module docstring).\n\n"
     "    Example (preset `fine universal`: the thesis's two-valve gains and FINE_DEFAULTS):\n\n"
     "    >>> from servopneu_jax.control.presets import preset_gains\n"
     "    >>> gains = preset_gains('fine')\n"
@@ -361,7 +367,8 @@ class FineState(eqx.Module):
     `count_age` the time since the encoder last counted the push's way (or since the push
     started) [s]; `count_speed` the speed between counts at the last count [m/s];
     `move_from` the reference where it last started to move [m]; `reference_moved` whether
-    the reference moved in the last sample.
+    the reference moved in the last sample; `handover_offset` d, the move controller's
+    reference offset after a hand-over from tracking pushes [m] (0 when off).
 
     Example:
 
@@ -385,6 +392,7 @@ class FineState(eqx.Module):
     count_speed: jnp.ndarray
     move_from: jnp.ndarray
     reference_moved: jnp.ndarray
+    handover_offset: jnp.ndarray
 
     @property
     def direction(self):
@@ -429,7 +437,7 @@ class FineController(eqx.Module):
                          brake_elapsed=zero, still=zero, breakaway=zero, x_last=zero,
                          after_move=jnp.asarray(False), slip_acceleration=zero,
                          count_age=zero, count_speed=zero, move_from=zero,
-                         reference_moved=jnp.asarray(False))
+                         reference_moved=jnp.asarray(False), handover_offset=zero)
 
     def rest_commands(self):
         """(u_A, u_B) [V] at rest: the two-valve controller's forward equilibrium (Table 2.4).
@@ -488,8 +496,15 @@ class FineController(eqx.Module):
         [1, 0]
         """
         move_gains = two_valve_part(gains)
+        # after a hand-over the move controller follows x_ref - d, d = the error at the
+        # hand-over decaying as exp(-t / `handover_decay`), and v_ref - dd/dt = v_ref + d / tau
+        decay = jnp.maximum(gains.handover_decay, 1e-9)  # [s], kept off a division by 0
+        d = state.handover_offset  # [m]
+        handed_over = eqx.tree_at(lambda o: (o.x_ref, o.x_ref_prev, o.v_ref), obs,
+                                  (obs.x_ref - d, obs.x_ref_prev - d, obs.v_ref + d / decay))
         two_valve, (u_A_move, u_B_move) = self.two_valve.step(
-            move_gains, state.two_valve, self.approach(move_gains, gains.approach_decel, obs))
+            move_gains, state.two_valve,
+            self.approach(move_gains, gains.approach_decel, handed_over))
         force = measured_pneumatic_force(obs.p_A, obs.p_B, self.cylinder)
         error = obs.x_ref - obs.x
         at_rest = jnp.abs(obs.v_hat) < gains.v_rest
@@ -588,7 +603,14 @@ class FineController(eqx.Module):
         mode = jnp.where(start, PUSH, jnp.where(settle | stopped, HOLD,
                                                 jnp.where(brake, BRAKE, mode)))
         pushes_keep_up = (mode != MOVE) & (jnp.abs(error) < gains.track_band)
+        # pushes that tracked a moving reference (it moved in the last sample too: not a step)
+        # hand it over to the move controller, which starts from the piston's position
+        hand_over = (state.mode != MOVE) & moving_reference & state.reference_moved & (
+            ~pushes_keep_up)
         mode = jnp.where(moving_reference & ~pushes_keep_up, MOVE, mode)
+        handover_offset = jnp.where(
+            gains.handover_decay > 0.0,
+            jnp.where(hand_over, error, d * jnp.exp(-self.sample_time / decay)), 0.0)  # [m]
         target = jnp.where((mode == PUSH) & at_rest,
                            target + sense * gains.ramp * self.sample_time, target)
         elapsed = jnp.where(mode == BRAKE, elapsed + self.sample_time, 0.0)
@@ -615,5 +637,5 @@ class FineController(eqx.Module):
                               x_last=obs.x, after_move=after_move,
                               slip_acceleration=slip_acceleration, count_age=count_age,
                               count_speed=count_speed, move_from=move_from,
-                              reference_moved=moving_reference)
+                              reference_moved=moving_reference, handover_offset=handover_offset)
         return new_state, (u_A, u_B)
