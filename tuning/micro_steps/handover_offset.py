@@ -4,17 +4,18 @@
 
 When the pushes that track a moving reference fall `track_band` (10 mm) behind, they hand the
 move to the two-valve controller, which then saw a 10-mm error step on a reference still moving
-at about 80 mm/s. Traced (README.md, the misses after "The breakaway cap on short moves"): every hand-over miss found on the
-held-out grid is the return of a 30-mm S-curve to +185 mm (seed 14 at 3.5 kg; seeds 27 and 49
-at 8 kg: 1.39-3.23 % past the target; the speed gate of branch `handover`, its
-handover.py, was not kept). With `handover_decay` tau the move controller follows
-x_ref - d and v_ref + d / tau from the hand-over on, d the error at the hand-over decaying as
-exp(-t / tau): it starts from where the piston is. Rows, on top of FINE_DEFAULTS of the time
-(the first row: the defaults before, no offset), over noise seeds 1-6 on the development grids
-whose moves are longer than the track band (the smallest-move grid's, at most 2.5 mm, are
-pushed all the way and never handed over); the choice rule of README.md picks a row, then
-that row and the first are held out on noise seeds 53-82, which no study had run (the
-traced misses came from seeds 14, 27 and 49: they are not a check of this choice).
+at about 80 mm/s. Traced (README.md, the misses after "The breakaway cap on short moves"):
+every hand-over miss found on the held-out grid is the return of a 30-mm S-curve to +185 mm
+(seed 14 at 3.5 kg; seeds 27 and 49 at 8 kg: 1.39-3.23 % past the target; the speed gate of
+branch `handover`, its handover.py, was not kept). With `handover_decay` tau the move
+controller follows x_ref - d and v_ref + d / tau from the hand-over on, d the error at the
+hand-over decaying as exp(-t / tau): it starts from where the piston is. Rows, on top of
+FINE_DEFAULTS of the time (the first row: the defaults before, no offset), over noise seeds 1-6
+on the development grids whose moves are longer than the track band (the smallest-move
+grid's, at most 2.5 mm, are pushed all the way and never handed over); the choice rule of
+README.md picks a row, then that row and the first are held out on noise seeds 53-82, which
+no study had run (the traced misses came from seeds 14, 27 and 49: they are not a check of
+this choice). study.py, rerun with the choice, made it FINE_DEFAULTS (50 ms).
 """
 
 import importlib.util
@@ -49,7 +50,8 @@ HELD_OUT_SEEDS = tuple(range(53, 83))
 
 def main():
     results, text = {}, []
-    rows = {label: study.with_settings(study.TUNED, **settings) for label, settings in ROWS.items()}
+    rows = {label: study.with_settings(study.TUNED, **settings)
+            for label, settings in ROWS.items()}
     for name, grid_values in GRIDS.items():
         results[name] = {}
         section = study.seed_section(f"{name[0].upper()}{name[1:]}", rows, grid_values,
