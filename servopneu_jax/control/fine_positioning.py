@@ -264,6 +264,21 @@ amplitude_cap_held_out.md, results.md), S-curves + steps above 1 % of 540 + 540 
 seeds 9-10 (the first check) 1 -> 1 (a 3-mm S-curve, a move the cap does not act on), fresh
 seeds 11-16 5 -> 3, seeds 0-8 (whose 1-mm misses led to the gate) 6 -> 1, of them seeds 0-2
 2 -> 0; every move within 18 um, no hunting, command activity +1 %.
+`handover_decay` = 50 ms: when the tracking pushes fell `track_band` behind an S-curve, the
+two-valve controller took the move over with a 10-mm error step while the reference still
+moved (traced, held out, seed 27, 8 kg, the return of the 30-mm S-curve to +185 mm: the pushes
+10 mm behind at 2.351 s with the reference at about 80 mm/s; the move passed the target by
+0.42 mm, 1.39 %). The controller does not know where the reference stops, so it cannot
+re-plan the move; the decaying offset turns the step back into a reference it tracks from
+the piston's position. The five traced hand-overs (held-out seeds 14, 27, 49, 63; the
+20-35-mm grid's seed 2; 1.37-3.26 %) end within 0.03 %. Development grids with moves longer
+than the band (tuning/micro_steps/handover_offset.md), seeds 1-6: 1 -> 0 of 7920 moves above
+1 % with 50, 100 and 200 ms alike, none beyond 20 um, no hunting, steps unchanged to the volt
+(a step's reference moves for one sample: never handed over), S-curves' command activity
+-0.6 to +0.9 % (100 / 200 ms: up to +1.0 / +2.6 %). Held out on fresh seeds 53-82: above 1 %
+8 -> 7 of 32400 (the one hand-over, seed 63, 8 kg, 1.37 %, ends within 1 %; the other seven,
+1-3-mm moves at 2-3.5 kg, unchanged), none beyond 20 um, no hunting, the same command
+activity (1430 / 1099 V).
 The first settings (`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg,
 where a slip travels 0.1-0.2 mm.
 
@@ -301,7 +316,7 @@ FINE_DEFAULTS = {
     "brake_lag": 7.5e-4, "encoder_lead": 1.0, "brake_margin": 2 * ENCODER_COUNT,
     "slip_offset": 3e-5, "kinematic_speed": 1.0, "approach_stop": 1e-4, "ending_speed": 1e-2,
     "slip_speed": 1e-3, "record_speed": 2e-2, "first_record_speed": 1e-2, "near_band": 3e-5,
-    "near_force": 1.0, "breakaway_cap": 1.4, "cap_below": 2e-3, "handover_decay": 0.0,
+    "near_force": 1.0, "breakaway_cap": 1.4, "cap_below": 2e-3, "handover_decay": 5e-2,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake

@@ -22,10 +22,6 @@ seeds.
 import importlib.util
 import pathlib
 
-from servopneu_jax.cli.main import HELD_OUT_GRID
-from servopneu_jax.io.atomic import atomic_write_text
-from servopneu_jax.io.json_file import write_json
-
 HERE = pathlib.Path(__file__).resolve().parent
 
 
@@ -38,10 +34,12 @@ def _load(name):
 
 study, first_record = _load("study"), _load("first_record")
 
-#: label: settings on top of FINE_DEFAULTS
+#: label: settings on top of FINE_DEFAULTS (pinned to the defaults before the hand-over offset,
+#: those of the time)
 CAP_BELOW = 2e-3  # [m]
-ROWS = {"the defaults before the cap (no cap)": {"breakaway_cap": 0.0},
-        **{f"breakaway cap {cap:g} below 2 mm": {"breakaway_cap": cap, "cap_below": CAP_BELOW}
+ROWS = {"the defaults before the cap (no cap)": study.NEAR_BAND,
+        **{f"breakaway cap {cap:g} below 2 mm": {**study.BREAKAWAY_CAP, "breakaway_cap": cap,
+                                                 "cap_below": CAP_BELOW}
            for cap in (1.4, 1.25, 1.1)}}
 #: grid label: grid values
 GRIDS = {name: grid for name, grid in first_record.GRIDS.items() if "corner" not in name
@@ -52,32 +50,7 @@ HELD_OUT_SEEDS = (9, 10)
 
 
 def main():
-    results, text = {}, []
-    rows = {label: study.with_settings(study.TUNED, **settings) for label, settings in ROWS.items()}
-    for name, grid_values in GRIDS.items():
-        results[name] = {}
-        section = study.seed_section(f"{name[0].upper()}{name[1:]}", rows, grid_values,
-                                     study.DEVELOPMENT_SEEDS, results[name])
-        text += section
-        print("\n".join(section), flush=True)
-    chosen = study.choose(ROWS, results)
-    text += [f"The choice rule takes: {chosen}", ""]
-    if chosen is not None and chosen != next(iter(ROWS)):
-        listing = study.outlier_header("settings")
-
-        def list_held_out(label, shape, seed, result, grid):
-            listing.extend(study.outlier_rows(result, grid, seed, shape, label))
-
-        held_out = {label: rows[label] for label in (next(iter(ROWS)), chosen)}
-        results[HELD_OUT] = {}
-        text += study.seed_section(f"{HELD_OUT[0].upper()}{HELD_OUT[1:]}", held_out,
-                                   HELD_OUT_GRID, HELD_OUT_SEEDS, results[HELD_OUT],
-                                   list_held_out)
-        text += ["The held-out scenarios above 1 % overshoot, beyond 20 um or hunting", "",
-                 *listing, ""]
-    write_json(HERE / "amplitude_cap.json", {"chosen": chosen, **results})
-    atomic_write_text(HERE / "amplitude_cap.md", "\n".join(text))
-    print("\n".join(text))
+    study.choose_and_hold_out("amplitude_cap", ROWS, GRIDS, HELD_OUT, HELD_OUT_SEEDS)
 
 
 if __name__ == "__main__":

@@ -39,17 +39,12 @@ def main():
             for label in (next(iter(amplitude_cap.ROWS)), CHOSEN)}
     results, text = {}, []
     for name, seeds in SEEDS.items():
-        listing = study.outlier_header("settings")
-
-        def list_outliers(label, shape, seed, result, grid):
-            listing.extend(study.outlier_rows(result, grid, seed, shape, label))
-
         results[name] = {}
-        text += study.seed_section(f"Held-out grid, {name}", rows, HELD_OUT_GRID, seeds,
-                                   results[name], list_outliers)
-        text += [f"The scenarios above 1 % overshoot, beyond 20 um or hunting ({name})", "",
-                 *listing, ""]
-        print("\n".join(text[-len(listing) - 2:]), flush=True)
+        section = study.outlier_section(
+            f"Held-out grid, {name}", rows, HELD_OUT_GRID, seeds, results[name],
+            f"The scenarios above 1 % overshoot, beyond 20 um or hunting ({name})")
+        text += section
+        print("\n".join(section), flush=True)
     write_json(HERE / "amplitude_cap_held_out.json", results)
     atomic_write_text(HERE / "amplitude_cap_held_out.md", "\n".join(text))
     print("\n".join(text))

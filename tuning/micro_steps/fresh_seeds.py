@@ -1,4 +1,4 @@
-"""tuning/best/gains.json (FINE_DEFAULTS, breakaway cap included) on noise seeds no study ran.
+"""tuning/best/gains.json (FINE_DEFAULTS) on noise seeds no study had run before it.
 
     python tuning/micro_steps/fresh_seeds.py    # fresh_seeds.md, .json (about 9 min)
 
@@ -7,6 +7,8 @@ some of those seeds' misses motivated a setting (README.md). Above 1 % overshoot
 one move in a thousand there, so here seeds 23-52 (never run before: 30 x 1080 moves), with
 the gains file a user gets, measure how often the issue-7 bounds are missed on unseen noise.
 One compiled program per shape serves every seed (the seed is an argument of the sweep).
+First run before the hand-over offset (its counts are in README.md, "Fresh seeds 23-52"); the
+committed output is the rerun with it (`handover_decay` 50 ms).
 """
 
 import importlib.util
@@ -40,15 +42,11 @@ def main():
     # the study's sweeps run the fine kind with volume scaling: the file must say the same
     assert kind == "fine" and document["settings"] == {"volume_scaling": True}, document
     assert gains_to_dict(gains) == gains_to_dict(study.TUNED), "tuning/best is not FINE_DEFAULTS"
-    listing = study.outlier_header("gains")
-
-    def list_outliers(label, shape, seed, result, grid):
-        listing.extend(study.outlier_rows(result, grid, seed, shape, label))
-
     results = {}
-    text = study.seed_section("Held-out grid, fresh noise seeds", {LABEL: gains},
-                              HELD_OUT_GRID, SEEDS, results, list_outliers)
-    text += ["The scenarios above 1 % overshoot, beyond 20 um or hunting", "", *listing, ""]
+    text = study.outlier_section("Held-out grid, fresh noise seeds", {LABEL: gains},
+                                 HELD_OUT_GRID, SEEDS, results,
+                                 "The scenarios above 1 % overshoot, beyond 20 um or hunting",
+                                 first_column="gains")
     write_json(HERE / "fresh_seeds.json", results)
     atomic_write_text(HERE / "fresh_seeds.md", "\n".join(text))
     print("\n".join(text))

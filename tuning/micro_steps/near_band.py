@@ -21,10 +21,6 @@ breakaway cap off (study.NEAR_BAND: it came after), so a rerun gives near_band.m
 import importlib.util
 import pathlib
 
-from servopneu_jax.cli.main import HELD_OUT_GRID
-from servopneu_jax.io.atomic import atomic_write_text
-from servopneu_jax.io.json_file import write_json
-
 HERE = pathlib.Path(__file__).resolve().parent
 
 
@@ -51,32 +47,7 @@ HELD_OUT_SEEDS = (7, 8)
 
 
 def main():
-    results, text = {}, []
-    rows = {label: study.with_settings(study.TUNED, **settings) for label, settings in ROWS.items()}
-    for name, grid_values in GRIDS.items():
-        results[name] = {}
-        section = study.seed_section(f"{name[0].upper()}{name[1:]}", rows, grid_values,
-                                     study.DEVELOPMENT_SEEDS, results[name])
-        text += section
-        print("\n".join(section), flush=True)
-    chosen = study.choose(ROWS, results)
-    text += [f"The choice rule takes: {chosen}", ""]
-    if chosen is not None and chosen != next(iter(ROWS)):
-        listing = study.outlier_header("settings")
-
-        def list_held_out(label, shape, seed, result, grid):
-            listing.extend(study.outlier_rows(result, grid, seed, shape, label))
-
-        held_out = {label: rows[label] for label in (next(iter(ROWS)), chosen)}
-        results[HELD_OUT] = {}
-        text += study.seed_section(f"{HELD_OUT[0].upper()}{HELD_OUT[1:]}", held_out,
-                                   HELD_OUT_GRID, HELD_OUT_SEEDS, results[HELD_OUT],
-                                   list_held_out)
-        text += ["The held-out scenarios above 1 % overshoot, beyond 20 um or hunting", "",
-                 *listing, ""]
-    write_json(HERE / "near_band.json", {"chosen": chosen, **results})
-    atomic_write_text(HERE / "near_band.md", "\n".join(text))
-    print("\n".join(text))
+    study.choose_and_hold_out("near_band", ROWS, GRIDS, HELD_OUT, HELD_OUT_SEEDS)
 
 
 if __name__ == "__main__":

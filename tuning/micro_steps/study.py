@@ -12,28 +12,30 @@
    then the slip offset, then the kinematic speed with a lower brake offset, then the
    approach stop, then the ending reference, then the counts' speed with the record speed and
    a brake lag, then the first record, then one count near the target, then the breakaway
-   cap on short moves), and each setting changed alone (S-curves; the last changes also on
-   steps).
+   cap on short moves, then the hand-over offset), and each setting changed alone (S-curves;
+   the last changes also on steps).
 2. A wider development grid (4 masses, 7 positions, moves +-1.5 to 120 mm, seed 1, still
    disjoint from the held-out grid) for the tracking's band, the approach limit, the brake
    lag, the encoder's lead, the brake margin, the slip offset, the kinematic speed, the
-   approach stop, the ending reference, the counts' speed, the first record, the near band and
-   the breakaway cap; the last ten choices also over noise seeds 1-6 (counts summed; the
-   approach stop and the ending reference were chosen on the grids of corners.py too, the
-   counts' speed, the first record and the near band on those and on smallest.py's, the
-   breakaway cap on smallest.py's and light_end.py's: count_speed.py, first_record.py,
-   near_band.py, amplitude_cap.py).
+   approach stop, the ending reference, the counts' speed, the first record, the near band,
+   the breakaway cap and the hand-over offset; the last eleven choices also over noise seeds
+   1-6 (counts summed; the approach stop and the ending reference were chosen on the grids of
+   corners.py too, the counts' speed, the first record and the near band on those and on
+   smallest.py's, the breakaway cap on smallest.py's and light_end.py's, the hand-over offset
+   on light_end.py's and corners.py's: count_speed.py, first_record.py, near_band.py,
+   amplitude_cap.py, handover_offset.py).
 3. Held-out grid (the measurement, after each choice): `servopneu evaluate`'s grid
    (540 S-curves and 540 steps, 2-8 kg, the usable stroke, 1-150 mm, dwell 1.5 s, seed 0),
    FINE_DEFAULTS on the volume-scaled loop (the tuned and the thesis's two-valve gains) and on
-   the unscaled one, and the earlier settings (no breakaway cap, two-count detection, no first
-   record, no counts' speed, no ending reference, no approach stop, no kinematic speed, no
-   slip offset, no brake margin, brake lag 1.5 and 2 ms, neither, no approach limit, the
-   micro-steps before tracking); `gains.json` is the first row's gains file. Then
-   FINE_DEFAULTS and the ten defaults before (no breakaway cap; two-count detection; no first
-   record; no counts' speed; no ending reference; no approach stop; no kinematic speed; no
-   slip offset; no brake margin; brake lag 1.5 ms) on noise seeds 1 and 2 of the same grid:
-   how much the counts of rare events move with the noise alone.
+   the unscaled one, and the earlier settings (no hand-over offset, no breakaway cap,
+   two-count detection, no first record, no counts' speed, no ending reference, no approach
+   stop, no kinematic speed, no slip offset, no brake margin, brake lag 1.5 and 2 ms,
+   neither, no approach limit, the micro-steps before tracking); `gains.json` is the first
+   row's gains file. Then FINE_DEFAULTS and the eleven defaults before (no hand-over offset;
+   no breakaway cap; two-count detection; no first record; no counts' speed; no ending
+   reference; no approach stop; no kinematic speed; no slip offset; no brake margin; brake
+   lag 1.5 ms) on noise seeds 1 and 2 of the same grid: how much the counts of rare events
+   move with the noise alone.
 """
 
 import pathlib
@@ -63,9 +65,12 @@ def with_settings(gains, **settings):
     return gains_from_dict("fine", {**gains_to_dict(gains), **settings})
 
 
-#: the defaults before the breakaway cap: B the force target at every slip (the sixteenth
-#: held-out measurement); every older row below builds on it
-NEAR_BAND = {"breakaway_cap": 0.0}
+#: the defaults before the hand-over offset: the move controller meets the hand-over from
+#: tracking pushes as an error step (the seventeenth held-out measurement); every older row
+#: below builds on it
+BREAKAWAY_CAP = {"handover_decay": 0.0}
+#: the defaults before the breakaway cap: B the force target at every slip (the sixteenth)
+NEAR_BAND = {"breakaway_cap": 0.0, **BREAKAWAY_CAP}
 #: the defaults before the near band: two-count detection for every push (the fifteenth)
 FIRST_RECORD = {"near_band": 0.0, **NEAR_BAND}
 #: the defaults before the counts' speed: the kinematic speed for every push, the slip's
@@ -149,7 +154,9 @@ DEVELOPMENT_ROWS = {
     "the first record)": COUNT_SPEED,
     "... + first record from 10 mm/s (the defaults before the near band)": FIRST_RECORD,
     "... + one count within 30 um at B (the defaults before the breakaway cap)": NEAR_BAND,
-    "... + breakaway cap 1.4 below 2 mm = FINE_DEFAULTS": {},
+    "... + breakaway cap 1.4 below 2 mm (the defaults before the hand-over offset)":
+        BREAKAWAY_CAP,
+    "... + hand-over offset decaying in 50 ms = FINE_DEFAULTS": {},
 }
 #: the same on the development grid's steps
 DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "brake_gain": 0.15,
@@ -182,7 +189,9 @@ DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "b
                              FIRST_RECORD,
                          "+ one count within 30 um at B (the defaults before the breakaway "
                          "cap)": NEAR_BAND,
-                         "+ breakaway cap 1.4 below 2 mm = FINE_DEFAULTS": {}}
+                         "+ breakaway cap 1.4 below 2 mm (the defaults before the hand-over "
+                         "offset)": BREAKAWAY_CAP,
+                         "+ hand-over offset decaying in 50 ms = FINE_DEFAULTS": {}}
 #: a second, wider development grid (added with `track_band`, whose hand-over to the move sits
 #: at the move's size: the first grid has no move between 5 and 20 mm), still sharing no mass,
 #: position, move or seed with the held-out grid
@@ -256,9 +265,17 @@ NEAR_BAND_ROWS = {
 #: the breakaway cap: B rises above max(B, 1.4 |F - F_0|) no further, on moves shorter than
 #: `cap_below` (amplitude_cap.py has the other grids that chose it, and its held-out checks)
 BREAKAWAY_CAP_ROWS = {
-    "breakaway cap 1.4 on every move": {"cap_below": 0.0},
-    "breakaway cap 1.25 below 2 mm": {"breakaway_cap": 1.25},
-    "breakaway cap 1.4 below 2 mm = FINE_DEFAULTS": {},
+    "breakaway cap 1.4 on every move": {"cap_below": 0.0, **BREAKAWAY_CAP},
+    "breakaway cap 1.25 below 2 mm": {"breakaway_cap": 1.25, **BREAKAWAY_CAP},
+    "breakaway cap 1.4 below 2 mm (the defaults before the hand-over offset)": BREAKAWAY_CAP,
+}
+#: the hand-over offset: after tracking pushes hand a moving reference over, the move
+#: controller follows it less the hand-over error decaying in `handover_decay`
+#: (handover_offset.py has the other grids that chose it, and its held-out check)
+HANDOVER_ROWS = {
+    **{f"hand-over offset decaying in {1e3 * tau:g} ms": {"handover_decay": tau}
+       for tau in (0.1, 0.2)},
+    "hand-over offset decaying in 50 ms = FINE_DEFAULTS": {},
 }
 WIDE_DEVELOPMENT_ROWS = {
     "micro-steps": MICRO_STEPS,
@@ -305,6 +322,7 @@ WIDE_DEVELOPMENT_ROWS = {
     **FIRST_RECORD_ROWS,
     **NEAR_BAND_ROWS,
     **BREAKAWAY_CAP_ROWS,
+    **HANDOVER_ROWS,
 }
 #: the last choice over several noise seeds of the wider grid: its rare events (a move beyond
 #: 20 um, hunting) are a few per thousand, too few for one seed to rank settings
@@ -315,10 +333,13 @@ SEED_ROWS = {"brake lag 1.5 ms (the defaults before the encoder lead)": BRAKE_LA
              "brake margin 10 um (the defaults before the slip offset)": BRAKE_MARGIN,
              "brake margin 12.5 um": {**BRAKE_MARGIN, "brake_margin": 1.25e-5},
              **SLIP_OFFSET_ROWS, **KINEMATIC_ROWS, **APPROACH_STOP_ROWS, **ENDING_ROWS,
-             **COUNT_SPEED_ROWS, **FIRST_RECORD_ROWS, **NEAR_BAND_ROWS, **BREAKAWAY_CAP_ROWS}
+             **COUNT_SPEED_ROWS, **FIRST_RECORD_ROWS, **NEAR_BAND_ROWS, **BREAKAWAY_CAP_ROWS,
+             **HANDOVER_ROWS}
 DEVELOPMENT_SEEDS = (1, 2, 3, 4, 5, 6)
 HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
     "FINE_DEFAULTS on the volume-scaled loop, random-search tuned gains": (TUNED, True),
+    "breakaway cap, no hand-over offset (the defaults before the hand-over offset), "
+    "volume-scaled loop, tuned gains": (with_settings(TUNED, **BREAKAWAY_CAP), True),
     "one count near the target, no breakaway cap (the defaults before the cap), volume-scaled "
     "loop, tuned gains": (with_settings(TUNED, **NEAR_BAND), True),
     "first record, two-count detection (the defaults before the near band), volume-scaled "
@@ -356,6 +377,8 @@ HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
 #: held out again on other noise seeds (a measurement of the counts' spread, not a choice)
 HELD_OUT_SEED_ROWS = {
     "FINE_DEFAULTS": TUNED,
+    "breakaway cap, no hand-over offset (the defaults before the hand-over offset)":
+        with_settings(TUNED, **BREAKAWAY_CAP),
     "one count near the target, no breakaway cap (the defaults before the cap)": with_settings(
         TUNED, **NEAR_BAND),
     "first record, two-count detection (the defaults before the near band)": with_settings(
@@ -502,6 +525,48 @@ def seed_section(title, rows, grid_values, seeds, results, on_sweep=None):
     each: the lines of one grid's section of a .md file."""
     table = seed_table(rows, grid_values, seeds, results, on_sweep)
     return [seed_table_caption(title, grid_values, seeds), "", *table, ""]
+
+
+def outlier_section(title, rows, grid_values, seeds, results, caption,
+                    first_column="settings"):
+    """A `seed_section`, then under `caption` the table of every sweep's `outlier_rows` (its
+    first column named `first_column`, holding the row's label)."""
+    listing = outlier_header(first_column)
+
+    def list_outliers(label, shape, seed, result, grid):
+        listing.extend(outlier_rows(result, grid, seed, shape, label))
+
+    section = seed_section(title, rows, grid_values, seeds, results, list_outliers)
+    return [*section, caption, "", *listing, ""]
+
+
+def choose_and_hold_out(name, settings_rows, grids, held_out_title, held_out_seeds):
+    """One setting's study: the rows of `settings_rows` ({label: settings on top of
+    FINE_DEFAULTS}, the first the defaults before) over DEVELOPMENT_SEEDS on `grids` ({title:
+    grid values}); the choice rule (`choose`); unless it takes the first row, that row and the
+    chosen one on the held-out grid's `held_out_seeds`, its outliers listed. Writes HERE /
+    `name`.md and `name`.json (with the choice under "chosen")."""
+    results, text = {}, []
+    rows = {label: with_settings(TUNED, **settings) for label, settings in settings_rows.items()}
+    for title, grid_values in grids.items():
+        results[title] = {}
+        section = seed_section(f"{title[0].upper()}{title[1:]}", rows, grid_values,
+                               DEVELOPMENT_SEEDS, results[title])
+        text += section
+        print("\n".join(section), flush=True)
+    chosen = choose(settings_rows, results)
+    text += [f"The choice rule takes: {chosen}", ""]
+    before = next(iter(settings_rows))
+    if chosen is not None and chosen != before:
+        results[held_out_title] = {}
+        text += outlier_section(
+            f"{held_out_title[0].upper()}{held_out_title[1:]}",
+            {label: rows[label] for label in (before, chosen)}, HELD_OUT_GRID, held_out_seeds,
+            results[held_out_title],
+            "The held-out scenarios above 1 % overshoot, beyond 20 um or hunting")
+    write_json(HERE / f"{name}.json", {"chosen": chosen, **results})
+    atomic_write_text(HERE / f"{name}.md", "\n".join(text))
+    print("\n".join(text))
 
 
 def main():
