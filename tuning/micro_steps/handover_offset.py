@@ -1,6 +1,6 @@
 """The decaying hand-over offset (`handover_decay`): chosen on the development grids, held out.
 
-    python tuning/micro_steps/handover_offset.py    # handover_offset.md, .json (about 30 min)
+    python tuning/micro_steps/handover_offset.py    # handover_offset.md, .json (about 26 min)
 
 When the pushes that track a moving reference fall `track_band` (10 mm) behind, they hand the
 move to the two-valve controller, which then saw a 10-mm error step on a reference still moving
