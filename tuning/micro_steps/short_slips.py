@@ -1,0 +1,51 @@
+"""Does the short-slip mechanism show up on a development grid? FINE_DEFAULTS over 30 seeds.
+
+    python tuning/micro_steps/short_slips.py    # short_slips.md, .json (about 10 min)
+
+On the unseen held-out seeds 23-82 every move FINE_DEFAULTS leave above 1 % is a 1-3-mm move
+at 2-3.5 kg, a slip that accelerates faster than the slip before (README.md, "The decaying
+hand-over offset"). The development grids show none of them over seeds 1-6, so no remedy can
+be chosen there. Here smallest.py's grid (0.8-2.5-mm moves at 2.05-3.2 kg, no mass, move or
+seed of the held-out grid) runs over development noise seeds 7-36: FINE_DEFAULTS, and the
+kinematic speed scaled by 1.25 (the one remedy that had cost nothing measurable on seeds 1-6:
+README.md, "Tried after (scratch, not kept)"). A measurement, not a choice.
+"""
+
+import importlib.util
+import pathlib
+
+from servopneu_jax.io.atomic import atomic_write_text
+from servopneu_jax.io.json_file import write_json
+
+HERE = pathlib.Path(__file__).resolve().parent
+
+
+def _load(name):
+    spec = importlib.util.spec_from_file_location(f"micro_steps_{name}", HERE / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+study, smallest = _load("study"), _load("smallest")
+
+#: label: settings on top of FINE_DEFAULTS
+ROWS = {"FINE_DEFAULTS": {}, "kinematic speed 1.25": {"kinematic_speed": 1.25}}
+SEEDS = tuple(range(7, 37))
+
+
+def main():
+    rows = {label: study.with_settings(study.TUNED, **settings)
+            for label, settings in ROWS.items()}
+    results = {}
+    text = study.outlier_section(
+        "Smallest-move development grid (smallest.py), development seeds 7-36", rows,
+        smallest.SMALLEST_DEVELOPMENT_GRID, SEEDS, results,
+        "The scenarios above 1 % overshoot, beyond 20 um or hunting")
+    write_json(HERE / "short_slips.json", results)
+    atomic_write_text(HERE / "short_slips.md", "\n".join(text))
+    print("\n".join(text))
+
+
+if __name__ == "__main__":
+    main()
