@@ -7,7 +7,7 @@ at 2-3.5 kg, a slip that accelerates faster than the slip before (README.md, "Th
 hand-over offset"). The development grids show none of them over seeds 1-6, so no remedy can
 be chosen there. Here smallest.py's grid (0.8-2.5-mm moves at 2.05-3.2 kg, no mass, move or
 seed of the held-out grid) runs over development noise seeds 7-36: FINE_DEFAULTS, and the
-kinematic speed scaled by 1.25 (the one remedy that had cost nothing measurable on seeds 1-6:
+kinematic speed scaled by 1.25 (on seeds 1-6 it had left no miss, at +3-8 % command activity:
 README.md, "Tried after (scratch, not kept)"). A measurement, not a choice.
 """
 
