@@ -19,20 +19,10 @@ made it FINE_DEFAULTS (cap 1.4 below 2 mm); amplitude_cap_held_out.py holds it o
 seeds.
 """
 
-import importlib.util
-import pathlib
+# the folder's other scripts (each is run as a script: its folder is on sys.path)
+import study
+import first_record
 
-HERE = pathlib.Path(__file__).resolve().parent
-
-
-def _load(name):
-    spec = importlib.util.spec_from_file_location(f"micro_steps_{name}", HERE / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-study, first_record = _load("study"), _load("first_record")
 
 #: label: settings on top of FINE_DEFAULTS (pinned to the defaults before the hand-over offset,
 #: those of the time)

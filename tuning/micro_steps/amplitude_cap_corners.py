@@ -9,24 +9,18 @@ pushes that track the first 2 mm of an S-curve are capped too: the rows can diff
 Noise seeds 1-6, as amplitude_cap.py's grids.
 """
 
-import importlib.util
 import pathlib
 
 from servopneu_jax.io.atomic import atomic_write_text
 from servopneu_jax.io.json_file import write_json
 
+# the folder's other scripts (each is run as a script: its folder is on sys.path)
+import study
+import first_record
+import amplitude_cap
+
 HERE = pathlib.Path(__file__).resolve().parent
 
-
-def _load(name):
-    spec = importlib.util.spec_from_file_location(f"micro_steps_{name}", HERE / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-study, first_record, amplitude_cap = (_load("study"), _load("first_record"),
-                                      _load("amplitude_cap"))
 
 CHOSEN = "breakaway cap 1.4 below 2 mm"
 GRIDS = {name: grid for name, grid in first_record.GRIDS.items() if name not in

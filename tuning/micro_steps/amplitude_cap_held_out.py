@@ -9,24 +9,18 @@ fresh seeds 11-16 first (never run before), then seeds 0-8 (the seeds whose six 
 2 kg, README.md, led to confining the cap to short moves: not held out for that choice).
 """
 
-import importlib.util
 import pathlib
 
 from servopneu_jax.cli.main import HELD_OUT_GRID
 from servopneu_jax.io.atomic import atomic_write_text
 from servopneu_jax.io.json_file import write_json
 
+# the folder's other scripts (each is run as a script: its folder is on sys.path)
+import study
+import amplitude_cap
+
 HERE = pathlib.Path(__file__).resolve().parent
 
-
-def _load(name):
-    spec = importlib.util.spec_from_file_location(f"micro_steps_{name}", HERE / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-study, amplitude_cap = _load("study"), _load("amplitude_cap")
 
 CHOSEN = "breakaway cap 1.4 below 2 mm"
 #: section label: noise seeds

@@ -18,16 +18,15 @@ counts' speed, study.ENDING_REFERENCE: corners.md was measured then, and a rerun
 again).
 """
 
-import importlib.util
 import pathlib
 
 from servopneu_jax.io.atomic import atomic_write_text
 from servopneu_jax.io.json_file import write_json
 
+# the folder's other scripts (each is run as a script: its folder is on sys.path)
+import study
+
 HERE = pathlib.Path(__file__).resolve().parent
-_spec = importlib.util.spec_from_file_location("micro_steps_study", HERE / "study.py")
-study = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(study)
 
 MOVES = "0.02,0.025,0.035,-0.02,-0.025,-0.035"
 #: label: (masses, positions, moves)

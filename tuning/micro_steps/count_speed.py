@@ -19,23 +19,18 @@ grid (`COUNT_SPEED_ROWS`). None of these grids shares a mass, position, move or 
 held-out grid.
 """
 
-import importlib.util
 import pathlib
 
 from servopneu_jax.io.atomic import atomic_write_text
 from servopneu_jax.io.json_file import write_json
 
+# the folder's other scripts (each is run as a script: its folder is on sys.path)
+import study
+import smallest
+import corners
+
 HERE = pathlib.Path(__file__).resolve().parent
 
-
-def _load(name):
-    spec = importlib.util.spec_from_file_location(f"micro_steps_{name}", HERE / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-study, smallest, corners = _load("study"), _load("smallest"), _load("corners")
 
 BEFORE = "the defaults before the counts' speed (ending reference)"
 CHOSEN = ("counts' speed 1 mm/s, record speed 20 mm/s, brake lag 0.75 ms (the defaults before "

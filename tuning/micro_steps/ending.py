@@ -18,7 +18,6 @@ or hunts. FINE_DEFAULTS here are those of the time, before the counts' speed
 (study.ENDING_REFERENCE): ending.md was measured then, and a rerun gives it again.
 """
 
-import importlib.util
 import pathlib
 
 from servopneu_jax.control.presets import preset_gains
@@ -26,10 +25,10 @@ from servopneu_jax.io.atomic import atomic_write_text
 from servopneu_jax.io.json_file import write_json
 from servopneu_jax.tune.held_out import HELD_OUT_GRID
 
+# the folder's other scripts (each is run as a script: its folder is on sys.path)
+import study
+
 HERE = pathlib.Path(__file__).resolve().parent
-_spec = importlib.util.spec_from_file_location("micro_steps_study", HERE / "study.py")
-study = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(study)
 
 BEFORE = "approach stop on a standing reference only (the defaults before the ending reference)"
 #: FINE_DEFAULTS and the defaults before the ending reference, side by side

@@ -21,24 +21,19 @@ every row now pins): first_record.md was measured then, under the label FINE_DEF
 the first record from 10 mm/s, and a rerun gives its numbers again.
 """
 
-import importlib.util
 import pathlib
 
 from servopneu_jax.cli.main import HELD_OUT_GRID
 from servopneu_jax.io.atomic import atomic_write_text
 from servopneu_jax.io.json_file import write_json
 
+# the folder's other scripts (each is run as a script: its folder is on sys.path)
+import study
+import smallest
+import corners
+
 HERE = pathlib.Path(__file__).resolve().parent
 
-
-def _load(name):
-    spec = importlib.util.spec_from_file_location(f"micro_steps_{name}", HERE / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-study, smallest, corners = _load("study"), _load("smallest"), _load("corners")
 
 BEFORE = "the defaults before the first record (the first slip recorded from 20 mm/s too)"
 CHOSEN = "first record from 10 mm/s (the defaults before the near band)"

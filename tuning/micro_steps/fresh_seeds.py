@@ -11,7 +11,6 @@ First run before the hand-over offset (its counts are in README.md, "Fresh seeds
 committed output is the rerun with it (`handover_decay` 50 ms).
 """
 
-import importlib.util
 import pathlib
 
 from servopneu_jax.cli.main import HELD_OUT_GRID
@@ -20,18 +19,12 @@ from servopneu_jax.io.atomic import atomic_write_text
 from servopneu_jax.io.gains_json import read_gains_json
 from servopneu_jax.io.json_file import write_json
 
+# the folder's other scripts (each is run as a script: its folder is on sys.path)
+import study
+
 HERE = pathlib.Path(__file__).resolve().parent
 BEST = HERE.parent / "best" / "gains.json"
 
-
-def _load(name):
-    spec = importlib.util.spec_from_file_location(f"micro_steps_{name}", HERE / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-study = _load("study")
 
 SEEDS = tuple(range(23, 53))
 LABEL = "tuning/best/gains.json"

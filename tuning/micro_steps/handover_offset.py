@@ -18,20 +18,10 @@ no study had run (the traced misses came from seeds 14, 27 and 49: they are not 
 this choice). study.py, rerun with the choice, made it FINE_DEFAULTS (50 ms).
 """
 
-import importlib.util
-import pathlib
+# the folder's other scripts (each is run as a script: its folder is on sys.path)
+import study
+import first_record
 
-HERE = pathlib.Path(__file__).resolve().parent
-
-
-def _load(name):
-    spec = importlib.util.spec_from_file_location(f"micro_steps_{name}", HERE / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-study, first_record = _load("study"), _load("first_record")
 
 #: label: settings on top of FINE_DEFAULTS
 ROWS = {"the defaults before the hand-over offset (none)": {"handover_decay": 0.0},

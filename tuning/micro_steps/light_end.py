@@ -18,16 +18,15 @@ FINE_DEFAULTS; then every FINE_DEFAULTS scenario that overshoots by more than 1 
 rerun gives it again.
 """
 
-import importlib.util
 import pathlib
 
 from servopneu_jax.io.atomic import atomic_write_text
 from servopneu_jax.io.json_file import write_json
 
+# the folder's other scripts (each is run as a script: its folder is on sys.path)
+import study
+
 HERE = pathlib.Path(__file__).resolve().parent
-_spec = importlib.util.spec_from_file_location("micro_steps_study", HERE / "study.py")
-study = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(study)
 
 LIGHT_DEVELOPMENT_GRID = ("2.1", *study.WIDE_DEVELOPMENT_GRID[1:])
 #: label: settings on top of the defaults before the counts' speed (the two-valve part: the

@@ -11,23 +11,17 @@ kinematic speed scaled by 1.25 (on seeds 1-6 it had left no miss, at +3-8 % comm
 README.md, "Tried after (scratch, not kept)"). A measurement, not a choice.
 """
 
-import importlib.util
 import pathlib
 
 from servopneu_jax.io.atomic import atomic_write_text
 from servopneu_jax.io.json_file import write_json
 
+# the folder's other scripts (each is run as a script: its folder is on sys.path)
+import study
+import smallest
+
 HERE = pathlib.Path(__file__).resolve().parent
 
-
-def _load(name):
-    spec = importlib.util.spec_from_file_location(f"micro_steps_{name}", HERE / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-study, smallest = _load("study"), _load("smallest")
 
 #: label: settings on top of FINE_DEFAULTS
 ROWS = {"FINE_DEFAULTS": {}, "kinematic speed 1.25": {"kinematic_speed": 1.25}}

@@ -19,16 +19,15 @@ hunts. FINE_DEFAULTS here are those of the time, before the counts' speed
 rerun gives it again (count_speed.py has the choice that followed).
 """
 
-import importlib.util
 import pathlib
 
 from servopneu_jax.io.atomic import atomic_write_text
 from servopneu_jax.io.json_file import write_json
 
+# the folder's other scripts (each is run as a script: its folder is on sys.path)
+import study
+
 HERE = pathlib.Path(__file__).resolve().parent
-_spec = importlib.util.spec_from_file_location("micro_steps_study", HERE / "study.py")
-study = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(study)
 
 SMALLEST_DEVELOPMENT_GRID = ("2.05,2.6,3.2", study.WIDE_DEVELOPMENT_GRID[1],
                              "0.0008,0.0012,0.0025,-0.0008,-0.0012,-0.0025")

@@ -17,8 +17,6 @@ changes, within [--start, --stop] s, and every `--every`-th sample there.
 """
 
 import argparse
-import importlib.util
-import pathlib
 import sys
 
 import jax
@@ -32,18 +30,13 @@ from servopneu_jax.plant.params import thesis_params
 from servopneu_jax.sweep import scenario_lane, simulate_scenario
 from servopneu_jax.tune.held_out import HELD_OUT_GRID, grid_of
 
-HERE = pathlib.Path(__file__).resolve().parent
+# the folder's other scripts (each is run as a script: its folder is on sys.path)
+import study
+import light_end
+import corners
+import smallest
 
 
-def _load(name):
-    spec = importlib.util.spec_from_file_location(f"micro_steps_{name}", HERE / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-study, light_end, corners, smallest = (_load(name) for name in
-                                       ("study", "light_end", "corners", "smallest"))
 #: name: (masses, positions, amplitudes), as the studies' tables name them
 GRIDS = {"development": study.DEVELOPMENT_GRID, "wider": study.WIDE_DEVELOPMENT_GRID,
          "light": light_end.LIGHT_DEVELOPMENT_GRID, "corner": corners.GRIDS["corner"],
