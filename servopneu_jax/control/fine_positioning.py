@@ -57,7 +57,11 @@ regulating position with the linear law and steers the friction instead:
                     `breakaway_cap` c > 0, on moves shorter than `cap_below` (0: every
                     move; the move: |x_ref - the reference where it last started to move|,
                     the travel so far: a longer move's first `cap_below` counts too),
-                    a slip's B rises above max(B, c |F - F_0|) no further.
+                    a slip's B rises above max(B, c |F - F_0|) no further. With
+                    `peak_record_speed` r > 0 [m/s] (0: off), on moves shorter than
+                    `peak_below` (0: every move; the move as for `cap_below`), a slip's
+                    acceleration is recorded from brakes faster than r and the record
+                    keeps the fastest, max(a, v_m^2 / (2 s)), instead of the last.
     force loops:    on the volume-scaled loop (`TwoValveController(volume_scaling=True)`)
                     each valve's deviation k (F_t - F) is multiplied by 1 + `force_scaling`
                     (V(x) / V(0) - 1) of its chamber, as the move controller's are: the force
@@ -317,6 +321,7 @@ FINE_DEFAULTS = {
     "slip_offset": 3e-5, "kinematic_speed": 1.0, "approach_stop": 1e-4, "ending_speed": 1e-2,
     "slip_speed": 1e-3, "record_speed": 2e-2, "first_record_speed": 1e-2, "near_band": 3e-5,
     "near_force": 1.0, "breakaway_cap": 1.4, "cap_below": 2e-3, "handover_decay": 5e-2,
+    "peak_record_speed": 0.0, "peak_below": 0.0,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
@@ -331,7 +336,8 @@ FIRST_FINE_SETTINGS = {
     "brake_lag": 0.0, "encoder_lead": 0.0, "brake_margin": 0.0, "slip_offset": 0.0,
     "kinematic_speed": 0.0, "approach_stop": 0.0, "ending_speed": 0.0, "slip_speed": 0.0,
     "record_speed": 1e-2, "first_record_speed": 1e-2, "near_band": 0.0, "near_force": 1.0,
-    "breakaway_cap": 0.0, "cap_below": 0.0, "handover_decay": 0.0,
+    "breakaway_cap": 0.0, "cap_below": 0.0, "handover_decay": 0.0, "peak_record_speed": 0.0,
+    "peak_below": 0.0,
 }
 
 FineGains = extended_gains(
@@ -345,7 +351,8 @@ FineGains = extended_gains(
     "`approach_stop` [m]; `ending_speed`, `slip_speed`, `record_speed`, "
     "`first_record_speed` [m/s]; `near_band` [m]; `near_force` (a fraction of the last "
     "breakaway force); `breakaway_cap` (a ratio to the measured force); `cap_below` [m]; "
-    "`handover_decay` [s] (module docstring).\n\n"
+    "`handover_decay` [s]; `peak_record_speed` [m/s]; `peak_below` [m] (module "
+    "docstring).\n\n"
     "    Example (preset `fine universal`: the thesis's two-valve gains and FINE_DEFAULTS):\n\n"
     "    >>> from servopneu_jax.control.presets import preset_gains\n"
     "    >>> gains = preset_gains('fine')\n"
@@ -605,12 +612,22 @@ class FineController(eqx.Module):
             recorded, jnp.maximum(state.breakaway, gains.breakaway_cap * off_hold)), recorded)
         breakaway = jnp.where(slip_braked, recorded, state.breakaway)
         # a slip's mean acceleration from rest, measured once it is faster than creep: from a
-        # brake faster than `record_speed`, or than `first_record_speed` while none is recorded
-        record_from = jnp.where(state.slip_acceleration > 0.0, gains.record_speed,
-                                gains.first_record_speed)  # [m/s]
+        # brake faster than `record_speed`, or than `first_record_speed` while none is recorded;
+        # on a short move with `peak_record_speed` from that speed on, keeping the fastest (a
+        # slower brake's measured speed trails the slip, and at 2-3 kg a short slip can
+        # accelerate twice as fast as the last one recorded)
+        peak = (gains.peak_record_speed > 0.0) & (
+            (gains.peak_below <= 0.0) | (jnp.abs(obs.x_ref - move_from) < gains.peak_below))
+        record_from = jnp.where(
+            peak, gains.peak_record_speed,
+            jnp.where(state.slip_acceleration > 0.0, gains.record_speed,
+                      gains.first_record_speed))  # [m/s]
+        measured_acceleration = measured_speed**2 / (
+            2.0 * jnp.maximum(travel, ENCODER_COUNT))  # [m/s^2]
         slip_acceleration = jnp.where(
             slip_braked & (travel > 0.0) & (measured_speed > record_from),
-            measured_speed**2 / (2.0 * jnp.maximum(travel, ENCODER_COUNT)),
+            jnp.where(peak, jnp.maximum(measured_acceleration, state.slip_acceleration),
+                      measured_acceleration),
             state.slip_acceleration)  # [m/s^2]
         target = jnp.where(brake | settle, gains.hold_force, target)
         target = jnp.where(start, gains.hold_force + jnp.sign(error) * gains.preload * breakaway,

@@ -540,18 +540,21 @@ def outlier_section(title, rows, grid_values, seeds, results, caption,
     return [*section, caption, "", *listing, ""]
 
 
-def choose_and_hold_out(name, settings_rows, grids, held_out_title, held_out_seeds):
+def choose_and_hold_out(name, settings_rows, grids, held_out_title, held_out_seeds,
+                        grid_seeds=None):
     """One setting's study: the rows of `settings_rows` ({label: settings on top of
-    FINE_DEFAULTS}, the first the defaults before) over DEVELOPMENT_SEEDS on `grids` ({title:
-    grid values}); the choice rule (`choose`); unless it takes the first row, that row and the
-    chosen one on the held-out grid's `held_out_seeds`, its outliers listed. Writes HERE /
-    `name`.md and `name`.json (with the choice under "chosen")."""
+    FINE_DEFAULTS}, the first the defaults before) over DEVELOPMENT_SEEDS (or a grid's seeds
+    in `grid_seeds`, {title: seeds}) on `grids` ({title: grid values}); the choice rule
+    (`choose`); unless it takes the first row, that row and the chosen one on the held-out
+    grid's `held_out_seeds`, its outliers listed. Writes HERE / `name`.md and `name`.json
+    (with the choice under "chosen")."""
     results, text = {}, []
     rows = {label: with_settings(TUNED, **settings) for label, settings in settings_rows.items()}
     for title, grid_values in grids.items():
         results[title] = {}
         section = seed_section(f"{title[0].upper()}{title[1:]}", rows, grid_values,
-                               DEVELOPMENT_SEEDS, results[title])
+                               (grid_seeds or {}).get(title, DEVELOPMENT_SEEDS),
+                               results[title])
         text += section
         print("\n".join(section), flush=True)
     chosen = choose(settings_rows, results)
