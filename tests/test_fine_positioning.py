@@ -214,6 +214,36 @@ def test_a_slip_records_its_acceleration_only_when_braked_faster_than_the_record
     assert float(state.slip_acceleration) == pytest.approx(expected, rel=1e-4, abs=1e-9)
 
 
+@pytest.mark.parametrize("peak_record_speed, peak_below", [(0.0, 0.0), (0.01, 2e-3),
+                                                           (0.01, 0.0)])
+@pytest.mark.parametrize("move", [1e-3, 3e-3])
+@pytest.mark.parametrize("speed, left, before", [(0.015, 7e-5, 0.05), (0.025, 1.5e-4, 7.3)])
+def test_on_a_short_move_the_peak_record_records_slower_brakes_and_keeps_the_fastest(
+        peak_record_speed, peak_below, move, speed, left, before):
+    """A push from 1 mm short, the last of a `move` long move, brakes `left` short at a
+    measured `speed`: its mean acceleration speed^2 / (2 (1 mm - left)) is 0.121 m/s^2 at
+    15 mm/s, 0.368 at 25 mm/s. FINE_DEFAULTS (no peak record) record it from 20 mm/s, the
+    last slip replacing the record (0.05 kept at 15 mm/s, 7.3 replaced at 25 mm/s). With
+    `peak_record_speed` 10 mm/s, on a move shorter than `peak_below` (0: every move), it is
+    recorded from 10 mm/s and the record keeps the fastest (0.05 -> 0.121, 7.3 kept)."""
+    controller = build_controller("fine")
+    gains = dataclasses.replace(preset_gains("fine"), encoder_lead=jnp.asarray(0.0),
+                                peak_record_speed=jnp.asarray(peak_record_speed),
+                                peak_below=jnp.asarray(peak_below))
+    assert float(gains.record_speed) == 0.02
+    state = dataclasses.replace(_pushing_forward_1mm_short(controller, gains),
+                                move_from=jnp.asarray(0.01 - move),
+                                slip_acceleration=jnp.asarray(before))
+    state, _ = controller.step(gains, state, _obs(0.01 - left, 0.01, v_hat=speed))
+    assert int(state.mode) == BRAKE
+    measured = speed**2 / (2.0 * (1e-3 - left))
+    if peak_record_speed and (peak_below == 0.0 or move < peak_below):
+        expected = max(measured, before)
+    else:
+        expected = measured if speed > 0.02 else before
+    assert float(state.slip_acceleration) == pytest.approx(expected, rel=1e-4)
+
+
 @pytest.mark.parametrize("after_move", [True, False])
 @pytest.mark.parametrize("kinematic_speed", [0.0, 1.0])
 def test_a_push_brakes_on_the_last_slips_kinematics(after_move, kinematic_speed):
