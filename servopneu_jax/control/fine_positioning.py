@@ -283,6 +283,19 @@ than the band (tuning/micro_steps/handover_offset.md), seeds 1-6: 1 -> 0 of 7920
 8 -> 7 of 32400 (the one hand-over, seed 63, 8 kg, 1.37 %, ends within 1 %; the other seven,
 1-3-mm moves at 2-3.5 kg, unchanged), none beyond 20 um, no hunting, the same command
 activity (1430 / 1099 V).
+`peak_record_speed` = 10 mm/s below `peak_below` = 2 mm: those short moves at 2-3.5 kg were
+slips braked late, faster than the slip acceleration recorded (traced, development seed 7,
+3.2 kg, the 0.8-mm S-curve back to -175 mm: a push braked at 22 mm/s true on a record of
+2.5 m/s^2 against about 4.8; it stopped 20-23 um past, 2.85 %). On short moves the record now
+keeps the fastest slip and records from 10 mm/s, so slower brakes count and cannot lower it.
+On every move it also left 15-120-mm S-curves up to 32 um off (their finishing pushes braked
+too early); below 2 mm (the travel so far: a longer move's first 2 mm count too) it leaves
+none. Development grids (tuning/micro_steps/peak_record.md), seeds 1-6: none above 1 % with
+or without it (9432 moves), none beyond 20 um; the short-slip set (smallest.py's grid over
+seeds 7-36, 3780 + 3780) 9 / 2 -> 0 / 0 (5 mm alike, at more command activity); command
+activity +0-4 %. Held out on fresh seeds 93-122: above 1 % 2 / 4 -> 1 / 1 of 16200 + 16200
+(the one S-curve new, 1.06 %), none beyond 20 um, hunting 1 -> 1 (the same 10-mm S-curve at
+2 kg near +185 mm), command activity +0.4 %.
 The first settings (`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg,
 where a slip travels 0.1-0.2 mm.
 
@@ -321,7 +334,7 @@ FINE_DEFAULTS = {
     "slip_offset": 3e-5, "kinematic_speed": 1.0, "approach_stop": 1e-4, "ending_speed": 1e-2,
     "slip_speed": 1e-3, "record_speed": 2e-2, "first_record_speed": 1e-2, "near_band": 3e-5,
     "near_force": 1.0, "breakaway_cap": 1.4, "cap_below": 2e-3, "handover_decay": 5e-2,
-    "peak_record_speed": 0.0, "peak_below": 0.0,
+    "peak_record_speed": 1e-2, "peak_below": 2e-3,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake

@@ -23,9 +23,11 @@ import study
 import first_record
 
 
-#: label: settings on top of FINE_DEFAULTS
-ROWS = {"the defaults before the hand-over offset (none)": {"handover_decay": 0.0},
-        **{f"hand-over offset decaying in {1e3 * tau:g} ms": {"handover_decay": tau}
+#: label: settings on top of FINE_DEFAULTS (pinned to the defaults before the peak record,
+#: those of the time)
+ROWS = {"the defaults before the hand-over offset (none)": study.BREAKAWAY_CAP,
+        **{f"hand-over offset decaying in {1e3 * tau:g} ms": {"handover_decay": tau,
+                                                              **study.HANDOVER_OFFSET}
            for tau in (0.05, 0.1, 0.2)}}
 #: grid label: grid values
 GRIDS = {name: grid for name, grid in first_record.GRIDS.items() if "smallest" not in name} | {

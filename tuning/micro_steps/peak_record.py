@@ -26,8 +26,9 @@ import short_slips
 import smallest
 
 
-#: label: settings on top of FINE_DEFAULTS
-ROWS = {"FINE_DEFAULTS (no peak record)": {},
+#: label: settings on top of FINE_DEFAULTS (the first row pinned to the defaults before the
+#: peak record, those of the time)
+ROWS = {"FINE_DEFAULTS (no peak record)": study.HANDOVER_OFFSET,
         **{f"peak record from 10 mm/s below {1e3 * below:g} mm": {
             "peak_record_speed": 1e-2, "peak_below": below} for below in (2e-3, 5e-3)}}
 SHORT_SLIPS = "short-slip development set (short_slips.py: smallest.py's grid, seeds 7-36)"

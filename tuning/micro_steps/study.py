@@ -65,10 +65,13 @@ def with_settings(gains, **settings):
     return gains_from_dict("fine", {**gains_to_dict(gains), **settings})
 
 
+#: the defaults before the peak record: a slip's acceleration recorded from `record_speed`, the
+#: last slip's kept, on every move (the eighteenth held-out measurement); every older row below
+#: builds on it
+HANDOVER_OFFSET = {"peak_record_speed": 0.0}
 #: the defaults before the hand-over offset: the move controller meets the hand-over from
-#: tracking pushes as an error step (the seventeenth held-out measurement); every older row
-#: below builds on it
-BREAKAWAY_CAP = {"handover_decay": 0.0}
+#: tracking pushes as an error step (the seventeenth)
+BREAKAWAY_CAP = {"handover_decay": 0.0, **HANDOVER_OFFSET}
 #: the defaults before the breakaway cap: B the force target at every slip (the sixteenth)
 NEAR_BAND = {"breakaway_cap": 0.0, **BREAKAWAY_CAP}
 #: the defaults before the near band: two-count detection for every push (the fifteenth)
@@ -156,7 +159,9 @@ DEVELOPMENT_ROWS = {
     "... + one count within 30 um at B (the defaults before the breakaway cap)": NEAR_BAND,
     "... + breakaway cap 1.4 below 2 mm (the defaults before the hand-over offset)":
         BREAKAWAY_CAP,
-    "... + hand-over offset decaying in 50 ms = FINE_DEFAULTS": {},
+    "... + hand-over offset decaying in 50 ms (the defaults before the peak record)":
+        HANDOVER_OFFSET,
+    "... + peak record from 10 mm/s below 2 mm = FINE_DEFAULTS": {},
 }
 #: the same on the development grid's steps
 DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "brake_gain": 0.15,
@@ -191,7 +196,9 @@ DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "b
                          "cap)": NEAR_BAND,
                          "+ breakaway cap 1.4 below 2 mm (the defaults before the hand-over "
                          "offset)": BREAKAWAY_CAP,
-                         "+ hand-over offset decaying in 50 ms = FINE_DEFAULTS": {}}
+                         "+ hand-over offset decaying in 50 ms (the defaults before the "
+                         "peak record)": HANDOVER_OFFSET,
+                         "+ peak record from 10 mm/s below 2 mm = FINE_DEFAULTS": {}}
 #: a second, wider development grid (added with `track_band`, whose hand-over to the move sits
 #: at the move's size: the first grid has no move between 5 and 20 mm), still sharing no mass,
 #: position, move or seed with the held-out grid
@@ -273,9 +280,17 @@ BREAKAWAY_CAP_ROWS = {
 #: controller follows it less the hand-over error decaying in `handover_decay`
 #: (handover_offset.py has the other grids that chose it, and its held-out check)
 HANDOVER_ROWS = {
-    **{f"hand-over offset decaying in {1e3 * tau:g} ms": {"handover_decay": tau}
+    **{f"hand-over offset decaying in {1e3 * tau:g} ms": {"handover_decay": tau,
+                                                          **HANDOVER_OFFSET}
        for tau in (0.1, 0.2)},
-    "hand-over offset decaying in 50 ms = FINE_DEFAULTS": {},
+    "hand-over offset decaying in 50 ms (the defaults before the peak record)": HANDOVER_OFFSET,
+}
+#: the peak record: on moves shorter than `peak_below` a slip's acceleration is recorded from
+#: `peak_record_speed` and the fastest kept (peak_record.py has the other grids and the
+#: short-slip set that chose it, and its held-out check)
+PEAK_RECORD_ROWS = {
+    "peak record from 10 mm/s below 5 mm": {"peak_below": 5e-3},
+    "peak record from 10 mm/s below 2 mm = FINE_DEFAULTS": {},
 }
 WIDE_DEVELOPMENT_ROWS = {
     "micro-steps": MICRO_STEPS,
@@ -323,6 +338,7 @@ WIDE_DEVELOPMENT_ROWS = {
     **NEAR_BAND_ROWS,
     **BREAKAWAY_CAP_ROWS,
     **HANDOVER_ROWS,
+    **PEAK_RECORD_ROWS,
 }
 #: the last choice over several noise seeds of the wider grid: its rare events (a move beyond
 #: 20 um, hunting) are a few per thousand, too few for one seed to rank settings
@@ -334,10 +350,12 @@ SEED_ROWS = {"brake lag 1.5 ms (the defaults before the encoder lead)": BRAKE_LA
              "brake margin 12.5 um": {**BRAKE_MARGIN, "brake_margin": 1.25e-5},
              **SLIP_OFFSET_ROWS, **KINEMATIC_ROWS, **APPROACH_STOP_ROWS, **ENDING_ROWS,
              **COUNT_SPEED_ROWS, **FIRST_RECORD_ROWS, **NEAR_BAND_ROWS, **BREAKAWAY_CAP_ROWS,
-             **HANDOVER_ROWS}
+             **HANDOVER_ROWS, **PEAK_RECORD_ROWS}
 DEVELOPMENT_SEEDS = (1, 2, 3, 4, 5, 6)
 HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
     "FINE_DEFAULTS on the volume-scaled loop, random-search tuned gains": (TUNED, True),
+    "hand-over offset, no peak record (the defaults before the peak record), volume-scaled "
+    "loop, tuned gains": (with_settings(TUNED, **HANDOVER_OFFSET), True),
     "breakaway cap, no hand-over offset (the defaults before the hand-over offset), "
     "volume-scaled loop, tuned gains": (with_settings(TUNED, **BREAKAWAY_CAP), True),
     "one count near the target, no breakaway cap (the defaults before the cap), volume-scaled "
@@ -377,6 +395,8 @@ HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
 #: held out again on other noise seeds (a measurement of the counts' spread, not a choice)
 HELD_OUT_SEED_ROWS = {
     "FINE_DEFAULTS": TUNED,
+    "hand-over offset, no peak record (the defaults before the peak record)": with_settings(
+        TUNED, **HANDOVER_OFFSET),
     "breakaway cap, no hand-over offset (the defaults before the hand-over offset)":
         with_settings(TUNED, **BREAKAWAY_CAP),
     "one count near the target, no breakaway cap (the defaults before the cap)": with_settings(
