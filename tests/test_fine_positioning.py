@@ -202,11 +202,13 @@ def test_a_slip_records_its_acceleration_only_when_braked_faster_than_the_record
     0.015^2 / 4 + 30 um = 86 um): its mean acceleration 0.015^2 / (2 x 0.93e-3) is recorded
     with `record_speed` 10 mm/s, not with 20 mm/s (a slow brake's speed trails the slip),
     unless no slip is recorded yet and `first_record_speed` is 10 mm/s (FINE_DEFAULTS' first
-    record); a slip recorded before (7.3 m/s^2) is then kept."""
+    record); a slip recorded before (7.3 m/s^2) is then kept. (Without the peak record, which
+    FINE_DEFAULTS use on this short move: the test below.)"""
     controller = build_controller("fine")
     gains = dataclasses.replace(preset_gains("fine"), encoder_lead=jnp.asarray(0.0),
                                 record_speed=jnp.asarray(record_speed),
-                                first_record_speed=jnp.asarray(first_record_speed))
+                                first_record_speed=jnp.asarray(first_record_speed),
+                                peak_record_speed=jnp.asarray(0.0))
     state = _pushing_forward_1mm_short(controller, gains)
     state = dataclasses.replace(state, slip_acceleration=jnp.asarray(before))
     state, _ = controller.step(gains, state, _obs(0.01 - 7e-5, 0.01, v_hat=0.015))
@@ -222,15 +224,18 @@ def test_on_a_short_move_the_peak_record_records_slower_brakes_and_keeps_the_fas
         peak_record_speed, peak_below, move, speed, left, before):
     """A push from 1 mm short, the last of a `move` long move, brakes `left` short at a
     measured `speed`: its mean acceleration speed^2 / (2 (1 mm - left)) is 0.121 m/s^2 at
-    15 mm/s, 0.368 at 25 mm/s. FINE_DEFAULTS (no peak record) record it from 20 mm/s, the
-    last slip replacing the record (0.05 kept at 15 mm/s, 7.3 replaced at 25 mm/s). With
-    `peak_record_speed` 10 mm/s, on a move shorter than `peak_below` (0: every move), it is
-    recorded from 10 mm/s and the record keeps the fastest (0.05 -> 0.121, 7.3 kept)."""
+    15 mm/s, 0.368 at 25 mm/s. Without the peak record (`peak_record_speed` 0) it is recorded
+    from `record_speed` 20 mm/s, the last slip replacing the record (0.05 kept at 15 mm/s, 7.3
+    replaced at 25 mm/s). With `peak_record_speed` 10 mm/s (FINE_DEFAULTS, below 2 mm), on a
+    move shorter than `peak_below` (0: every move), it is recorded from 10 mm/s and the record
+    keeps the fastest (0.05 -> 0.121, 7.3 kept)."""
     controller = build_controller("fine")
     gains = dataclasses.replace(preset_gains("fine"), encoder_lead=jnp.asarray(0.0),
                                 peak_record_speed=jnp.asarray(peak_record_speed),
                                 peak_below=jnp.asarray(peak_below))
     assert float(gains.record_speed) == 0.02
+    defaults = preset_gains("fine")
+    assert (float(defaults.peak_record_speed), float(defaults.peak_below)) == (0.01, 2e-3)
     state = dataclasses.replace(_pushing_forward_1mm_short(controller, gains),
                                 move_from=jnp.asarray(0.01 - move),
                                 slip_acceleration=jnp.asarray(before))
