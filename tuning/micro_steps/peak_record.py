@@ -1,7 +1,7 @@
 """The peak record on short moves (`peak_record_speed`, `peak_below`): chosen on the
 development grids, held out on fresh seeds.
 
-    python tuning/micro_steps/peak_record.py    # peak_record.md, .json (about 60 min)
+    python tuning/micro_steps/peak_record.py    # peak_record.md, .json (about 30 min)
 
 On the unseen held-out seeds 23-82 every move FINE_DEFAULTS leave above 1 % is a 1-3-mm move at
 2-3.5 kg: a short slip braked late because it accelerates faster than the last slip recorded,
