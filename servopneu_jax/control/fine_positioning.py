@@ -296,7 +296,8 @@ seeds 7-36, 3780 + 3780) 9 / 2 -> 0 / 0 (5 mm alike, at more command activity); 
 activity +0-4 %. Held out on fresh seeds 93-122: above 1 % 2 / 4 -> 1 / 1 of 16200 + 16200
 (the one S-curve new, 1.06 %), none beyond 20 um, hunting 1 -> 1 (the same 10-mm S-curve at
 2 kg near +185 mm), command activity +0.4 %; seed 0 0 / 0 before and after, seeds 1-2 0 -> 1
-(a 1-mm S-curve at 2 kg, 1.42 %), seeds 23-52 (rerun; their misses had led to it) 7 -> 0.
+(a 1-mm S-curve at 2 kg, 1.42 %), seeds 23-52 (rerun; their misses had led to it) 6 -> 0,
+and their 20.7-um S-curve within 20 um.
 The first settings (`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg,
 where a slip travels 0.1-0.2 mm.
 
