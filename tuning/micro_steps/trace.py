@@ -96,7 +96,8 @@ def main():
     summary = lane(mass, x0, move, index)
     print(f"{args.grid} grid, scenario {index}, seed {args.seed}: max overshoot "
           f"{float(summary['max_overshoot_pct']):.2f} %, max e_ss "
-          f"{1e6 * float(summary['max_ess_m']):.1f} um (the sweep's summary)")
+          f"{1e6 * float(summary['max_ess_m']):.1f} um, hunting moves "
+          f"{int(summary['hunting_count'])} (the sweep's summary)")
 
     unit, unit_rate = (jnp.asarray(a) for a in grid.profile.unit())
     controller = build_controller("fine", volume_scaling=True)
