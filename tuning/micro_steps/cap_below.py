@@ -26,8 +26,8 @@ import peak_record
 import short_slips
 
 
-#: label: settings on top of FINE_DEFAULTS (the first row pinned to the defaults before, those
-#: of the time)
+#: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time; a
+#: later default that changes it is to be pinned here, as peak_record.py pins its own)
 ROWS = {"FINE_DEFAULTS (breakaway cap below 2 mm)": {"cap_below": 2e-3},
         "breakaway cap below 12 mm": {"cap_below": 1.2e-2}}
 HELD_OUT = "held-out grid, fresh noise seeds (the first check of the chosen row)"
