@@ -620,8 +620,12 @@ class FineController(eqx.Module):
         # `breakaway_cap` c > 0 keeps B from rising above max(B, c |F - F_0|)
         move_from = jnp.where(moving_reference & ~state.reference_moved, obs.x_ref_prev,
                               state.move_from)  # [m]
-        capped = (gains.breakaway_cap > 0.0) & (
-            (gains.cap_below <= 0.0) | (jnp.abs(obs.x_ref - move_from) < gains.cap_below))
+        move_length = jnp.abs(obs.x_ref - move_from)  # [m] the move so far
+
+        def shorter_than(limit):  # [m], 0: every move
+            return (limit <= 0.0) | (move_length < limit)
+
+        capped = (gains.breakaway_cap > 0.0) & shorter_than(gains.cap_below)
         recorded = jnp.abs(target - gains.hold_force)  # [N]
         recorded = jnp.where(capped, jnp.minimum(
             recorded, jnp.maximum(state.breakaway, gains.breakaway_cap * off_hold)), recorded)
@@ -631,8 +635,7 @@ class FineController(eqx.Module):
         # on a short move with `peak_record_speed` from that speed on, keeping the fastest (a
         # slower brake's measured speed trails the slip, and at 2-3 kg a short slip can
         # accelerate twice as fast as the last one recorded)
-        peak = (gains.peak_record_speed > 0.0) & (
-            (gains.peak_below <= 0.0) | (jnp.abs(obs.x_ref - move_from) < gains.peak_below))
+        peak = (gains.peak_record_speed > 0.0) & shorter_than(gains.peak_below)
         record_from = jnp.where(
             peak, gains.peak_record_speed,
             jnp.where(state.slip_acceleration > 0.0, gains.record_speed,

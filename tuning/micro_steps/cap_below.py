@@ -1,7 +1,7 @@
 """The breakaway cap on moves up to the track band (`cap_below` 12 mm): chosen on the
 development grids, held out on fresh seeds.
 
-    python tuning/micro_steps/cap_below.py    # cap_below.md, .json (about 25 min)
+    python tuning/micro_steps/cap_below.py    # cap_below.md, .json (16 min)
 
 At 2 kg near +185 mm the 10-mm moves are pushed all the way (shorter than `track_band`), and
 the breakaway force B, the force target at each slip, ratchets from push to push (traced,
@@ -23,7 +23,6 @@ near-measured was not held out).
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
 import study
 import peak_record
-import short_slips
 
 
 #: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time; a
@@ -36,7 +35,7 @@ HELD_OUT_SEEDS = tuple(range(123, 153))
 
 def main():
     study.choose_and_hold_out("cap_below", ROWS, peak_record.GRIDS, HELD_OUT, HELD_OUT_SEEDS,
-                              grid_seeds={peak_record.SHORT_SLIPS: short_slips.SEEDS})
+                              grid_seeds=peak_record.GRID_SEEDS)
 
 
 if __name__ == "__main__":

@@ -35,13 +35,15 @@ SHORT_SLIPS = "short-slip development set (short_slips.py: smallest.py's grid, s
 #: grid label: grid values
 GRIDS = {**first_record.GRIDS, "wider development grid (study.py)": study.WIDE_DEVELOPMENT_GRID,
          SHORT_SLIPS: smallest.SMALLEST_DEVELOPMENT_GRID}
+#: grid label: its noise seeds where they are not study.DEVELOPMENT_SEEDS
+GRID_SEEDS = {SHORT_SLIPS: short_slips.SEEDS}
 HELD_OUT = "held-out grid, fresh noise seeds (the first check of the chosen row)"
 HELD_OUT_SEEDS = tuple(range(93, 123))
 
 
 def main():
     study.choose_and_hold_out("peak_record", ROWS, GRIDS, HELD_OUT, HELD_OUT_SEEDS,
-                              grid_seeds={SHORT_SLIPS: short_slips.SEEDS})
+                              grid_seeds=GRID_SEEDS)
 
 
 if __name__ == "__main__":

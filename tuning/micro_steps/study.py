@@ -1,6 +1,6 @@
 """Fine positioning by micro-steps: how FINE_DEFAULTS were chosen, and what they give held out.
 
-    python tuning/micro_steps/study.py      # about 70 min on 2 cores: results.md,
+    python tuning/micro_steps/study.py      # about 80 min on 2 cores: results.md,
                                             # evaluation.json, gains.json
 
 1. Development grid (the choice): masses 2.25, 4.25, 7.25 kg, positions -175, -60, 60, 175 mm,
