@@ -337,19 +337,26 @@ def test_a_push_near_the_target_at_the_breakaway_force_brakes_on_its_first_count
     assert int(state.mode) == (BRAKE if brakes else PUSH)
 
 
-@pytest.mark.parametrize("cap, cap_below, move, last, recorded", [
-    (0.0, 0.0, 1e-3, 45.0, 60.0), (1.4, 2e-3, 1e-3, 45.0, 56.0), (1.4, 2e-3, 1e-3, 58.0, 58.0),
-    (1.4, 2e-3, 3e-3, 45.0, 60.0), (1.4, 0.0, 3e-3, 45.0, 56.0)])
+@pytest.mark.parametrize("cap, cap_below, cap_range, move, last, recorded", [
+    (0.0, 0.0, (0.0, 0.0), 1e-3, 45.0, 60.0), (1.4, 2e-3, (0.0, 0.0), 1e-3, 45.0, 56.0),
+    (1.4, 2e-3, (0.0, 0.0), 1e-3, 58.0, 58.0), (1.4, 2e-3, (0.0, 0.0), 3e-3, 45.0, 60.0),
+    (1.4, 0.0, (0.0, 0.0), 3e-3, 45.0, 56.0), (1.4, 2e-3, (0.0, 0.0), 1e-2, 45.0, 60.0),
+    (1.4, 2e-3, (5e-3, 1.2e-2), 1e-3, 45.0, 56.0), (1.4, 2e-3, (5e-3, 1.2e-2), 3e-3, 45.0, 60.0),
+    (1.4, 2e-3, (5e-3, 1.2e-2), 1e-2, 45.0, 56.0), (1.4, 2e-3, (5e-3, 1.2e-2), 1e-2, 58.0, 58.0),
+    (1.4, 2e-3, (5e-3, 1.2e-2), 1.5e-2, 45.0, 60.0), (0.0, 2e-3, (5e-3, 1.2e-2), 1e-2, 45.0, 60.0)])
 def test_a_slip_on_a_short_move_records_a_breakaway_force_capped_by_the_measured_one(
-        cap, cap_below, move, last, recorded):
+        cap, cap_below, cap_range, move, last, recorded):
     """A push from hold 25 um short of a reference that came `move` from where it started;
     the last breakaway force B `last`, the force target 60 N above F_0 and the measured force
     40 N; the encoder counts twice: the slip is braked and B recorded. Without a cap B is the
-    target (60 N); with `breakaway_cap` 1.4 on a move shorter than `cap_below` (0: any move) it
-    rises above max(B, 1.4 x 40 N = 56 N) no further; on a longer move the cap does not act."""
+    target (60 N); with `breakaway_cap` 1.4 on a move shorter than `cap_below` (0: any move),
+    or from `cap_from` up to `cap_to` (`cap_range`; `cap_to` 0: no such range), it rises above
+    max(B, 1.4 x 40 N = 56 N) no further; on other moves the cap does not act."""
     controller = build_controller("fine")
     gains = dataclasses.replace(preset_gains("fine"), breakaway_cap=jnp.asarray(cap),
-                                cap_below=jnp.asarray(cap_below))
+                                cap_below=jnp.asarray(cap_below),
+                                cap_from=jnp.asarray(cap_range[0]),
+                                cap_to=jnp.asarray(cap_range[1]))
     hold = dataclasses.replace(controller.init(), mode=jnp.asarray(HOLD),
                                breakaway=jnp.asarray(last), move_from=jnp.asarray(0.01 - move))
     state, _ = controller.step(gains, hold, _obs(0.01 - 2.5e-5, 0.01,

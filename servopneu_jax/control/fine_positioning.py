@@ -57,7 +57,9 @@ regulating position with the linear law and steers the friction instead:
                     `breakaway_cap` c > 0, on moves shorter than `cap_below` (0: every
                     move; the move: |x_ref - the reference where it last started to move|,
                     the travel so far: a longer move's first `cap_below` counts too),
-                    a slip's B rises above max(B, c |F - F_0|) no further. With
+                    and, with `cap_to` > 0 [m], on moves from `cap_from` up to `cap_to`
+                    (0: no such range; the move as for `cap_below`), a slip's B rises above
+                    max(B, c |F - F_0|) no further. With
                     `peak_record_speed` r > 0 [m/s] (0: off), on moves shorter than
                     `peak_below` (0: every move; the move as for `cap_below`), a slip's
                     acceleration is recorded from brakes faster than r and the record
@@ -336,7 +338,7 @@ FINE_DEFAULTS = {
     "slip_offset": 3e-5, "kinematic_speed": 1.0, "approach_stop": 1e-4, "ending_speed": 1e-2,
     "slip_speed": 1e-3, "record_speed": 2e-2, "first_record_speed": 1e-2, "near_band": 3e-5,
     "near_force": 1.0, "breakaway_cap": 1.4, "cap_below": 2e-3, "handover_decay": 5e-2,
-    "peak_record_speed": 1e-2, "peak_below": 2e-3,
+    "peak_record_speed": 1e-2, "peak_below": 2e-3, "cap_from": 0.0, "cap_to": 0.0,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
@@ -352,7 +354,7 @@ FIRST_FINE_SETTINGS = {
     "kinematic_speed": 0.0, "approach_stop": 0.0, "ending_speed": 0.0, "slip_speed": 0.0,
     "record_speed": 1e-2, "first_record_speed": 1e-2, "near_band": 0.0, "near_force": 1.0,
     "breakaway_cap": 0.0, "cap_below": 0.0, "handover_decay": 0.0, "peak_record_speed": 0.0,
-    "peak_below": 0.0,
+    "peak_below": 0.0, "cap_from": 0.0, "cap_to": 0.0,
 }
 
 FineGains = extended_gains(
@@ -366,8 +368,8 @@ FineGains = extended_gains(
     "`approach_stop` [m]; `ending_speed`, `slip_speed`, `record_speed`, "
     "`first_record_speed` [m/s]; `near_band` [m]; `near_force` (a fraction of the last "
     "breakaway force); `breakaway_cap` (a ratio to the measured force); `cap_below` [m]; "
-    "`handover_decay` [s]; `peak_record_speed` [m/s]; `peak_below` [m] (module "
-    "docstring).\n\n"
+    "`handover_decay` [s]; `peak_record_speed` [m/s]; `peak_below`, `cap_from`, `cap_to` "
+    "[m] (module docstring).\n\n"
     "    Example (preset `fine universal`: the thesis's two-valve gains and FINE_DEFAULTS):\n\n"
     "    >>> from servopneu_jax.control.presets import preset_gains\n"
     "    >>> gains = preset_gains('fine')\n"
@@ -617,7 +619,8 @@ class FineController(eqx.Module):
         slip_braked = slipped & (mode == PUSH)
         # B is the force target at the slip, and the target leads the measured force (the
         # pressures lag the ramp): on a short move, where 1 % is less than a slip's overshoot,
-        # `breakaway_cap` c > 0 keeps B from rising above max(B, c |F - F_0|)
+        # `breakaway_cap` c > 0 keeps B from rising above max(B, c |F - F_0|); with `cap_to`
+        # also from `cap_from` to `cap_to`, on the moves the pushes make all the way
         move_from = jnp.where(moving_reference & ~state.reference_moved, obs.x_ref_prev,
                               state.move_from)  # [m]
         move_length = jnp.abs(obs.x_ref - move_from)  # [m] the move so far
@@ -625,7 +628,10 @@ class FineController(eqx.Module):
         def shorter_than(limit):  # [m], 0: every move
             return (limit <= 0.0) | (move_length < limit)
 
-        capped = (gains.breakaway_cap > 0.0) & shorter_than(gains.cap_below)
+        capped = (gains.breakaway_cap > 0.0) & (
+            shorter_than(gains.cap_below)
+            | ((gains.cap_to > 0.0) & (move_length >= gains.cap_from)
+               & (move_length < gains.cap_to)))
         recorded = jnp.abs(target - gains.hold_force)  # [N]
         recorded = jnp.where(capped, jnp.minimum(
             recorded, jnp.maximum(state.breakaway, gains.breakaway_cap * off_hold)), recorded)
