@@ -9,17 +9,10 @@ pushes that track the first 2 mm of an S-curve are capped too: the rows can diff
 Noise seeds 1-6, as amplitude_cap.py's grids.
 """
 
-import pathlib
-
-from servopneu_jax.io.atomic import atomic_write_text
-from servopneu_jax.io.json_file import write_json
-
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
 import study
 import first_record
 import amplitude_cap
-
-HERE = pathlib.Path(__file__).resolve().parent
 
 
 CHOSEN = "breakaway cap 1.4 below 2 mm"
@@ -35,9 +28,7 @@ def main():
         results[name] = {}
         text += study.seed_section(f"{name[0].upper()}{name[1:]}", rows, grid_values,
                                    study.DEVELOPMENT_SEEDS, results[name])
-    write_json(HERE / "amplitude_cap_corners.json", results)
-    atomic_write_text(HERE / "amplitude_cap_corners.md", "\n".join(text))
-    print("\n".join(text))
+    study.write_outputs("amplitude_cap_corners", results, text)
 
 
 if __name__ == "__main__":

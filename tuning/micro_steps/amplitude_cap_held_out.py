@@ -9,17 +9,11 @@ fresh seeds 11-16 first (never run before), then seeds 0-8 (the seeds whose six 
 2 kg, README.md, led to confining the cap to short moves: not held out for that choice).
 """
 
-import pathlib
-
 from servopneu_jax.cli.main import HELD_OUT_GRID
-from servopneu_jax.io.atomic import atomic_write_text
-from servopneu_jax.io.json_file import write_json
 
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
 import study
 import amplitude_cap
-
-HERE = pathlib.Path(__file__).resolve().parent
 
 
 CHOSEN = "breakaway cap 1.4 below 2 mm"
@@ -39,9 +33,7 @@ def main():
             f"The scenarios above 1 % overshoot, beyond 20 um or hunting ({name})")
         text += section
         print("\n".join(section), flush=True)
-    write_json(HERE / "amplitude_cap_held_out.json", results)
-    atomic_write_text(HERE / "amplitude_cap_held_out.md", "\n".join(text))
-    print("\n".join(text))
+    study.write_outputs("amplitude_cap_held_out", results, text)
 
 
 if __name__ == "__main__":

@@ -1,7 +1,7 @@
 """The breakaway cap also on the moves the pushes make all the way (`cap_from` 5 mm to `cap_to`
 12 mm): chosen on the development grids and a ratchet set, held out on fresh seeds.
 
-    python tuning/micro_steps/cap_range.py    # cap_range.md, .json
+    python tuning/micro_steps/cap_range.py    # cap_range.md, .json (14 min)
 
 At 2 kg near the end of the stroke the 10-mm moves are pushed all the way (shorter than
 `track_band`), and the breakaway force B, the force target at each slip, ratchets from push to

@@ -15,9 +15,7 @@ import pathlib
 
 from servopneu_jax.cli.main import HELD_OUT_GRID
 from servopneu_jax.control.presets import gains_to_dict
-from servopneu_jax.io.atomic import atomic_write_text
 from servopneu_jax.io.gains_json import read_gains_json
-from servopneu_jax.io.json_file import write_json
 
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
 import study
@@ -40,9 +38,7 @@ def main():
                                  HELD_OUT_GRID, SEEDS, results,
                                  "The scenarios above 1 % overshoot, beyond 20 um or hunting",
                                  first_column="gains")
-    write_json(HERE / "fresh_seeds.json", results)
-    atomic_write_text(HERE / "fresh_seeds.md", "\n".join(text))
-    print("\n".join(text))
+    study.write_outputs("fresh_seeds", results, text)
 
 
 if __name__ == "__main__":

@@ -12,16 +12,9 @@ it had left no miss, at +3-8 % command activity: README.md, "Tried after (scratc
 A measurement, not a choice.
 """
 
-import pathlib
-
-from servopneu_jax.io.atomic import atomic_write_text
-from servopneu_jax.io.json_file import write_json
-
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
 import study
 import smallest
-
-HERE = pathlib.Path(__file__).resolve().parent
 
 
 #: label: settings on top of FINE_DEFAULTS (pinned to the defaults before the peak record,
@@ -39,9 +32,7 @@ def main():
         "Smallest-move development grid (smallest.py), development seeds 7-36", rows,
         smallest.SMALLEST_DEVELOPMENT_GRID, SEEDS, results,
         "The scenarios above 1 % overshoot, beyond 20 um or hunting")
-    write_json(HERE / "short_slips.json", results)
-    atomic_write_text(HERE / "short_slips.md", "\n".join(text))
-    print("\n".join(text))
+    study.write_outputs("short_slips", results, text)
 
 
 if __name__ == "__main__":

@@ -560,6 +560,14 @@ def outlier_section(title, rows, grid_values, seeds, results, caption,
     return [*section, caption, "", *listing, ""]
 
 
+def write_outputs(name, results, text):
+    """A study's outputs: `results` as HERE / `name`.json, the lines `text` as `name`.md (each
+    file written whole or not at all), and the lines printed."""
+    write_json(HERE / f"{name}.json", results)
+    atomic_write_text(HERE / f"{name}.md", "\n".join(text))
+    print("\n".join(text))
+
+
 def choose_and_hold_out(name, settings_rows, grids, held_out_title, held_out_seeds,
                         grid_seeds=None):
     """One setting's study: the rows of `settings_rows` ({label: settings on top of
@@ -587,9 +595,7 @@ def choose_and_hold_out(name, settings_rows, grids, held_out_title, held_out_see
             {label: rows[label] for label in (before, chosen)}, HELD_OUT_GRID, held_out_seeds,
             results[held_out_title],
             "The held-out scenarios above 1 % overshoot, beyond 20 um or hunting")
-    write_json(HERE / f"{name}.json", {"chosen": chosen, **results})
-    atomic_write_text(HERE / f"{name}.md", "\n".join(text))
-    print("\n".join(text))
+    write_outputs(name, {"chosen": chosen, **results}, text)
 
 
 def main():

@@ -35,13 +35,15 @@ import study
 import light_end
 import corners
 import smallest
+import cap_range
 
 
 #: name: (masses, positions, amplitudes), as the studies' tables name them
 GRIDS = {"development": study.DEVELOPMENT_GRID, "wider": study.WIDE_DEVELOPMENT_GRID,
          "light": light_end.LIGHT_DEVELOPMENT_GRID, "corner": corners.GRIDS["corner"],
          "20-35 mm": corners.GRIDS["20-35 mm"],
-         "smallest": smallest.SMALLEST_DEVELOPMENT_GRID, "held-out": HELD_OUT_GRID}
+         "smallest": smallest.SMALLEST_DEVELOPMENT_GRID, "ratchet": cap_range.RATCHET_GRID,
+         "held-out": HELD_OUT_GRID}
 
 
 def parse_settings(pairs):
