@@ -1,7 +1,7 @@
 """What the ratchet set leaves with FINE_DEFAULTS, and with three settings that act near the
 target: a measurement, not a choice.
 
-    python tuning/micro_steps/ratchet_scan.py    # ratchet_scan.md, .json
+    python tuning/micro_steps/ratchet_scan.py    # ratchet_scan.md, .json (13 min)
 
 The ratchet set (cap_range.py: 2.05 / 2.15 kg, +-165 / 175 / 183 mm, +-7 / 9 / 11-mm moves,
 development noise seeds 7-66) is where the hunting pattern of the held-out seeds shows up on a
