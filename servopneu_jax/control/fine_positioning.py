@@ -59,11 +59,11 @@ regulating position with the linear law and steers the friction instead:
                     the travel so far: a longer move's first `cap_below` counts too),
                     and, with `cap_to` > 0 [m], on moves from `cap_from` up to `cap_to`
                     (0: no such range; the move as for `cap_below`), a slip's B rises above
-                    max(B, c |F - F_0|) no further. With
-                    `peak_record_speed` r > 0 [m/s] (0: off), on moves shorter than
-                    `peak_below` (0: every move; the move as for `cap_below`), a slip's
-                    acceleration is recorded from brakes faster than r and the record
-                    keeps the fastest, max(a, v_m^2 / (2 s)), instead of the last.
+                    max(B, c |F - F_0|) no further. With `peak_record_speed` r > 0 [m/s]
+                    (0: off), on moves shorter than `peak_below` (0: every move; the move
+                    as for `cap_below`), a slip's acceleration is recorded from brakes
+                    faster than r and the record keeps the fastest, max(a, v_m^2 / (2 s)),
+                    instead of the last.
     force loops:    on the volume-scaled loop (`TwoValveController(volume_scaling=True)`)
                     each valve's deviation k (F_t - F) is multiplied by 1 + `force_scaling`
                     (V(x) / V(0) - 1) of its chamber, as the move controller's are: the force
