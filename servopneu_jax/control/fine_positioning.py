@@ -300,6 +300,11 @@ activity +0-4 %. Held out on fresh seeds 93-122: above 1 % 2 / 4 -> 1 / 1 of 162
 2 kg near +185 mm), command activity +0.4 %; seed 0 0 / 0 before and after, seeds 1-2 0 -> 1
 (a 1-mm S-curve at 2 kg, 1.42 %), seeds 23-52 (rerun; their misses had led to it) 6 -> 0,
 and their 20.7-um S-curve within 20 um.
+`cap_from` = `cap_to` = 0 (no second range of capped moves): the cap also on the 5-12-mm
+moves, which the pushes make all the way, ended the hunting of the ratchet set (2.05-2.15 kg,
+7-11-mm moves near the end stops, seeds 7-66: 4 -> 0 of 4320 S-curves) but left 19 of its
+S-curves 20-22 um short (2 before): with B held low the pushes that finish a move creep 5 um
+each instead of 10-25 (tuning/micro_steps/cap_range.md, README.md "What B is").
 The first settings (`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg,
 where a slip travels 0.1-0.2 mm.
 
