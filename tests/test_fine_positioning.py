@@ -89,6 +89,46 @@ def test_a_push_after_the_first_starts_from_the_preloaded_breakaway_force():
     assert float(state.force_target) == pytest.approx(expected)
 
 
+@pytest.mark.parametrize("near_start, short, slip_force, expected", [
+    (0.0, 2.5e-5, 40.0, 0.8 * 60.0), (0.9, 2.5e-5, 40.0, 0.9 * 40.0),
+    (0.9, 5e-5, 40.0, 0.8 * 60.0), (0.9, 2.5e-5, 0.0, 0.8 * 60.0)])
+def test_near_the_target_a_push_starts_from_the_last_slips_measured_force(
+        near_start, short, slip_force, expected):
+    """A push from hold `short` of the target, B = 60 N, the last slip braked at a measured
+    `slip_force`: it starts at F_0 + preload B (0.8 x 60 N), or, with `near_start` s within
+    `near_band` (30 um) of the target once a slip force is recorded, at F_0 + s F_s (plus one
+    sample's ramp either way)."""
+    controller = build_controller("fine")
+    gains = dataclasses.replace(preset_gains("fine"), near_start=jnp.asarray(near_start))
+    hold = dataclasses.replace(controller.init(), mode=jnp.asarray(HOLD),
+                               breakaway=jnp.asarray(60.0), slip_force=jnp.asarray(slip_force))
+    state, _ = controller.step(gains, hold, _obs(0.01 - short, 0.01,
+                                                 p_A=_p_A_for(float(gains.hold_force))))
+    assert int(state.mode) == PUSH
+    np.testing.assert_allclose(float(state.force_target), float(gains.hold_force) + expected
+                               + float(gains.ramp) * 1e-3, rtol=1e-6)
+
+
+@pytest.mark.parametrize("record_speed, before, expected", [(0.01, 12.0, 40.0),
+                                                            (0.02, 12.0, 12.0)])
+def test_a_slip_records_its_measured_force_when_its_acceleration_is_recorded(
+        record_speed, before, expected):
+    """A push from 1 mm short brakes 70 um short at a measured 15 mm/s with the measured force
+    40 N above F_0: the force is recorded as the last slip's (F_s) with `record_speed` 10 mm/s,
+    as the acceleration is; with 20 mm/s neither is, and F_s stays as it was."""
+    controller = build_controller("fine")
+    gains = dataclasses.replace(preset_gains("fine"), encoder_lead=jnp.asarray(0.0),
+                                record_speed=jnp.asarray(record_speed),
+                                peak_record_speed=jnp.asarray(0.0))
+    state = _pushing_forward_1mm_short(controller, gains)
+    state = dataclasses.replace(state, slip_acceleration=jnp.asarray(7.3),
+                                slip_force=jnp.asarray(before))
+    state, _ = controller.step(gains, state, _obs(0.01 - 7e-5, 0.01, v_hat=0.015, p_A=_p_A_for(
+        float(gains.hold_force) + 40.0)))
+    assert int(state.mode) == BRAKE
+    np.testing.assert_allclose(float(state.slip_force), expected, rtol=1e-5)
+
+
 @pytest.mark.parametrize("onward", [True, False])
 def test_an_onward_push_does_not_wait_for_the_force_to_settle(onward):
     """From hold, a push in the direction of the last one starts once the force is within

@@ -53,7 +53,11 @@ regulating position with the linear law and steers the friction instead:
                     encoder the right way, once the remaining error d e is at most
                     `brake_margin` (0: off); such an arrival leaves B as it was. A push
                     that starts within `near_band` of the target (0: off) detects at one
-                    count once its force |F_t - F_0| has reached `near_force` B. With
+                    count once its force |F_t - F_0| has reached `near_force` B; with
+                    `near_start` s > 0 it starts its force target at F_0 + d s F_s instead
+                    of F_0 + d `preload` B, F_s the measured force |F - F_0| at the brake of
+                    the last slip whose acceleration was recorded (0 before: `preload` B).
+                    With
                     `breakaway_cap` c > 0, on moves shorter than `cap_below` (0: every
                     move; the move: |x_ref - the reference where it last started to move|,
                     the travel so far: a longer move's first `cap_below` counts too),
@@ -344,6 +348,7 @@ FINE_DEFAULTS = {
     "slip_speed": 1e-3, "record_speed": 2e-2, "first_record_speed": 1e-2, "near_band": 3e-5,
     "near_force": 1.0, "breakaway_cap": 1.4, "cap_below": 2e-3, "handover_decay": 5e-2,
     "peak_record_speed": 1e-2, "peak_below": 2e-3, "cap_from": 0.0, "cap_to": 0.0,
+    "near_start": 0.0,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
@@ -359,7 +364,7 @@ FIRST_FINE_SETTINGS = {
     "kinematic_speed": 0.0, "approach_stop": 0.0, "ending_speed": 0.0, "slip_speed": 0.0,
     "record_speed": 1e-2, "first_record_speed": 1e-2, "near_band": 0.0, "near_force": 1.0,
     "breakaway_cap": 0.0, "cap_below": 0.0, "handover_decay": 0.0, "peak_record_speed": 0.0,
-    "peak_below": 0.0, "cap_from": 0.0, "cap_to": 0.0,
+    "peak_below": 0.0, "cap_from": 0.0, "cap_to": 0.0, "near_start": 0.0,
 }
 
 FineGains = extended_gains(
@@ -374,7 +379,8 @@ FineGains = extended_gains(
     "`first_record_speed` [m/s]; `near_band` [m]; `near_force` (a fraction of the last "
     "breakaway force); `breakaway_cap` (a ratio to the measured force); `cap_below` [m]; "
     "`handover_decay` [s]; `peak_record_speed` [m/s]; `peak_below`, `cap_from`, `cap_to` "
-    "[m] (module docstring).\n\n"
+    "[m]; `near_start` (a fraction of the last slip's measured force) (module "
+    "docstring).\n\n"
     "    Example (preset `fine universal`: the thesis's two-valve gains and FINE_DEFAULTS):\n\n"
     "    >>> from servopneu_jax.control.presets import preset_gains\n"
     "    >>> gains = preset_gains('fine')\n"
@@ -412,7 +418,9 @@ class FineState(eqx.Module):
     started) [s]; `count_speed` the speed between counts at the last count [m/s];
     `move_from` the reference where it last started to move [m]; `reference_moved` whether
     the reference moved in the last sample; `handover_offset` d, the move controller's
-    reference offset after a hand-over from tracking pushes [m] (0 when off).
+    reference offset after a hand-over from tracking pushes [m] (0 when off); `slip_force`
+    F_s, the measured force |F - F_0| at the brake of the last slip whose acceleration was
+    recorded [N] (0 before the first).
 
     Example:
 
@@ -437,6 +445,7 @@ class FineState(eqx.Module):
     move_from: jnp.ndarray
     reference_moved: jnp.ndarray
     handover_offset: jnp.ndarray
+    slip_force: jnp.ndarray
 
     @property
     def direction(self):
@@ -481,7 +490,8 @@ class FineController(eqx.Module):
                          brake_elapsed=zero, still=zero, breakaway=zero, x_last=zero,
                          after_move=jnp.asarray(False), slip_acceleration=zero,
                          count_age=zero, count_speed=zero, move_from=zero,
-                         reference_moved=jnp.asarray(False), handover_offset=zero)
+                         reference_moved=jnp.asarray(False), handover_offset=zero,
+                         slip_force=zero)
 
     def rest_commands(self):
         """(u_A, u_B) [V] at rest: the two-valve controller's forward equilibrium (Table 2.4).
@@ -653,14 +663,23 @@ class FineController(eqx.Module):
                       gains.first_record_speed))  # [m/s]
         measured_acceleration = measured_speed**2 / (
             2.0 * jnp.maximum(travel, ENCODER_COUNT))  # [m/s^2]
+        slip_recorded = slip_braked & (travel > 0.0) & (measured_speed > record_from)
         slip_acceleration = jnp.where(
-            slip_braked & (travel > 0.0) & (measured_speed > record_from),
+            slip_recorded,
             jnp.where(peak, jnp.maximum(measured_acceleration, state.slip_acceleration),
                       measured_acceleration),
             state.slip_acceleration)  # [m/s^2]
+        # the measured force at a slip's brake, recorded as its acceleration is (not a creep's)
+        slip_force = jnp.where(slip_recorded, off_hold, state.slip_force)  # [N]
+        # a push starts at F_0 + d preload B; near the target, with `near_start`, at a fraction
+        # of the force the last slip was braked at (B, the force target at a slip, ratchets
+        # far above it: README.md of tuning/micro_steps, "What B is")
+        near_start = (gains.near_start > 0.0) & (gains.near_band > 0.0) & (
+            jnp.abs(error) <= gains.near_band) & (slip_force > 0.0)
+        start_force = jnp.where(near_start, gains.near_start * slip_force,
+                                gains.preload * breakaway)  # [N]
         target = jnp.where(brake | settle, gains.hold_force, target)
-        target = jnp.where(start, gains.hold_force + jnp.sign(error) * gains.preload * breakaway,
-                           target)
+        target = jnp.where(start, gains.hold_force + jnp.sign(error) * start_force, target)
         mode = jnp.where(start, PUSH, jnp.where(settle | stopped, HOLD,
                                                 jnp.where(brake, BRAKE, mode)))
         pushes_keep_up = (mode != MOVE) & (jnp.abs(error) < gains.track_band)
@@ -698,5 +717,6 @@ class FineController(eqx.Module):
                               x_last=obs.x, after_move=after_move,
                               slip_acceleration=slip_acceleration, count_age=count_age,
                               count_speed=count_speed, move_from=move_from,
-                              reference_moved=moving_reference, handover_offset=handover_offset)
+                              reference_moved=moving_reference, handover_offset=handover_offset,
+                              slip_force=slip_force)
         return new_state, (u_A, u_B)
