@@ -307,7 +307,7 @@ and their 20.7-um S-curve within 20 um.
 `cap_from` = `cap_to` = 0 (no second range of capped moves): the cap also on the 5-12-mm
 moves, which the pushes make all the way, ended the hunting of the ratchet set (2.05-2.15 kg,
 7-11-mm moves near the end stops, seeds 7-66: 4 -> 0 of 4320 S-curves) but left 19 of its
-S-curves 20-22 um short (2 before): with B held low the pushes that finish a move creep 5 um
+S-curves 20-22 um off (2 before): with B held low the pushes that finish a move creep 5 um
 each instead of 10-25 (tuning/micro_steps/cap_range.md, README.md "What B is").
 The first settings (`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg,
 where a slip travels 0.1-0.2 mm.

@@ -1,7 +1,7 @@
 """Near the target, pushes that start from the last slip's measured force (`near_start`):
 chosen on the development grids and the ratchet set, held out on fresh seeds.
 
-    python tuning/micro_steps/near_start.py    # near_start.md, .json
+    python tuning/micro_steps/near_start.py    # near_start.md, .json (21 min)
 
 A push starts at F_0 + d `preload` B, B the force target at the last slip's brake, and B is
 the fixed point of that start and the 400-N/s ramp, 75-86 N at 2 kg against a breakaway
@@ -15,7 +15,7 @@ force at the brake of the last slip recorded: the force then rises at the ramp's
 the breakaway. Traced first (s = 0.9 and 1.0): the seed-13 ratchet-set and the seed-119
 held-out hunting moves end within 7.5 um without hunting, the ratchet set's 21.4-um seed-46
 S-curve within 7.5 um, and the two light-grid S-curves `near_force` 0.95 left 21.8 / 23.0 um
-short end within 7.5 / 12.9 um (0.9) and 7.5 / 18.2 um (1.0). Rows on FINE_DEFAULTS over the
+off end within 7.5 / 12.9 um (0.9) and 7.5 / 18.2 um (1.0). Rows on FINE_DEFAULTS over the
 five development grids (noise seeds 1-6), the short-slip set (seeds 7-36) and the ratchet set
 (seeds 7-66); the choice rule of README.md picks a row, then it and FINE_DEFAULTS are held out
 on noise seeds 123-152, which no held-out run had used.

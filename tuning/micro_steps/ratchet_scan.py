@@ -6,7 +6,7 @@ target: a measurement, not a choice.
 The ratchet set (cap_range.py: 2.05 / 2.15 kg, +-165 / 175 / 183 mm, +-7 / 9 / 11-mm moves,
 development noise seeds 7-66) is where the hunting pattern of the held-out seeds shows up on a
 development grid. cap_range.py found the breakaway cap on its moves from 5 to 12 mm ends the
-hunting there but leaves 19 S-curves 20-22 um short: with B held near 1.4 times the measured
+hunting there but leaves 19 S-curves 20-22 um off: with B held near 1.4 times the measured
 force the creeping pushes that finish a move start lower and gain 5 um each instead of 10-25.
 Here FINE_DEFAULTS and three settings that change what a push near the target does without
 lowering B: the near band's one count from 0.9 and 0.95 B instead of B (`near_force`), and a
