@@ -1,7 +1,7 @@
 """near_start.py's 1.0 row against FINE_DEFAULTS on fresh seeds of the held-out grid: a
 measurement, not a choice.
 
-    python tuning/micro_steps/near_start_held_out.py    # near_start_held_out.md, .json
+    python tuning/micro_steps/near_start_held_out.py    # near_start_held_out.md, .json (14 min)
 
 near_start.py's rule took no row: FINE_DEFAULTS leave 6 of the ratchet set's 4320 S-curves
 outside the bounds (4 hunting), pushes near the target from 1.0 F_s none there but one
