@@ -57,8 +57,7 @@ regulating position with the linear law and steers the friction instead:
                     `near_start` s > 0 it starts its force target at F_0 + d s F_s instead
                     of F_0 + d `preload` B, F_s the measured force |F - F_0| at the brake of
                     the last slip whose acceleration was recorded (0 before: `preload` B).
-                    With
-                    `breakaway_cap` c > 0, on moves shorter than `cap_below` (0: every
+                    With `breakaway_cap` c > 0, on moves shorter than `cap_below` (0: every
                     move; the move: |x_ref - the reference where it last started to move|,
                     the travel so far: a longer move's first `cap_below` counts too),
                     and, with `cap_to` > 0 [m], on moves from `cap_from` up to `cap_to`
