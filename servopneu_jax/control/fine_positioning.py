@@ -308,6 +308,11 @@ moves, which the pushes make all the way, ended the hunting of the ratchet set (
 7-11-mm moves near the end stops, seeds 7-66: 4 -> 0 of 4320 S-curves) but left 19 of its
 S-curves 20-22 um off (2 before): with B held low the pushes that finish a move creep 5 um
 each instead of 10-25 (tuning/micro_steps/cap_range.md, README.md "What B is").
+`near_start` = 0 (pushes near the target start at `preload` B too): from 1.0 F_s they ended
+the ratchet set's six misses, but left a 15-mm S-curve at 2.1 kg 20.5 um short and a short-slip
+step 1.31 % past on the development sets, and on fresh held-out seeds 123-152 four 1-mm steps
+at 2 kg above 1 %, where FINE_DEFAULTS leave none of 32400 moves outside the bounds
+(tuning/micro_steps/near_start.md, near_start_held_out.md).
 The first settings (`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg,
 where a slip travels 0.1-0.2 mm.
 
