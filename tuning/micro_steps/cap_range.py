@@ -38,14 +38,17 @@ RATCHET_SET = "ratchet development set (2 kg, the 7-11-mm moves near the ends, s
 RATCHET_GRID = ("2.05,2.15", "0.165,0.175,0.183,-0.165,-0.175,-0.183",
                 "0.007,0.009,0.011,-0.007,-0.009,-0.011")
 RATCHET_SEEDS = tuple(range(7, 67))
-HELD_OUT = "held-out grid, fresh noise seeds (the first check of the chosen row)"
+#: grid label: grid values (peak_record.py's and the ratchet set), and the seeds of those not
+#: on study.DEVELOPMENT_SEEDS: the development sets of this study and of those after it
+GRIDS = {**peak_record.GRIDS, RATCHET_SET: RATCHET_GRID}
+GRID_SEEDS = {**peak_record.GRID_SEEDS, RATCHET_SET: RATCHET_SEEDS}
+HELD_OUT = peak_record.HELD_OUT
 HELD_OUT_SEEDS = tuple(range(123, 153))
 
 
 def main():
-    study.choose_and_hold_out("cap_range", ROWS, {**peak_record.GRIDS, RATCHET_SET: RATCHET_GRID},
-                              HELD_OUT, HELD_OUT_SEEDS,
-                              grid_seeds={**peak_record.GRID_SEEDS, RATCHET_SET: RATCHET_SEEDS})
+    study.choose_and_hold_out("cap_range", ROWS, GRIDS, HELD_OUT, HELD_OUT_SEEDS,
+                              grid_seeds=GRID_SEEDS)
 
 
 if __name__ == "__main__":

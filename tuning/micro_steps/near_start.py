@@ -24,20 +24,16 @@ on noise seeds 123-152, which no held-out run had used.
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
 import study
 import cap_range
-import peak_record
 
 
 #: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time, pinned)
 ROWS = {"FINE_DEFAULTS (pushes start at preload B)": {"near_start": 0.0},
         **{f"near the target from {s:g} F_s": {"near_start": s} for s in (0.9, 1.0)}}
-HELD_OUT = "held-out grid, fresh noise seeds (the first check of the chosen row)"
 
 
 def main():
-    study.choose_and_hold_out(
-        "near_start", ROWS, {**peak_record.GRIDS, cap_range.RATCHET_SET: cap_range.RATCHET_GRID},
-        HELD_OUT, cap_range.HELD_OUT_SEEDS,
-        grid_seeds={**peak_record.GRID_SEEDS, cap_range.RATCHET_SET: cap_range.RATCHET_SEEDS})
+    study.choose_and_hold_out("near_start", ROWS, cap_range.GRIDS, cap_range.HELD_OUT,
+                              cap_range.HELD_OUT_SEEDS, grid_seeds=cap_range.GRID_SEEDS)
 
 
 if __name__ == "__main__":

@@ -15,11 +15,12 @@ from servopneu_jax.cli.main import HELD_OUT_GRID
 
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
 import study
+import cap_range
 import near_start
 
 
 MEASURED = "near the target from 1 F_s"
-SEEDS = tuple(range(123, 153))
+SEEDS = cap_range.HELD_OUT_SEEDS  # 123-152
 
 
 def main():
