@@ -352,7 +352,7 @@ FINE_DEFAULTS = {
     "slip_speed": 1e-3, "record_speed": 2e-2, "first_record_speed": 1e-2, "near_band": 3e-5,
     "near_force": 1.0, "breakaway_cap": 1.4, "cap_below": 2e-3, "handover_decay": 5e-2,
     "peak_record_speed": 1e-2, "peak_below": 2e-3, "cap_from": 0.0, "cap_to": 0.0,
-    "near_start": 0.0, "near_ceiling": 0.0,
+    "near_start": 0.0, "near_ceiling": 0.0, "near_ramp": 0.0,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
@@ -369,6 +369,7 @@ FIRST_FINE_SETTINGS = {
     "record_speed": 1e-2, "first_record_speed": 1e-2, "near_band": 0.0, "near_force": 1.0,
     "breakaway_cap": 0.0, "cap_below": 0.0, "handover_decay": 0.0, "peak_record_speed": 0.0,
     "peak_below": 0.0, "cap_from": 0.0, "cap_to": 0.0, "near_start": 0.0, "near_ceiling": 0.0,
+    "near_ramp": 0.0,
 }
 
 FineGains = extended_gains(
@@ -697,12 +698,17 @@ class FineController(eqx.Module):
             jnp.where(hand_over, error, d * jnp.exp(-self.sample_time / decay)), 0.0)  # [m]
         target = jnp.where((mode == PUSH) & at_rest,
                            target + sense * gains.ramp * self.sample_time, target)
-        # a push that starts within `near_band` ramps no higher than `near_ceiling` F_s: it
-        # creeps on the bristles and does not slip (0: off)
+        # a push that starts within `near_band` ramps at `ramp` up to `near_ceiling` F_s, then
+        # on at `near_ramp` only: it reaches the breakaway slowly, so that the force loop's lag
+        # (35-43 ms) carries it only near_ramp x lag past it (0: off; near_ramp 0: a ceiling)
         ceiling_push = (mode == PUSH) & (gains.near_ceiling > 0.0) & (slip_force > 0.0) & (
             gains.near_band > 0.0) & (sense * (obs.x_ref - x_start) <= gains.near_band)
+        pushed_before = jnp.where((state.mode == PUSH) & ~start,
+                                  sense * (state.force_target - gains.hold_force), 0.0)  # [N]
+        ceiling = jnp.maximum(gains.near_ceiling * slip_force,
+                              pushed_before + gains.near_ramp * self.sample_time)  # [N]
         target = jnp.where(ceiling_push, gains.hold_force + sense * jnp.minimum(
-            sense * (target - gains.hold_force), gains.near_ceiling * slip_force), target)
+            sense * (target - gains.hold_force), ceiling), target)
         elapsed = jnp.where(mode == BRAKE, elapsed + self.sample_time, 0.0)
         after_move = (mode == MOVE) | (state.after_move & ~moving_reference)
 
