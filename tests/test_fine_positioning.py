@@ -109,6 +109,29 @@ def test_near_the_target_a_push_starts_from_the_last_slips_measured_force(
                                + float(gains.ramp) * 1e-3, rtol=1e-6)
 
 
+@pytest.mark.parametrize("ceiling, near_ramp, short, breakaway, expected", [
+    (0.0, 0.0, 2.5e-5, 60.0, 48.0 + 20 * 0.4), (1.05, 0.0, 2.5e-5, 60.0, 42.0),
+    (1.05, 50.0, 2.5e-5, 60.0, 42.0 + 19 * 0.05), (1.0, 50.0, 2.5e-5, 45.0, 40.0 + 10 * 0.05),
+    (1.05, 50.0, 5e-5, 60.0, 48.0 + 20 * 0.4)])
+def test_near_the_target_a_push_ramps_slowly_beyond_the_last_slips_measured_force(
+        ceiling, near_ramp, short, breakaway, expected):
+    """A push from hold `short` of the target, B `breakaway`, the last slip braked at a measured
+    F_s = 40 N, 20 samples at rest: it starts at F_0 + preload B (0.8 B) and ramps 0.4 N a
+    sample (400 N/s); with `near_ceiling` c within `near_band` (30 um) it rises at that rate
+    only up to c F_s, and beyond at `near_ramp` (50 N/s: 0.05 N a sample; 0: not at all)."""
+    controller = build_controller("fine")
+    gains = dataclasses.replace(preset_gains("fine"), near_ceiling=jnp.asarray(ceiling),
+                                near_ramp=jnp.asarray(near_ramp))
+    state = dataclasses.replace(controller.init(), mode=jnp.asarray(HOLD),
+                                breakaway=jnp.asarray(breakaway), slip_force=jnp.asarray(40.0))
+    p_A = _p_A_for(float(gains.hold_force), controller.cylinder)
+    for _ in range(20):
+        state, _ = controller.step(gains, state, _obs(0.01 - short, 0.01, p_A=p_A))
+    assert int(state.mode) == PUSH
+    np.testing.assert_allclose(float(state.force_target), float(gains.hold_force) + expected,
+                               rtol=1e-5)
+
+
 @pytest.mark.parametrize("record_speed, before, expected", [(0.01, 12.0, 40.0),
                                                             (0.02, 12.0, 12.0)])
 def test_a_slip_records_its_measured_force_when_its_acceleration_is_recorded(
