@@ -56,7 +56,9 @@ regulating position with the linear law and steers the friction instead:
                     count once its force |F_t - F_0| has reached `near_force` B; with
                     `near_start` s > 0 it starts its force target at F_0 + d s F_s instead
                     of F_0 + d `preload` B, F_s the measured force |F - F_0| at the brake of
-                    the last slip whose acceleration was recorded (0 before: `preload` B).
+                    the last slip whose acceleration was recorded (0 before: `preload` B);
+                    with `near_ceiling` c > 0 its target ramps at `ramp` up to
+                    F_0 + d c F_s and at `near_ramp` beyond (once an F_s is recorded).
                     With `breakaway_cap` c > 0, on moves shorter than `cap_below` (0: every
                     move; the move: |x_ref - the reference where it last started to move|,
                     the travel so far: a longer move's first `cap_below` counts too),
@@ -313,6 +315,22 @@ the ratchet set's six misses, but left a 15-mm S-curve at 2.1 kg 20.5 um short a
 step 1.31 % past on the development sets, and on fresh held-out seeds 123-152 four 1-mm steps
 at 2 kg above 1 %, where FINE_DEFAULTS leave none of 32400 moves outside the bounds
 (tuning/micro_steps/near_start.md, near_start_held_out.md).
+`near_ceiling` = 1.05, `near_ramp` = 50 N/s: a push that starts within `near_band` ramps at
+`ramp` up to 1.05 F_s (F_s the measured force at the brake of the last slip recorded) and at
+50 N/s beyond. B, the force target at a slip, ratchets up to 75-86 N at 2 kg while the piston
+breaks away at 40-46 N measured: the target leads the force by the force loop's lag (35-43 ms,
+14-17 N at 400 N/s), so a push near the target breaks away with that much more on its way and
+runs 20-40 um on (tuning/micro_steps/README.md, "What B is"): the hunting of 7-11-mm S-curves at
+2 kg near the end stops. At 50 N/s the lag carries the force 2 N past the breakaway; a flat
+ceiling (`near_ramp` 0) stalls where the ceiling lies below it. Development grids
+(tuning/micro_steps/near_ramp.md), seeds 1-6: none beyond 20 um or hunting, one smallest-grid
+S-curve above 1 % (0 before); the short-slip set 0 / 0 above 1 %; the ratchet set (2.05-2.15 kg,
+7-11-mm moves near the ends, seeds 7-66) S-curves outside the bounds 6 (4 hunting) -> 0, max
+e_ss 22 -> 16 um; command activity -5 to +8 %. Held out on fresh seeds 153-182: 2 -> 3 of 32400
+above 1 % (1.01-1.57 %), none beyond 20 um, none hunting either; on seeds 23-52 and 93-122
+(near_ramp_seeds.md) 1 and 1 above 1 %, none hunting (FINE_DEFAULTS before: one hunting on
+each, and 2 above 1 % on 93-122). Over the three sets, 97200 moves: 6 -> 5 outside the bounds,
+hunting 2 -> 0.
 The first settings (`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg,
 where a slip travels 0.1-0.2 mm.
 
@@ -352,7 +370,7 @@ FINE_DEFAULTS = {
     "slip_speed": 1e-3, "record_speed": 2e-2, "first_record_speed": 1e-2, "near_band": 3e-5,
     "near_force": 1.0, "breakaway_cap": 1.4, "cap_below": 2e-3, "handover_decay": 5e-2,
     "peak_record_speed": 1e-2, "peak_below": 2e-3, "cap_from": 0.0, "cap_to": 0.0,
-    "near_start": 0.0, "near_ceiling": 0.0, "near_ramp": 0.0,
+    "near_start": 0.0, "near_ceiling": 1.05, "near_ramp": 50.0,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
@@ -384,8 +402,8 @@ FineGains = extended_gains(
     "`first_record_speed` [m/s]; `near_band` [m]; `near_force` (a fraction of the last "
     "breakaway force); `breakaway_cap` (a ratio to the measured force); `cap_below` [m]; "
     "`handover_decay` [s]; `peak_record_speed` [m/s]; `peak_below`, `cap_from`, `cap_to` "
-    "[m]; `near_start` (a fraction of the last slip's measured force) (module "
-    "docstring).\n\n"
+    "[m]; `near_start`, `near_ceiling` (fractions of the last slip's measured force); "
+    "`near_ramp` [N/s] (module docstring).\n\n"
     "    Example (preset `fine universal`: the thesis's two-valve gains and FINE_DEFAULTS):\n\n"
     "    >>> from servopneu_jax.control.presets import preset_gains\n"
     "    >>> gains = preset_gains('fine')\n"

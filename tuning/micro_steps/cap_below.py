@@ -27,8 +27,8 @@ import peak_record
 
 #: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time; a
 #: later default that changes it is to be pinned here, as peak_record.py pins its own)
-ROWS = {"FINE_DEFAULTS (breakaway cap below 2 mm)": {"cap_below": 2e-3},
-        "breakaway cap below 12 mm": {"cap_below": 1.2e-2}}
+ROWS = {"FINE_DEFAULTS (breakaway cap below 2 mm)": {"cap_below": 2e-3, **study.PEAK_RECORD},
+        "breakaway cap below 12 mm": {"cap_below": 1.2e-2, **study.PEAK_RECORD}}
 HELD_OUT = "held-out grid, fresh noise seeds (the first check of the chosen row)"
 HELD_OUT_SEEDS = tuple(range(123, 153))
 

@@ -32,8 +32,10 @@ import peak_record
 
 #: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time; a
 #: later default that changes it is to be pinned here, as peak_record.py pins its own)
-ROWS = {"FINE_DEFAULTS (breakaway cap below 2 mm)": {"cap_from": 0.0, "cap_to": 0.0},
-        "breakaway cap below 2 mm and from 5 to 12 mm": {"cap_from": 5e-3, "cap_to": 1.2e-2}}
+ROWS = {"FINE_DEFAULTS (breakaway cap below 2 mm)": {"cap_from": 0.0, "cap_to": 0.0,
+                                                    **study.PEAK_RECORD},
+        "breakaway cap below 2 mm and from 5 to 12 mm": {"cap_from": 5e-3, "cap_to": 1.2e-2,
+                                                         **study.PEAK_RECORD}}
 RATCHET_SET = "ratchet development set (2 kg, the 7-11-mm moves near the ends, seeds 7-66)"
 RATCHET_GRID = ("2.05,2.15", "0.165,0.175,0.183,-0.165,-0.175,-0.183",
                 "0.007,0.009,0.011,-0.007,-0.009,-0.011")

@@ -26,8 +26,10 @@ import cap_range
 
 
 #: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time, pinned)
-ROWS = {"FINE_DEFAULTS (one count from B)": {"near_force": 1.0, "cap_from": 0.0, "cap_to": 0.0},
-        "one count from 0.95 B": {"near_force": 0.95, "cap_from": 0.0, "cap_to": 0.0}}
+ROWS = {"FINE_DEFAULTS (one count from B)": {"near_force": 1.0, "cap_from": 0.0, "cap_to": 0.0,
+                                             **study.PEAK_RECORD},
+        "one count from 0.95 B": {"near_force": 0.95, "cap_from": 0.0, "cap_to": 0.0,
+                                  **study.PEAK_RECORD}}
 
 
 def main():

@@ -27,8 +27,9 @@ import cap_range
 
 
 #: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time, pinned)
-ROWS = {"FINE_DEFAULTS (pushes start at preload B)": {"near_start": 0.0},
-        **{f"near the target from {s:g} F_s": {"near_start": s} for s in (0.9, 1.0)}}
+ROWS = {"FINE_DEFAULTS (pushes start at preload B)": {"near_start": 0.0, **study.PEAK_RECORD},
+        **{f"near the target from {s:g} F_s": {"near_start": s, **study.PEAK_RECORD}
+           for s in (0.9, 1.0)}}
 
 
 def main():

@@ -23,8 +23,9 @@ import cap_range
 
 #: label: settings on top of FINE_DEFAULTS (the first row pinned as cap_range.py's)
 ROWS = {"FINE_DEFAULTS": cap_range.ROWS["FINE_DEFAULTS (breakaway cap below 2 mm)"],
-        **{f"one count from {force:g} B": {"near_force": force} for force in (0.9, 0.95)},
-        "brake margin 3 counts (15 um)": {"brake_margin": 3 * ENCODER_COUNT}}
+        **{f"one count from {force:g} B": {"near_force": force, **study.PEAK_RECORD}
+           for force in (0.9, 0.95)},
+        "brake margin 3 counts (15 um)": {"brake_margin": 3 * ENCODER_COUNT, **study.PEAK_RECORD}}
 
 
 def main():

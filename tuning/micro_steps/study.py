@@ -12,30 +12,32 @@
    then the slip offset, then the kinematic speed with a lower brake offset, then the
    approach stop, then the ending reference, then the counts' speed with the record speed and
    a brake lag, then the first record, then one count near the target, then the breakaway
-   cap on short moves, then the hand-over offset), and each setting changed alone (S-curves;
-   the last changes also on steps).
+   cap on short moves, then the hand-over offset, then the peak record, then the near ramp),
+   and each setting changed alone (S-curves; the last changes also on steps).
 2. A wider development grid (4 masses, 7 positions, moves +-1.5 to 120 mm, seed 1, still
    disjoint from the held-out grid) for the tracking's band, the approach limit, the brake
    lag, the encoder's lead, the brake margin, the slip offset, the kinematic speed, the
    approach stop, the ending reference, the counts' speed, the first record, the near band,
-   the breakaway cap and the hand-over offset; the last eleven choices also over noise seeds
-   1-6 (counts summed; the approach stop and the ending reference were chosen on the grids of
-   corners.py too, the counts' speed, the first record and the near band on those and on
-   smallest.py's, the breakaway cap on smallest.py's and light_end.py's, the hand-over offset
-   on light_end.py's and corners.py's: count_speed.py, first_record.py, near_band.py,
-   amplitude_cap.py, handover_offset.py).
+   the breakaway cap, the hand-over offset, the peak record and the near ramp; the last
+   thirteen choices also over noise seeds 1-6 (counts summed; the approach stop and the
+   ending reference were chosen on the grids of corners.py too, the counts' speed, the first
+   record and the near band on those and on smallest.py's, the breakaway cap on smallest.py's
+   and light_end.py's, the hand-over offset on light_end.py's and corners.py's, the peak
+   record on those and the short-slip set, the near ramp on those and the ratchet set:
+   count_speed.py, first_record.py, near_band.py, amplitude_cap.py, handover_offset.py,
+   peak_record.py, near_ramp.py).
 3. Held-out grid (the measurement, after each choice): `servopneu evaluate`'s grid
    (540 S-curves and 540 steps, 2-8 kg, the usable stroke, 1-150 mm, dwell 1.5 s, seed 0),
    FINE_DEFAULTS on the volume-scaled loop (the tuned and the thesis's two-valve gains) and on
-   the unscaled one, and the earlier settings (no hand-over offset, no breakaway cap,
-   two-count detection, no first record, no counts' speed, no ending reference, no approach
-   stop, no kinematic speed, no slip offset, no brake margin, brake lag 1.5 and 2 ms,
-   neither, no approach limit, the micro-steps before tracking); `gains.json` is the first
-   row's gains file. Then FINE_DEFAULTS and the eleven defaults before (no hand-over offset;
-   no breakaway cap; two-count detection; no first record; no counts' speed; no ending
-   reference; no approach stop; no kinematic speed; no slip offset; no brake margin; brake
-   lag 1.5 ms) on noise seeds 1 and 2 of the same grid: how much the counts of rare events
-   move with the noise alone.
+   the unscaled one, and the earlier settings (no near ramp, no peak record, no hand-over
+   offset, no breakaway cap, two-count detection, no first record, no counts' speed, no ending
+   reference, no approach stop, no kinematic speed, no slip offset, no brake margin, brake lag
+   1.5 and 2 ms, neither, no approach limit, the micro-steps before tracking); `gains.json` is
+   the first row's gains file. Then FINE_DEFAULTS and the thirteen defaults before (no near
+   ramp; no peak record; no hand-over offset; no breakaway cap; two-count detection; no first
+   record; no counts' speed; no ending reference; no approach stop; no kinematic speed; no
+   slip offset; no brake margin; brake lag 1.5 ms) on noise seeds 1 and 2 of the same grid:
+   how much the counts of rare events move with the noise alone.
 """
 
 import pathlib
@@ -65,10 +67,13 @@ def with_settings(gains, **settings):
     return gains_from_dict("fine", {**gains_to_dict(gains), **settings})
 
 
+#: the defaults before the near ramp: pushes near the target ramp at `ramp` all the way (the
+#: nineteenth held-out measurement); every older row below, and every older script's, builds
+#: on it
+PEAK_RECORD = {"near_ceiling": 0.0, "near_ramp": 0.0}
 #: the defaults before the peak record: a slip's acceleration recorded from `record_speed`, the
-#: last slip's kept, on every move (the eighteenth held-out measurement); every older row below
-#: builds on it
-HANDOVER_OFFSET = {"peak_record_speed": 0.0}
+#: last slip's kept, on every move (the eighteenth)
+HANDOVER_OFFSET = {"peak_record_speed": 0.0, **PEAK_RECORD}
 #: the defaults before the hand-over offset: the move controller meets the hand-over from
 #: tracking pushes as an error step (the seventeenth)
 BREAKAWAY_CAP = {"handover_decay": 0.0, **HANDOVER_OFFSET}
@@ -161,7 +166,9 @@ DEVELOPMENT_ROWS = {
         BREAKAWAY_CAP,
     "... + hand-over offset decaying in 50 ms (the defaults before the peak record)":
         HANDOVER_OFFSET,
-    "... + peak record from 10 mm/s below 2 mm = FINE_DEFAULTS": {},
+    "... + peak record from 10 mm/s below 2 mm (the defaults before the near ramp)":
+        PEAK_RECORD,
+    "... + near the target 1.05 F_s, then 50 N/s = FINE_DEFAULTS": {},
 }
 #: the same on the development grid's steps
 DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "brake_gain": 0.15,
@@ -198,7 +205,9 @@ DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "b
                          "offset)": BREAKAWAY_CAP,
                          "+ hand-over offset decaying in 50 ms (the defaults before the "
                          "peak record)": HANDOVER_OFFSET,
-                         "+ peak record from 10 mm/s below 2 mm = FINE_DEFAULTS": {}}
+                         "+ peak record from 10 mm/s below 2 mm (the defaults before the "
+                         "near ramp)": PEAK_RECORD,
+                         "+ near the target 1.05 F_s, then 50 N/s = FINE_DEFAULTS": {}}
 #: a second, wider development grid (added with `track_band`, whose hand-over to the move sits
 #: at the move's size: the first grid has no move between 5 and 20 mm), still sharing no mass,
 #: position, move or seed with the held-out grid
@@ -289,9 +298,13 @@ HANDOVER_ROWS = {
 #: `peak_record_speed` and the fastest kept (peak_record.py has the other grids and the
 #: short-slip set that chose it, and its held-out check)
 PEAK_RECORD_ROWS = {
-    "peak record from 10 mm/s below 5 mm": {"peak_below": 5e-3},
-    "peak record from 10 mm/s below 2 mm = FINE_DEFAULTS": {},
+    "peak record from 10 mm/s below 5 mm": {"peak_below": 5e-3, **PEAK_RECORD},
+    "peak record from 10 mm/s below 2 mm (the defaults before the near ramp)": PEAK_RECORD,
 }
+#: the near ramp: a push that starts within `near_band` ramps at `ramp` up to `near_ceiling`
+#: times the last slip's measured force and at `near_ramp` beyond (near_ramp.py has the other
+#: grids, the short-slip and ratchet sets that chose it, and its held-out check)
+NEAR_RAMP_ROWS = {"near the target 1.05 F_s, then 50 N/s = FINE_DEFAULTS": {}}
 WIDE_DEVELOPMENT_ROWS = {
     "micro-steps": MICRO_STEPS,
     "tracking, track band 10 mm (no approach limit)": NO_APPROACH_LIMIT,
@@ -339,6 +352,7 @@ WIDE_DEVELOPMENT_ROWS = {
     **BREAKAWAY_CAP_ROWS,
     **HANDOVER_ROWS,
     **PEAK_RECORD_ROWS,
+    **NEAR_RAMP_ROWS,
 }
 #: the last choice over several noise seeds of the wider grid: its rare events (a move beyond
 #: 20 um, hunting) are a few per thousand, too few for one seed to rank settings
@@ -350,10 +364,12 @@ SEED_ROWS = {"brake lag 1.5 ms (the defaults before the encoder lead)": BRAKE_LA
              "brake margin 12.5 um": {**BRAKE_MARGIN, "brake_margin": 1.25e-5},
              **SLIP_OFFSET_ROWS, **KINEMATIC_ROWS, **APPROACH_STOP_ROWS, **ENDING_ROWS,
              **COUNT_SPEED_ROWS, **FIRST_RECORD_ROWS, **NEAR_BAND_ROWS, **BREAKAWAY_CAP_ROWS,
-             **HANDOVER_ROWS, **PEAK_RECORD_ROWS}
+             **HANDOVER_ROWS, **PEAK_RECORD_ROWS, **NEAR_RAMP_ROWS}
 DEVELOPMENT_SEEDS = (1, 2, 3, 4, 5, 6)
 HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
     "FINE_DEFAULTS on the volume-scaled loop, random-search tuned gains": (TUNED, True),
+    "peak record, no near ramp (the defaults before the near ramp), volume-scaled loop, tuned "
+    "gains": (with_settings(TUNED, **PEAK_RECORD), True),
     "hand-over offset, no peak record (the defaults before the peak record), volume-scaled "
     "loop, tuned gains": (with_settings(TUNED, **HANDOVER_OFFSET), True),
     "breakaway cap, no hand-over offset (the defaults before the hand-over offset), "
@@ -395,6 +411,8 @@ HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
 #: held out again on other noise seeds (a measurement of the counts' spread, not a choice)
 HELD_OUT_SEED_ROWS = {
     "FINE_DEFAULTS": TUNED,
+    "peak record, no near ramp (the defaults before the near ramp)": with_settings(
+        TUNED, **PEAK_RECORD),
     "hand-over offset, no peak record (the defaults before the peak record)": with_settings(
         TUNED, **HANDOVER_OFFSET),
     "breakaway cap, no hand-over offset (the defaults before the hand-over offset)":
