@@ -97,9 +97,10 @@ def test_near_the_target_a_push_starts_from_the_last_slips_measured_force(
     """A push from hold `short` of the target, B = 60 N, the last slip braked at a measured
     `slip_force`: it starts at F_0 + preload B (0.8 x 60 N), or, with `near_start` s within
     `near_band` (30 um) of the target once a slip force is recorded, at F_0 + s F_s (plus one
-    sample's ramp either way)."""
+    sample's ramp either way; the near ramp's ceiling off)."""
     controller = build_controller("fine")
-    gains = dataclasses.replace(preset_gains("fine"), near_start=jnp.asarray(near_start))
+    gains = dataclasses.replace(preset_gains("fine"), near_start=jnp.asarray(near_start),
+                                near_ceiling=jnp.asarray(0.0))
     hold = dataclasses.replace(controller.init(), mode=jnp.asarray(HOLD),
                                breakaway=jnp.asarray(60.0), slip_force=jnp.asarray(slip_force))
     state, _ = controller.step(gains, hold, _obs(0.01 - short, 0.01,
