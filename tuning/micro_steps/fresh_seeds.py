@@ -8,7 +8,9 @@ one move in a thousand there, so here seeds 23-52 (never run before: 30 x 1080 m
 the gains file a user gets, measure how often the issue-7 bounds are missed on unseen noise.
 One compiled program per shape serves every seed (the seed is an argument of the sweep).
 First run before the hand-over offset (its counts are in README.md, "Fresh seeds 23-52"); the
-committed output is the rerun with it (`handover_decay` 50 ms).
+committed output is the rerun with the peak record, before the near ramp. With the near ramp
+these seeds were run by near_ramp_seeds.py on the settings FINE_DEFAULTS now hold (the same
+gains and seeds as a rerun here, which was not made).
 """
 
 import pathlib
