@@ -330,7 +330,7 @@ e_ss 22 -> 16 um; command activity -5 to +8 %. Held out on fresh seeds 153-182: 
 above 1 % (1.01-1.57 %), none beyond 20 um, none hunting either; on seeds 23-52 and 93-122
 (near_ramp_seeds.md) 1 and 1 above 1 %, none hunting (FINE_DEFAULTS before: one hunting on
 each, and 2 above 1 % on 93-122). Over the three sets, 97200 moves: 6 -> 5 outside the bounds,
-hunting 2 -> 0.
+hunting 2 -> 0; seed 0 0 -> 0, seeds 1-2 1 -> 0 of 2160 (study.py).
 The first settings (`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg,
 where a slip travels 0.1-0.2 mm.
 
