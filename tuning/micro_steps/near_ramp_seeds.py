@@ -1,12 +1,12 @@
-"""near_ramp.py's chosen row on the held-out seeds FINE_DEFAULTS before it were measured on:
-the counts that tuning/best's criterion compares over every seed both ran.
+"""near_ramp.py's chosen row (FINE_DEFAULTS since) on the held-out seeds the defaults before it
+were measured on: the counts that tuning/best's criterion compares over every seed both ran.
 
     python tuning/micro_steps/near_ramp_seeds.py    # near_ramp_seeds.md, .json (14 min)
 
 near_ramp.py's rule took 1.05 F_s then 50 N/s, and on its fresh seeds 153-182 that row left
-3 of 32400 moves outside the bounds against FINE_DEFAULTS' 2, none hunting either. The mechanism
-it removes, hunting of 7-11-mm moves at 2 kg near the end stops, is rarer than one move in
-30000 on the held-out grid: FINE_DEFAULTS (the peak record) hunted once on seeds 23-52
+3 of 32400 moves outside the bounds against the defaults before's 2, none hunting either. The
+mechanism it removes, hunting of 7-11-mm moves at 2 kg near the end stops, is rarer than one
+move in 30000 on the held-out grid: the defaults before (the peak record) hunted once on seeds 23-52
 (fresh_seeds.md, seed 35) and once on 93-122 (peak_record.md, seed 119). Here the row on those
 seeds; neither set chose it (seed 119's hunting move was among the ten traced before the rows
 were set, README.md of this folder says so).
