@@ -6,10 +6,10 @@ were measured on: the counts that tuning/best's criterion compares over every se
 near_ramp.py's rule took 1.05 F_s then 50 N/s, and on its fresh seeds 153-182 that row left
 3 of 32400 moves outside the bounds against the defaults before's 2, none hunting either. The
 mechanism it removes, hunting of 7-11-mm moves at 2 kg near the end stops, is rarer than one
-move in 30000 on the held-out grid: the defaults before (the peak record) hunted once on seeds 23-52
-(fresh_seeds.md, seed 35) and once on 93-122 (peak_record.md, seed 119). Here the row on those
-seeds; neither set chose it (seed 119's hunting move was among the ten traced before the rows
-were set, README.md of this folder says so).
+move in 30000 on the held-out grid: the defaults before (the peak record) hunted once on seeds
+23-52 (fresh_seeds.md, seed 35) and once on 93-122 (peak_record.md, seed 119). Here the row on
+those seeds; neither set chose it (seed 119's hunting move was among the ten traced before the
+rows were set, README.md of this folder says so).
 """
 
 from servopneu_jax.cli.main import HELD_OUT_GRID
