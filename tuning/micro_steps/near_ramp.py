@@ -2,7 +2,7 @@
 it (`near_ceiling`, `near_ramp`, FINE_DEFAULTS since): rows on the development grids and the
 ratchet set, the chosen row held out on fresh seeds.
 
-    python tuning/micro_steps/near_ramp.py    # near_ramp.md, .json (35 min)
+    python tuning/micro_steps/near_ramp.py    # near_ramp.md, .json (46 min)
 
 A slip at 2 kg runs 20-40 um on after its second count whatever the detection (README.md,
 "What B is"): the force target leads the measured force by the force loop's lag (35-43 ms), so

@@ -1,7 +1,7 @@
 """near_ramp.py's chosen row (FINE_DEFAULTS since) on the held-out seeds the defaults before it
 were measured on: the counts that tuning/best's criterion compares over every seed both ran.
 
-    python tuning/micro_steps/near_ramp_seeds.py    # near_ramp_seeds.md, .json (14 min)
+    python tuning/micro_steps/near_ramp_seeds.py    # near_ramp_seeds.md, .json (17 min)
 
 near_ramp.py's rule took 1.05 F_s then 50 N/s, and on its fresh seeds 153-182 that row left
 3 of 32400 moves outside the bounds against the defaults before's 2, none hunting either. The
