@@ -28,7 +28,7 @@ import cap_range
 
 
 #: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time, pinned)
-ROWS = {"FINE_DEFAULTS (no ceiling)": {"near_ceiling": 0.0, "near_ramp": 0.0},
+ROWS = {"FINE_DEFAULTS (no ceiling)": study.PEAK_RECORD,
         **{f"near the target {c:g} F_s, then {r:g} N/s": {"near_ceiling": c, "near_ramp": r}
            for c, r in ((1.05, 50.0), (1.0, 100.0), (1.0, 50.0))}}
 HELD_OUT_SEEDS = tuple(range(153, 183))
