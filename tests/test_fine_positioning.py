@@ -292,12 +292,13 @@ def test_on_a_short_move_the_peak_record_records_slower_brakes_and_keeps_the_fas
     from `record_speed` 20 mm/s, the last slip replacing the record (0.05 kept at 15 mm/s, 7.3
     replaced at 25 mm/s). With `peak_record_speed` 10 mm/s (FINE_DEFAULTS, below 2 mm), on a
     move shorter than `peak_below` (0: every move), it is recorded from 10 mm/s and the record
-    keeps the fastest (0.05 -> 0.121, 7.3 kept)."""
+    keeps the fastest (0.05 -> 0.121, 7.3 kept). (`record_speed` pinned at 20 mm/s, the default
+    before it was raised to 25 mm/s, under which a brake at 25 mm/s records nothing.)"""
     controller = build_controller("fine")
     gains = dataclasses.replace(preset_gains("fine"), encoder_lead=jnp.asarray(0.0),
+                                record_speed=jnp.asarray(0.02),
                                 peak_record_speed=jnp.asarray(peak_record_speed),
                                 peak_below=jnp.asarray(peak_below))
-    assert float(gains.record_speed) == 0.02
     defaults = preset_gains("fine")
     assert (float(defaults.peak_record_speed), float(defaults.peak_below)) == (0.01, 2e-3)
     state = dataclasses.replace(_pushing_forward_1mm_short(controller, gains),

@@ -212,7 +212,8 @@ move beyond 20 um in any; command activity within 1.1 %. Held out, S-curves / st
 seed 0 6 / 0 -> 3 / 0, seeds 1-2 5 / 4 -> 2 / 4 (these seeds were seen before the choice),
 seeds 3-4 (first run after it) 14 / 1 -> 10 / 1, no hunting, every move within 8.1 um
 (tuning/micro_steps/ending.md).
-`slip_speed` = 1 mm/s, `record_speed` = 20 mm/s, `brake_lag` = 0.75 ms: at 2-3 kg the pushes
+`slip_speed` = 1 mm/s, `record_speed` = 20 mm/s (25 since: below), `brake_lag` = 0.75 ms: at
+2-3 kg the pushes
 that finish the smallest moves slipped past the target (development grid of
 tuning/micro_steps/smallest.py, +-0.8-2.5-mm moves at 2.05-3.2 kg: 24 / 25 of 756 + 756 above 1
 %). Traced (light development grid, seed 4, 2.1 kg, the +1.5-mm S-curve from -60 mm, 1.67 %): a
@@ -331,6 +332,25 @@ above 1 % (1.01-1.57 %), none beyond 20 um, none hunting either; on seeds 23-52 
 (near_ramp_seeds.md) 1 and 1 above 1 %, none hunting (FINE_DEFAULTS before: one hunting on
 each, and 2 above 1 % on 93-122). Over the three sets, 97200 moves: 6 -> 5 outside the bounds,
 hunting 2 -> 0; seed 0 0 -> 0, seeds 1-2 1 -> 0 of 2160 (study.py).
+`record_speed` = 25 mm/s (20 before): of the five held-out moves the near ramp left above 1 %,
+four were pushes from 0.10-0.36 mm short braked late on a slip acceleration recorded low. A
+slip's mean acceleration from rest, v_m^2 / (2 s) at its brake, comes out low from a short,
+slow brake twice over: the measured speed trails the slip (the Kalman estimate by about 10
+mm/s there, the encoder's backward difference by half a sample and one count per sample,
+5 mm/s), and a slip accelerates faster as it speeds up (the Stribeck drop), so its mean over
+a short travel is lower. Traced (held out, seed 169, 3.5 kg, the 3-mm S-curve from -92.5 mm,
+1.57 %): after records of 4.9-5.7 m/s^2 from brakes at 33-51 mm/s true, a push braked after
+75 um at 27 mm/s true (measured 20.1 mm/s) recorded 2.7 m/s^2, and the next push, predicted on
+it, braked 0.13 mm short at 27 mm/s true and stopped 44-47 um past. From 25 mm/s that brake
+does not record, the next push brakes at 14 mm/s true and the move ends within 1 % (0.00 %), as do
+the traced 3-mm misses of seeds 52 and 165. Moves shorter than `peak_below` record from
+`peak_record_speed` and are not changed. Development (tuning/micro_steps/record_speed.md):
+a record set for it (+-2.75-4-mm moves at 2.05-3.35 kg, seeds 7-66, 10080 + 10080) 4 / 0 ->
+0 / 0 above 1 %; the five development grids, the short-slip and the ratchet sets the same
+counts (one S-curve and one step above 1 %, none beyond 20 um or hunting; 30 mm/s the same
+there); command activity +0-1 %. Held out on fresh seeds 183-212: 2 -> 1 of 32400 above 1 %
+(the 3-mm S-curve at 2 kg, 1.01 %, within 1 %; the 1-mm step at 2 kg, 1.01 %, left), none
+beyond 20 um, none hunting in either; command activity 1420 -> 1427 / 1110 -> 1115 V.
 The first settings (`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg,
 where a slip travels 0.1-0.2 mm.
 
@@ -367,7 +387,7 @@ FINE_DEFAULTS = {
     "force_scaling": 1.0, "resettle": 30.0, "track_band": 1e-2, "approach_decel": 5.0,
     "brake_lag": 7.5e-4, "encoder_lead": 1.0, "brake_margin": 2 * ENCODER_COUNT,
     "slip_offset": 3e-5, "kinematic_speed": 1.0, "approach_stop": 1e-4, "ending_speed": 1e-2,
-    "slip_speed": 1e-3, "record_speed": 2e-2, "first_record_speed": 1e-2, "near_band": 3e-5,
+    "slip_speed": 1e-3, "record_speed": 2.5e-2, "first_record_speed": 1e-2, "near_band": 3e-5,
     "near_force": 1.0, "breakaway_cap": 1.4, "cap_below": 2e-3, "handover_decay": 5e-2,
     "peak_record_speed": 1e-2, "peak_below": 2e-3, "cap_from": 0.0, "cap_to": 0.0,
     "near_start": 0.0, "near_ceiling": 1.05, "near_ramp": 50.0,

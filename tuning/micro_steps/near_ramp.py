@@ -27,9 +27,11 @@ import study
 import cap_range
 
 
-#: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time, pinned)
+#: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time, pinned;
+#: every row pinned to the defaults of the time, before the record speed)
 ROWS = {"FINE_DEFAULTS (no ceiling)": study.PEAK_RECORD,
-        **{f"near the target {c:g} F_s, then {r:g} N/s": {"near_ceiling": c, "near_ramp": r}
+        **{f"near the target {c:g} F_s, then {r:g} N/s": {"near_ceiling": c, "near_ramp": r,
+                                                          **study.NEAR_RAMP}
            for c, r in ((1.05, 50.0), (1.0, 100.0), (1.0, 50.0))}}
 HELD_OUT_SEEDS = tuple(range(153, 183))
 

@@ -4,40 +4,41 @@
                                             # evaluation.json, gains.json
 
 1. Development grid (the choice): masses 2.25, 4.25, 7.25 kg, positions -175, -60, 60, 175 mm,
-   moves +-(2, 5, 20, 60, 120) mm, dwell 1.5 s, noise seed 1: no mass, position,
-   move or seed of the held-out grid. Fine positioning on the volume-scaled loop with the
-   universal random-search two-valve gains, from the first settings (`FIRST_FINE_SETTINGS`)
-   to the micro-steps and then `FINE_DEFAULTS` (pushes that track small moves, the move's
-   approach limit, the brake's lag, then the encoder's lead instead, then the brake margin,
-   then the slip offset, then the kinematic speed with a lower brake offset, then the
-   approach stop, then the ending reference, then the counts' speed with the record speed and
-   a brake lag, then the first record, then one count near the target, then the breakaway
-   cap on short moves, then the hand-over offset, then the peak record, then the near ramp),
+   moves +-(2, 5, 20, 60, 120) mm, dwell 1.5 s, noise seed 1: no mass, position, move or seed
+   of the held-out grid. Fine positioning on the volume-scaled loop with the universal random-
+   search two-valve gains, from the first settings (`FIRST_FINE_SETTINGS`) to the micro-steps
+   and then `FINE_DEFAULTS` (pushes that track small moves, the move's approach limit, the
+   brake's lag, then the encoder's lead instead, then the brake margin, then the slip offset,
+   then the kinematic speed with a lower brake offset, then the approach stop, then the ending
+   reference, then the counts' speed with the record speed and a brake lag, then the first
+   record, then one count near the target, then the breakaway cap on short moves, then the
+   hand-over offset, then the peak record, then the near ramp, then the record speed raised),
    and each setting changed alone (S-curves; the last changes also on steps).
 2. A wider development grid (4 masses, 7 positions, moves +-1.5 to 120 mm, seed 1, still
-   disjoint from the held-out grid) for the tracking's band, the approach limit, the brake
-   lag, the encoder's lead, the brake margin, the slip offset, the kinematic speed, the
-   approach stop, the ending reference, the counts' speed, the first record, the near band,
-   the breakaway cap, the hand-over offset, the peak record and the near ramp; the last
-   thirteen choices also over noise seeds 1-6 (counts summed; the approach stop and the
-   ending reference were chosen on the grids of corners.py too, the counts' speed, the first
-   record and the near band on those and on smallest.py's, the breakaway cap on smallest.py's
-   and light_end.py's, the hand-over offset on light_end.py's and corners.py's, the peak
-   record on those and the short-slip set, the near ramp on those and the ratchet set:
-   count_speed.py, first_record.py, near_band.py, amplitude_cap.py, handover_offset.py,
-   peak_record.py, near_ramp.py).
-3. Held-out grid (the measurement, after each choice): `servopneu evaluate`'s grid
-   (540 S-curves and 540 steps, 2-8 kg, the usable stroke, 1-150 mm, dwell 1.5 s, seed 0),
+   disjoint from the held-out grid) for the tracking's band, the approach limit, the brake lag,
+   the encoder's lead, the brake margin, the slip offset, the kinematic speed, the approach
+   stop, the ending reference, the counts' speed, the first record, the near band, the
+   breakaway cap, the hand-over offset, the peak record, the near ramp and the record speed;
+   the last fourteen choices also over noise seeds 1-6 (counts summed; the approach stop and
+   the ending reference were chosen on the grids of corners.py too, the counts' speed, the
+   first record and the near band on those and on smallest.py's, the breakaway cap on
+   smallest.py's and light_end.py's, the hand-over offset on light_end.py's and corners.py's,
+   the peak record on those and the short-slip set, the near ramp on those and the ratchet set,
+   the record speed on those and the record set: count_speed.py, first_record.py, near_band.py,
+   amplitude_cap.py, handover_offset.py, peak_record.py, near_ramp.py, record_speed.py).
+3. Held-out grid (the measurement, after each choice): `servopneu evaluate`'s grid (540
+   S-curves and 540 steps, 2-8 kg, the usable stroke, 1-150 mm, dwell 1.5 s, seed 0),
    FINE_DEFAULTS on the volume-scaled loop (the tuned and the thesis's two-valve gains) and on
-   the unscaled one, and the earlier settings (no near ramp, no peak record, no hand-over
-   offset, no breakaway cap, two-count detection, no first record, no counts' speed, no ending
-   reference, no approach stop, no kinematic speed, no slip offset, no brake margin, brake lag
-   1.5 and 2 ms, neither, no approach limit, the micro-steps before tracking); `gains.json` is
-   the first row's gains file. Then FINE_DEFAULTS and the thirteen defaults before (no near
-   ramp; no peak record; no hand-over offset; no breakaway cap; two-count detection; no first
-   record; no counts' speed; no ending reference; no approach stop; no kinematic speed; no
-   slip offset; no brake margin; brake lag 1.5 ms) on noise seeds 1 and 2 of the same grid:
-   how much the counts of rare events move with the noise alone.
+   the unscaled one, and the earlier settings (record from 20 mm/s, no near ramp, no peak
+   record, no hand-over offset, no breakaway cap, two-count detection, no first record, no
+   counts' speed, no ending reference, no approach stop, no kinematic speed, no slip offset, no
+   brake margin, brake lag 1.5 and 2 ms, neither, no approach limit, the micro-steps before
+   tracking); `gains.json` is the first row's gains file. Then FINE_DEFAULTS and the fourteen
+   defaults before (record from 20 mm/s; no near ramp; no peak record; no hand-over offset; no
+   breakaway cap; two-count detection; no first record; no counts' speed; no ending reference;
+   no approach stop; no kinematic speed; no slip offset; no brake margin; brake lag 1.5 ms) on
+   noise seeds 1 and 2 of the same grid: how much the counts of rare events move with the noise
+   alone.
 """
 
 import pathlib
@@ -67,10 +68,13 @@ def with_settings(gains, **settings):
     return gains_from_dict("fine", {**gains_to_dict(gains), **settings})
 
 
+#: the defaults before the record speed: a slip's acceleration recorded from brakes faster than
+#: 20 mm/s (the twentieth held-out measurement); every older row below, and every older
+#: script's, builds on it
+NEAR_RAMP = {"record_speed": 2e-2}
 #: the defaults before the near ramp: pushes near the target ramp at `ramp` all the way (the
-#: nineteenth held-out measurement); every older row below, and every older script's, builds
-#: on it
-PEAK_RECORD = {"near_ceiling": 0.0, "near_ramp": 0.0}
+#: nineteenth)
+PEAK_RECORD = {"near_ceiling": 0.0, "near_ramp": 0.0, **NEAR_RAMP}
 #: the defaults before the peak record: a slip's acceleration recorded from `record_speed`, the
 #: last slip's kept, on every move (the eighteenth)
 HANDOVER_OFFSET = {"peak_record_speed": 0.0, **PEAK_RECORD}
@@ -84,8 +88,8 @@ FIRST_RECORD = {"near_band": 0.0, **NEAR_BAND}
 #: the defaults before the counts' speed: the kinematic speed for every push, the slip's
 #: acceleration recorded from brakes faster than 10 mm/s, no brake lag (the thirteenth
 #: held-out measurement)
-ENDING_REFERENCE = {"slip_speed": 0.0, "record_speed": 1e-2, "first_record_speed": 1e-2,
-                    "brake_lag": 0.0, **FIRST_RECORD}
+ENDING_REFERENCE = {**FIRST_RECORD, "slip_speed": 0.0, "record_speed": 1e-2,
+                    "first_record_speed": 1e-2, "brake_lag": 0.0}
 #: the label of ENDING_REFERENCE in the scripts run before the counts' speed (corners.py,
 #: ending.py, light_end.py, smallest.py: their rows are on top of it)
 ENDING_REFERENCE_LABEL = "FINE_DEFAULTS before the counts' speed"
@@ -168,7 +172,9 @@ DEVELOPMENT_ROWS = {
         HANDOVER_OFFSET,
     "... + peak record from 10 mm/s below 2 mm (the defaults before the near ramp)":
         PEAK_RECORD,
-    "... + near the target 1.05 F_s, then 50 N/s = FINE_DEFAULTS": {},
+    "... + near the target 1.05 F_s, then 50 N/s (the defaults before the record speed)":
+        NEAR_RAMP,
+    "... + record from 25 mm/s = FINE_DEFAULTS": {},
 }
 #: the same on the development grid's steps
 DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "brake_gain": 0.15,
@@ -207,7 +213,9 @@ DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "b
                          "peak record)": HANDOVER_OFFSET,
                          "+ peak record from 10 mm/s below 2 mm (the defaults before the "
                          "near ramp)": PEAK_RECORD,
-                         "+ near the target 1.05 F_s, then 50 N/s = FINE_DEFAULTS": {}}
+                         "+ near the target 1.05 F_s, then 50 N/s (the defaults before the "
+                         "record speed)": NEAR_RAMP,
+                         "+ record from 25 mm/s = FINE_DEFAULTS": {}}
 #: a second, wider development grid (added with `track_band`, whose hand-over to the move sits
 #: at the move's size: the first grid has no move between 5 and 20 mm), still sharing no mass,
 #: position, move or seed with the held-out grid
@@ -257,7 +265,7 @@ COUNT_SPEED_ROWS = {
     "counts' speed 1 mm/s alone (record speed 10 mm/s, no brake lag)": {
         **ENDING_REFERENCE, "slip_speed": 1e-3},
     "counts' speed 1 mm/s, brake lag 0.75 ms, record speed 10 mm/s": {
-        "record_speed": 1e-2, "first_record_speed": 1e-2, **FIRST_RECORD},
+        **FIRST_RECORD, "record_speed": 1e-2, "first_record_speed": 1e-2},
     "counts' speed 1 mm/s, record speed 20 mm/s, brake lag 1.5 ms": {**COUNT_SPEED,
                                                                       "brake_lag": 1.5e-3},
     "counts' speed 1 mm/s, record speed 20 mm/s, brake lag 0.75 ms (the defaults before the "
@@ -304,7 +312,11 @@ PEAK_RECORD_ROWS = {
 #: the near ramp: a push that starts within `near_band` ramps at `ramp` up to `near_ceiling`
 #: times the last slip's measured force and at `near_ramp` beyond (near_ramp.py has the other
 #: grids, the short-slip and ratchet sets that chose it, and its held-out check)
-NEAR_RAMP_ROWS = {"near the target 1.05 F_s, then 50 N/s = FINE_DEFAULTS": {}}
+NEAR_RAMP_ROWS = {"near the target 1.05 F_s, then 50 N/s (the defaults before the record speed)":
+                  NEAR_RAMP}
+#: the record speed raised: a slip's acceleration recorded from brakes faster than 25 mm/s
+#: (record_speed.py has the record set and the other grids that chose it, and its held-out check)
+RECORD_SPEED_ROWS = {"record from 25 mm/s = FINE_DEFAULTS": {}}
 WIDE_DEVELOPMENT_ROWS = {
     "micro-steps": MICRO_STEPS,
     "tracking, track band 10 mm (no approach limit)": NO_APPROACH_LIMIT,
@@ -353,6 +365,7 @@ WIDE_DEVELOPMENT_ROWS = {
     **HANDOVER_ROWS,
     **PEAK_RECORD_ROWS,
     **NEAR_RAMP_ROWS,
+    **RECORD_SPEED_ROWS,
 }
 #: the last choice over several noise seeds of the wider grid: its rare events (a move beyond
 #: 20 um, hunting) are a few per thousand, too few for one seed to rank settings
@@ -364,10 +377,12 @@ SEED_ROWS = {"brake lag 1.5 ms (the defaults before the encoder lead)": BRAKE_LA
              "brake margin 12.5 um": {**BRAKE_MARGIN, "brake_margin": 1.25e-5},
              **SLIP_OFFSET_ROWS, **KINEMATIC_ROWS, **APPROACH_STOP_ROWS, **ENDING_ROWS,
              **COUNT_SPEED_ROWS, **FIRST_RECORD_ROWS, **NEAR_BAND_ROWS, **BREAKAWAY_CAP_ROWS,
-             **HANDOVER_ROWS, **PEAK_RECORD_ROWS, **NEAR_RAMP_ROWS}
+             **HANDOVER_ROWS, **PEAK_RECORD_ROWS, **NEAR_RAMP_ROWS, **RECORD_SPEED_ROWS}
 DEVELOPMENT_SEEDS = (1, 2, 3, 4, 5, 6)
 HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
     "FINE_DEFAULTS on the volume-scaled loop, random-search tuned gains": (TUNED, True),
+    "near ramp, record from 20 mm/s (the defaults before the record speed), volume-scaled loop, "
+    "tuned gains": (with_settings(TUNED, **NEAR_RAMP), True),
     "peak record, no near ramp (the defaults before the near ramp), volume-scaled loop, tuned "
     "gains": (with_settings(TUNED, **PEAK_RECORD), True),
     "hand-over offset, no peak record (the defaults before the peak record), volume-scaled "
@@ -411,6 +426,8 @@ HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
 #: held out again on other noise seeds (a measurement of the counts' spread, not a choice)
 HELD_OUT_SEED_ROWS = {
     "FINE_DEFAULTS": TUNED,
+    "near ramp, record from 20 mm/s (the defaults before the record speed)": with_settings(
+        TUNED, **NEAR_RAMP),
     "peak record, no near ramp (the defaults before the near ramp)": with_settings(
         TUNED, **PEAK_RECORD),
     "hand-over offset, no peak record (the defaults before the peak record)": with_settings(
