@@ -5,15 +5,15 @@
 
 1. Development grid (the choice): masses 2.25, 4.25, 7.25 kg, positions -175, -60, 60, 175 mm,
    moves +-(2, 5, 20, 60, 120) mm, dwell 1.5 s, noise seed 1: no mass, position, move or seed
-   of the held-out grid. Fine positioning on the volume-scaled loop with the universal random-
-   search two-valve gains, from the first settings (`FIRST_FINE_SETTINGS`) to the micro-steps
-   and then `FINE_DEFAULTS` (pushes that track small moves, the move's approach limit, the
-   brake's lag, then the encoder's lead instead, then the brake margin, then the slip offset,
-   then the kinematic speed with a lower brake offset, then the approach stop, then the ending
-   reference, then the counts' speed with the record speed and a brake lag, then the first
-   record, then one count near the target, then the breakaway cap on short moves, then the
-   hand-over offset, then the peak record, then the near ramp, then the record speed raised),
-   and each setting changed alone (S-curves; the last changes also on steps).
+   of the held-out grid. Fine positioning on the volume-scaled loop with the universal
+   random-search two-valve gains, from the first settings (`FIRST_FINE_SETTINGS`) to the
+   micro-steps and then `FINE_DEFAULTS` (pushes that track small moves, the move's approach
+   limit, the brake's lag, then the encoder's lead instead, then the brake margin, then the
+   slip offset, then the kinematic speed with a lower brake offset, then the approach stop,
+   then the ending reference, then the counts' speed with the record speed and a brake lag,
+   then the first record, then one count near the target, then the breakaway cap on short
+   moves, then the hand-over offset, then the peak record, then the near ramp, then the record
+   speed raised), and each setting changed alone (S-curves; the last changes also on steps).
 2. A wider development grid (4 masses, 7 positions, moves +-1.5 to 120 mm, seed 1, still
    disjoint from the held-out grid) for the tracking's band, the approach limit, the brake lag,
    the encoder's lead, the brake margin, the slip offset, the kinematic speed, the approach
