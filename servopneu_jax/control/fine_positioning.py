@@ -335,22 +335,22 @@ hunting 2 -> 0; seed 0 0 -> 0, seeds 1-2 1 -> 0 of 2160 (study.py).
 `record_speed` = 25 mm/s (20 before): of the five held-out moves the near ramp left above 1 %,
 four were pushes from 0.10-0.36 mm short braked late on a slip acceleration recorded low. A
 slip's mean acceleration from rest, v_m^2 / (2 s) at its brake, comes out low from a short,
-slow brake twice over: the measured speed trails the slip (the Kalman estimate by about 10
-mm/s there, the encoder's backward difference by half a sample and one count per sample,
-5 mm/s), and a slip accelerates faster as it speeds up (the Stribeck drop), so its mean over
-a short travel is lower. Traced (held out, seed 169, 3.5 kg, the 3-mm S-curve from -92.5 mm,
-1.57 %): after records of 4.9-5.7 m/s^2 from brakes at 33-51 mm/s true, a push braked after
-75 um at 27 mm/s true (measured 20.1 mm/s) recorded 2.7 m/s^2, and the next push, predicted on
-it, braked 0.13 mm short at 27 mm/s true and stopped 44-47 um past. From 25 mm/s that brake
-does not record, the next push brakes at 14 mm/s true and the move ends within 1 % (0.00 %), as do
-the traced 3-mm misses of seeds 52 and 165. Moves shorter than `peak_below` record from
-`peak_record_speed` and are not changed. Development (tuning/micro_steps/record_speed.md):
-a record set for it (+-2.75-4-mm moves at 2.05-3.35 kg, seeds 7-66, 10080 + 10080) 4 / 0 ->
-0 / 0 above 1 %; the five development grids, the short-slip and the ratchet sets the same
-counts (one S-curve and one step above 1 %, none beyond 20 um or hunting; 30 mm/s the same
-there); command activity +0-1 %. Held out on fresh seeds 183-212: 2 -> 1 of 32400 above 1 %
-(the 3-mm S-curve at 2 kg, 1.01 %, within 1 %; the 1-mm step at 2 kg, 1.01 %, left), none
-beyond 20 um, none hunting in either; command activity 1420 -> 1427 / 1110 -> 1115 V.
+slow brake twice over: the measured speed trails the slip (the Kalman estimate by about 10 mm/s
+there, the encoder's backward difference by half a sample and one count per sample, 5 mm/s),
+and a slip accelerates faster as it speeds up (the Stribeck drop), so its mean over a short
+travel is lower. Traced (held out, seed 169, 3.5 kg, the 3-mm S-curve from -92.5 mm, 1.57 %):
+after records of 4.9-5.7 m/s^2 from brakes at 33-51 mm/s true, a push braked after 75 um at 27
+mm/s true (measured 20.1 mm/s) recorded 2.7 m/s^2, and the next push, predicted on it, braked
+0.13 mm short at 27 mm/s true and stopped 44-47 um past. From 25 mm/s that brake does not
+record, the next push brakes at 14 mm/s true and the move ends within 1 % (0.00 %), as do the
+traced 3-mm misses of seeds 52 and 165. Moves shorter than `peak_below` record from
+`peak_record_speed` and are not changed. Development (tuning/micro_steps/record_speed.md): a
+record set for it (+-2.75-4-mm moves at 2.05-3.35 kg, seeds 7-66, 10080 + 10080) 4 / 0 -> 0 / 0
+above 1 %; the five development grids, the short-slip and the ratchet sets the same counts (one
+S-curve and one step above 1 %, none beyond 20 um or hunting; 30 mm/s the same there); command
+activity -0.1 to +1.2 %. Held out on fresh seeds 183-212: 2 -> 1 of 32400 above 1 % (the 3-mm
+S-curve at 2 kg, 1.01 %, within 1 %; the 1-mm step at 2 kg, 1.01 %, left), none beyond 20 um,
+none hunting in either; command activity 1420 -> 1427 / 1110 -> 1115 V.
 The first settings (`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg,
 where a slip travels 0.1-0.2 mm.
 
