@@ -1,7 +1,8 @@
 """The record speed raised (`record_speed`): rows on the development grids and the ratchet set,
 the chosen row held out on fresh seeds.
 
-    python tuning/micro_steps/record_speed.py    # record_speed.md, .json
+    python tuning/micro_steps/record_speed.py    # record_speed.md, .json (44 min, half of it beside
+                                                 # study.py)
 
 Four of the five held-out moves FINE_DEFAULTS left above 1 % (seeds 52, 161, 165, 169; README.md,
 the end of "The near ramp") are a push from 0.10-0.36 mm short braked late on a slip
