@@ -2,8 +2,8 @@
 set, the development grids, the short-slip and the ratchet sets, the chosen row held out on
 fresh seeds.
 
-    python tuning/micro_steps/record_speed.py    # record_speed.md, .json (44 min, half of it beside
-                                                 # study.py)
+    python tuning/micro_steps/record_speed.py    # record_speed.md, .json (44 min, half of it
+                                                 # beside study.py)
 
 Four of the five held-out moves the defaults before left above 1 % (seeds 52, 161, 165, 169;
 README.md, the end of "The near ramp") are a push from 0.10-0.36 mm short braked late on a slip
