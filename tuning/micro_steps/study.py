@@ -70,7 +70,9 @@ def with_settings(gains, **settings):
 
 #: the defaults before the record speed: a slip's acceleration recorded from brakes faster than
 #: 20 mm/s (the twentieth held-out measurement); every older row below, and every older
-#: script's, builds on it
+#: script's, builds on it. (A row that sets a key a newer constant also pins, as
+#: ENDING_REFERENCE sets `record_speed`, lists the chained constant first and its own value
+#: after it: the later key wins.)
 NEAR_RAMP = {"record_speed": 2e-2}
 #: the defaults before the near ramp: pushes near the target ramp at `ramp` all the way (the
 #: nineteenth)
