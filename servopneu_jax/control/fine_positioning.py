@@ -350,7 +350,9 @@ above 1 %; the five development grids, the short-slip and the ratchet sets the s
 S-curve and one step above 1 %, none beyond 20 um or hunting; 30 mm/s the same there); command
 activity -0.1 to +1.2 %. Held out on fresh seeds 183-212: 2 -> 1 of 32400 above 1 % (the 3-mm
 S-curve at 2 kg, 1.01 %, within 1 %; the 1-mm step at 2 kg, 1.01 %, left), none beyond 20 um,
-none hunting in either; command activity 1420 -> 1427 / 1110 -> 1115 V.
+none hunting in either; command activity 1420 -> 1427 / 1110 -> 1115 V. On the seeds the
+defaults before were run on (record_speed_seeds.md; not fresh) 23-52, 93-122, 153-182: 1 / 1 /
+3 -> 0 / 1 / 1 of 32400; seeds 0-2 none before or after (study.py).
 The first settings (`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg,
 where a slip travels 0.1-0.2 mm.
 
