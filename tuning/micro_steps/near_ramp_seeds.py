@@ -12,8 +12,6 @@ those seeds; neither set chose it (seed 119's hunting move was among the ten tra
 rows were set, README.md of this folder says so).
 """
 
-from servopneu_jax.cli.main import HELD_OUT_GRID
-
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
 import study
 import near_ramp
@@ -26,14 +24,7 @@ SEED_SETS = {"Held-out grid, noise seeds 23-52": tuple(range(23, 53)),
 
 
 def main():
-    rows = {CHOSEN: study.with_settings(study.TUNED, **near_ramp.ROWS[CHOSEN])}
-    results, text = {}, []
-    for title, seeds in SEED_SETS.items():
-        results[title] = {}
-        text += study.outlier_section(
-            title, rows, HELD_OUT_GRID, seeds, results[title],
-            "The scenarios above 1 % overshoot, beyond 20 um or hunting")
-    study.write_outputs("near_ramp_seeds", results, text)
+    study.held_out_seed_sets("near_ramp_seeds", CHOSEN, near_ramp.ROWS[CHOSEN], SEED_SETS)
 
 
 if __name__ == "__main__":

@@ -10,8 +10,6 @@ left 1 of 32400 moves outside the bounds against the defaults before's 2. The de
 record speed: here the row on those seeds (not fresh).
 """
 
-from servopneu_jax.cli.main import HELD_OUT_GRID
-
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
 import study
 import record_speed
@@ -25,14 +23,7 @@ SEED_SETS = {"Held-out grid, noise seeds 23-52": tuple(range(23, 53)),
 
 
 def main():
-    rows = {CHOSEN: study.with_settings(study.TUNED, **record_speed.ROWS[CHOSEN])}
-    results, text = {}, []
-    for title, seeds in SEED_SETS.items():
-        results[title] = {}
-        text += study.outlier_section(
-            title, rows, HELD_OUT_GRID, seeds, results[title],
-            "The scenarios above 1 % overshoot, beyond 20 um or hunting")
-    study.write_outputs("record_speed_seeds", results, text)
+    study.held_out_seed_sets("record_speed_seeds", CHOSEN, record_speed.ROWS[CHOSEN], SEED_SETS)
 
 
 if __name__ == "__main__":

@@ -605,6 +605,18 @@ def write_outputs(name, results, text):
     print("\n".join(text))
 
 
+def held_out_seed_sets(name, label, settings, seed_sets):
+    """One chosen row (`label`: `settings` on top of FINE_DEFAULTS) on the held-out grid over
+    each of `seed_sets` ({title: seeds}), its outliers listed: HERE / `name`.md and .json."""
+    rows = {label: with_settings(TUNED, **settings)}
+    results, text = {}, []
+    for title, seeds in seed_sets.items():
+        results[title] = {}
+        text += outlier_section(title, rows, HELD_OUT_GRID, seeds, results[title],
+                                "The scenarios above 1 % overshoot, beyond 20 um or hunting")
+    write_outputs(name, results, text)
+
+
 def choose_and_hold_out(name, settings_rows, grids, held_out_title, held_out_seeds,
                         grid_seeds=None):
     """One setting's study: the rows of `settings_rows` ({label: settings on top of
