@@ -68,7 +68,9 @@ regulating position with the linear law and steers the friction instead:
                     (0: off), on moves shorter than `peak_below` (0: every move; the move
                     as for `cap_below`), a slip's acceleration is recorded from brakes
                     faster than r and the record keeps the fastest, max(a, v_m^2 / (2 s)),
-                    instead of the last.
+                    instead of the last. On moves shorter than `peak_below` (0: every move),
+                    `short_near_band` [m] and `short_kinematic_speed` k_s replace
+                    `near_band` and `kinematic_speed` where > 0 (0: not replaced).
     force loops:    on the volume-scaled loop (`TwoValveController(volume_scaling=True)`)
                     each valve's deviation k (F_t - F) is multiplied by 1 + `force_scaling`
                     (V(x) / V(0) - 1) of its chamber, as the move controller's are: the force
@@ -392,7 +394,8 @@ FINE_DEFAULTS = {
     "slip_speed": 1e-3, "record_speed": 2.5e-2, "first_record_speed": 1e-2, "near_band": 3e-5,
     "near_force": 1.0, "breakaway_cap": 1.4, "cap_below": 2e-3, "handover_decay": 5e-2,
     "peak_record_speed": 1e-2, "peak_below": 2e-3, "cap_from": 0.0, "cap_to": 0.0,
-    "near_start": 0.0, "near_ceiling": 1.05, "near_ramp": 50.0,
+    "near_start": 0.0, "near_ceiling": 1.05, "near_ramp": 50.0, "short_near_band": 0.0,
+    "short_kinematic_speed": 0.0,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
@@ -409,7 +412,7 @@ FIRST_FINE_SETTINGS = {
     "record_speed": 1e-2, "first_record_speed": 1e-2, "near_band": 0.0, "near_force": 1.0,
     "breakaway_cap": 0.0, "cap_below": 0.0, "handover_decay": 0.0, "peak_record_speed": 0.0,
     "peak_below": 0.0, "cap_from": 0.0, "cap_to": 0.0, "near_start": 0.0, "near_ceiling": 0.0,
-    "near_ramp": 0.0,
+    "near_ramp": 0.0, "short_near_band": 0.0, "short_kinematic_speed": 0.0,
 }
 
 FineGains = extended_gains(
@@ -425,7 +428,8 @@ FineGains = extended_gains(
     "breakaway force); `breakaway_cap` (a ratio to the measured force); `cap_below` [m]; "
     "`handover_decay` [s]; `peak_record_speed` [m/s]; `peak_below`, `cap_from`, `cap_to` "
     "[m]; `near_start`, `near_ceiling` (fractions of the last slip's measured force); "
-    "`near_ramp` [N/s] (module docstring).\n\n"
+    "`near_ramp` [N/s]; `short_near_band` [m]; `short_kinematic_speed` (a fraction) (module "
+    "docstring).\n\n"
     "    Example (preset `fine universal`: the thesis's two-valve gains and FINE_DEFAULTS):\n\n"
     "    >>> from servopneu_jax.control.presets import preset_gains\n"
     "    >>> gains = preset_gains('fine')\n"
@@ -632,6 +636,21 @@ class FineController(eqx.Module):
         start = at_rest & (jnp.abs(error) > gains.tolerance) & (
             ((mode == HOLD) & resettled) | enter)
         settle = enter & at_rest & (jnp.abs(error) <= gains.tolerance)
+        move_from = jnp.where(moving_reference & ~state.reference_moved, obs.x_ref_prev,
+                              state.move_from)  # [m]
+        move_length = jnp.abs(obs.x_ref - move_from)  # [m] the move so far
+
+        def shorter_than(limit):  # [m], 0: every move
+            return (limit <= 0.0) | (move_length < limit)
+
+        # on a move shorter than `peak_below`, where 1 % is less than a slip's overshoot,
+        # `short_near_band` and `short_kinematic_speed` replace `near_band` and
+        # `kinematic_speed` (0: not replaced)
+        short_move = shorter_than(gains.peak_below)
+        near_band = jnp.where(short_move & (gains.short_near_band > 0.0), gains.short_near_band,
+                              gains.near_band)  # [m]
+        kinematic_factor = jnp.where(short_move & (gains.short_kinematic_speed > 0.0),
+                                     gains.short_kinematic_speed, gains.kinematic_speed)
         travel = sense * (obs.x - x_start)
         encoder_step = obs.x - state.x_last  # [m] since the last sample
         encoder_speed = encoder_step / self.sample_time  # [m/s]
@@ -647,10 +666,10 @@ class FineController(eqx.Module):
             0.0, sense * (encoder_speed - obs.v_hat))  # [m/s]
         # a push accelerates from rest as the last slip did (the payload and the breakaway
         # force repeat): sqrt(2 a travel) does not trail the slip as the measured speed does
-        squared = 2.0 * gains.kinematic_speed * state.slip_acceleration * jnp.maximum(travel, 0.0)
+        squared = 2.0 * kinematic_factor * state.slip_acceleration * jnp.maximum(travel, 0.0)
         kinematic = jnp.where(squared > 0.0, jnp.sqrt(jnp.where(squared > 0.0, squared, 1.0)),
                               0.0)  # [m/s], kept off the gradient of sqrt at 0
-        onward_speed = jnp.where((gains.kinematic_speed > 0.0) & slipping,
+        onward_speed = jnp.where((kinematic_factor > 0.0) & slipping,
                                  jnp.maximum(measured_speed, kinematic), measured_speed)
         start_error = sense * (obs.x_ref - x_start)  # [m] from the push's start
         starts_far = start_error > gains.brake_offset
@@ -662,7 +681,7 @@ class FineController(eqx.Module):
         # the slip's start, not the bristles' creep: detected at one count
         at_breakaway = (state.breakaway > 0.0) & (
             jnp.abs(target - gains.hold_force) >= gains.near_force * state.breakaway)
-        detect = jnp.where((gains.near_band > 0.0) & (start_error <= gains.near_band)
+        detect = jnp.where((near_band > 0.0) & (start_error <= near_band)
                            & at_breakaway, 0.99 * ENCODER_COUNT, gains.detect)  # [m]
         slipped = ((travel >= detect) & stopping) | (travel <= -gains.detect)
         arrived = (gains.brake_margin > 0.0) & (travel > 0.0) & (
@@ -681,13 +700,6 @@ class FineController(eqx.Module):
         # pressures lag the ramp): on a short move, where 1 % is less than a slip's overshoot,
         # `breakaway_cap` c > 0 keeps B from rising above max(B, c |F - F_0|); with `cap_to`
         # also from `cap_from` to `cap_to`, on the moves the pushes make all the way
-        move_from = jnp.where(moving_reference & ~state.reference_moved, obs.x_ref_prev,
-                              state.move_from)  # [m]
-        move_length = jnp.abs(obs.x_ref - move_from)  # [m] the move so far
-
-        def shorter_than(limit):  # [m], 0: every move
-            return (limit <= 0.0) | (move_length < limit)
-
         capped = (gains.breakaway_cap > 0.0) & (
             shorter_than(gains.cap_below)
             | ((gains.cap_to > 0.0) & (move_length >= gains.cap_from)
@@ -719,8 +731,8 @@ class FineController(eqx.Module):
         # a push starts at F_0 + d preload B; near the target, with `near_start`, at a fraction
         # of the force the last slip was braked at (B, the force target at a slip, ratchets
         # far above it: README.md of tuning/micro_steps, "What B is")
-        near_start = (gains.near_start > 0.0) & (gains.near_band > 0.0) & (
-            jnp.abs(error) <= gains.near_band) & (slip_force > 0.0)
+        near_start = (gains.near_start > 0.0) & (near_band > 0.0) & (
+            jnp.abs(error) <= near_band) & (slip_force > 0.0)
         start_force = jnp.where(near_start, gains.near_start * slip_force,
                                 gains.preload * breakaway)  # [N]
         target = jnp.where(brake | settle, gains.hold_force, target)
@@ -742,7 +754,7 @@ class FineController(eqx.Module):
         # on at `near_ramp` only: it reaches the breakaway slowly, so that the force loop's lag
         # (35-43 ms) carries it only near_ramp x lag past it (0: off; near_ramp 0: a ceiling)
         ceiling_push = (mode == PUSH) & (gains.near_ceiling > 0.0) & (slip_force > 0.0) & (
-            gains.near_band > 0.0) & (sense * (obs.x_ref - x_start) <= gains.near_band)
+            near_band > 0.0) & (sense * (obs.x_ref - x_start) <= near_band)
         pushed_before = jnp.where((state.mode == PUSH) & ~start,
                                   sense * (state.force_target - gains.hold_force), 0.0)  # [N]
         ceiling = jnp.maximum(gains.near_ceiling * slip_force,
