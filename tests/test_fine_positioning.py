@@ -402,6 +402,45 @@ def test_a_push_near_the_target_at_the_breakaway_force_brakes_on_its_first_count
     assert int(state.mode) == (BRAKE if brakes else PUSH)
 
 
+@pytest.mark.parametrize("short_near_band, move, brakes", [
+    (0.0, 1e-3, False), (4e-5, 1e-3, True), (4e-5, 3e-3, False)])
+def test_on_a_short_move_the_short_near_band_replaces_the_near_band(short_near_band, move,
+                                                                    brakes):
+    """As above, a micro-step from hold 35 um short, B 40 N reached, one count: outside the
+    30-um near band it pushes on; with `short_near_band` 40 um on a move shorter than
+    `peak_below` (2 mm: 1 mm) it brakes on the count, on a 3-mm move it pushes on."""
+    controller = build_controller("fine")
+    gains = dataclasses.replace(preset_gains("fine"),
+                                short_near_band=jnp.asarray(short_near_band))
+    assert (float(gains.near_band), float(gains.peak_below)) == (3e-5, 2e-3)
+    hold = dataclasses.replace(controller.init(), mode=jnp.asarray(HOLD),
+                               breakaway=jnp.asarray(40.0), move_from=jnp.asarray(0.01 - move))
+    p_A = _p_A_for(float(gains.hold_force), controller.cylinder)
+    state, _ = controller.step(gains, hold, _obs(0.01 - 3.5e-5, 0.01, p_A=p_A))
+    assert int(state.mode) == PUSH
+    state = dataclasses.replace(state, force_target=gains.hold_force + 40.0)
+    state, _ = controller.step(gains, state, _obs(0.01 - 3e-5, 0.01, p_A=p_A))
+    assert int(state.mode) == (BRAKE if brakes else PUSH)
+
+
+@pytest.mark.parametrize("short_kinematic_speed, move, brakes", [
+    (0.0, 1e-3, False), (1.0, 1e-3, True), (1.0, 3e-3, False)])
+def test_on_a_short_move_the_short_kinematic_factor_replaces_the_kinematic_one(
+        short_kinematic_speed, move, brakes):
+    """The push of the kinematic test above, the kinematic speed off (0): on the measured
+    speed it goes on; with `short_kinematic_speed` 1 on a move shorter than `peak_below` (1
+    mm) it brakes on the last slip's kinematics, on a 3-mm move it goes on."""
+    controller = build_controller("fine")
+    gains = dataclasses.replace(preset_gains("fine"), encoder_lead=jnp.asarray(0.0),
+                                kinematic_speed=jnp.asarray(0.0),
+                                short_kinematic_speed=jnp.asarray(short_kinematic_speed))
+    state = dataclasses.replace(_pushing_1mm_short(controller, gains, True),
+                                slip_acceleration=jnp.asarray(8.0),
+                                move_from=jnp.asarray(0.01 - move))
+    state, _ = controller.step(gains, state, _obs(0.0092, 0.01, v_hat=0.01))
+    assert int(state.mode) == (BRAKE if brakes else PUSH)
+
+
 @pytest.mark.parametrize("cap, cap_below, cap_range, move, last, recorded", [
     (0.0, 0.0, (0.0, 0.0), 1e-3, 45.0, 60.0), (1.4, 2e-3, (0.0, 0.0), 1e-3, 45.0, 56.0),
     (1.4, 2e-3, (0.0, 0.0), 1e-3, 58.0, 58.0), (1.4, 2e-3, (0.0, 0.0), 3e-3, 45.0, 60.0),

@@ -542,20 +542,26 @@ def seed_table_caption(title, grid_values, seeds):
             "(counts summed); volume-scaled loop, random-search tuned two-valve gains")
 
 
-def seed_table(rows, grid_values, seeds, results, on_sweep=None):
+def seed_table(rows, grid_values, seeds, results, on_sweep=None, stored=None):
     """Rows of counts summed over `seeds`, both shapes; each seed's summary into `results`;
-    `on_sweep(label, shape, seed, result, grid)`, when given, sees each sweep's result."""
+    `on_sweep(label, shape, seed, result, grid)`, when given, sees each sweep's result. A
+    summary in `stored` ({"label / shape / seed N": summary}, an earlier study's of the same
+    settings on the same grid) is taken from there, not run again."""
     table = [SEED_HEADER]
     for label, gains in rows.items():
         for shape in ("scurve", "step"):
             grid = grid_of(shape, DWELL, grid_values)
             summaries = []
             for seed in seeds:
-                result = sweep(gains, grid, seed)
-                if on_sweep is not None:
-                    on_sweep(label, shape, seed, result, grid)
-                summaries.append(summarise(result, grid))
-                results[f"{label} / {shape} / seed {seed}"] = summaries[-1]
+                key = f"{label} / {shape} / seed {seed}"
+                if stored is not None and key in stored:
+                    summaries.append(stored[key])
+                else:
+                    result = sweep(gains, grid, seed)
+                    if on_sweep is not None:
+                        on_sweep(label, shape, seed, result, grid)
+                    summaries.append(summarise(result, grid))
+                results[key] = summaries[-1]
             table.append(seed_line(label, shape, seeds, summaries))
             print(table[-1], flush=True)
     return table
@@ -577,10 +583,10 @@ def choose(rows, results):
     return min(eligible, key=lambda label: counts(label)[1]) if eligible else None
 
 
-def seed_section(title, rows, grid_values, seeds, results, on_sweep=None):
+def seed_section(title, rows, grid_values, seeds, results, on_sweep=None, stored=None):
     """A `seed_table` under its `seed_table_caption(title, ...)`, with a blank line after
     each: the lines of one grid's section of a .md file."""
-    table = seed_table(rows, grid_values, seeds, results, on_sweep)
+    table = seed_table(rows, grid_values, seeds, results, on_sweep, stored)
     return [seed_table_caption(title, grid_values, seeds), "", *table, ""]
 
 
@@ -618,20 +624,21 @@ def held_out_seed_sets(name, label, settings, seed_sets):
 
 
 def choose_and_hold_out(name, settings_rows, grids, held_out_title, held_out_seeds,
-                        grid_seeds=None):
+                        grid_seeds=None, stored=None):
     """One setting's study: the rows of `settings_rows` ({label: settings on top of
     FINE_DEFAULTS}, the first the defaults before) over DEVELOPMENT_SEEDS (or a grid's seeds
     in `grid_seeds`, {title: seeds}) on `grids` ({title: grid values}); the choice rule
     (`choose`); unless it takes the first row, that row and the chosen one on the held-out
-    grid's `held_out_seeds`, its outliers listed. Writes HERE / `name`.md and `name`.json
-    (with the choice under "chosen")."""
+    grid's `held_out_seeds`, its outliers listed. Development summaries in `stored` ({title:
+    {"label / shape / seed N": summary}}, an earlier study's JSON) are taken from there.
+    Writes HERE / `name`.md and `name`.json (with the choice under "chosen")."""
     results, text = {}, []
     rows = {label: with_settings(TUNED, **settings) for label, settings in settings_rows.items()}
     for title, grid_values in grids.items():
         results[title] = {}
         section = seed_section(f"{title[0].upper()}{title[1:]}", rows, grid_values,
                                (grid_seeds or {}).get(title, DEVELOPMENT_SEEDS),
-                               results[title])
+                               results[title], stored=(stored or {}).get(title))
         text += section
         print("\n".join(section), flush=True)
     chosen = choose(settings_rows, results)

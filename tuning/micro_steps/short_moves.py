@@ -1,0 +1,45 @@
+"""The 40-um near band and the kinematic factor 1.3 on moves shorter than 2 mm only
+(`short_near_band`, `short_kinematic_speed`): on one_mm_moves.py's development sets, the
+chosen row held out on fresh seeds.
+
+    python tuning/micro_steps/short_moves.py    # short_moves.md, .json
+
+one_mm_moves.py tried the two changes that end the three traced 1-mm misses (seeds 100, 161,
+186) on every move: together they left none of the one-mm set's moves (0.9-1.1 mm at 2.05-2.25
+kg) and none of the short-slip set's (0.8-2.5 mm) outside the bounds, but 12-47 S-curves of each
+development grid of longer moves ended 20-47 um off (the kinematic factor alone 3-28, the near
+band alone 1-3), so the rule kept FINE_DEFAULTS. The bound is relative: 1 % of a 1-mm move is
+two encoder counts, less than the 30-40 um a slip at 2 kg runs on after its brake; of a 20-mm
+move it is 0.2 mm. So here both act only on moves shorter than `peak_below` (2 mm, where the
+peak record acts too). FINE_DEFAULTS' summaries on the development sets are one_mm_moves.json's
+(the same code and settings; the new settings are off there, bit-identical), not run again.
+The choice rule of README.md picks a row, which is held out on fresh seeds 213-242.
+"""
+
+import json
+
+# the folder's other scripts (each is run as a script: its folder is on sys.path)
+import study
+import cap_range
+import one_mm_moves
+
+
+DEFAULTS = next(iter(one_mm_moves.ROWS))
+#: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time)
+ROWS = {DEFAULTS: one_mm_moves.ROWS[DEFAULTS],
+        "near band 40 um, kinematic factor 1.3, below 2 mm": {"short_near_band": 4e-5,
+                                                              "short_kinematic_speed": 1.3}}
+
+
+def main():
+    stored = json.loads((study.HERE / "one_mm_moves.json").read_text())
+    study.choose_and_hold_out("short_moves", ROWS, one_mm_moves.GRIDS, cap_range.HELD_OUT,
+                              one_mm_moves.HELD_OUT_SEEDS, grid_seeds=one_mm_moves.GRID_SEEDS,
+                              stored={title: {key: summary for key, summary in grid.items()
+                                              if key.startswith(f"{DEFAULTS} / ")}
+                                      for title, grid in stored.items() if title in
+                                      one_mm_moves.GRIDS})
+
+
+if __name__ == "__main__":
+    main()
