@@ -2,7 +2,7 @@
 factor (`kinematic_speed`) on a one-mm set, the record set and the development sets before,
 the chosen row held out on fresh seeds.
 
-    python tuning/micro_steps/one_mm_moves.py    # one_mm_moves.md, .json
+    python tuning/micro_steps/one_mm_moves.py    # one_mm_moves.md, .json (61 min)
 
 FINE_DEFAULTS (record speed 25 mm/s) left three held-out moves of 129600 above 1 %, all 1-mm
 moves at 2 kg, 10-12 um past (README.md, the end of "The record speed raised"). Traced:
@@ -21,8 +21,8 @@ moves at 2 kg, 10-12 um past (README.md, the end of "The record speed raised"). 
 The development sets before hold no such move above 1 % (record_speed.md), so a set for them
 comes first, the one-mm set: +-0.9 / 1.1-mm moves at 2.05 and 2.25 kg over the wider grid's
 positions, no mass, position or move of the held-out grid, development noise seeds 7-126
-(6720 + 6720). Rows: the defaults, the 40-um near band, the kinematic factor 1.3 (on every
-move: the factor is not a short-move setting), both. The choice rule of README.md picks a row,
+(6720 + 6720). Rows: the defaults, the 40-um near band, the kinematic factor 1.3, both, on every
+move (short_moves.py: below 2 mm only). The choice rule of README.md picks a row,
 which is held out on fresh seeds 213-242 (no study has run them).
 """
 

@@ -2,14 +2,14 @@
 (`short_near_band`, `short_kinematic_speed`): on one_mm_moves.py's development sets, the
 chosen row held out on fresh seeds.
 
-    python tuning/micro_steps/short_moves.py    # short_moves.md, .json
+    python tuning/micro_steps/short_moves.py    # short_moves.md, .json (14 min)
 
 one_mm_moves.py tried the two changes that end the three traced 1-mm misses (seeds 100, 161,
 186) on every move: together they left none of the one-mm set's moves (0.9-1.1 mm at 2.05-2.25
 kg) and none of the short-slip set's (0.8-2.5 mm) outside the bounds, but 12-47 S-curves on
 each of the five sets with longer moves (light, corner, 20-35-mm, wider, ratchet) ended 20-47 um
-off (the kinematic factor alone 3-28 on four of them, the near band alone 1-3), so the rule
-kept FINE_DEFAULTS. The bound is relative: 1 % of a 1-mm move is
+off (the kinematic factor alone 3-28 on all five, the near band alone 1-3 on four), so the
+rule kept FINE_DEFAULTS. The bound is relative: 1 % of a 1-mm move is
 two encoder counts, less than the 30-40 um a slip at 2 kg runs on after its brake; of a 20-mm
 move it is 0.2 mm. So here both act only on moves shorter than `peak_below` (2 mm, where the
 peak record acts too). FINE_DEFAULTS' summaries on the development sets are one_mm_moves.json's
