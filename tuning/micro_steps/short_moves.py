@@ -13,7 +13,8 @@ rule kept FINE_DEFAULTS. The bound is relative: 1 % of a 1-mm move is
 two encoder counts, less than the 30-40 um a slip at 2 kg runs on after its brake; of a 20-mm
 move it is 0.2 mm. So here both act only on moves shorter than `peak_below` (2 mm, where the
 peak record acts too). FINE_DEFAULTS' summaries on the development sets are one_mm_moves.json's
-(the same code and settings; the new settings are off there, bit-identical), not run again.
+(the same code and settings; the new settings are off there, bit-identical), not run again:
+rerun one_mm_moves.py first where its rows have changed.
 The choice rule of README.md picks a row, which is held out on fresh seeds 213-242.
 """
 
