@@ -423,6 +423,27 @@ def test_on_a_short_move_the_short_near_band_replaces_the_near_band(short_near_b
     assert int(state.mode) == (BRAKE if brakes else PUSH)
 
 
+@pytest.mark.parametrize("short_standing, moving, brakes", [
+    (0.0, True, True), (1.0, True, False), (1.0, False, True)])
+def test_with_short_standing_the_short_settings_wait_for_the_reference_to_stand(
+        short_standing, moving, brakes):
+    """The push above with `short_near_band` 40 um on a move of 0.1 mm so far: with
+    `short_standing` 0 the short band acts while the reference moves too, and the push brakes
+    on its count; with 1 it acts only on a standing reference (the move's length known), so
+    on a moving one the 30-um band holds and the push goes on."""
+    controller = build_controller("fine")
+    gains = dataclasses.replace(preset_gains("fine"), short_near_band=jnp.asarray(4e-5),
+                                short_standing=jnp.asarray(short_standing))
+    hold = dataclasses.replace(controller.init(), mode=jnp.asarray(HOLD),
+                               breakaway=jnp.asarray(40.0), move_from=jnp.asarray(0.01 - 1e-4))
+    p_A = _p_A_for(float(gains.hold_force), controller.cylinder)
+    state, _ = controller.step(gains, hold, _obs(0.01 - 3.5e-5, 0.01, p_A=p_A, moving=moving))
+    assert int(state.mode) == PUSH
+    state = dataclasses.replace(state, force_target=gains.hold_force + 40.0)
+    state, _ = controller.step(gains, state, _obs(0.01 - 3e-5, 0.01, p_A=p_A, moving=moving))
+    assert int(state.mode) == (BRAKE if brakes else PUSH)
+
+
 @pytest.mark.parametrize("short_kinematic_speed, move, brakes", [
     (0.0, 1e-3, False), (1.0, 1e-3, True), (1.0, 3e-3, False)])
 def test_on_a_short_move_the_short_kinematic_factor_replaces_the_kinematic_one(

@@ -70,7 +70,9 @@ regulating position with the linear law and steers the friction instead:
                     faster than r and the record keeps the fastest, max(a, v_m^2 / (2 s)),
                     instead of the last. On moves shorter than `peak_below` (0: every move),
                     `short_near_band` [m] and `short_kinematic_speed` k_s replace
-                    `near_band` and `kinematic_speed` where > 0 (0: not replaced).
+                    `near_band` and `kinematic_speed` where > 0 (0: not replaced); with
+                    `short_standing` 1 only while the reference stands (0: also while it
+                    moves, the move its travel so far).
     force loops:    on the volume-scaled loop (`TwoValveController(volume_scaling=True)`)
                     each valve's deviation k (F_t - F) is multiplied by 1 + `force_scaling`
                     (V(x) / V(0) - 1) of its chamber, as the move controller's are: the force
@@ -403,7 +405,7 @@ FINE_DEFAULTS = {
     "near_force": 1.0, "breakaway_cap": 1.4, "cap_below": 2e-3, "handover_decay": 5e-2,
     "peak_record_speed": 1e-2, "peak_below": 2e-3, "cap_from": 0.0, "cap_to": 0.0,
     "near_start": 0.0, "near_ceiling": 1.05, "near_ramp": 50.0, "short_near_band": 0.0,
-    "short_kinematic_speed": 0.0,
+    "short_kinematic_speed": 0.0, "short_standing": 0.0,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
@@ -421,6 +423,7 @@ FIRST_FINE_SETTINGS = {
     "breakaway_cap": 0.0, "cap_below": 0.0, "handover_decay": 0.0, "peak_record_speed": 0.0,
     "peak_below": 0.0, "cap_from": 0.0, "cap_to": 0.0, "near_start": 0.0, "near_ceiling": 0.0,
     "near_ramp": 0.0, "short_near_band": 0.0, "short_kinematic_speed": 0.0,
+    "short_standing": 0.0,
 }
 
 FineGains = extended_gains(
@@ -436,8 +439,8 @@ FineGains = extended_gains(
     "breakaway force); `breakaway_cap` (a ratio to the measured force); `cap_below` [m]; "
     "`handover_decay` [s]; `peak_record_speed` [m/s]; `peak_below`, `cap_from`, `cap_to` "
     "[m]; `near_start`, `near_ceiling` (fractions of the last slip's measured force); "
-    "`near_ramp` [N/s]; `short_near_band` [m]; `short_kinematic_speed` (a fraction) (module "
-    "docstring).\n\n"
+    "`near_ramp` [N/s]; `short_near_band` [m]; `short_kinematic_speed` (a fraction); "
+    "`short_standing` (1: on, 0: off) (module docstring).\n\n"
     "    Example (preset `fine universal`: the thesis's two-valve gains and FINE_DEFAULTS):\n\n"
     "    >>> from servopneu_jax.control.presets import preset_gains\n"
     "    >>> gains = preset_gains('fine')\n"
@@ -653,8 +656,10 @@ class FineController(eqx.Module):
 
         # on a move shorter than `peak_below`, where 1 % is less than a slip's overshoot,
         # `short_near_band` and `short_kinematic_speed` replace `near_band` and
-        # `kinematic_speed` (0: not replaced)
-        short_move = shorter_than(gains.peak_below)
+        # `kinematic_speed` (0: not replaced); with `short_standing` only while the reference
+        # stands: the move's length is then known, the first 2 mm of a longer move not short
+        short_move = shorter_than(gains.peak_below) & (
+            (gains.short_standing <= 0.0) | ~moving_reference)
         near_band = jnp.where(short_move & (gains.short_near_band > 0.0), gains.short_near_band,
                               gains.near_band)  # [m]
         kinematic_factor = jnp.where(short_move & (gains.short_kinematic_speed > 0.0),

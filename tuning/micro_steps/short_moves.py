@@ -1,8 +1,9 @@
 """The 40-um near band and the kinematic factor 1.3 on moves shorter than 2 mm only
-(`short_near_band`, `short_kinematic_speed`): on one_mm_moves.py's development sets, the
-chosen row held out on fresh seeds.
+(`short_near_band`, `short_kinematic_speed`), and only while the reference stands
+(`short_standing`): on one_mm_moves.py's development sets, the chosen row held out on fresh
+seeds.
 
-    python tuning/micro_steps/short_moves.py    # short_moves.md, .json (14 min)
+    python tuning/micro_steps/short_moves.py    # short_moves.md, .json (first run 14 min)
 
 one_mm_moves.py tried the two changes that end the three traced 1-mm misses (seeds 100, 161,
 186) on every move: together they left none of the one-mm set's moves (0.9-1.1 mm at 2.05-2.25
@@ -12,10 +13,18 @@ off (the kinematic factor alone 3-28 on all five, the near band alone 1-3 on fou
 rule kept FINE_DEFAULTS. The bound is relative: 1 % of a 1-mm move is
 two encoder counts, less than the 30-40 um a slip at 2 kg runs on after its brake; of a 20-mm
 move it is 0.2 mm. So here both act only on moves shorter than `peak_below` (2 mm, where the
-peak record acts too). FINE_DEFAULTS' summaries on the development sets are one_mm_moves.json's
-(the same code and settings; the new settings are off there, bit-identical), not run again:
-rerun one_mm_moves.py first where its rows have changed.
-The choice rule of README.md picks a row, which is held out on fresh seeds 213-242.
+peak record acts too). A first run of that row alone left one 20-35-mm S-curve 24 um off and
+two record-set S-curves above 1 %: a move's length is the reference's travel so far, so the
+first 2 mm of a longer move count as short, and the pushes that track an S-curve's start ran
+with the short settings (traced: `trace.py "20-35 mm" scurve 4.25 -0.175 -0.02 --seed 2`, the
+trajectories part at the return's start). So a third row applies them only while the
+reference stands, where the move's length is known: the 1-mm steps' misses (seeds 100, 186)
+end 0.00 % with it, that S-curve is the defaults' to the last digit, and the S-curve miss (seed
+161, braked while the reference still crept to its end) stays 1.21 %. FINE_DEFAULTS' summaries
+on the development sets are one_mm_moves.json's and the first run's row is that run's (the
+same code and settings: the new settings are off, bit-identical), not run again: rerun
+one_mm_moves.py and the first run where their rows have changed. The choice rule of README.md
+picks a row, which is held out on fresh seeds 213-242.
 """
 
 import json
@@ -27,20 +36,26 @@ import one_mm_moves
 
 
 DEFAULTS = next(iter(one_mm_moves.ROWS))
+SHORT = {"short_near_band": 4e-5, "short_kinematic_speed": 1.3}
+BELOW_2_MM = "near band 40 um, kinematic factor 1.3, below 2 mm"
 #: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time)
 ROWS = {DEFAULTS: one_mm_moves.ROWS[DEFAULTS],
-        "near band 40 um, kinematic factor 1.3, below 2 mm": {"short_near_band": 4e-5,
-                                                              "short_kinematic_speed": 1.3}}
+        BELOW_2_MM: SHORT,
+        f"{BELOW_2_MM}, on a standing reference": {**SHORT, "short_standing": 1.0}}
+#: the study that ran each reused row: row label -> its JSON (the first run's is this one's)
+STORED = {DEFAULTS: "one_mm_moves.json", BELOW_2_MM: "short_moves.json"}
 
 
 def main():
-    stored = json.loads((study.HERE / "one_mm_moves.json").read_text())
+    stored = {title: {} for title in one_mm_moves.GRIDS}
+    for label, name in STORED.items():
+        earlier = json.loads((study.HERE / name).read_text())
+        for title in one_mm_moves.GRIDS:
+            stored[title].update({key: summary for key, summary in earlier[title].items()
+                                  if key.startswith(f"{label} / ")})
     study.choose_and_hold_out("short_moves", ROWS, one_mm_moves.GRIDS, cap_range.HELD_OUT,
                               one_mm_moves.HELD_OUT_SEEDS, grid_seeds=one_mm_moves.GRID_SEEDS,
-                              stored={title: {key: summary for key, summary in grid.items()
-                                              if key.startswith(f"{DEFAULTS} / ")}
-                                      for title, grid in stored.items() if title in
-                                      one_mm_moves.GRIDS})
+                              stored=stored)
 
 
 if __name__ == "__main__":
