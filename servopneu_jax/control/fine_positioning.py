@@ -357,14 +357,17 @@ S-curve at 2 kg, 1.01 %, within 1 %; the 1-mm step at 2 kg, 1.01 %, left), none 
 none hunting in either; command activity 1420 -> 1427 / 1110 -> 1115 V. On the seeds the
 defaults before were run on (record_speed_seeds.md; not fresh) 23-52, 93-122, 153-182: 1 / 1 /
 3 -> 0 / 1 / 1 of 32400; seeds 0-2 none before or after (study.py).
-`short_near_band` = `short_kinematic_speed` = 0 (off): the three held-out moves left above 1 %
-(1-mm moves at 2 kg, 1.01-1.21 %) end within 1 % with a 40-um near band and the kinematic
-factor 1.3 (traced: a push from 32-37 um short braked at two counts, a slip faster than the
-peak record), and so do a one-mm development set's (0.9-1.1 mm at 2.05-2.25 kg, seeds 7-126:
-1 / 1 -> 0 / 0), but on every move they leave 12-47 S-curves of each development set with
-longer moves 20-47 um off, and below 2 mm only (these settings) one 20-35-mm S-curve 24 um off
-and two 2.75-4-mm S-curves above 1 %: a move's length is the reference's travel so far, so the
-first 2 mm of a longer move count as short (tuning/micro_steps/one_mm_moves.md, short_moves.md).
+`short_near_band` = `short_kinematic_speed` = 0, `short_standing` = 0 (off): the three held-out
+moves left above 1 % (1-mm moves at 2 kg, 1.01-1.21 %) end within 1 % with a 40-um near band
+and the kinematic factor 1.3 (traced: a push from 32-37 um short braked at two counts, a slip
+faster than the peak record), and so do a one-mm development set's (0.9-1.1 mm at 2.05-2.25
+kg, seeds 7-126: 1 / 1 -> 0 / 0), but on every move they leave 12-47 S-curves of each
+development set with longer moves 20-47 um off; below 2 mm only one 20-35-mm S-curve 24 um off
+and two 2.75-4-mm S-curves above 1 % (a move's length is the reference's travel so far, so the
+first 2 mm of a longer move count as short); below 2 mm on a standing reference nothing leaks
+into longer moves, but the one-mm set's S-curves end 2 above 1 % and one 22 um off, and a
+1.5-mm S-curve of the wider grid 20.2 um off (tuning/micro_steps/one_mm_moves.md,
+short_moves.md).
 The first settings (`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg,
 where a slip travels 0.1-0.2 mm.
 
