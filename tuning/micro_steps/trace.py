@@ -2,6 +2,7 @@
 
     python tuning/micro_steps/trace.py light scurve 2.1 -0.06 0.0015 --seed 4 --start 1.0 --stop 1.1
     python tuning/micro_steps/trace.py light scurve 2.1 0.175 -0.015 --seed 6 --set brake_lag=0.00075
+    python tuning/micro_steps/trace.py one-mm scurve 2.05 0.11 0.0011 --seed 60
 
 The studies list their outliers by grid, noise seed, shape, mass, start and move; this prints
 what the fine-positioning controller (FINE_DEFAULTS on the volume-scaled loop, the random-search
@@ -36,6 +37,8 @@ import light_end
 import corners
 import smallest
 import cap_range
+import one_mm_moves
+import record_speed
 
 
 #: name: (masses, positions, amplitudes), as the studies' tables name them
@@ -43,6 +46,7 @@ GRIDS = {"development": study.DEVELOPMENT_GRID, "wider": study.WIDE_DEVELOPMENT_
          "light": light_end.LIGHT_DEVELOPMENT_GRID, "corner": corners.GRIDS["corner"],
          "20-35 mm": corners.GRIDS["20-35 mm"],
          "smallest": smallest.SMALLEST_DEVELOPMENT_GRID, "ratchet": cap_range.RATCHET_GRID,
+         "record": record_speed.RECORD_GRID, "one-mm": one_mm_moves.ONE_MM_GRID,
          "held-out": HELD_OUT_GRID}
 
 
