@@ -24,7 +24,9 @@ end 0.00 % with it, that S-curve is the defaults' to the last digit, and the S-c
 on the development sets are one_mm_moves.json's and the first run's row is that run's (the
 same code and settings: the new settings are off, bit-identical), not run again: rerun
 one_mm_moves.py and the first run where their rows have changed. The choice rule of README.md
-picks a row, which is held out on fresh seeds 213-242.
+picks a row, which is held out on fresh seeds 213-242. A third run adds the 40-um near band
+alone below 2 mm on a standing reference: the traced finishes of the second run's misses crept
+because the kinematic factor left their last slips further short.
 """
 
 import json
@@ -39,11 +41,15 @@ DEFAULTS = next(iter(one_mm_moves.ROWS))
 SHORT = {"short_near_band": 4e-5, "short_kinematic_speed": 1.3}
 BELOW_2_MM = "near band 40 um, kinematic factor 1.3, below 2 mm"
 #: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time)
+STANDING = f"{BELOW_2_MM}, on a standing reference"
 ROWS = {DEFAULTS: one_mm_moves.ROWS[DEFAULTS],
         BELOW_2_MM: SHORT,
-        f"{BELOW_2_MM}, on a standing reference": {**SHORT, "short_standing": 1.0}}
-#: the study that ran each reused row: row label -> its JSON (the first run's is this one's)
-STORED = {DEFAULTS: "one_mm_moves.json", BELOW_2_MM: "short_moves.json"}
+        STANDING: {**SHORT, "short_standing": 1.0},
+        "near band 40 um below 2 mm, on a standing reference": {"short_near_band": 4e-5,
+                                                                "short_standing": 1.0}}
+#: the study that ran each reused row: row label -> its JSON (the earlier runs' are this one's)
+STORED = {DEFAULTS: "one_mm_moves.json", BELOW_2_MM: "short_moves.json",
+          STANDING: "short_moves.json"}
 
 
 def main():
