@@ -364,10 +364,11 @@ faster than the peak record), and so do a one-mm development set's (0.9-1.1 mm a
 kg, seeds 7-126: 1 / 1 -> 0 / 0), but on every move they leave 12-47 S-curves of each
 development set with longer moves 20-47 um off; below 2 mm only one 20-35-mm S-curve 24 um off
 and two 2.75-4-mm S-curves above 1 % (a move's length is the reference's travel so far, so the
-first 2 mm of a longer move count as short); below 2 mm on a standing reference nothing leaks
-into longer moves, but the one-mm set's S-curves end 2 above 1 % and one 22 um off, and a
-1.5-mm S-curve of the wider grid 20.2 um off (tuning/micro_steps/one_mm_moves.md,
-short_moves.md).
+first 2 mm of a longer move count as short); below 2 mm on a standing reference (the band
+with or without the factor) nothing leaks into longer moves, but the one-mm set's S-curves end
+2 above 1 % and one 22 um off, and a 1.5-mm S-curve of the wider grid 20.2 um off: pushes from
+within 0.1 mm are braked on creep at two counts, and a last slip that stops further short
+leaves more to creep (tuning/micro_steps/one_mm_moves.md, short_moves.md).
 The first settings (`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg,
 where a slip travels 0.1-0.2 mm.
 
