@@ -17,24 +17,17 @@ here when that constant's own keys are not in them; read their main before pinni
 
 import argparse
 import importlib
-import json
 import pathlib
 import sys
 
 import equinox as eqx
-import numpy as np
 
 from servopneu_jax.control.fine_positioning import FINE_DEFAULTS
 from servopneu_jax.control.presets import gains_to_dict
-from servopneu_jax.io.json_file import write_json
+from servopneu_jax.io.errors import InputError
+from servopneu_jax.io.json_file import read_json_object, write_json
 
 HERE = pathlib.Path(__file__).resolve().parent
-
-
-def plain(settings):
-    """`settings` with every value a float (or a list of floats)."""
-    return {key: float(np.asarray(value)) if np.ndim(value) == 0 else np.asarray(value).tolist()
-            for key, value in settings.items()}
 
 
 def is_settings(value):
@@ -53,15 +46,15 @@ def resolved_rows():
                 continue
             key = f"{path.stem}.{name}"
             if is_settings(value):
-                rows[key] = plain({**FINE_DEFAULTS, **value})
+                rows[key] = {**FINE_DEFAULTS, **value}
                 continue
             for label, row in value.items():
                 if is_settings(row) or row == {}:
-                    rows[f"{key}.{label}"] = plain({**FINE_DEFAULTS, **row})
+                    rows[f"{key}.{label}"] = {**FINE_DEFAULTS, **row}
                 elif isinstance(row, eqx.Module):
-                    rows[f"{key}.{label}"] = plain(gains_to_dict(row))
+                    rows[f"{key}.{label}"] = gains_to_dict(row)
                 elif isinstance(row, tuple) and row and isinstance(row[0], eqx.Module):
-                    rows[f"{key}.{label}"] = [plain(gains_to_dict(row[0])), *map(str, row[1:])]
+                    rows[f"{key}.{label}"] = [gains_to_dict(row[0]), *map(str, row[1:])]
     return rows
 
 
@@ -83,8 +76,8 @@ def main():
         if len(args.files) != 2:
             sys.exit("resolve_rows.py --diff takes two files")
         try:
-            before, after = (json.loads(pathlib.Path(f).read_text()) for f in args.files)
-        except (OSError, ValueError) as error:
+            before, after = (read_json_object(f) for f in args.files)
+        except InputError as error:
             sys.exit(f"resolve_rows.py: {error}")
         print("\n".join(diff(before, after)) or "no row changed")
     elif len(args.files) != 1:

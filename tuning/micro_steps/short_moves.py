@@ -29,7 +29,7 @@ alone below 2 mm on a standing reference: the traced finishes of the second run'
 because the kinematic factor left their last slips further short.
 """
 
-import json
+from servopneu_jax.io.json_file import read_json_object
 
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
 import study
@@ -55,7 +55,7 @@ STORED = {DEFAULTS: "one_mm_moves.json", BELOW_2_MM: "short_moves.json",
 def main():
     stored = {title: {} for title in one_mm_moves.GRIDS}
     for label, name in STORED.items():
-        earlier = json.loads((study.HERE / name).read_text())
+        earlier = read_json_object(study.HERE / name)
         for title in one_mm_moves.GRIDS:
             stored[title].update({key: summary for key, summary in earlier[title].items()
                                   if key.startswith(f"{label} / ")})
