@@ -402,40 +402,24 @@ def test_a_push_near_the_target_at_the_breakaway_force_brakes_on_its_first_count
     assert int(state.mode) == (BRAKE if brakes else PUSH)
 
 
-@pytest.mark.parametrize("short_near_band, move, brakes", [
-    (0.0, 1e-3, False), (4e-5, 1e-3, True), (4e-5, 3e-3, False)])
-def test_on_a_short_move_the_short_near_band_replaces_the_near_band(short_near_band, move,
-                                                                    brakes):
+@pytest.mark.parametrize("short_near_band, short_standing, move, moving, brakes", [
+    (0.0, 0.0, 1e-3, False, False), (4e-5, 0.0, 1e-3, False, True),
+    (4e-5, 0.0, 3e-3, False, False), (4e-5, 0.0, 1e-4, True, True),
+    (4e-5, 1.0, 1e-4, True, False), (4e-5, 1.0, 1e-4, False, True)])
+def test_on_a_short_move_the_short_near_band_replaces_the_near_band(
+        short_near_band, short_standing, move, moving, brakes):
     """As above, a micro-step from hold 35 um short, B 40 N reached, one count: outside the
     30-um near band it pushes on; with `short_near_band` 40 um on a move shorter than
-    `peak_below` (2 mm: 1 mm) it brakes on the count, on a 3-mm move it pushes on."""
+    `peak_below` (2 mm: 1 mm, or 0.1 mm so far) it brakes on the count, on a 3-mm move it
+    pushes on. With `short_standing` 1 the short band acts only on a standing reference (the
+    move's length known): on a moving one the 30-um band holds and the push goes on."""
     controller = build_controller("fine")
     gains = dataclasses.replace(preset_gains("fine"),
-                                short_near_band=jnp.asarray(short_near_band))
+                                short_near_band=jnp.asarray(short_near_band),
+                                short_standing=jnp.asarray(short_standing))
     assert (float(gains.near_band), float(gains.peak_below)) == (3e-5, 2e-3)
     hold = dataclasses.replace(controller.init(), mode=jnp.asarray(HOLD),
                                breakaway=jnp.asarray(40.0), move_from=jnp.asarray(0.01 - move))
-    p_A = _p_A_for(float(gains.hold_force), controller.cylinder)
-    state, _ = controller.step(gains, hold, _obs(0.01 - 3.5e-5, 0.01, p_A=p_A))
-    assert int(state.mode) == PUSH
-    state = dataclasses.replace(state, force_target=gains.hold_force + 40.0)
-    state, _ = controller.step(gains, state, _obs(0.01 - 3e-5, 0.01, p_A=p_A))
-    assert int(state.mode) == (BRAKE if brakes else PUSH)
-
-
-@pytest.mark.parametrize("short_standing, moving, brakes", [
-    (0.0, True, True), (1.0, True, False), (1.0, False, True)])
-def test_with_short_standing_the_short_settings_wait_for_the_reference_to_stand(
-        short_standing, moving, brakes):
-    """The push above with `short_near_band` 40 um on a move of 0.1 mm so far: with
-    `short_standing` 0 the short band acts while the reference moves too, and the push brakes
-    on its count; with 1 it acts only on a standing reference (the move's length known), so
-    on a moving one the 30-um band holds and the push goes on."""
-    controller = build_controller("fine")
-    gains = dataclasses.replace(preset_gains("fine"), short_near_band=jnp.asarray(4e-5),
-                                short_standing=jnp.asarray(short_standing))
-    hold = dataclasses.replace(controller.init(), mode=jnp.asarray(HOLD),
-                               breakaway=jnp.asarray(40.0), move_from=jnp.asarray(0.01 - 1e-4))
     p_A = _p_A_for(float(gains.hold_force), controller.cylinder)
     state, _ = controller.step(gains, hold, _obs(0.01 - 3.5e-5, 0.01, p_A=p_A, moving=moving))
     assert int(state.mode) == PUSH
