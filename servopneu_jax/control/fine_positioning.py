@@ -241,7 +241,11 @@ one wider-grid S-curve hunting; the counts' speed alone: 25 / 23, 4 / 1, 4 / 0. 
 3-4 (first run after the choice): 10 / 1 -> 6 / 0, no hunting, every move within 14 um (brake
 lag 1.5 ms, run first: 4 / 1); seed 0 3 / 0 -> 1 / 1, seeds 1-2 2 / 4 -> 3 / 4, every move
 within 7.5 um, no hunting, command activity 1256 / 904 -> 1329 / 995 V
-(tuning/micro_steps/results.md).
+(tuning/micro_steps/results.md). Raised to 2 mm/s later (creeping_finish.md), the slips' onsets
+that creep in at 1-2 mm/s between counts brake a count later: no move beyond 20 um on the nine
+development sets of one_mm_moves.py, but 4 -> 62 of 59232 above 1 %, 58 of them 0.8-2.5-mm
+moves at 2.05-3.2 kg (traced: the bigger steps leave pushes 30-46 um short, where a slip at 2 kg
+runs 30-40 um on).
 `first_record_speed` = 10 mm/s: the seed-0 S-curve left above (6.5 kg, 1 mm from +92.5 mm,
 4.0 %) is a slip at 6.5 kg braked on the measured speed alone: at that payload every slip brakes
 slower than 20 mm/s, so no acceleration was recorded and the kinematic speed never acted. While
