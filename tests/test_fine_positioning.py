@@ -110,19 +110,23 @@ def test_near_the_target_a_push_starts_from_the_last_slips_measured_force(
                                + float(gains.ramp) * 1e-3, rtol=1e-6)
 
 
-@pytest.mark.parametrize("ceiling, near_ramp, short, breakaway, expected", [
-    (0.0, 0.0, 2.5e-5, 60.0, 48.0 + 20 * 0.4), (1.05, 0.0, 2.5e-5, 60.0, 42.0),
-    (1.05, 50.0, 2.5e-5, 60.0, 42.0 + 19 * 0.05), (1.0, 50.0, 2.5e-5, 45.0, 40.0 + 10 * 0.05),
-    (1.05, 50.0, 5e-5, 60.0, 48.0 + 20 * 0.4)])
+@pytest.mark.parametrize("ceiling, near_ramp, short, breakaway, ramp_band, expected", [
+    (0.0, 0.0, 2.5e-5, 60.0, 0.0, 48.0 + 20 * 0.4), (1.05, 0.0, 2.5e-5, 60.0, 0.0, 42.0),
+    (1.05, 50.0, 2.5e-5, 60.0, 0.0, 42.0 + 19 * 0.05),
+    (1.0, 50.0, 2.5e-5, 45.0, 0.0, 40.0 + 10 * 0.05),
+    (1.05, 50.0, 5e-5, 60.0, 0.0, 48.0 + 20 * 0.4), (1.05, 50.0, 5e-5, 60.0, 6e-5, 42.0 + 19 * 0.05),
+    (1.05, 50.0, 2.5e-5, 60.0, 2e-5, 48.0 + 20 * 0.4)])
 def test_near_the_target_a_push_ramps_slowly_beyond_the_last_slips_measured_force(
-        ceiling, near_ramp, short, breakaway, expected):
+        ceiling, near_ramp, short, breakaway, ramp_band, expected):
     """A push from hold `short` of the target, B `breakaway`, the last slip braked at a measured
     F_s = 40 N, 20 samples at rest: it starts at F_0 + preload B (0.8 B) and ramps 0.4 N a
-    sample (400 N/s); with `near_ceiling` c within `near_band` (30 um) it rises at that rate
+    sample (400 N/s); with `near_ceiling` c within `near_band` (30 um), or within `ramp_band`
+    where > 0 (60 um: a push from 50 um too; 20 um: not one from 25 um), it rises at that rate
     only up to c F_s, and beyond at `near_ramp` (50 N/s: 0.05 N a sample; 0: not at all)."""
     controller = build_controller("fine")
     gains = dataclasses.replace(preset_gains("fine"), near_ceiling=jnp.asarray(ceiling),
-                                near_ramp=jnp.asarray(near_ramp))
+                                near_ramp=jnp.asarray(near_ramp),
+                                ramp_band=jnp.asarray(ramp_band))
     state = dataclasses.replace(controller.init(), mode=jnp.asarray(HOLD),
                                 breakaway=jnp.asarray(breakaway), slip_force=jnp.asarray(40.0))
     p_A = _p_A_for(float(gains.hold_force), controller.cylinder)
@@ -378,19 +382,22 @@ def test_a_push_two_counts_short_brakes_on_its_first_count_within_the_brake_marg
     assert float(state.breakaway) == 40.0
 
 
-@pytest.mark.parametrize("near_band, short, force, brakes", [
-    (0.0, 2.5e-5, 40.0, False), (3e-5, 2.5e-5, 40.0, True), (3e-5, 2.5e-5, 36.0, False),
-    (3e-5, 3.5e-5, 40.0, False)])
+@pytest.mark.parametrize("near_band, short, force, ramp_band, brakes", [
+    (0.0, 2.5e-5, 40.0, 0.0, False), (3e-5, 2.5e-5, 40.0, 0.0, True),
+    (3e-5, 2.5e-5, 36.0, 0.0, False), (3e-5, 3.5e-5, 40.0, 0.0, False),
+    (3e-5, 3.5e-5, 40.0, 5e-5, False)])
 def test_a_push_near_the_target_at_the_breakaway_force_brakes_on_its_first_count(
-        near_band, short, force, brakes):
+        near_band, short, force, ramp_band, brakes):
     """A micro-step from hold `short` of the target, the last breakaway force B 40 N, its force
     target now `force` above F_0; the encoder counts once. With two-count detection it pushes
     on; within `near_band` 30 um of the target, once the force has reached `near_force` B
     (1: 40 N), the count is taken for the slip's start and the push brakes (the brake offset,
     65 um, covers the remaining error, so the stopping prediction always holds; one count
-    short of the brake margin's 10 um)."""
+    short of the brake margin's 10 um). A wider `ramp_band` (50 um) widens the near ramp only,
+    not this band."""
     controller = build_controller("fine")
-    gains = dataclasses.replace(preset_gains("fine"), near_band=jnp.asarray(near_band))
+    gains = dataclasses.replace(preset_gains("fine"), near_band=jnp.asarray(near_band),
+                                ramp_band=jnp.asarray(ramp_band))
     assert float(gains.near_force) == 1.0 and float(gains.brake_offset) > short
     hold = dataclasses.replace(controller.init(), mode=jnp.asarray(HOLD),
                                breakaway=jnp.asarray(40.0))

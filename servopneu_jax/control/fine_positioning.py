@@ -58,7 +58,9 @@ regulating position with the linear law and steers the friction instead:
                     of F_0 + d `preload` B, F_s the measured force |F - F_0| at the brake of
                     the last slip whose acceleration was recorded (0 before: `preload` B);
                     with `near_ceiling` c > 0 its target ramps at `ramp` up to
-                    F_0 + d c F_s and at `near_ramp` beyond (once an F_s is recorded).
+                    F_0 + d c F_s and at `near_ramp` beyond (once an F_s is recorded); that
+                    ramp acts on the pushes that start within `ramp_band` [m] instead where
+                    > 0 (0: within `near_band`, the one-count band).
                     With `breakaway_cap` c > 0, on moves shorter than `cap_below` (0: every
                     move; the move: |x_ref - the reference where it last started to move|,
                     the travel so far: a longer move's first `cap_below` counts too),
@@ -413,7 +415,7 @@ FINE_DEFAULTS = {
     "near_force": 1.0, "breakaway_cap": 1.4, "cap_below": 2e-3, "handover_decay": 5e-2,
     "peak_record_speed": 1e-2, "peak_below": 2e-3, "cap_from": 0.0, "cap_to": 0.0,
     "near_start": 0.0, "near_ceiling": 1.05, "near_ramp": 50.0, "short_near_band": 0.0,
-    "short_kinematic_speed": 0.0, "short_standing": 0.0,
+    "short_kinematic_speed": 0.0, "short_standing": 0.0, "ramp_band": 0.0,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
@@ -431,7 +433,7 @@ FIRST_FINE_SETTINGS = {
     "breakaway_cap": 0.0, "cap_below": 0.0, "handover_decay": 0.0, "peak_record_speed": 0.0,
     "peak_below": 0.0, "cap_from": 0.0, "cap_to": 0.0, "near_start": 0.0, "near_ceiling": 0.0,
     "near_ramp": 0.0, "short_near_band": 0.0, "short_kinematic_speed": 0.0,
-    "short_standing": 0.0,
+    "short_standing": 0.0, "ramp_band": 0.0,
 }
 
 FineGains = extended_gains(
@@ -448,7 +450,7 @@ FineGains = extended_gains(
     "`handover_decay` [s]; `peak_record_speed` [m/s]; `peak_below`, `cap_from`, `cap_to` "
     "[m]; `near_start`, `near_ceiling` (fractions of the last slip's measured force); "
     "`near_ramp` [N/s]; `short_near_band` [m]; `short_kinematic_speed` (a fraction); "
-    "`short_standing` (1: on, 0: off) (module docstring).\n\n"
+    "`short_standing` (1: on, 0: off); `ramp_band` [m] (module docstring).\n\n"
     "    Example (preset `fine universal`: the thesis's two-valve gains and FINE_DEFAULTS):\n\n"
     "    >>> from servopneu_jax.control.presets import preset_gains\n"
     "    >>> gains = preset_gains('fine')\n"
@@ -771,11 +773,13 @@ class FineController(eqx.Module):
             jnp.where(hand_over, error, d * jnp.exp(-self.sample_time / decay)), 0.0)  # [m]
         target = jnp.where((mode == PUSH) & at_rest,
                            target + sense * gains.ramp * self.sample_time, target)
-        # a push that starts within `near_band` ramps at `ramp` up to `near_ceiling` F_s, then
-        # on at `near_ramp` only: it reaches the breakaway slowly, so that the force loop's lag
-        # (35-43 ms) carries it only near_ramp x lag past it (0: off; near_ramp 0: a ceiling)
+        # a push that starts within `ramp_band` (0: `near_band`) ramps at `ramp` up to
+        # `near_ceiling` F_s, then on at `near_ramp` only: it reaches the breakaway slowly, so
+        # that the force loop's lag (35-43 ms) carries it only near_ramp x lag past it (0: off;
+        # near_ramp 0: a ceiling)
+        ramp_band = jnp.where(gains.ramp_band > 0.0, gains.ramp_band, near_band)  # [m]
         ceiling_push = (mode == PUSH) & (gains.near_ceiling > 0.0) & (slip_force > 0.0) & (
-            near_band > 0.0) & (sense * (obs.x_ref - x_start) <= near_band)
+            ramp_band > 0.0) & (sense * (obs.x_ref - x_start) <= ramp_band)
         pushed_before = jnp.where((state.mode == PUSH) & ~start,
                                   sense * (state.force_target - gains.hold_force), 0.0)  # [N]
         ceiling = jnp.maximum(gains.near_ceiling * slip_force,
