@@ -375,6 +375,13 @@ with or without the factor) nothing leaks into longer moves, but the one-mm set'
 2 above 1 % and one 22 um off, and a 1.5-mm S-curve of the wider grid 20.2 um off: pushes from
 within 0.1 mm are braked on creep at two counts, and a last slip that stops further short
 leaves more to creep (tuning/micro_steps/one_mm_moves.md, short_moves.md).
+`ramp_band` = 0 (the near ramp within `near_band`): from 40 / 50 um the traced held-out 1-mm
+steps of seeds 100 and 186 end 0.00 % (a push from 32-37 um short no longer breaks away with its
+force target 16 N ahead), but on the one-mm development set 0 / 1 S-curves overshoot 1 % and one
+ends beyond 20 um (21.7 um with 40 um: the return's last slip stops 0.12 mm short, and the
+micro-steps run out of dwell); with the counts' speed at
+2 mm/s to end that creeping finish, 18-28 of the set's 6720 S-curves overshoot 1 % (a push from
+88 um short braked at 14 mm/s runs 20 um past; tuning/micro_steps/ramp_band.py).
 The first settings (`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg,
 where a slip travels 0.1-0.2 mm.
 
