@@ -409,35 +409,6 @@ def test_a_push_near_the_target_at_the_breakaway_force_brakes_on_its_first_count
     assert int(state.mode) == (BRAKE if brakes else PUSH)
 
 
-@pytest.mark.parametrize("micro_brake, counts, expected", [
-    (0.0, 2, 0.0), (0.5, 2, 19.0), (0.5, 4, 0.0)])
-def test_a_micro_step_brakes_back_to_a_fraction_of_its_force(micro_brake, counts, expected):
-    """A push from hold 50 um short (within the 65-um brake offset) that has moved `counts`
-    encoder counts at a measured 38 N brakes: to F_0 (`micro_brake` 0, or a slip of four counts),
-    or, a micro-step of two counts with `micro_brake` 0.5, to F_0 + 19 N. Its brake ends at rest
-    within `settled` (2 N) of that target, not before, and the hold after it holds F_0."""
-    controller = build_controller("fine")
-    gains = dataclasses.replace(preset_gains("fine"), micro_brake=jnp.asarray(micro_brake))
-    hold_force = float(gains.hold_force)
-    hold = dataclasses.replace(controller.init(), mode=jnp.asarray(HOLD),
-                               breakaway=jnp.asarray(40.0))
-    p_A = _p_A_for(hold_force, controller.cylinder)
-    state, _ = controller.step(gains, hold, _obs(0.01 - 5e-5, 0.01, p_A=p_A))
-    assert int(state.mode) == PUSH
-    moved = 0.01 - 5e-5 + counts * 5e-6
-    state, _ = controller.step(gains, state, _obs(moved, 0.01,
-                                                  p_A=_p_A_for(hold_force + 38.0)))
-    assert int(state.mode) == BRAKE
-    np.testing.assert_allclose(float(state.force_target), hold_force + expected, atol=1e-3)
-    off_target = expected + 10.0  # 10 N from the brake's target: it brakes on
-    state, _ = controller.step(gains, state, _obs(moved, 0.01,
-                                                  p_A=_p_A_for(hold_force + off_target)))
-    assert int(state.mode) == BRAKE
-    state, _ = controller.step(gains, state, _obs(moved, 0.01,
-                                                  p_A=_p_A_for(hold_force + expected + 1.0)))
-    assert int(state.mode) == HOLD and float(state.force_target) == hold_force
-
-
 @pytest.mark.parametrize("short_near_band, short_standing, move, moving, brakes", [
     (0.0, 0.0, 1e-3, False, False), (4e-5, 0.0, 1e-3, False, True),
     (4e-5, 0.0, 3e-3, False, False), (4e-5, 0.0, 1e-4, True, True),

@@ -80,11 +80,7 @@ regulating position with the linear law and steers the friction instead:
                     (V(x) / V(0) - 1) of its chamber, as the move controller's are: the force
                     loop's gain then stays at its mid-stroke value along the stroke.
     mode 2, brake:  the force loop with gain `brake_gain` back to F_0, until d v_hat <= 0
-                    with the force within `settled` of F_0, or for at most `brake_time`. With
-                    `micro_brake` m > 0 (0: off) a push braked within two counts of its start
-                    (a micro-step; not an arrival within `brake_margin`) brakes back to
-                    F_0 + d m |F - F_0| only, F the measured force at its brake, and ends
-                    within `settled` of that.
+                    with the force within `settled` of F_0, or for at most `brake_time`.
     mode 3, hold:   F_t = F_0 with gain k; when |e| > `tolerance`, the piston rests and the
                     force is back within `settled` [N] of F_0 (within `resettle` [N] if the
                     push goes the same way as the last), push again.
@@ -426,7 +422,7 @@ FINE_DEFAULTS = {
     "near_force": 1.0, "breakaway_cap": 1.4, "cap_below": 2e-3, "handover_decay": 5e-2,
     "peak_record_speed": 1e-2, "peak_below": 2e-3, "cap_from": 0.0, "cap_to": 0.0,
     "near_start": 0.0, "near_ceiling": 1.05, "near_ramp": 50.0, "short_near_band": 0.0,
-    "short_kinematic_speed": 0.0, "short_standing": 0.0, "ramp_band": 0.0, "micro_brake": 0.0,
+    "short_kinematic_speed": 0.0, "short_standing": 0.0, "ramp_band": 0.0,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
@@ -444,7 +440,7 @@ FIRST_FINE_SETTINGS = {
     "breakaway_cap": 0.0, "cap_below": 0.0, "handover_decay": 0.0, "peak_record_speed": 0.0,
     "peak_below": 0.0, "cap_from": 0.0, "cap_to": 0.0, "near_start": 0.0, "near_ceiling": 0.0,
     "near_ramp": 0.0, "short_near_band": 0.0, "short_kinematic_speed": 0.0,
-    "short_standing": 0.0, "ramp_band": 0.0, "micro_brake": 0.0,
+    "short_standing": 0.0, "ramp_band": 0.0,
 }
 
 FineGains = extended_gains(
@@ -461,8 +457,7 @@ FineGains = extended_gains(
     "`handover_decay` [s]; `peak_record_speed` [m/s]; `peak_below`, `cap_from`, `cap_to` "
     "[m]; `near_start`, `near_ceiling` (fractions of the last slip's measured force); "
     "`near_ramp` [N/s]; `short_near_band` [m]; `short_kinematic_speed` (a fraction); "
-    "`short_standing` (1: on, 0: off); `ramp_band` [m]; `micro_brake` (a fraction of the "
-    "measured force) (module docstring).\n\n"
+    "`short_standing` (1: on, 0: off); `ramp_band` [m] (module docstring).\n\n"
     "    Example (preset `fine universal`: the thesis's two-valve gains and FINE_DEFAULTS):\n\n"
     "    >>> from servopneu_jax.control.presets import preset_gains\n"
     "    >>> gains = preset_gains('fine')\n"
@@ -651,6 +646,7 @@ class FineController(eqx.Module):
         # transitions, on this sample's readings
         still = jnp.where(moving_reference, 0.0, state.still + self.sample_time)
         off_hold = jnp.abs(force - gains.hold_force)  # [N]
+        settled = off_hold < gains.settled
         # a move that creeps onto a standing or ending reference is braked where a brake
         # stops it short
         reference_speed = jnp.abs(obs.x_ref - obs.x_ref_prev) / self.sample_time  # [m/s]
@@ -721,9 +717,7 @@ class FineController(eqx.Module):
         arrived = (gains.brake_margin > 0.0) & (travel > 0.0) & (
             sense * error <= gains.brake_margin)
         brake = ((mode == PUSH) & (slipped | arrived)) | stop_first
-        # the brake ends within `settled` of its force target: F_0, or a micro-step's (below)
-        brake_settled = jnp.abs(force - target) < gains.settled
-        stopped = (mode == BRAKE) & (((sense * obs.v_hat <= 0.0) & brake_settled)
+        stopped = (mode == BRAKE) & (((sense * obs.v_hat <= 0.0) & settled)
                                      | (elapsed >= gains.brake_time))
 
         sense = jnp.where(start, jnp.sign(error), jnp.where(stop_first, jnp.sign(obs.v_hat), sense))
@@ -772,13 +766,6 @@ class FineController(eqx.Module):
         start_force = jnp.where(near_start, gains.near_start * slip_force,
                                 gains.preload * breakaway)  # [N]
         target = jnp.where(brake | settle, gains.hold_force, target)
-        # a micro-step (a push braked within two counts) creeps on the bristles below the
-        # breakaway: with `micro_brake` m > 0 its brake goes back to F_0 + d m |F - F_0| only,
-        # where friction holds the piston, not past F_0 (0: to F_0)
-        micro_step = slip_braked & (travel > 0.0) & (travel < 2.5 * ENCODER_COUNT)
-        target = jnp.where((gains.micro_brake > 0.0) & micro_step,
-                           gains.hold_force + sense * gains.micro_brake * off_hold, target)
-        target = jnp.where(stopped, gains.hold_force, target)  # the hold that follows: F_0
         target = jnp.where(start, gains.hold_force + jnp.sign(error) * start_force, target)
         mode = jnp.where(start, PUSH, jnp.where(settle | stopped, HOLD,
                                                 jnp.where(brake, BRAKE, mode)))
