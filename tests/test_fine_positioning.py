@@ -114,7 +114,8 @@ def test_near_the_target_a_push_starts_from_the_last_slips_measured_force(
     (0.0, 0.0, 2.5e-5, 60.0, 0.0, 48.0 + 20 * 0.4), (1.05, 0.0, 2.5e-5, 60.0, 0.0, 42.0),
     (1.05, 50.0, 2.5e-5, 60.0, 0.0, 42.0 + 19 * 0.05),
     (1.0, 50.0, 2.5e-5, 45.0, 0.0, 40.0 + 10 * 0.05),
-    (1.05, 50.0, 5e-5, 60.0, 0.0, 48.0 + 20 * 0.4), (1.05, 50.0, 5e-5, 60.0, 6e-5, 42.0 + 19 * 0.05),
+    (1.05, 50.0, 5e-5, 60.0, 0.0, 48.0 + 20 * 0.4),
+    (1.05, 50.0, 5e-5, 60.0, 6e-5, 42.0 + 19 * 0.05),
     (1.05, 50.0, 2.5e-5, 60.0, 2e-5, 48.0 + 20 * 0.4)])
 def test_near_the_target_a_push_ramps_slowly_beyond_the_last_slips_measured_force(
         ceiling, near_ramp, short, breakaway, ramp_band, expected):

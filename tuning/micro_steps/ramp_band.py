@@ -19,9 +19,9 @@ qualify (its printout; S-curves / steps above 1 %, S-curves beyond 20 um): 40 um
 (`trace.py one-mm scurve 2.25 0.11 0.0011 --seed 122 --set ramp_band=4e-5`, 21.7 um; 7.5 with
 FINE_DEFAULTS): the pushes that track the return part from the defaults' at its start, its last
 slip stops 0.12 mm short (0.08 mm), and micro-steps of 5 um every 58 ms leave 22 um at the
-dwell's end: the creeping finish of creeping_finish.py, whose 2-mm/s counts' speed ends it but leaves the
-pushes 30-46 um short where a slip runs 30-40 um past (traced there, `trace.py one-mm step 2.05
--0.11 -0.0009 --seed 10 --set slip_speed=2e-3`, 1.41 %). Together each covers the other's
+dwell's end: the creeping finish of creeping_finish.py, whose 2-mm/s counts' speed ends it but
+leaves the pushes 30-46 um short where a slip runs 30-40 um past (traced there, `trace.py
+one-mm step 2.05 -0.11 -0.0009 --seed 10 --set slip_speed=2e-3`, 1.41 %). Together each covers the other's
 failure: traced with both (`--set slip_speed=2e-3 --set ramp_band=5e-5`), that step and the
 two other 2-mm/s misses of seeds 10 and 11 end 0.00 %, as do the held-out seeds 100 and 161
 (1.01, 1.21 % with FINE_DEFAULTS); with 40 um seed 161 stays 1.21 %.
