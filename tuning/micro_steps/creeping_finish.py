@@ -17,8 +17,9 @@ in one sample reads 5 mm/s) brakes every push at two counts, as `brake_offset` m
 and the micro-steps from 0.1 mm take the rest of the dwell. A slip's counts come faster once
 it runs: from rest at 2-10 m/s^2 its second count (5 -> 10 um) follows the first within 0.4-0.9
 ms, 5 mm/s or more between counts (2.7 mm/s at 0.5 m/s^2). At 2 mm/s that push is braked a count
-later, at 7.1 mm/s true, and stops 73 um short; the trace ends 7.6 um off, and the wider grid's 1.5-mm S-curve (`trace.py wider scurve 4.25 0.11 0.0015 --seed 2`, the same
-settings) 8.7 um (20.2). The three held-out misses are braked slips: 2 mm/s alone leaves them as
+later, at 7.1 mm/s true, and stops 73 um short; the trace ends 7.6 um off, and the wider
+grid's 1.5-mm S-curve (`trace.py wider scurve 4.25 0.11 0.0015 --seed 2`, the same settings)
+8.7 um (20.2). The three held-out misses are braked slips: 2 mm/s alone leaves them as
 they are (1.01, 1.01, 1.21 %); with the 40-um short band the two steps end 0.00 % and seed 161
 stays 1.21 % (the kinematic factor 1.3 too).
 
