@@ -30,15 +30,11 @@ but 52-68 moves above 1 % against 4, the later brakes overshooting 1-mm moves (R
 after the 1-mm pushes, not kept: the counts' speed raised").
 """
 
-from servopneu_jax.io.json_file import read_json_object
-
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
-import study
-import cap_range
 import one_mm_moves
 
 
-DEFAULTS = next(iter(one_mm_moves.ROWS))
+DEFAULTS = one_mm_moves.DEFAULTS
 COUNTS_2 = {"slip_speed": 2e-3}
 SHORT_BAND = {"short_near_band": 4e-5, "short_standing": 1.0}
 #: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time)
@@ -51,12 +47,7 @@ ROWS = {DEFAULTS: one_mm_moves.ROWS[DEFAULTS],
 
 
 def main():
-    earlier = read_json_object(study.HERE / "one_mm_moves.json")
-    stored = {title: {key: summary for key, summary in earlier[title].items()
-                      if key.startswith(f"{DEFAULTS} / ")} for title in one_mm_moves.GRIDS}
-    study.choose_and_hold_out("creeping_finish", ROWS, one_mm_moves.GRIDS, cap_range.HELD_OUT,
-                              one_mm_moves.HELD_OUT_SEEDS, grid_seeds=one_mm_moves.GRID_SEEDS,
-                              stored=stored)
+    one_mm_moves.choose_on_these_sets("creeping_finish", ROWS, {DEFAULTS: "one_mm_moves.json"})
 
 
 if __name__ == "__main__":

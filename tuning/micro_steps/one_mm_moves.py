@@ -26,6 +26,8 @@ move (short_moves.py: below 2 mm only). The choice rule of README.md picks a row
 which is held out on fresh seeds 213-242 (no study has run them).
 """
 
+from servopneu_jax.io.json_file import read_json_object
+
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
 import study
 import cap_range
@@ -47,9 +49,32 @@ GRID_SEEDS = {ONE_MM_SET: tuple(range(7, 127)), **record_speed.GRID_SEEDS}
 HELD_OUT_SEEDS = tuple(range(213, 243))
 
 
+DEFAULTS = next(iter(ROWS))
+
+
+def stored_summaries(stored_from):
+    """{set title: {"label / shape / seed N": summary}} of GRIDS for the rows of `stored_from`
+    ({row label: the JSON file in this folder of the study that ran that row on these sets})."""
+    stored = {title: {} for title in GRIDS}
+    for label, file_name in stored_from.items():
+        earlier = read_json_object(study.HERE / file_name)
+        for title in GRIDS:
+            stored[title].update({key: summary for key, summary in earlier[title].items()
+                                  if key.startswith(f"{label} / ")})
+    return stored
+
+
+def choose_on_these_sets(name, rows, stored_from=None):
+    """`study.choose_and_hold_out` of `rows` on GRIDS, held out on HELD_OUT_SEEDS; the rows of
+    `stored_from` (`stored_summaries`) are taken from their earlier runs, not run again. Writes
+    `name`.md and .json."""
+    study.choose_and_hold_out(name, rows, GRIDS, cap_range.HELD_OUT, HELD_OUT_SEEDS,
+                              grid_seeds=GRID_SEEDS,
+                              stored=stored_summaries(stored_from) if stored_from else None)
+
+
 def main():
-    study.choose_and_hold_out("one_mm_moves", ROWS, GRIDS, cap_range.HELD_OUT,
-                              HELD_OUT_SEEDS, grid_seeds=GRID_SEEDS)
+    choose_on_these_sets("one_mm_moves", ROWS)
 
 
 if __name__ == "__main__":

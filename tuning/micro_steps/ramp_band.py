@@ -37,15 +37,11 @@ short, outside the ramp band, is braked a count later at 14 mm/s true and runs 2
 slip's onset braked early is what keeps the 1-mm moves within 1 % from 60-110 um too.
 """
 
-from servopneu_jax.io.json_file import read_json_object
-
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
-import study
-import cap_range
 import one_mm_moves
 
 
-DEFAULTS = next(iter(one_mm_moves.ROWS))
+DEFAULTS = one_mm_moves.DEFAULTS
 #: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time)
 ROWS = {DEFAULTS: one_mm_moves.ROWS[DEFAULTS],
         "counts' speed 2 mm/s, near ramp from 40 um": {"slip_speed": 2e-3, "ramp_band": 4e-5},
@@ -53,12 +49,7 @@ ROWS = {DEFAULTS: one_mm_moves.ROWS[DEFAULTS],
 
 
 def main():
-    earlier = read_json_object(study.HERE / "one_mm_moves.json")
-    stored = {title: {key: summary for key, summary in earlier[title].items()
-                      if key.startswith(f"{DEFAULTS} / ")} for title in one_mm_moves.GRIDS}
-    study.choose_and_hold_out("ramp_band", ROWS, one_mm_moves.GRIDS, cap_range.HELD_OUT,
-                              one_mm_moves.HELD_OUT_SEEDS, grid_seeds=one_mm_moves.GRID_SEEDS,
-                              stored=stored)
+    one_mm_moves.choose_on_these_sets("ramp_band", ROWS, {DEFAULTS: "one_mm_moves.json"})
 
 
 if __name__ == "__main__":

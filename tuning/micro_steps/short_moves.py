@@ -29,15 +29,11 @@ alone below 2 mm on a standing reference: the traced finishes of the second run'
 because the kinematic factor left their last slips further short.
 """
 
-from servopneu_jax.io.json_file import read_json_object
-
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
-import study
-import cap_range
 import one_mm_moves
 
 
-DEFAULTS = next(iter(one_mm_moves.ROWS))
+DEFAULTS = one_mm_moves.DEFAULTS
 SHORT = {"short_near_band": 4e-5, "short_kinematic_speed": 1.3}
 BELOW_2_MM = "near band 40 um, kinematic factor 1.3, below 2 mm"
 #: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time)
@@ -53,15 +49,7 @@ STORED = {DEFAULTS: "one_mm_moves.json", BELOW_2_MM: "short_moves.json",
 
 
 def main():
-    stored = {title: {} for title in one_mm_moves.GRIDS}
-    for label, name in STORED.items():
-        earlier = read_json_object(study.HERE / name)
-        for title in one_mm_moves.GRIDS:
-            stored[title].update({key: summary for key, summary in earlier[title].items()
-                                  if key.startswith(f"{label} / ")})
-    study.choose_and_hold_out("short_moves", ROWS, one_mm_moves.GRIDS, cap_range.HELD_OUT,
-                              one_mm_moves.HELD_OUT_SEEDS, grid_seeds=one_mm_moves.GRID_SEEDS,
-                              stored=stored)
+    one_mm_moves.choose_on_these_sets("short_moves", ROWS, STORED)
 
 
 if __name__ == "__main__":
