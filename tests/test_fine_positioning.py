@@ -110,6 +110,29 @@ def test_near_the_target_a_push_starts_from_the_last_slips_measured_force(
                                + float(gains.ramp) * 1e-3, rtol=1e-6)
 
 
+@pytest.mark.parametrize("far_preload, far_below, short, move, moving, expected", [
+    (0.0, 0.0, 1e-4, 1e-3, False, 0.8 * 60.0), (0.9, 2e-3, 1e-4, 1e-3, False, 0.9 * 60.0),
+    (0.9, 2e-3, 5e-5, 1e-3, False, 0.8 * 60.0), (0.9, 2e-3, 1e-4, 3e-3, False, 0.8 * 60.0),
+    (0.9, 0.0, 1e-4, 3e-3, False, 0.9 * 60.0), (0.9, 2e-3, 1e-4, 1e-3, True, 0.8 * 60.0)])
+def test_far_from_a_standing_target_a_push_on_a_short_move_starts_from_the_far_preload(
+        far_preload, far_below, short, move, moving, expected):
+    """A push from hold `short` of the target, B = 60 N: it starts at F_0 + preload B (0.8 x
+    60 N), or, with `far_preload` p, at F_0 + p B where it starts more than `far_from` (65 um)
+    from a standing target on a move shorter than `far_below` (2 mm: a 1-mm move; 0: every
+    move): not from 50 um, not on a 3-mm move, not on a moving reference (plus one sample's
+    ramp either way)."""
+    controller = build_controller("fine")
+    gains = dataclasses.replace(preset_gains("fine"), far_preload=jnp.asarray(far_preload),
+                                far_from=jnp.asarray(6.5e-5), far_below=jnp.asarray(far_below))
+    hold = dataclasses.replace(controller.init(), mode=jnp.asarray(HOLD),
+                               breakaway=jnp.asarray(60.0), move_from=jnp.asarray(0.01 - move))
+    state, _ = controller.step(gains, hold, _obs(0.01 - short, 0.01, moving=moving,
+                                                 p_A=_p_A_for(float(gains.hold_force))))
+    assert int(state.mode) == PUSH
+    np.testing.assert_allclose(float(state.force_target), float(gains.hold_force) + expected
+                               + float(gains.ramp) * 1e-3, rtol=1e-6)
+
+
 @pytest.mark.parametrize("ceiling, near_ramp, short, breakaway, ramp_band, expected", [
     (0.0, 0.0, 2.5e-5, 60.0, 0.0, 48.0 + 20 * 0.4), (1.05, 0.0, 2.5e-5, 60.0, 0.0, 42.0),
     (1.05, 50.0, 2.5e-5, 60.0, 0.0, 42.0 + 19 * 0.05),

@@ -74,7 +74,10 @@ regulating position with the linear law and steers the friction instead:
                     `short_near_band` [m] and `short_kinematic_speed` k_s replace
                     `near_band` and `kinematic_speed` where > 0 (0: not replaced); with
                     `short_standing` 1 only while the reference stands (0: also while it
-                    moves, the move its travel so far).
+                    moves, the move its travel so far). With `far_preload` p > 0, a push
+                    that starts more than `far_from` [m] from a standing reference, on a
+                    move shorter than `far_below` (0: every move; the move as for
+                    `cap_below`), starts at F_0 + d p B instead of F_0 + d `preload` B.
     force loops:    on the volume-scaled loop (`TwoValveController(volume_scaling=True)`)
                     each valve's deviation k (F_t - F) is multiplied by 1 + `force_scaling`
                     (V(x) / V(0) - 1) of its chamber, as the move controller's are: the force
@@ -382,6 +385,14 @@ ends beyond 20 um (21.7 um with 40 um: the return's last slip stops 0.12 mm shor
 micro-steps run out of dwell); with the counts' speed at
 2 mm/s to end that creeping finish, 18-28 of the set's 6720 S-curves overshoot 1 % (a push from
 88 um short braked at 14 mm/s runs 20 um past; tuning/micro_steps/ramp_band.py).
+`far_preload` = 0 (every push from `preload` B): at 0.9 from beyond 65 um with the 40-um short
+band, on every move (a prototype), the three held-out misses end 0.00 % (traced), but 13 of the
+nine development sets' 59232 moves end above 1 % (FINE_DEFAULTS 4), 6 of them 2.75-4-mm moves;
+kept to a standing reference below 2 mm, alone or with the 40-um short band or the 50-um ramp
+band, 3-6 of the one-mm set's 13440 moves end above 1 % (FINE_DEFAULTS 2), from 100 um with the
+ramp band 1 and one 20.4 um off: a push from 86 um that starts at 0.9 B is braked after 20 um
+at 12.7 mm/s true and stops 9 um past (tuning/micro_steps/README.md, "a faster force rise for
+pushes far from the target").
 The first settings (`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg,
 where a slip travels 0.1-0.2 mm.
 
@@ -423,6 +434,7 @@ FINE_DEFAULTS = {
     "peak_record_speed": 1e-2, "peak_below": 2e-3, "cap_from": 0.0, "cap_to": 0.0,
     "near_start": 0.0, "near_ceiling": 1.05, "near_ramp": 50.0, "short_near_band": 0.0,
     "short_kinematic_speed": 0.0, "short_standing": 0.0, "ramp_band": 0.0,
+    "far_preload": 0.0, "far_from": 0.0, "far_below": 0.0,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
@@ -440,7 +452,8 @@ FIRST_FINE_SETTINGS = {
     "breakaway_cap": 0.0, "cap_below": 0.0, "handover_decay": 0.0, "peak_record_speed": 0.0,
     "peak_below": 0.0, "cap_from": 0.0, "cap_to": 0.0, "near_start": 0.0, "near_ceiling": 0.0,
     "near_ramp": 0.0, "short_near_band": 0.0, "short_kinematic_speed": 0.0,
-    "short_standing": 0.0, "ramp_band": 0.0,
+    "short_standing": 0.0, "ramp_band": 0.0, "far_preload": 0.0, "far_from": 0.0,
+    "far_below": 0.0,
 }
 
 FineGains = extended_gains(
@@ -457,7 +470,8 @@ FineGains = extended_gains(
     "`handover_decay` [s]; `peak_record_speed` [m/s]; `peak_below`, `cap_from`, `cap_to` "
     "[m]; `near_start`, `near_ceiling` (fractions of the last slip's measured force); "
     "`near_ramp` [N/s]; `short_near_band` [m]; `short_kinematic_speed` (a fraction); "
-    "`short_standing` (1: on, 0: off); `ramp_band` [m] (module docstring).\n\n"
+    "`short_standing` (1: on, 0: off); `ramp_band` [m]; `far_preload` (a fraction); "
+    "`far_from`, `far_below` [m] (module docstring).\n\n"
     "    Example (preset `fine universal`: the thesis's two-valve gains and FINE_DEFAULTS):\n\n"
     "    >>> from servopneu_jax.control.presets import preset_gains\n"
     "    >>> gains = preset_gains('fine')\n"
@@ -763,8 +777,14 @@ class FineController(eqx.Module):
         # far above it: README.md of tuning/micro_steps, "What B is")
         near_start = (gains.near_start > 0.0) & (near_band > 0.0) & (
             jnp.abs(error) <= near_band) & (slip_force > 0.0)
+        # with `far_preload` p > 0, a push that starts more than `far_from` from a standing
+        # target, on a move shorter than `far_below`, starts at F_0 + d p B: it reaches the
+        # breakaway sooner, so the creep before it is shorter
+        far_start = (gains.far_preload > 0.0) & ~moving_reference & (
+            jnp.abs(error) > gains.far_from) & shorter_than(gains.far_below)
         start_force = jnp.where(near_start, gains.near_start * slip_force,
-                                gains.preload * breakaway)  # [N]
+                                jnp.where(far_start, gains.far_preload,
+                                          gains.preload) * breakaway)  # [N]
         target = jnp.where(brake | settle, gains.hold_force, target)
         target = jnp.where(start, gains.hold_force + jnp.sign(error) * start_force, target)
         mode = jnp.where(start, PUSH, jnp.where(settle | stopped, HOLD,

@@ -50,8 +50,8 @@ GRIDS = {"development": study.DEVELOPMENT_GRID, "wider": study.WIDE_DEVELOPMENT_
          "held-out": HELD_OUT_GRID}
 
 
-def parse_settings(pairs):
-    """{name: value} from 'name=value' strings."""
+def parse_settings(pairs, program="trace.py"):
+    """{name: value} from 'name=value' strings (`program` names the script in the message)."""
     settings = {}
     for pair in pairs:
         name, separator, value = pair.partition("=")
@@ -60,7 +60,7 @@ def parse_settings(pairs):
         except ValueError:
             separator = ""
         if not separator:
-            sys.exit(f"trace.py: --set takes name=number, got {pair!r}")
+            sys.exit(f"{program}: --set takes name=number, got {pair!r}")
     return settings
 
 
