@@ -133,6 +133,23 @@ def test_far_from_a_standing_target_a_push_on_a_short_move_starts_from_the_far_p
                                + float(gains.ramp) * 1e-3, rtol=1e-6)
 
 
+@pytest.mark.parametrize("reversal_wait, held, pushes", [
+    (0.0, 10.0, False), (0.3, 0.29, False), (0.3, 0.31, True)])
+def test_a_reversal_waits_for_the_force_at_most_the_reversal_wait(reversal_wait, held, pushes):
+    """In hold 50 um past the target after a forward push, the measured force 4 N off F_0
+    (beyond `settled`, 2 N): the reversal waits for the force, without limit (0) or, with
+    `reversal_wait` 0.3 s, until the hold has lasted that long (`held` counts the hold)."""
+    controller = build_controller("fine")
+    gains = dataclasses.replace(preset_gains("fine"), reversal_wait=jnp.asarray(reversal_wait))
+    assert float(gains.settled) == 2.0
+    hold = dataclasses.replace(controller.init(), mode=jnp.asarray(HOLD), sense=jnp.asarray(1.0),
+                               breakaway=jnp.asarray(40.0), held=jnp.asarray(held))
+    p_A = _p_A_for(float(gains.hold_force) + 4.0, controller.cylinder)
+    state, _ = controller.step(gains, hold, _obs(0.01 + 5e-5, 0.01, p_A=p_A))
+    assert int(state.mode) == (PUSH if pushes else HOLD)
+    assert float(state.held) == (0.0 if pushes else pytest.approx(held + 1e-3))
+
+
 @pytest.mark.parametrize("ceiling, near_ramp, short, breakaway, ramp_band, expected", [
     (0.0, 0.0, 2.5e-5, 60.0, 0.0, 48.0 + 20 * 0.4), (1.05, 0.0, 2.5e-5, 60.0, 0.0, 42.0),
     (1.05, 50.0, 2.5e-5, 60.0, 0.0, 42.0 + 19 * 0.05),

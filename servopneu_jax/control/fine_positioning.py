@@ -86,7 +86,8 @@ regulating position with the linear law and steers the friction instead:
                     with the force within `settled` of F_0, or for at most `brake_time`.
     mode 3, hold:   F_t = F_0 with gain k; when |e| > `tolerance`, the piston rests and the
                     force is back within `settled` [N] of F_0 (within `resettle` [N] if the
-                    push goes the same way as the last), push again.
+                    push goes the same way as the last), push again; with `reversal_wait`
+                    > 0 [s] also once the hold has lasted that long (0: no limit).
     tracking:       a new move (the reference changes) returns to mode 0 from any mode, unless
                     fine positioning already holds the piston and |e| < `track_band`: then
                     the pushes, braked and resumed as above, follow the moving reference
@@ -434,7 +435,7 @@ FINE_DEFAULTS = {
     "peak_record_speed": 1e-2, "peak_below": 2e-3, "cap_from": 0.0, "cap_to": 0.0,
     "near_start": 0.0, "near_ceiling": 1.05, "near_ramp": 50.0, "short_near_band": 0.0,
     "short_kinematic_speed": 0.0, "short_standing": 0.0, "ramp_band": 0.0,
-    "far_preload": 0.0, "far_from": 0.0, "far_below": 0.0,
+    "far_preload": 0.0, "far_from": 0.0, "far_below": 0.0, "reversal_wait": 0.0,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
@@ -453,7 +454,7 @@ FIRST_FINE_SETTINGS = {
     "peak_below": 0.0, "cap_from": 0.0, "cap_to": 0.0, "near_start": 0.0, "near_ceiling": 0.0,
     "near_ramp": 0.0, "short_near_band": 0.0, "short_kinematic_speed": 0.0,
     "short_standing": 0.0, "ramp_band": 0.0, "far_preload": 0.0, "far_from": 0.0,
-    "far_below": 0.0,
+    "far_below": 0.0, "reversal_wait": 0.0,
 }
 
 FineGains = extended_gains(
@@ -471,7 +472,7 @@ FineGains = extended_gains(
     "[m]; `near_start`, `near_ceiling` (fractions of the last slip's measured force); "
     "`near_ramp` [N/s]; `short_near_band` [m]; `short_kinematic_speed` (a fraction); "
     "`short_standing` (1: on, 0: off); `ramp_band` [m]; `far_preload` (a fraction); "
-    "`far_from`, `far_below` [m] (module docstring).\n\n"
+    "`far_from`, `far_below` [m]; `reversal_wait` [s] (module docstring).\n\n"
     "    Example (preset `fine universal`: the thesis's two-valve gains and FINE_DEFAULTS):\n\n"
     "    >>> from servopneu_jax.control.presets import preset_gains\n"
     "    >>> gains = preset_gains('fine')\n"
@@ -511,7 +512,8 @@ class FineState(eqx.Module):
     the reference moved in the last sample; `handover_offset` d, the move controller's
     reference offset after a hand-over from tracking pushes [m] (0 when off); `slip_force`
     F_s, the measured force |F - F_0| at the brake of the last slip whose acceleration was
-    recorded [N] (0 before the first).
+    recorded [N] (0 before the first); `held` how long the mode has been hold [s] (0 outside
+    it).
 
     Example:
 
@@ -537,6 +539,7 @@ class FineState(eqx.Module):
     reference_moved: jnp.ndarray
     handover_offset: jnp.ndarray
     slip_force: jnp.ndarray
+    held: jnp.ndarray
 
     @property
     def direction(self):
@@ -582,7 +585,7 @@ class FineController(eqx.Module):
                          after_move=jnp.asarray(False), slip_acceleration=zero,
                          count_age=zero, count_speed=zero, move_from=zero,
                          reference_moved=jnp.asarray(False), handover_offset=zero,
-                         slip_force=zero)
+                         slip_force=zero, held=zero)
 
     def rest_commands(self):
         """(u_A, u_B) [V] at rest: the two-valve controller's forward equilibrium (Table 2.4).
@@ -675,8 +678,11 @@ class FineController(eqx.Module):
         stop_first = enter & ~at_rest
         onward = jnp.sign(error) == sense  # the next push goes the same way as the last
         resettled = off_hold < jnp.where(onward | moving_reference, gains.resettle, gains.settled)
+        # with `reversal_wait` > 0 a push from hold waits for the force that long at most (0:
+        # without limit): a hold whose force loop creeps towards F_0 leaves the move short
+        waited = (gains.reversal_wait > 0.0) & (state.held >= gains.reversal_wait)
         start = at_rest & (jnp.abs(error) > gains.tolerance) & (
-            ((mode == HOLD) & resettled) | enter)
+            ((mode == HOLD) & (resettled | waited)) | enter)
         settle = enter & at_rest & (jnp.abs(error) <= gains.tolerance)
         move_from = jnp.where(moving_reference & ~state.reference_moved, obs.x_ref_prev,
                               state.move_from)  # [m]
@@ -814,6 +820,7 @@ class FineController(eqx.Module):
         target = jnp.where(ceiling_push, gains.hold_force + sense * jnp.minimum(
             sense * (target - gains.hold_force), ceiling), target)
         elapsed = jnp.where(mode == BRAKE, elapsed + self.sample_time, 0.0)
+        held = jnp.where(mode == HOLD, state.held + self.sample_time, 0.0)
         after_move = (mode == MOVE) | (state.after_move & ~moving_reference)
 
         # commands
@@ -838,5 +845,5 @@ class FineController(eqx.Module):
                               slip_acceleration=slip_acceleration, count_age=count_age,
                               count_speed=count_speed, move_from=move_from,
                               reference_moved=moving_reference, handover_offset=handover_offset,
-                              slip_force=slip_force)
+                              slip_force=slip_force, held=held)
         return new_state, (u_A, u_B)

@@ -10,8 +10,11 @@ The one-mm set (0.9-1.1-mm moves at 2.05-2.25 kg, 13440 moves) decides most cand
 changes this folder tried after the record speed failed there first, with moves above 1 % or
 beyond 20 um that their traced cases did not show (README.md, from "Tried after the record
 speed"), so it is the default; `--sets all` runs the nine sets the choice rule counts (59232
-moves). Printed per
-set and shape: moves above 1 % overshoot, beyond 20 um, hunting, unstable, max e_ss; then the
+moves), `--sets ratchet` (or another's first word) one of them. Printed per set and shape:
+moves above 1 % overshoot, beyond 20 um, hunting, unstable, max e_ss; how many seeds'
+summaries (every number of them but the timings, from the e_ss percentiles to the command
+activity, up to rounding) equal
+FINE_DEFAULTS', so that a setting that changes no move there shows as such; then the
 outliers (the studies' `outlier_rows`: seed, shape, mass, start, move, overshoot, e_ss, hunting
 moves), which trace.py traces. FINE_DEFAULTS' counts are one_mm_moves.json's (the same code: the
 settings added since are off in FINE_DEFAULTS). The choice rule itself (README.md) is the
@@ -19,6 +22,8 @@ studies' to apply: a row qualifies with no move beyond 20 um and none hunting ov
 """
 
 import argparse
+import json
+import math
 
 from servopneu_jax.tune.held_out import grid_of
 
@@ -27,7 +32,30 @@ import study
 import one_mm_moves
 import trace
 
+#: the sets by the first word of their titles: one-mm, record, smallest-move, ..., ratchet
+SETS = {title.split()[0]: title for title in one_mm_moves.GRIDS}
+#: the summaries' timings, which differ from run to run
+TIMINGS = ("compile_s", "run_s", "sim_seconds_per_second")
 COUNTS = ("overshoot_over_1pct", "beyond_20um", "hunting_count", "unstable_count")
+
+
+def same_outcome(summary, stored):
+    """Whether a fresh `summary` equals a `stored` one (read from JSON) in every number but the
+    timings, up to rounding: floats within 1e-9 relative (runs compiled apart can differ in the
+    last digits, as evaluation.json's do from a rerun's by 1e-10; a move that went otherwise
+    changes them by far more), counts exactly."""
+    def close(a, b):
+        if isinstance(a, dict) and isinstance(b, dict):
+            return a.keys() == b.keys() and all(close(a[key], b[key]) for key in a)
+        if isinstance(a, list) and isinstance(b, list):
+            return len(a) == len(b) and all(map(close, a, b))
+        if isinstance(a, float) or isinstance(b, float):
+            return math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-15)
+        return a == b
+
+    fresh = json.loads(json.dumps(summary))
+    return close({key: value for key, value in fresh.items() if key not in TIMINGS},
+                 {key: value for key, value in stored.items() if key not in TIMINGS})
 
 
 def counts_line(label, summaries):
@@ -56,24 +84,26 @@ def screen(settings, titles):
                 listing.extend(study.outlier_rows(result, grid, seed, shape, "screened"))
             defaults = [stored[title][f"{one_mm_moves.DEFAULTS} / {shape} / seed {seed}"]
                         for seed in seeds]
+            same = sum(same_outcome(s, d) for s, d in zip(summaries, defaults))
             print(f"{title}, {shape}", counts_line("screened", summaries),
-                  counts_line("FINE_DEFAULTS", defaults), *listing, sep="\n  ", flush=True)
+                  counts_line("FINE_DEFAULTS", defaults),
+                  f"seeds whose summary equals FINE_DEFAULTS': {same} of {len(seeds)}",
+                  *listing, sep="\n  ", flush=True)
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                         help="a fine-positioning setting on top of FINE_DEFAULTS (repeatable)")
-    parser.add_argument("--sets", choices=("one-mm", "all"), default="one-mm",
-                        help="the one-mm set (default) or all nine development sets")
+    parser.add_argument("--sets", choices=(*SETS, "all"), default="one-mm",
+                        help="one set (default: the one-mm set) or all nine")
     args = parser.parse_args()
-    titles = list(one_mm_moves.GRIDS)
     settings = trace.parse_settings(args.set, "screen.py")
     try:
         study.with_settings(study.TUNED, **settings)
     except (KeyError, TypeError, ValueError) as error:
         parser.exit(2, f"screen.py: {error}\n")
-    screen(settings, titles[:1] if args.sets == "one-mm" else titles)
+    screen(settings, list(SETS.values()) if args.sets == "all" else [SETS[args.sets]])
 
 
 if __name__ == "__main__":
