@@ -116,7 +116,13 @@ move harder (on the development grid it overshot by more than 1 % in 37 of 120 S
 with 0.15 V/N, 14 with 0.25); `resettle` = 30 N starts the next micro-step in the same
 direction as soon as the brake has stopped the piston, instead of waiting 30-40 ms for the
 force to return within 2 N of F_0 (a micro-step cycle 70 -> about 35 ms: 100 um of
-micro-steps took 1.4 s, longer than some dwells). `track_band` = 10 mm: a small move made by
+micro-steps took 1.4 s, longer than some dwells); `reversal_wait` = 0.3 s (`settle_time`) ends
+the wait of a reversal for that force after 0.3 s: with the defaults before the near ramp and
+`near_force` 0.9, a hold ended 2 N off F_0 and the 9-mm step back waited 1.21 s for it and
+ended 3.3 mm short (0.3 s: 8.3 um); added to FINE_DEFAULTS it changes no count of the nine
+development sets or of the held-out grid's seeds 0-2 and 23-212, and of the development sets'
+moves 11 at all (waits of up to 0.47 s ended at 0.3 s: e_ss 7.5-8.0 -> 7.5 um, 100-360 V more
+command activity each; tuning/micro_steps/reversal_wait.md). `track_band` = 10 mm: a small move made by
 the two-valve controller starts by sticking while the reference leaves (0.35 s, 1 mm at
 7.25 kg near a stroke end), then jumps 0.6 mm past a 2-mm target when the built-up force
 breaks it away; pushes that follow the reference end 1.5-8 mm moves within 2.3 % (S-curves
@@ -435,7 +441,7 @@ FINE_DEFAULTS = {
     "peak_record_speed": 1e-2, "peak_below": 2e-3, "cap_from": 0.0, "cap_to": 0.0,
     "near_start": 0.0, "near_ceiling": 1.05, "near_ramp": 50.0, "short_near_band": 0.0,
     "short_kinematic_speed": 0.0, "short_standing": 0.0, "ramp_band": 0.0,
-    "far_preload": 0.0, "far_from": 0.0, "far_below": 0.0, "reversal_wait": 0.0,
+    "far_preload": 0.0, "far_from": 0.0, "far_below": 0.0, "reversal_wait": 0.3,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake

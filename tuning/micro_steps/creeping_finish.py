@@ -31,12 +31,13 @@ after the 1-mm pushes, not kept: the counts' speed raised").
 """
 
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
+import study
 import one_mm_moves
 
 
 DEFAULTS = one_mm_moves.DEFAULTS
-COUNTS_2 = {"slip_speed": 2e-3}
-SHORT_BAND = {"short_near_band": 4e-5, "short_standing": 1.0}
+COUNTS_2 = {"slip_speed": 2e-3, **study.RECORD_SPEED}
+SHORT_BAND = {"short_near_band": 4e-5, "short_standing": 1.0, **study.RECORD_SPEED}
 #: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time)
 ROWS = {DEFAULTS: one_mm_moves.ROWS[DEFAULTS],
         "counts' speed 2 mm/s": COUNTS_2,

@@ -34,10 +34,12 @@ import cap_range
 import record_speed
 
 
-NEAR_BAND = {"near_band": 4e-5}
-KINEMATIC = {"kinematic_speed": 1.3}
+#: every row here and in the scripts after it (short_moves.py, creeping_finish.py, ramp_band.py)
+#: pinned to the defaults of the time, before the reversal wait
+NEAR_BAND = {"near_band": 4e-5, **study.RECORD_SPEED}
+KINEMATIC = {"kinematic_speed": 1.3, **study.RECORD_SPEED}
 #: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time)
-ROWS = {"FINE_DEFAULTS (near band 30 um, kinematic factor 1)": {},
+ROWS = {"FINE_DEFAULTS (near band 30 um, kinematic factor 1)": study.RECORD_SPEED,
         "near band 40 um": NEAR_BAND,
         "kinematic factor 1.3": KINEMATIC,
         "near band 40 um, kinematic factor 1.3": {**NEAR_BAND, **KINEMATIC}}

@@ -38,14 +38,17 @@ slip's onset braked early is what keeps the 1-mm moves within 1 % from 60-110 um
 """
 
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
+import study
 import one_mm_moves
 
 
 DEFAULTS = one_mm_moves.DEFAULTS
 #: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time)
 ROWS = {DEFAULTS: one_mm_moves.ROWS[DEFAULTS],
-        "counts' speed 2 mm/s, near ramp from 40 um": {"slip_speed": 2e-3, "ramp_band": 4e-5},
-        "counts' speed 2 mm/s, near ramp from 50 um": {"slip_speed": 2e-3, "ramp_band": 5e-5}}
+        "counts' speed 2 mm/s, near ramp from 40 um": {"slip_speed": 2e-3, "ramp_band": 4e-5,
+                                                       **study.RECORD_SPEED},
+        "counts' speed 2 mm/s, near ramp from 50 um": {"slip_speed": 2e-3, "ramp_band": 5e-5,
+                                                       **study.RECORD_SPEED}}
 
 
 def main():

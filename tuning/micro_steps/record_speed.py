@@ -37,7 +37,7 @@ import cap_range
 
 #: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time, pinned)
 ROWS = {"FINE_DEFAULTS (record from 20 mm/s)": study.NEAR_RAMP,
-        **{f"record from {1e3 * speed:g} mm/s": {"record_speed": speed}
+        **{f"record from {1e3 * speed:g} mm/s": {"record_speed": speed, **study.RECORD_SPEED}
            for speed in (2.5e-2,)}}
 RECORD_SET = "record development set (2-4-mm moves at 2.05-3.35 kg, seeds 7-66)"
 RECORD_GRID = ("2.05,2.45,2.9,3.35", study.WIDE_DEVELOPMENT_GRID[1],

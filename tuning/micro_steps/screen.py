@@ -12,13 +12,14 @@ beyond 20 um that their traced cases did not show (README.md, from "Tried after 
 speed"), so it is the default; `--sets all` runs the nine sets the choice rule counts (59232
 moves), `--sets ratchet` (or another's first word) one of them. Printed per set and shape:
 moves above 1 % overshoot, beyond 20 um, hunting, unstable, max e_ss; how many seeds'
-summaries (every number of them but the timings, from the e_ss percentiles to the command
-activity, up to rounding) equal
-FINE_DEFAULTS', so that a setting that changes no move there shows as such; then the
-outliers (the studies' `outlier_rows`: seed, shape, mass, start, move, overshoot, e_ss, hunting
-moves), which trace.py traces. FINE_DEFAULTS' counts are one_mm_moves.json's (the same code: the
-settings added since are off in FINE_DEFAULTS). The choice rule itself (README.md) is the
-studies' to apply: a row qualifies with no move beyond 20 um and none hunting over all nine sets.
+summaries (every number in them but the timings, up to rounding: `same_outcome`) equal
+FINE_DEFAULTS', so that a setting that changes no move there shows as such; then the outliers
+(the studies' `outlier_rows`: seed, shape, mass, start, move, overshoot, e_ss, hunting moves),
+which trace.py traces. FINE_DEFAULTS' summaries are one_mm_moves.json's, run before the
+reversal wait joined FINE_DEFAULTS: it leaves every count of these sets as it was but changes
+the summaries of one light-grid and eight ratchet-set seeds (reversal_wait.md), so with no
+setting given those show as changed. The choice rule itself (README.md) is the studies' to
+apply: a row qualifies with no move beyond 20 um and none hunting over all nine sets.
 """
 
 import argparse

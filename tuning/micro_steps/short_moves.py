@@ -30,19 +30,20 @@ because the kinematic factor left their last slips further short.
 """
 
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
+import study
 import one_mm_moves
 
 
 DEFAULTS = one_mm_moves.DEFAULTS
-SHORT = {"short_near_band": 4e-5, "short_kinematic_speed": 1.3}
+SHORT = {"short_near_band": 4e-5, "short_kinematic_speed": 1.3, **study.RECORD_SPEED}
 BELOW_2_MM = "near band 40 um, kinematic factor 1.3, below 2 mm"
 #: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time)
 STANDING = f"{BELOW_2_MM}, on a standing reference"
 ROWS = {DEFAULTS: one_mm_moves.ROWS[DEFAULTS],
         BELOW_2_MM: SHORT,
         STANDING: {**SHORT, "short_standing": 1.0},
-        "near band 40 um below 2 mm, on a standing reference": {"short_near_band": 4e-5,
-                                                                "short_standing": 1.0}}
+        "near band 40 um below 2 mm, on a standing reference": {
+            "short_near_band": 4e-5, "short_standing": 1.0, **study.RECORD_SPEED}}
 #: the study that ran each reused row: row label -> its JSON (the earlier runs' are this one's)
 STORED = {DEFAULTS: "one_mm_moves.json", BELOW_2_MM: "short_moves.json",
           STANDING: "short_moves.json"}

@@ -68,12 +68,15 @@ def with_settings(gains, **settings):
     return gains_from_dict("fine", {**gains_to_dict(gains), **settings})
 
 
+#: the defaults before the reversal wait: a reversal waits for the force without limit (the
+#: defaults since change no summary of any sweep the studies ran them on: reversal_wait.py)
+RECORD_SPEED = {"reversal_wait": 0.0}
 #: the defaults before the record speed: a slip's acceleration recorded from brakes faster than
 #: 20 mm/s (the twentieth held-out measurement); every older row below, and every older
 #: script's, builds on it. (A row that sets a key a newer constant also pins, as
 #: ENDING_REFERENCE sets `record_speed`, lists the chained constant first and its own value
 #: after it: the later key wins.)
-NEAR_RAMP = {"record_speed": 2e-2}
+NEAR_RAMP = {"record_speed": 2e-2, **RECORD_SPEED}
 #: the defaults before the near ramp: pushes near the target ramp at `ramp` all the way (the
 #: nineteenth)
 PEAK_RECORD = {"near_ceiling": 0.0, "near_ramp": 0.0, **NEAR_RAMP}
