@@ -122,10 +122,10 @@ the wait of a reversal for that force after 0.3 s: with the defaults before the 
 ended 3.3 mm short (0.3 s: 8.3 um); added to FINE_DEFAULTS it changes no count of the nine
 development sets or of the held-out grid's seeds 0-2 and 23-212, and of the development sets'
 moves 11 at all (waits of up to 0.47 s ended at 0.3 s: e_ss 7.5-8.0 -> 7.5 um, 100-360 V more
-command activity each; tuning/micro_steps/reversal_wait.md). `track_band` = 10 mm: a small move made by
-the two-valve controller starts by sticking while the reference leaves (0.35 s, 1 mm at
-7.25 kg near a stroke end), then jumps 0.6 mm past a 2-mm target when the built-up force
-breaks it away; pushes that follow the reference end 1.5-8 mm moves within 2.3 % (S-curves
+command activity each; tuning/micro_steps/reversal_wait.md). `track_band` = 10 mm: a small
+move made by the two-valve controller starts by sticking while the reference leaves (0.35 s,
+1 mm at 7.25 kg near a stroke end), then jumps 0.6 mm past a 2-mm target when the built-up
+force breaks it away; pushes that follow the reference end 1.5-8 mm moves within 2.3 % (S-curves
 overshooting by more than 1 %: 74 -> 8 of 336 on the wider development grid, 17 -> 3 of 120
 on the first). Holding the two-valve integrators while the pushes track counts: with them
 running, the hand-over of moves just longer than the band overshot (13 / 24 with bands of
@@ -518,7 +518,7 @@ class FineState(eqx.Module):
     the reference moved in the last sample; `handover_offset` d, the move controller's
     reference offset after a hand-over from tracking pushes [m] (0 when off); `slip_force`
     F_s, the measured force |F - F_0| at the brake of the last slip whose acceleration was
-    recorded [N] (0 before the first); `held` how long the mode has been hold [s] (0 outside
+    recorded [N] (0 before the first); `held` how long the hold has lasted [s] (0 outside
     it).
 
     Example:
