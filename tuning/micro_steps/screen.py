@@ -31,7 +31,6 @@ from servopneu_jax.tune.held_out import grid_of
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
 import study
 import one_mm_moves
-import trace
 
 #: the sets by the first word of their titles: one-mm, record, smallest-move, ..., ratchet
 SETS = {title.split()[0]: title for title in one_mm_moves.GRIDS}
@@ -99,7 +98,7 @@ def main():
     parser.add_argument("--sets", choices=(*SETS, "all"), default="one-mm",
                         help="one set (default: the one-mm set) or all nine")
     args = parser.parse_args()
-    settings = trace.parse_settings(args.set, "screen.py")
+    settings = study.parse_settings(args.set, "screen.py")
     try:
         study.with_settings(study.TUNED, **settings)
     except (KeyError, TypeError, ValueError) as error:

@@ -42,6 +42,7 @@
 """
 
 import pathlib
+import sys
 
 import numpy as np
 
@@ -66,6 +67,20 @@ TUNED = extend_two_valve("fine", preset_gains("two-valve", "tuned"))
 def with_settings(gains, **settings):
     """`gains` with some fine-positioning settings replaced."""
     return gains_from_dict("fine", {**gains_to_dict(gains), **settings})
+
+
+def parse_settings(pairs, program):
+    """{name: value} from 'name=value' strings (`program` names the script in the message)."""
+    settings = {}
+    for pair in pairs:
+        name, separator, value = pair.partition("=")
+        try:
+            settings[name] = float(value)
+        except ValueError:
+            separator = ""
+        if not separator:
+            sys.exit(f"{program}: --set takes name=number, got {pair!r}")
+    return settings
 
 
 #: the defaults before the reversal wait: a reversal waits for the force without limit (the

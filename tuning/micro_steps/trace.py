@@ -50,20 +50,6 @@ GRIDS = {"development": study.DEVELOPMENT_GRID, "wider": study.WIDE_DEVELOPMENT_
          "held-out": HELD_OUT_GRID}
 
 
-def parse_settings(pairs, program="trace.py"):
-    """{name: value} from 'name=value' strings (`program` names the script in the message)."""
-    settings = {}
-    for pair in pairs:
-        name, separator, value = pair.partition("=")
-        try:
-            settings[name] = float(value)
-        except ValueError:
-            separator = ""
-        if not separator:
-            sys.exit(f"{program}: --set takes name=number, got {pair!r}")
-    return settings
-
-
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("grid", choices=sorted(GRIDS))
@@ -94,7 +80,7 @@ def main():
     # -0.13874999999999998 differ by 3e-17 m, and that alone changes some traced outcomes
     mass, x0, move = grid.mass[index], grid.x0[index], grid.amplitude[index]
     try:
-        gains = study.with_settings(study.TUNED, **parse_settings(args.set))
+        gains = study.with_settings(study.TUNED, **study.parse_settings(args.set, "trace.py"))
     except (KeyError, TypeError, ValueError) as error:
         sys.exit(f"trace.py: {error}")
     lane = scenario_lane("fine", gains, thesis_params(), grid.profile, args.seed,
