@@ -24,7 +24,7 @@ SEED_SETS = {"Held-out grid, noise seeds 23-52": tuple(range(23, 53)),
 
 
 def main():
-    study.held_out_seed_sets("near_ramp_seeds", CHOSEN, near_ramp.ROWS[CHOSEN], SEED_SETS)
+    study.held_out_seed_sets("near_ramp_seeds", {CHOSEN: near_ramp.ROWS[CHOSEN]}, SEED_SETS)
 
 
 if __name__ == "__main__":

@@ -23,7 +23,8 @@ SEED_SETS = {"Held-out grid, noise seeds 23-52": tuple(range(23, 53)),
 
 
 def main():
-    study.held_out_seed_sets("record_speed_seeds", CHOSEN, record_speed.ROWS[CHOSEN], SEED_SETS)
+    study.held_out_seed_sets("record_speed_seeds", {CHOSEN: record_speed.ROWS[CHOSEN]},
+                             SEED_SETS)
 
 
 if __name__ == "__main__":

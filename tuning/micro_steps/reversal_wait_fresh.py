@@ -9,8 +9,6 @@ of 32400 moves above 1 %, none beyond 20 um (max e_ss 0.018 / 0.008 mm), none hu
 unstable, mean command activity 1426 / 1115 V (S-curves / steps), the same counts.
 """
 
-from servopneu_jax.cli.main import HELD_OUT_GRID
-
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
 import study
 import one_mm_moves
@@ -22,13 +20,7 @@ ROWS = {"FINE_DEFAULTS (reversal wait 0.3 s)": {},
 
 
 def main():
-    rows = {label: study.with_settings(study.TUNED, **settings)
-            for label, settings in ROWS.items()}
-    results = {TITLE: {}}
-    text = study.outlier_section(TITLE, rows, HELD_OUT_GRID, one_mm_moves.HELD_OUT_SEEDS,
-                                 results[TITLE],
-                                 "The scenarios above 1 % overshoot, beyond 20 um or hunting")
-    study.write_outputs("reversal_wait_fresh", results, text)
+    study.held_out_seed_sets("reversal_wait_fresh", ROWS, {TITLE: one_mm_moves.HELD_OUT_SEEDS})
 
 
 if __name__ == "__main__":

@@ -84,7 +84,7 @@ def parse_settings(pairs, program):
 
 
 #: the defaults before the reversal wait: a reversal waits for the force without limit (the
-#: defaults since change no summary of any sweep the studies ran them on: reversal_wait.py)
+#: defaults since change no count of any sweep the studies ran them on: reversal_wait.py)
 RECORD_SPEED = {"reversal_wait": 0.0}
 #: the defaults before the record speed: a slip's acceleration recorded from brakes faster than
 #: 20 mm/s (the twentieth held-out measurement); every older row below, and every older
@@ -629,10 +629,11 @@ def write_outputs(name, results, text):
     print("\n".join(text))
 
 
-def held_out_seed_sets(name, label, settings, seed_sets):
-    """One chosen row (`label`: `settings` on top of FINE_DEFAULTS) on the held-out grid over
-    each of `seed_sets` ({title: seeds}), its outliers listed: HERE / `name`.md and .json."""
-    rows = {label: with_settings(TUNED, **settings)}
+def held_out_seed_sets(name, settings_rows, seed_sets):
+    """The rows of `settings_rows` ({label: settings on top of FINE_DEFAULTS}) on the held-out
+    grid over each of `seed_sets` ({title: seeds}), their outliers listed: HERE / `name`.md
+    and .json."""
+    rows = {label: with_settings(TUNED, **settings) for label, settings in settings_rows.items()}
     results, text = {}, []
     for title, seeds in seed_sets.items():
         results[title] = {}
