@@ -182,6 +182,28 @@ def test_an_interrupted_random_search_resumes_to_the_same_result(tmp_path):
     assert resumed["tuning"]["validation"] == whole["tuning"]["validation"]
 
 
+def test_the_exploration_phase_keeps_the_best_validated_candidate_and_resumes(tmp_path):
+    """`[tune] explore = 3`: three candidates scored on the validation grid before the
+    generations; the gains returned are the best validated of the start, the explored and the
+    validated generations, and a run interrupted inside the phase resumes to the same result."""
+    path = tmp_path / "search.toml"
+    path.write_text(SEARCH.replace("[plant]\nsamples = 3\n", "").replace(
+        "[tune]\n", "[tune]\nexplore = 3\nexplore_spread = 1.0\n"))
+    config = read_config(path)
+    whole = tune(config, tmp_path / "whole.json", progress=False)["tuning"]
+    explored = whole["explored"]["scores"]
+    assert len(explored) == 3 and len(set(explored)) == 3  # three distinct candidates
+    assert [list(c) for c in whole["explored"]["summaries"]] == [["scurve"]] * 3
+    validated = [h["validation_score"] for h in whole["history"] if "validation_score" in h]
+    assert whole["best_score"] == min([whole["start_score"], *explored, *validated])
+    assert whole["explore_simulations"] == 3  # a validation grid of one scenario
+    assert tune(config, tmp_path / "resumed.json", progress=False, stop_after=2) is None
+    resumed = tune(config, tmp_path / "resumed.json", progress=False)["tuning"]
+    assert resumed["explored"]["scores"] == explored
+    assert json.loads((tmp_path / "resumed.json").read_text())["gains"] == \
+        json.loads((tmp_path / "whole.json").read_text())["gains"]
+
+
 def test_a_tuning_on_the_volume_scaled_loop_records_it_and_the_gains_file_carries_it(tmp_path):
     """`[tune] volume_scaling = true` for the fine controller: the gains file says so under
     "settings", and the commands that read the file build the controller with it."""

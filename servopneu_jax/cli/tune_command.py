@@ -25,10 +25,14 @@ def run_tune_command(args):
     document = tune(config, args.out, checkpoint, params=params, progress=True,
                     record={"plant": plant} if plant else None)
     t = document["tuning"]
-    unit = "generation" if t["method"] == "random-search" else "step"
-    print(f"wrote {args.out}: {document['controller']} gains ({t['method']}), best at {unit} "
-          f"{t['best_step']} of {t['steps_done']} "
-          f"({'stopped early' if t['stopped_early'] else 'all done'}; "
+    if t["method"] == "random-search":
+        explored = t["explored"]["candidates"]
+        best = f"{t['selected']} (of {t['steps_done']} generations"
+        best += f", after {explored} explored candidates" if explored else ""
+    else:
+        best = f"step {t['best_step']} (of {t['steps_done']} steps"
+    print(f"wrote {args.out}: {document['controller']} gains ({t['method']}), best: {best}; "
+          f"{'stopped early' if t['stopped_early'] else 'all done'}; "
           f"{t['rejected_steps']} steps rejected as non-finite)")
     for label, summaries in (("start", t["start_validation"]), ("tuned", t["validation"])):
         for shape, s in summaries.items():

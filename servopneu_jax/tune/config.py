@@ -8,6 +8,9 @@
                   search of `random_search.py`, `steps` generations of step size `sigma`),
                   seed, steps, batch, learning_rate, warmup, clip, lane_clip,
                   validate_every, patience, checkpoint_every, population, sigma,
+                  explore, explore_spread (the random search's global phase: `explore`
+                  candidates uniform within +-explore_spread in log-gain, each scored on
+                  the validation grid, `random_search.py`),
                   volume_scaling (the two-valve kinds on the volume-scaled loop,
                   `control/two_valve.py`; written into the gains file's "settings")
     [scenarios]   training distribution: masses = [lo, hi] kg, positions = [lo, hi] m,
@@ -56,7 +59,8 @@ class TuneSection:
     `clip` (global gradient norm) and `lane_clip` (per scenario), `steps`, `batch`
     (scenarios per step), `warmup` (steps of the learning-rate ramp), `validate_every`,
     `patience` (validations without improvement before stopping), `checkpoint_every` [steps];
-    the random search's `population` and `sigma` (log-gain step).
+    the random search's `population` and `sigma` (log-gain step), and its global phase:
+    `explore` candidates uniform within +-`explore_spread` in log-gain (0: none).
 
     Example (the defaults: Adam, 200 steps of 16 scenarios):
 
@@ -82,6 +86,8 @@ class TuneSection:
     method: str = "adam"
     population: int = 7
     sigma: float = 0.2
+    explore: int = 0
+    explore_spread: float = 1.2
     volume_scaling: bool = False
 
 
@@ -280,16 +286,19 @@ def check_config(config, path):
     for name, low, high in (("steps", 1, 100_000), ("batch", 1, 100_000),
                             ("validate_every", 1, 100_000), ("patience", 1, 1000),
                             ("checkpoint_every", 1, 100_000), ("warmup", 0, 100_000),
-                            ("population", 1, 1000)):
+                            ("population", 1, 1000), ("explore", 0, 100_000)):
         value = getattr(tune, name)
         _check(low <= value <= high, f"{path}: [tune] {name} = {value} must lie in {low}..{high}")
-    for name in ("learning_rate", "clip", "lane_clip", "sigma"):
+    for name in ("learning_rate", "clip", "lane_clip", "sigma", "explore_spread"):
         _check(getattr(tune, name) > 0, f"{path}: [tune] {name} must be > 0")
     _check(not tune.volume_scaling or kind in TWO_VALVE_KINDS,
            f"{path}: [tune] volume_scaling applies to the {', '.join(TWO_VALVE_KINDS)} "
            "controllers only")
     _check(tune.method in METHODS, f"{path}: [tune] method = {tune.method!r} must be one of "
                                    f"{', '.join(METHODS)}")
+    _check(tune.explore == 0 or tune.method == "random-search",
+           f"{path}: [tune] explore is the random search's global phase: it needs "
+           "method = 'random-search'")
     plant = config.plant
     _check(1 <= plant.samples <= 4096, f"{path}: [plant] samples must lie in 1..4096")
     _check(plant.unidentified_range > 1.0, f"{path}: [plant] unidentified_range must be > 1")

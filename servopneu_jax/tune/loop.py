@@ -440,7 +440,10 @@ def _tune_by_search(config, out_path, checkpoint_path, params, progress, stop_af
         "validation": report["validation"], "start_validation": report["start_validation"],
         "start_score": validation_score(report["start_validation"], config.validation),
         "wall_s_this_run": report["wall_s"], "history": report["history"],
-        "method": "random-search", "simulations": report["simulations"], **record,
+        "method": "random-search", "simulations": report["simulations"],
+        "explored": report["explored"], "explore_simulations": report["explore_simulations"],
+        "selected": report["selected"],
+        **record,
     }
     write_gains_json(out_path, kind, gains, {"tuning": tuning, **settings_record(config)})
     return {"controller": kind, "gains": gains_to_dict(gains), "tuning": tuning}
