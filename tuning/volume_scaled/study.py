@@ -9,7 +9,11 @@ held-out grid of `servopneu evaluate` (540 S-curves and 540 steps, 2-8 kg, the u
 stroke, 1-150 mm moves both ways, dwell 1.5 s, noise seed 0, thesis plant), the same gains
 with and without the scaling: the thesis's universal gains, the random-search tuning
 (`two-valve tuned`), and the fine-positioning controller (its first settings, preset `first`:
-`FIRST_FINE_SETTINGS`; the defaults have changed since, tuning/micro_steps/) on top of each.
+`FIRST_FINE_SETTINGS`; the defaults have changed since, tuning/micro_steps/) on top of each;
+and the universal tuning of the volume-scaled loop itself (gains.json: `servopneu tune
+--config tuning/volume_scaled/config.toml`, an exploration of 250 candidates and a random
+search, selected on its validation grid) and its second stage (refined.json: `refine.toml`, 150
+candidates within a factor e^0.4 of gains.json).
 """
 
 import pathlib
@@ -17,6 +21,7 @@ import pathlib
 from servopneu_jax.control.extended_gains import extend_two_valve
 from servopneu_jax.control.presets import preset_gains
 from servopneu_jax.io.atomic import atomic_write_text
+from servopneu_jax.io.gains_json import read_gains_json
 from servopneu_jax.io.json_file import write_json
 from servopneu_jax.sweep import run_sweep
 from servopneu_jax.tune.held_out import distribution_summary, grid_of
@@ -32,6 +37,10 @@ ROWS = {  # label: (kind, gains, volume_scaling)
                                              False),
     "volume-scaled, random-search tuned gains": ("two-valve",
                                                  preset_gains("two-valve", "tuned"), True),
+    "volume-scaled, its own tuning (gains.json)": ("two-valve",
+                                                   read_gains_json(HERE / "gains.json")[1], True),
+    "volume-scaled, its own tuning refined (refined.json)": (
+        "two-valve", read_gains_json(HERE / "refined.json")[1], True),
     "fine positioning, thesis universal gains": ("fine", preset_gains("fine", "first"), False),
     "fine positioning on the volume-scaled loop, thesis universal gains": (
         "fine", preset_gains("fine", "first"), True),
