@@ -45,6 +45,21 @@ def test_every_committed_gains_file_loads_with_its_controller():
     assert loaded >= 36
 
 
+@pytest.mark.parametrize("shipped, study", [
+    ("two_valve_tuned.json", "universal/baseline.json"),
+    ("scheduled_payload.json", "scheduled/search_payload.json"),
+    ("volume_scaled_tuned.json", "volume_scaled/gains.json"),
+])
+def test_a_shipped_preset_is_its_study_s_gains(shipped, study):
+    """The presets copied into servopneu_jax/data/gains/ hold the gains their study wrote
+    (a rerun study whose copy was not refreshed fails here)."""
+    root = pathlib.Path(__file__).resolve().parents[1]
+    copy = json.loads((root / "servopneu_jax" / "data" / "gains" / shipped).read_text())
+    original = json.loads((root / "tuning" / study).read_text())
+    assert copy["controller"] == original["controller"]
+    assert copy["gains"] == original["gains"]
+
+
 def test_soft_max_bounds_the_exact_max():
     values = jnp.array([0.1, 0.5, 0.2])
     for temperature in (1.0, 0.01):

@@ -17,7 +17,9 @@
   `first` = the same with `FIRST_FINE_SETTINGS` (the settings of the first studies).
 - `volume-scaled`: the two-valve controller with its loop gains held at their mid-stroke
   values along the stroke (`TwoValveController(volume_scaling=True)`, beyond the thesis,
-  `control/two_valve.py`); `universal`, `specific` = the two-valve presets' gains.
+  `control/two_valve.py`); `universal`, `specific` = the two-valve presets' gains; `tuned` =
+  its universal tuning (tuning/volume_scaled/gains.json, shipped as
+  data/gains/volume_scaled_tuned.json).
 - `decoupled`: a force loop and a level loop behind a constant decoupler (`control/decoupled.py`);
   `design` = `design_gains` at 4 kg, mid-stroke (8 Hz force-loop PD, K_F = 250 1/s).
 """
@@ -86,7 +88,8 @@ PRESETS = {
     "decoupled": {"design": _decoupled_preset},
     "fine": {"universal": FineGains(), "first": FineGains(**FIRST_FINE_SETTINGS)},
     "volume-scaled": {"universal": TwoValveGains(),
-                      "specific": TwoValveGains(K_pos=42.0, K_ep=0.8, freeze=3e-4)},
+                      "specific": TwoValveGains(K_pos=42.0, K_ep=0.8, freeze=3e-4),
+                      "tuned": _packaged("volume_scaled_tuned.json")},
 }
 DEFAULT_PRESETS = {"classical": "universal", "two-valve": "universal", "state-feedback": "lqr",
                    "scheduled": "universal", "decoupled": "design", "fine": "universal",
