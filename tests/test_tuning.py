@@ -48,7 +48,7 @@ def test_every_committed_gains_file_loads_with_its_controller():
 @pytest.mark.parametrize("shipped, study", [
     ("two_valve_tuned.json", "universal/baseline.json"),
     ("scheduled_payload.json", "scheduled/search_payload.json"),
-    ("volume_scaled_tuned.json", "volume_scaled/gains.json"),
+    ("volume_scaled_tuned.json", "volume_scaled/refined_wide.json"),
 ])
 def test_a_shipped_preset_is_its_study_s_gains(shipped, study):
     """The presets copied into servopneu_jax/data/gains/ hold the gains their study wrote

@@ -18,7 +18,7 @@
 - `volume-scaled`: the two-valve controller with its loop gains held at their mid-stroke
   values along the stroke (`TwoValveController(volume_scaling=True)`, beyond the thesis,
   `control/two_valve.py`); `universal`, `specific` = the two-valve presets' gains; `tuned` =
-  its universal tuning (tuning/volume_scaled/gains.json, shipped as
+  its universal tuning (tuning/volume_scaled/refined_wide.json, shipped as
   data/gains/volume_scaled_tuned.json).
 - `decoupled`: a force loop and a level loop behind a constant decoupler (`control/decoupled.py`);
   `design` = `design_gains` at 4 kg, mid-stroke (8 Hz force-loop PD, K_F = 250 1/s).

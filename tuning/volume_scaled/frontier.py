@@ -2,8 +2,9 @@
 
     python tuning/volume_scaled/frontier.py > tuning/volume_scaled/frontier.md   # 1 s
 
-Reads gains.json (`servopneu tune --config tuning/volume_scaled/config.toml`) and
-refined.json (`--config tuning/volume_scaled/refine.toml`), whose random searches first
+Reads gains.json (`servopneu tune --config tuning/volume_scaled/config.toml`),
+refined.json (`--config tuning/volume_scaled/refine.toml`) and refined_wide.json
+(`--config tuning/volume_scaled/refine_wide.toml`), whose random searches first
 scored `explore` candidates drawn uniformly within a factor e^explore_spread of their start
 (the thesis gains; gains.json) in every gain, the freeze zone too, on the validation grid,
 exact metrics (`tune/random_search.py`). For each of issue 5's bounds it prints the best
@@ -15,7 +16,8 @@ import json
 import pathlib
 
 HERE = pathlib.Path(__file__).resolve().parent
-STAGES = (("gains.json", "the thesis gains"), ("refined.json", "gains.json"))
+STAGES = (("gains.json", "the thesis gains"), ("refined.json", "gains.json"),
+          ("refined_wide.json", "gains.json"))
 #: issue 5's target, (label, metric, bound, scale to the printed unit, unit)
 BOUNDS = (("max e_ss", "max_ess_m", 1e-4, 1e3, "mm"),
           ("max overshoot", "max_overshoot_pct", 1.0, 1.0, "%"),

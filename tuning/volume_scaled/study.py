@@ -13,7 +13,8 @@ with and without the scaling: the thesis's universal gains, the random-search tu
 and the universal tuning of the volume-scaled loop itself (gains.json: `servopneu tune
 --config tuning/volume_scaled/config.toml`, an exploration of 250 candidates and a random
 search, selected on its validation grid) and its second stage (refined.json: `refine.toml`, 150
-candidates within a factor e^0.4 of gains.json).
+candidates within a factor e^0.4 of gains.json) and that stage again on a validation grid
+twice the size (refined_wide.json: `refine_wide.toml`).
 """
 
 import pathlib
@@ -41,6 +42,8 @@ ROWS = {  # label: (kind, gains, volume_scaling)
                                                    read_gains_json(HERE / "gains.json")[1], True),
     "volume-scaled, its own tuning refined (refined.json)": (
         "two-valve", read_gains_json(HERE / "refined.json")[1], True),
+    "volume-scaled, refined on a larger grid (refined_wide.json)": (
+        "two-valve", read_gains_json(HERE / "refined_wide.json")[1], True),
     "fine positioning, thesis universal gains": ("fine", preset_gains("fine", "first"), False),
     "fine positioning on the volume-scaled loop, thesis universal gains": (
         "fine", preset_gains("fine", "first"), True),
