@@ -1,6 +1,6 @@
 """The same tuning machinery for the three loops: exploration, random search, held out.
 
-    python tuning/explore_held_out.py     # about 5 min; writes tuning/explore_held_out.md
+    python tuning/explore_held_out.py     # about 2 min; writes tuning/explore_held_out.md
 
 Each loop was tuned with one configuration but for its controller (`[tune] explore = 250`
 candidates within a factor e^1.2 of the thesis gains, the hard switch included, scored on one

@@ -15,9 +15,10 @@ import numpy as np
 
 from servopneu_jax.control.presets import preset_gains
 from servopneu_jax.io.gains_json import read_gains_json
-from servopneu_jax.scenarios import ScenarioProfile, parse_values, scenario_grid
+from servopneu_jax.scenarios import parse_values
 from servopneu_jax.sweep import run_sweep
 from servopneu_jax.tune.config import read_config
+from servopneu_jax.tune.held_out import grid_of
 
 HERE = pathlib.Path(__file__).resolve().parent
 
@@ -34,10 +35,7 @@ def main():
     print("|---|---|" + "---|" * len(lengths))
     for label, gains in rows.items():
         for shape in v.shapes:
-            grid = scenario_grid(parse_values(v.masses, "masses"),
-                                 parse_values(v.positions, "positions"),
-                                 parse_values(v.amplitudes, "amplitudes"),
-                                 ScenarioProfile(shape=shape, period=dwell))
+            grid = grid_of(shape, dwell, (v.masses, v.positions, v.amplitudes))
             r = run_sweep(grid, "volume-scaled", gains, seed=v.seed, progress=False).rows()
             cells = []
             for a in lengths:
