@@ -138,16 +138,16 @@ def test_far_from_a_standing_target_a_push_on_a_short_move_starts_from_the_far_p
 def test_a_reversal_waits_for_the_force_at_most_the_reversal_wait(reversal_wait, held, pushes):
     """In hold 50 um past the target after a forward push, the measured force 4 N off F_0
     (beyond `settled`, 2 N): the reversal waits for the force, without limit (0) or, with
-    `reversal_wait` 0.3 s, until the hold has lasted that long (`held` counts the hold)."""
+    `reversal_wait` 0.3 s, until the hold has lasted that long (`in_mode` counts the hold; a push starts it again)."""
     controller = build_controller("fine")
     gains = dataclasses.replace(preset_gains("fine"), reversal_wait=jnp.asarray(reversal_wait))
     assert float(gains.settled) == 2.0
     hold = dataclasses.replace(controller.init(), mode=jnp.asarray(HOLD), sense=jnp.asarray(1.0),
-                               breakaway=jnp.asarray(40.0), held=jnp.asarray(held))
+                               breakaway=jnp.asarray(40.0), in_mode=jnp.asarray(held))
     p_A = _p_A_for(float(gains.hold_force) + 4.0, controller.cylinder)
     state, _ = controller.step(gains, hold, _obs(0.01 + 5e-5, 0.01, p_A=p_A))
     assert int(state.mode) == (PUSH if pushes else HOLD)
-    assert float(state.held) == (0.0 if pushes else pytest.approx(held + 1e-3))
+    assert float(state.in_mode) == pytest.approx(1e-3 if pushes else held + 1e-3)
 
 
 @pytest.mark.parametrize("ceiling, near_ramp, short, breakaway, ramp_band, expected", [
@@ -436,18 +436,29 @@ def test_a_push_near_the_target_at_the_breakaway_force_brakes_on_its_first_count
     65 um, covers the remaining error, so the stopping prediction always holds; one count
     short of the brake margin's 10 um). A wider `ramp_band` (50 um) widens the near ramp only,
     not this band."""
-    controller = build_controller("fine")
     gains = dataclasses.replace(preset_gains("fine"), near_band=jnp.asarray(near_band),
                                 ramp_band=jnp.asarray(ramp_band))
     assert float(gains.near_force) == 1.0 and float(gains.brake_offset) > short
+    assert _mode_after_one_count_near_the_target(gains, short, force) == (
+        BRAKE if brakes else PUSH)
+
+
+def _mode_after_one_count_near_the_target(gains, short, force, move=None, moving=False):
+    """The mode of a micro-step from hold `short` of the target at 10 mm (the last
+    breakaway force B 40 N; the reference `move` from where it started, or as at init),
+    its force target set `force` above F_0, after the encoder has counted once."""
+    controller = build_controller("fine")
     hold = dataclasses.replace(controller.init(), mode=jnp.asarray(HOLD),
                                breakaway=jnp.asarray(40.0))
+    if move is not None:
+        hold = dataclasses.replace(hold, move_from=jnp.asarray(0.01 - move))
     p_A = _p_A_for(float(gains.hold_force), controller.cylinder)
-    state, _ = controller.step(gains, hold, _obs(0.01 - short, 0.01, p_A=p_A))
+    state, _ = controller.step(gains, hold, _obs(0.01 - short, 0.01, p_A=p_A, moving=moving))
     assert int(state.mode) == PUSH
     state = dataclasses.replace(state, force_target=gains.hold_force + force)
-    state, _ = controller.step(gains, state, _obs(0.01 - short + 5e-6, 0.01, p_A=p_A))
-    assert int(state.mode) == (BRAKE if brakes else PUSH)
+    state, _ = controller.step(gains, state,
+                               _obs(0.01 - short + 5e-6, 0.01, p_A=p_A, moving=moving))
+    return int(state.mode)
 
 
 @pytest.mark.parametrize("short_near_band, short_standing, move, moving, brakes", [
@@ -461,19 +472,12 @@ def test_on_a_short_move_the_short_near_band_replaces_the_near_band(
     `peak_below` (2 mm: 1 mm, or 0.1 mm so far) it brakes on the count, on a 3-mm move it
     pushes on. With `short_standing` 1 the short band acts only on a standing reference (the
     move's length known): on a moving one the 30-um band holds and the push goes on."""
-    controller = build_controller("fine")
     gains = dataclasses.replace(preset_gains("fine"),
                                 short_near_band=jnp.asarray(short_near_band),
                                 short_standing=jnp.asarray(short_standing))
     assert (float(gains.near_band), float(gains.peak_below)) == (3e-5, 2e-3)
-    hold = dataclasses.replace(controller.init(), mode=jnp.asarray(HOLD),
-                               breakaway=jnp.asarray(40.0), move_from=jnp.asarray(0.01 - move))
-    p_A = _p_A_for(float(gains.hold_force), controller.cylinder)
-    state, _ = controller.step(gains, hold, _obs(0.01 - 3.5e-5, 0.01, p_A=p_A, moving=moving))
-    assert int(state.mode) == PUSH
-    state = dataclasses.replace(state, force_target=gains.hold_force + 40.0)
-    state, _ = controller.step(gains, state, _obs(0.01 - 3e-5, 0.01, p_A=p_A, moving=moving))
-    assert int(state.mode) == (BRAKE if brakes else PUSH)
+    assert _mode_after_one_count_near_the_target(gains, 3.5e-5, 40.0, move, moving) == (
+        BRAKE if brakes else PUSH)
 
 
 @pytest.mark.parametrize("short_kinematic_speed, move, brakes", [

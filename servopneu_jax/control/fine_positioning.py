@@ -507,7 +507,8 @@ def reference_moves(obs):
 class FineState(eqx.Module):
     """`two_valve` the move controller's state; `mode` (MOVE .. HOLD); `force_target` F_t [N];
     `x_start` the encoder reading at the push's start [m]; `sense` d (+1 / -1);
-    `brake_elapsed` [s]; `still` how long the reference has stood still [s]; `breakaway` B,
+    `in_mode` how long the current mode has lasted [s] (the brake's time in BRAKE, the hold's
+    in HOLD); `still` how long the reference has stood still [s]; `breakaway` B,
     |F_t - F_0| when the last push braked [N]; `x_last` the last sample's encoder reading [m];
     `after_move` whether the pushes finish a move of the two-valve controller (True from
     mode MOVE until pushes follow a moving reference); `slip_acceleration` a, the last slip's
@@ -518,8 +519,7 @@ class FineState(eqx.Module):
     the reference moved in the last sample; `handover_offset` d, the move controller's
     reference offset after a hand-over from tracking pushes [m] (0 when off); `slip_force`
     F_s, the measured force |F - F_0| at the brake of the last slip whose acceleration was
-    recorded [N] (0 before the first); `held` how long the hold has lasted [s] (0 outside
-    it).
+    recorded [N] (0 before the first).
 
     Example:
 
@@ -533,7 +533,7 @@ class FineState(eqx.Module):
     force_target: jnp.ndarray
     x_start: jnp.ndarray
     sense: jnp.ndarray
-    brake_elapsed: jnp.ndarray
+    in_mode: jnp.ndarray
     still: jnp.ndarray
     breakaway: jnp.ndarray
     x_last: jnp.ndarray
@@ -545,7 +545,6 @@ class FineState(eqx.Module):
     reference_moved: jnp.ndarray
     handover_offset: jnp.ndarray
     slip_force: jnp.ndarray
-    held: jnp.ndarray
 
     @property
     def direction(self):
@@ -587,11 +586,11 @@ class FineController(eqx.Module):
         zero = jnp.asarray(0.0)
         return FineState(two_valve=self.two_valve.init(), mode=jnp.asarray(MOVE),
                          force_target=zero, x_start=zero, sense=jnp.asarray(1.0),
-                         brake_elapsed=zero, still=zero, breakaway=zero, x_last=zero,
+                         in_mode=zero, still=zero, breakaway=zero, x_last=zero,
                          after_move=jnp.asarray(False), slip_acceleration=zero,
                          count_age=zero, count_speed=zero, move_from=zero,
                          reference_moved=jnp.asarray(False), handover_offset=zero,
-                         slip_force=zero, held=zero)
+                         slip_force=zero)
 
     def rest_commands(self):
         """(u_A, u_B) [V] at rest: the two-valve controller's forward equilibrium (Table 2.4).
@@ -664,7 +663,7 @@ class FineController(eqx.Module):
         at_rest = jnp.abs(obs.v_hat) < gains.v_rest
         moving_reference = reference_moves(obs)
         mode, sense, x_start = state.mode, state.sense, state.x_start
-        target, elapsed = state.force_target, state.brake_elapsed
+        target = state.force_target
 
         # transitions, on this sample's readings
         still = jnp.where(moving_reference, 0.0, state.still + self.sample_time)
@@ -686,7 +685,7 @@ class FineController(eqx.Module):
         resettled = off_hold < jnp.where(onward | moving_reference, gains.resettle, gains.settled)
         # with `reversal_wait` > 0 a push from hold waits for the force that long at most (0:
         # without limit): a hold whose force loop creeps towards F_0 leaves the move short
-        waited = (gains.reversal_wait > 0.0) & (state.held >= gains.reversal_wait)
+        waited = (gains.reversal_wait > 0.0) & (state.in_mode >= gains.reversal_wait)
         start = at_rest & (jnp.abs(error) > gains.tolerance) & (
             ((mode == HOLD) & (resettled | waited)) | enter)
         settle = enter & at_rest & (jnp.abs(error) <= gains.tolerance)
@@ -744,7 +743,7 @@ class FineController(eqx.Module):
             sense * error <= gains.brake_margin)
         brake = ((mode == PUSH) & (slipped | arrived)) | stop_first
         stopped = (mode == BRAKE) & (((sense * obs.v_hat <= 0.0) & settled)
-                                     | (elapsed >= gains.brake_time))
+                                     | (state.in_mode >= gains.brake_time))
 
         sense = jnp.where(start, jnp.sign(error), jnp.where(stop_first, jnp.sign(obs.v_hat), sense))
         x_start = jnp.where(start, obs.x, x_start)
@@ -825,8 +824,7 @@ class FineController(eqx.Module):
                               pushed_before + gains.near_ramp * self.sample_time)  # [N]
         target = jnp.where(ceiling_push, gains.hold_force + sense * jnp.minimum(
             sense * (target - gains.hold_force), ceiling), target)
-        elapsed = jnp.where(mode == BRAKE, elapsed + self.sample_time, 0.0)
-        held = jnp.where(mode == HOLD, state.held + self.sample_time, 0.0)
+        in_mode = jnp.where(mode == state.mode, state.in_mode, 0.0) + self.sample_time
         after_move = (mode == MOVE) | (state.after_move & ~moving_reference)
 
         # commands
@@ -846,10 +844,10 @@ class FineController(eqx.Module):
              jnp.where(tracking, state.two_valve.integral_bwd, two_valve.integral_bwd)))
         new_state = FineState(two_valve=two_valve, mode=mode, force_target=target,
                               x_start=x_start, sense=sense,
-                              brake_elapsed=elapsed, still=still, breakaway=breakaway,
+                              in_mode=in_mode, still=still, breakaway=breakaway,
                               x_last=obs.x, after_move=after_move,
                               slip_acceleration=slip_acceleration, count_age=count_age,
                               count_speed=count_speed, move_from=move_from,
                               reference_moved=moving_reference, handover_offset=handover_offset,
-                              slip_force=slip_force, held=held)
+                              slip_force=slip_force)
         return new_state, (u_A, u_B)
