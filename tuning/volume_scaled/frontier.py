@@ -3,10 +3,12 @@
     python tuning/volume_scaled/frontier.py > tuning/volume_scaled/frontier.md   # 1 s
 
 Reads gains.json (`servopneu tune --config tuning/volume_scaled/config.toml`),
-refined.json (`--config tuning/volume_scaled/refine.toml`) and refined_wide.json
-(`--config tuning/volume_scaled/refine_wide.toml`), whose random searches first
-scored `explore` candidates drawn uniformly within a factor e^explore_spread of their start
-(the thesis gains; gains.json) in every gain, the freeze zone too, on the validation grid,
+refined.json (`--config tuning/volume_scaled/refine.toml`), refined_wide.json
+(`--config tuning/volume_scaled/refine_wide.toml`) and small_freeze.json (`--config
+tuning/volume_scaled/small_freeze.toml`), whose random searches first scored `explore`
+candidates drawn uniformly within a factor e^explore_spread of their start (the thesis
+gains; gains.json; refined_wide.json's gains with a 0.1-mm freeze zone) in every gain, the
+freeze zone too, on the validation grid,
 exact metrics (`tune/random_search.py`). For each of issue 5's bounds it prints the best
 value any candidate reached on its own, the start's value, and how many candidates meet that
 bound on both shapes, alone and with the others. No simulation is run.
@@ -17,7 +19,8 @@ import pathlib
 
 HERE = pathlib.Path(__file__).resolve().parent
 STAGES = (("gains.json", "the thesis gains"), ("refined.json", "gains.json"),
-          ("refined_wide.json", "gains.json"))
+          ("refined_wide.json", "gains.json"),
+          ("small_freeze.json", "refined_wide.json, freeze 0.1 mm"))
 #: issue 5's target, (label, metric, bound, scale to the printed unit, unit)
 BOUNDS = (("max e_ss", "max_ess_m", 1e-4, 1e3, "mm"),
           ("max overshoot", "max_overshoot_pct", 1.0, 1.0, "%"),
