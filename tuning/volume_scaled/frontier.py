@@ -11,7 +11,8 @@ gains; gains.json; refined_wide.json's gains with a 0.1-mm freeze zone) in every
 freeze zone too, on the validation grid,
 exact metrics (`tune/random_search.py`). For each of issue 5's bounds it prints the best
 value any candidate reached on its own, the start's value, and how many candidates meet that
-bound on both shapes, alone and with the others. No simulation is run.
+bound on both shapes, alone and with the others; then, over every candidate, the smallest
+max e_ss that each bound on the overshoot leaves. No simulation is run.
 """
 
 import json
@@ -26,6 +27,8 @@ BOUNDS = (("max e_ss", "max_ess_m", 1e-4, 1e3, "mm"),
           ("max overshoot", "max_overshoot_pct", 1.0, 1.0, "%"),
           ("unstable scenarios", "unstable_count", 0, 1, ""),
           ("scenarios hunting", "hunting_count", 0, 1, ""))
+#: [%], the bounds on the overshoot of the trade-off table
+OVERSHOOT_BOUNDS = (1.0, 5.0, 10.0, 25.0, 50.0, 100.0, 200.0)
 
 
 def worst(summaries, metric):
@@ -79,10 +82,44 @@ def frontier_lines(tuning, start="the thesis gains"):
     return lines
 
 
+def trade_off_lines(explored, overshoot_bounds=OVERSHOOT_BOUNDS):
+    """The Markdown table of the error that a bound on the overshoot leaves: for each bound,
+    how many of the candidates (`explored`, a list of validation summaries {shape: summary})
+    stay within it, and the smallest max e_ss among them, also among those with no unstable
+    or hunting scenario.
+
+    Example (two hand-made candidates: a slow loop without overshoot, a fast one with):
+
+    >>> slow = {"step": {"max_ess_m": 4e-3, "max_overshoot_pct": 0.2, "unstable_count": 0,
+    ...                  "hunting_count": 0}}
+    >>> fast = {"step": {"max_ess_m": 3e-4, "max_overshoot_pct": 80.0, "unstable_count": 0,
+    ...                  "hunting_count": 0}}
+    >>> trade_off_lines([slow, fast], (1.0, 100.0))[-2:]
+    ['| 1 | 1 | 4 mm | 1 | 4 mm |', '| 100 | 2 | 0.3 mm | 2 | 0.3 mm |']
+    """
+    lines = ["| max overshoot <= % | candidates within | their best max e_ss | "
+             "of those, with no unstable or hunting scenario | their best max e_ss |",
+             "|---|---|---|---|---|"]
+    for bound in overshoot_bounds:
+        within = [c for c in explored if worst(c, "max_overshoot_pct") <= bound]
+        calm = [c for c in within
+                if worst(c, "unstable_count") + worst(c, "hunting_count") == 0]
+        best = [f"{1e3 * min(worst(c, 'max_ess_m') for c in group):.3g} mm" if group else "-"
+                for group in (within, calm)]
+        lines.append(f"| {bound:g} | {len(within)} | {best[0]} | {len(calm)} | {best[1]} |")
+    return lines
+
+
 def main():
+    everything = []
     for name, start in STAGES:
         tuning = json.loads((HERE / name).read_text())["tuning"]
+        everything += tuning["explored"]["summaries"]
         print("\n".join([f"## {name}", "", *frontier_lines(tuning, start), ""]))
+    print("\n".join([
+        "## The overshoot against the error, over every explored candidate", "",
+        f"The {len(everything)} candidates above, each on its own stage's validation grid.", "",
+        *trade_off_lines(everything), ""]))
 
 
 if __name__ == "__main__":
