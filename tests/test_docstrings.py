@@ -1,11 +1,13 @@
 """Every public module, function, class and method of servopneu_jax has a docstring; every
 public name has an example (but the listed long runs and the command dispatchers, each with
 what runs it instead); the front-door functions' examples are checked by name; and every
-example in the package runs and prints what it says."""
+example in the package, and in the study scripts beside it, runs and prints what it says."""
 
 import doctest
 import importlib
+import importlib.util
 import inspect
+import pathlib
 import pkgutil
 
 import pytest
@@ -155,3 +157,31 @@ def test_front_door_functions_have_examples(name):
     module = importlib.import_module(f"servopneu_jax.{module_name}")
     tests = doctest.DocTestFinder().find(getattr(module, function_name), globs=vars(module))
     assert sum(len(t.examples) for t in tests) > 0, f"{name} has no example"
+
+
+#: the folders of the scripts beside the package (studies, identification, benchmarks)
+SCRIPT_FOLDERS = ("tuning", "identification", "benchmarks")
+
+
+def _scripts_with_examples():
+    root = pathlib.Path(__file__).resolve().parent.parent
+    return sorted(path for folder in SCRIPT_FOLDERS for path in (root / folder).rglob("*.py")
+                  if ">>>" in path.read_text())
+
+
+def test_the_scripts_examples_are_found():
+    assert any(path.name == "frontier.py" for path in _scripts_with_examples())
+
+
+@pytest.mark.parametrize("path", _scripts_with_examples(), ids=lambda path: path.name)
+def test_a_script_s_examples_run_and_print_what_they_say(path, monkeypatch):
+    """A study script's docstring examples (imported as a module from its folder, so that it
+    finds its siblings; its main() does not run)."""
+    monkeypatch.syspath_prepend(str(path.parent))
+    spec = importlib.util.spec_from_file_location(f"script_{path.stem}", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS)
+    for test in doctest.DocTestFinder().find(module):
+        runner.run(test)
+    assert runner.summarize(verbose=False).failed == 0
