@@ -5,11 +5,13 @@
 Reads gains.json (`servopneu tune --config tuning/volume_scaled/config.toml`),
 refined.json (`--config tuning/volume_scaled/refine.toml`), refined_wide.json
 (`--config tuning/volume_scaled/refine_wide.toml`), small_freeze.json (`--config
-tuning/volume_scaled/small_freeze.toml`) and wide_spread.json (`--config
-tuning/volume_scaled/wide_spread.toml`), whose random searches first scored `explore`
+tuning/volume_scaled/small_freeze.toml`), wide_spread.json (`--config
+tuning/volume_scaled/wide_spread.toml`) and scheduled.json (`--config
+tuning/volume_scaled/scheduled.toml`), whose random searches first scored `explore`
 candidates drawn uniformly within a factor e^explore_spread of their start (the thesis
-gains; gains.json; refined_wide.json's gains with a 0.1-mm freeze zone; the thesis gains) in
-every gain, the freeze zone too, on the validation grid,
+gains; gains.json; refined_wide.json's gains with a 0.1-mm freeze zone; the thesis gains;
+refined_wide.json's gains with every schedule multiplier 1) in every tuned gain (the freeze
+zone too; the last, the 20 multipliers of the `scheduled` kind) on the validation grid,
 exact metrics (`tune/random_search.py`). For each of issue 5's bounds it prints the best
 value any candidate reached on its own, the start's value, and how many candidates meet that
 bound on both shapes, alone and with the others; then, over every candidate, the smallest
@@ -23,7 +25,8 @@ HERE = pathlib.Path(__file__).resolve().parent
 STAGES = (("gains.json", "the thesis gains"), ("refined.json", "gains.json"),
           ("refined_wide.json", "gains.json"),
           ("small_freeze.json", "refined_wide.json, freeze 0.1 mm"),
-          ("wide_spread.json", "the thesis gains"))
+          ("wide_spread.json", "the thesis gains"),
+          ("scheduled.json", "refined_wide.json, every multiplier 1"))
 #: issue 5's target, (label, metric, bound, scale to the printed unit, unit)
 BOUNDS = (("max e_ss", "max_ess_m", 1e-4, 1e3, "mm"),
           ("max overshoot", "max_overshoot_pct", 1.0, 1.0, "%"),
