@@ -24,8 +24,14 @@ from servopneu_jax.tune.held_out import evaluate_rows, grid_line, table
 
 HERE = pathlib.Path(__file__).resolve().parent
 FREEZE_ZONES = (3e-4, 2e-4, 1e-4, 5e-5)  # [m], beside refined_wide.json's own 0.454 mm
+NARROW_ZONE = 1e-4  # [m], the one of FREEZE_ZONES run with the longer dwells too
 DWELL = 1.5  # [s], the studies' dwell
-LONGER_DWELLS = (3.0, 6.0)  # [s], for the 0.1-mm zone and for refined_wide.json's own
+LONGER_DWELLS = (3.0, 6.0)  # [s], for NARROW_ZONE and for refined_wide.json's own zone
+
+
+def narrowed(zone):
+    """The row label of refined_wide.json's gains with the freeze zone `zone` [m]."""
+    return f"refined_wide.json, freeze {1e3 * zone:g} mm"
 
 
 def main():
@@ -33,16 +39,16 @@ def main():
     own = f"refined_wide.json (freeze {1e3 * float(gains.freeze):.3f} mm)"
     rows = {own: (kind, gains)}
     for zone in FREEZE_ZONES:
-        rows[f"refined_wide.json, freeze {1e3 * zone:g} mm"] = (
-            kind, dataclasses.replace(gains, freeze=zone))
-    results = {f"dwell {DWELL:g} s": evaluate_rows(rows, DWELL)}
+        rows[narrowed(zone)] = (kind, dataclasses.replace(gains, freeze=zone))
+    first = f"dwell {DWELL:g} s"
+    results = {first: evaluate_rows(rows, DWELL)}
     text = ["# The freeze zone and the dwell (refined_wide.json's gains)", "",
             f"## Narrower freeze zones, dwell {DWELL:g} s", "", grid_line(DWELL), "",
-            table(results[f"dwell {DWELL:g} s"]), ""]
-    narrow = "refined_wide.json, freeze 0.1 mm"
+            table(results[first]), ""]
     for dwell in LONGER_DWELLS:
         title = f"dwell {dwell:g} s"
-        results[title] = evaluate_rows({label: rows[label] for label in (own, narrow)}, dwell)
+        results[title] = evaluate_rows(
+            {label: rows[label] for label in (own, narrowed(NARROW_ZONE))}, dwell)
         text += [f"## Dwell {dwell:g} s", "", grid_line(dwell), "", table(results[title]), ""]
     write_json(HERE / "freeze_zone.json", results)
     atomic_write_text(HERE / "freeze_zone.md", "\n".join(text))
