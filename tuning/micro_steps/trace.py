@@ -50,6 +50,38 @@ GRIDS = {"development": study.DEVELOPMENT_GRID, "wider": study.WIDE_DEVELOPMENT_
          "held-out": HELD_OUT_GRID}
 
 
+def scenario_index(grid_name, shape, mass, x0, move, nth=0):
+    """(index, grid): the `nth` scenario of `shape` in the grid `grid_name` (`GRIDS`) with
+    `mass` [kg], start `x0` [m] and `move` [m] (a move the grid mirrored at a stroke end
+    matches twice), and the grid (`tune.held_out.grid_of`). ValueError if there is none."""
+    grid = grid_of(shape, study.DWELL, GRIDS[grid_name])
+    matches = np.flatnonzero(np.isclose(grid.mass, mass) & np.isclose(grid.x0, x0)
+                             & np.isclose(grid.amplitude, move))
+    if not 0 <= nth < len(matches):
+        raise ValueError(f"{len(matches)} scenarios {mass} kg from {x0} m by {move} m in the "
+                         f"{grid_name} grid {GRIDS[grid_name]}, no --nth {nth}")
+    return int(matches[nth]), grid
+
+
+def simulate(grid, index, gains, seed):
+    """(summary, result): scenario `index` of `grid` with fine-positioning `gains` on the
+    volume-scaled loop and noise `seed`, as the studies' sweeps run it: the sweep's own
+    summary (`sweep.scenario_lane`) and the simulated run (`sweep.simulate_scenario`: states,
+    readings, controller states). The grid's own values are used, not parsed ones: -0.13875
+    parsed and the grid's -0.13874999999999998 differ by 3e-17 m, and that alone changes some
+    traced outcomes."""
+    mass, x0, move = grid.mass[index], grid.x0[index], grid.amplitude[index]
+    lane = scenario_lane("fine", gains, thesis_params(), grid.profile, seed,
+                         volume_scaling=True)
+    summary = lane(mass, x0, move, index)
+    unit, unit_rate = (jnp.asarray(a) for a in grid.profile.unit())
+    controller = build_controller("fine", volume_scaling=True)
+    result = jax.jit(lambda: simulate_scenario(
+        get_model("full"), thesis_params(), controller, gains, mass, x0, move,
+        unit, unit_rate, jax.random.fold_in(jax.random.key(seed), index)))()
+    return summary, result
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("grid", choices=sorted(GRIDS))
@@ -68,34 +100,19 @@ def main():
                              "mirrored at a stroke end matches twice; default 0)")
     args = parser.parse_args()
 
-    grid = grid_of(args.shape, study.DWELL, GRIDS[args.grid])
-    matches = np.flatnonzero(np.isclose(grid.mass, args.mass) & np.isclose(grid.x0, args.x0)
-                             & np.isclose(grid.amplitude, args.move))
-    if not 0 <= args.nth < len(matches):
-        sys.exit(f"trace.py: {len(matches)} scenarios {args.mass} kg from {args.x0} m by "
-                 f"{args.move} m in the {args.grid} grid {GRIDS[args.grid]}, no --nth "
-                 f"{args.nth}")
-    index = int(matches[args.nth])
-    # the grid's own values, not the parsed ones: -0.13875 parsed and the grid's
-    # -0.13874999999999998 differ by 3e-17 m, and that alone changes some traced outcomes
-    mass, x0, move = grid.mass[index], grid.x0[index], grid.amplitude[index]
     try:
+        index, grid = scenario_index(args.grid, args.shape, args.mass, args.x0, args.move,
+                                     args.nth)
         gains = study.with_settings(study.TUNED, **study.parse_settings(args.set, "trace.py"))
     except (KeyError, TypeError, ValueError) as error:
         sys.exit(f"trace.py: {error}")
-    lane = scenario_lane("fine", gains, thesis_params(), grid.profile, args.seed,
-                         volume_scaling=True)
-    summary = lane(mass, x0, move, index)
+    summary, result = simulate(grid, index, gains, args.seed)
     print(f"{args.grid} grid, scenario {index}, seed {args.seed}: max overshoot "
           f"{float(summary['max_overshoot_pct']):.2f} %, max e_ss "
           f"{1e6 * float(summary['max_ess_m']):.1f} um, hunting moves "
           f"{int(summary['hunting_count'])} (the sweep's summary)")
 
-    unit, unit_rate = (jnp.asarray(a) for a in grid.profile.unit())
     controller = build_controller("fine", volume_scaling=True)
-    result = jax.jit(lambda: simulate_scenario(
-        get_model("full"), thesis_params(), controller, gains, mass, x0, move,
-        unit, unit_rate, jax.random.fold_in(jax.random.key(args.seed), index)))()
     states, memory = result.states, result.controller_states
     x, v = np.asarray(states.x[:-1]), np.asarray(states.v[:-1])  # at each sample's reading
     x_ref, encoder = np.asarray(result.x_ref), np.asarray(result.x_measured)
