@@ -87,7 +87,13 @@ regulating position with the linear law and steers the friction instead:
     mode 3, hold:   F_t = F_0 with gain k; when |e| > `tolerance`, the piston rests and the
                     force is back within `settled` [N] of F_0 (within `resettle` [N] if the
                     push goes the same way as the last), push again; with `reversal_wait`
-                    > 0 [s] also once the hold has lasted that long (0: no limit).
+                    > 0 [s] also once the hold has lasted that long (0: no limit). With
+                    `retry_tolerance` r > `tolerance` [m] (0: off), on a standing reference
+                    a hold is left only once |e| > r: a push ends where the reading first
+                    comes within `tolerance`, so the piston rests on a count edge, and
+                    without r each flip of the reading there starts a push that one count
+                    of bristle creep ends (the trace of tuning/micro_steps/README.md,
+                    "Pushes at a count edge").
     tracking:       a new move (the reference changes) returns to mode 0 from any mode, unless
                     fine positioning already holds the piston and |e| < `track_band`: then
                     the pushes, braked and resumed as above, follow the moving reference
@@ -442,6 +448,7 @@ FINE_DEFAULTS = {
     "near_start": 0.0, "near_ceiling": 1.05, "near_ramp": 50.0, "short_near_band": 0.0,
     "short_kinematic_speed": 0.0, "short_standing": 0.0, "ramp_band": 0.0,
     "far_preload": 0.0, "far_from": 0.0, "far_below": 0.0, "reversal_wait": 0.3,
+    "retry_tolerance": 0.0,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
@@ -460,7 +467,7 @@ FIRST_FINE_SETTINGS = {
     "peak_below": 0.0, "cap_from": 0.0, "cap_to": 0.0, "near_start": 0.0, "near_ceiling": 0.0,
     "near_ramp": 0.0, "short_near_band": 0.0, "short_kinematic_speed": 0.0,
     "short_standing": 0.0, "ramp_band": 0.0, "far_preload": 0.0, "far_from": 0.0,
-    "far_below": 0.0, "reversal_wait": 0.0,
+    "far_below": 0.0, "reversal_wait": 0.0, "retry_tolerance": 0.0,
 }
 
 FineGains = extended_gains(
@@ -478,7 +485,8 @@ FineGains = extended_gains(
     "[m]; `near_start`, `near_ceiling` (fractions of the last slip's measured force); "
     "`near_ramp` [N/s]; `short_near_band` [m]; `short_kinematic_speed` (a fraction); "
     "`short_standing` (1: on, 0: off); `ramp_band` [m]; `far_preload` (a fraction); "
-    "`far_from`, `far_below` [m]; `reversal_wait` [s] (module docstring).\n\n"
+    "`far_from`, `far_below` [m]; `reversal_wait` [s]; `retry_tolerance` [m] (module "
+    "docstring).\n\n"
     "    Example (preset `fine universal`: the thesis's two-valve gains and FINE_DEFAULTS):\n\n"
     "    >>> from servopneu_jax.control.presets import preset_gains\n"
     "    >>> gains = preset_gains('fine')\n"
@@ -686,8 +694,14 @@ class FineController(eqx.Module):
         # with `reversal_wait` > 0 a push from hold waits for the force that long at most (0:
         # without limit): a hold whose force loop creeps towards F_0 leaves the move short
         waited = (gains.reversal_wait > 0.0) & (state.in_mode >= gains.reversal_wait)
-        start = at_rest & (jnp.abs(error) > gains.tolerance) & (
-            ((mode == HOLD) & (resettled | waited)) | enter)
+        # a hold on a standing reference is left for an error beyond `retry_tolerance` only
+        # (0: `tolerance`): a piston left just inside `tolerance` rests on a count edge, and
+        # the bristles' sub-um relaxation flips the reading back out
+        retry = jnp.where(moving_reference, gains.tolerance,
+                          jnp.maximum(gains.tolerance, gains.retry_tolerance))  # [m]
+        start = at_rest & (
+            ((mode == HOLD) & (jnp.abs(error) > retry) & (resettled | waited))
+            | (enter & (jnp.abs(error) > gains.tolerance)))
         settle = enter & at_rest & (jnp.abs(error) <= gains.tolerance)
         move_from = jnp.where(moving_reference & ~state.reference_moved, obs.x_ref_prev,
                               state.move_from)  # [m]

@@ -59,12 +59,14 @@ def same_outcome(summary, stored):
 
 
 def counts_line(label, summaries):
-    """'label: above 1 % N / moves, beyond 20 um N, hunting N, unstable N, max e_ss X um'."""
+    """'label: above 1 % N / moves, beyond 20 um N, hunting N, unstable N, max e_ss X um, mean
+    command TV Y V' (the mean over the seeds of their mean per scenario)."""
     total = {key: sum(s[key] for s in summaries) for key in COUNTS}
     return (f"{label}: above 1 % {total['overshoot_over_1pct']} / "
             f"{sum(s['scenarios'] for s in summaries)}, beyond 20 um {total['beyond_20um']}, "
             f"hunting {total['hunting_count']}, unstable {total['unstable_count']}, max e_ss "
-            f"{1e6 * max(s['max_ess_m'] for s in summaries):.1f} um")
+            f"{1e6 * max(s['max_ess_m'] for s in summaries):.1f} um, mean command TV "
+            f"{sum(s['mean_command_tv_V'] for s in summaries) / len(summaries):.0f} V")
 
 
 def screen(settings, titles):
