@@ -150,41 +150,23 @@ def test_a_reversal_waits_for_the_force_at_most_the_reversal_wait(reversal_wait,
     assert float(state.in_mode) == pytest.approx(1e-3 if pushes else held + 1e-3)
 
 
-@pytest.mark.parametrize("retry_tolerance, in_tolerance, short, moving, pushes", [
-    (0.0, True, 1e-5, False, True), (1.25e-5, True, 1e-5, False, False),
-    (1.25e-5, True, 1.5e-5, False, True), (1.25e-5, False, 1e-5, False, True),
-    (1.25e-5, True, 1e-5, True, True)])
-def test_once_within_tolerance_a_hold_is_left_beyond_the_retry_tolerance(
-        retry_tolerance, in_tolerance, short, moving, pushes):
+@pytest.mark.parametrize("retry_tolerance, short, moving, pushes", [
+    (0.0, 1e-5, False, True), (1.25e-5, 1e-5, False, False), (1.25e-5, 1.5e-5, False, True),
+    (1.25e-5, 1e-5, True, True)])
+def test_a_hold_on_a_standing_reference_is_left_beyond_the_retry_tolerance(
+        retry_tolerance, short, moving, pushes):
     """In hold, at rest, the force at F_0, the reading `short` of the target: two counts (10 um)
-    beyond `tolerance` (7.5 um) start a push; with `retry_tolerance` 12.5 um, once the piston
-    has been held within `tolerance` of the standing reference, only three (15 um); not before
-    it has been, nor on a moving reference (the pushes that track it keep `tolerance`)."""
+    beyond `tolerance` (7.5 um) start a push, with `retry_tolerance` 12.5 um only three (15
+    um), and on a moving reference two again (the pushes that track it keep `tolerance`)."""
     controller = build_controller("fine")
     gains = dataclasses.replace(preset_gains("fine"),
                                 retry_tolerance=jnp.asarray(retry_tolerance))
     assert float(gains.tolerance) == 7.5e-6
     hold = dataclasses.replace(controller.init(), mode=jnp.asarray(HOLD),
-                               breakaway=jnp.asarray(40.0),
-                               in_tolerance=jnp.asarray(in_tolerance))
+                               breakaway=jnp.asarray(40.0))
     p_A = _p_A_for(float(gains.hold_force), controller.cylinder)
     state, _ = controller.step(gains, hold, _obs(0.01 - short, 0.01, p_A=p_A, moving=moving))
     assert int(state.mode) == (PUSH if pushes else HOLD)
-
-
-def test_a_hold_within_tolerance_is_remembered_until_the_reference_moves():
-    """`in_tolerance`: set by a hold 5 um short of a standing reference, kept at 10 um, cleared
-    by a moving reference."""
-    controller = build_controller("fine")
-    gains = preset_gains("fine")
-    p_A = _p_A_for(float(gains.hold_force), controller.cylinder)
-    state = dataclasses.replace(controller.init(), mode=jnp.asarray(HOLD))
-    seen = []
-    for short, moving in ((5e-6, False), (1e-5, False), (1e-5, True)):
-        state, _ = controller.step(gains, state, _obs(0.01 - short, 0.01, p_A=p_A,
-                                                      moving=moving))
-        seen.append(bool(state.in_tolerance))
-    assert seen == [True, True, False]
 
 
 @pytest.mark.parametrize("ceiling, near_ramp, short, breakaway, ramp_band, expected", [

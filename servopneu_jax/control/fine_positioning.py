@@ -88,13 +88,12 @@ regulating position with the linear law and steers the friction instead:
                     force is back within `settled` [N] of F_0 (within `resettle` [N] if the
                     push goes the same way as the last), push again; with `reversal_wait`
                     > 0 [s] also once the hold has lasted that long (0: no limit). With
-                    `retry_tolerance` r > `tolerance` [m] (0: off), once the piston has been
-                    held within `tolerance` of a standing reference, a hold is left only for
-                    |e| > r until the reference moves: the pushes end where the reading first
+                    `retry_tolerance` r > `tolerance` [m] (0: off), on a standing reference
+                    a hold is left only once |e| > r: a push ends where the reading first
                     comes within `tolerance`, so the piston rests on a count edge, and
                     without r each flip of the reading there starts a push that one count
-                    of bristle creep ends (tuning/micro_steps/README.md, "Pushes at a count
-                    edge").
+                    of bristle creep ends (the trace of tuning/micro_steps/README.md,
+                    "Pushes at a count edge").
     tracking:       a new move (the reference changes) returns to mode 0 from any mode, unless
                     fine positioning already holds the piston and |e| < `track_band`: then
                     the pushes, braked and resumed as above, follow the moving reference
@@ -528,8 +527,7 @@ class FineState(eqx.Module):
     the reference moved in the last sample; `handover_offset` d, the move controller's
     reference offset after a hand-over from tracking pushes [m] (0 when off); `slip_force`
     F_s, the measured force |F - F_0| at the brake of the last slip whose acceleration was
-    recorded [N] (0 before the first); `in_tolerance` whether the piston has been held within
-    `tolerance` of the standing reference since the reference last moved.
+    recorded [N] (0 before the first).
 
     Example:
 
@@ -555,7 +553,6 @@ class FineState(eqx.Module):
     reference_moved: jnp.ndarray
     handover_offset: jnp.ndarray
     slip_force: jnp.ndarray
-    in_tolerance: jnp.ndarray
 
     @property
     def direction(self):
@@ -601,7 +598,7 @@ class FineController(eqx.Module):
                          after_move=jnp.asarray(False), slip_acceleration=zero,
                          count_age=zero, count_speed=zero, move_from=zero,
                          reference_moved=jnp.asarray(False), handover_offset=zero,
-                         slip_force=zero, in_tolerance=jnp.asarray(False))
+                         slip_force=zero)
 
     def rest_commands(self):
         """(u_A, u_B) [V] at rest: the two-valve controller's forward equilibrium (Table 2.4).
@@ -697,12 +694,11 @@ class FineController(eqx.Module):
         # with `reversal_wait` > 0 a push from hold waits for the force that long at most (0:
         # without limit): a hold whose force loop creeps towards F_0 leaves the move short
         waited = (gains.reversal_wait > 0.0) & (state.in_mode >= gains.reversal_wait)
-        # once held within `tolerance` of a standing reference, a hold is left for an error
-        # beyond `retry_tolerance` only (0: `tolerance`): a piston held just inside
-        # `tolerance` rests on a count edge, and the bristles' sub-um relaxation flips the
-        # reading back out
-        retry = jnp.where(state.in_tolerance & ~moving_reference,
-                          jnp.maximum(gains.tolerance, gains.retry_tolerance), gains.tolerance)
+        # a hold on a standing reference is left for an error beyond `retry_tolerance` only
+        # (0: `tolerance`): a piston left just inside `tolerance` rests on a count edge, and
+        # the bristles' sub-um relaxation flips the reading back out
+        retry = jnp.where(moving_reference, gains.tolerance,
+                          jnp.maximum(gains.tolerance, gains.retry_tolerance))  # [m]
         start = at_rest & (
             ((mode == HOLD) & (jnp.abs(error) > retry) & (resettled | waited))
             | (enter & (jnp.abs(error) > gains.tolerance)))
@@ -843,8 +839,6 @@ class FineController(eqx.Module):
         target = jnp.where(ceiling_push, gains.hold_force + sense * jnp.minimum(
             sense * (target - gains.hold_force), ceiling), target)
         in_mode = jnp.where(mode == state.mode, state.in_mode, 0.0) + self.sample_time
-        in_tolerance = ~moving_reference & (state.in_tolerance | (
-            (mode == HOLD) & (jnp.abs(error) <= gains.tolerance)))
         after_move = (mode == MOVE) | (state.after_move & ~moving_reference)
 
         # commands
@@ -869,5 +863,5 @@ class FineController(eqx.Module):
                               slip_acceleration=slip_acceleration, count_age=count_age,
                               count_speed=count_speed, move_from=move_from,
                               reference_moved=moving_reference, handover_offset=handover_offset,
-                              slip_force=slip_force, in_tolerance=in_tolerance)
+                              slip_force=slip_force)
         return new_state, (u_A, u_B)
