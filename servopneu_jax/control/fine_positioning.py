@@ -89,11 +89,12 @@ regulating position with the linear law and steers the friction instead:
                     push goes the same way as the last), push again; with `reversal_wait`
                     > 0 [s] also once the hold has lasted that long (0: no limit). With
                     `retry_tolerance` r > `tolerance` [m] (0: off), on a standing reference
-                    a hold is left only once |e| > r: a push ends where the reading first
+                    a hold is left only once |e| > r: the pushes end where the reading first
                     comes within `tolerance`, so the piston rests on a count edge, and
-                    without r each flip of the reading there starts a push that one count
-                    of bristle creep ends (the trace of tuning/micro_steps/README.md,
-                    "Pushes at a count edge").
+                    without r each flip of the reading there starts a push that the next
+                    flip back, a sub-um creep of the bristles, ends. Not in FINE_DEFAULTS:
+                    r = 12.5 um saves 12-25 % of the valve activity and leaves moves up to
+                    12.5 um short (tuning/micro_steps/README.md, "no push at a count edge").
     tracking:       a new move (the reference changes) returns to mode 0 from any mode, unless
                     fine positioning already holds the piston and |e| < `track_band`: then
                     the pushes, braked and resumed as above, follow the moving reference
