@@ -11,15 +11,18 @@ changes this folder tried after the record speed failed there first, with moves 
 beyond 20 um that their traced cases did not show (README.md, from "Tried after the record
 speed"), so it is the default; `--sets all` runs the nine sets the choice rule counts (59232
 moves), `--sets ratchet` (or another's first word) one of them. Printed per set and shape:
-moves above 1 % overshoot, beyond 20 um, hunting, unstable, max e_ss; how many seeds'
-summaries (every number in them but the timings, up to rounding: `same_outcome`) equal
-FINE_DEFAULTS', so that a setting that changes no move there shows as such; then the outliers
+moves above 1 % overshoot, beyond 20 um, hunting, unstable, max e_ss, mean command TV; how
+many seeds' summaries (every number in them but the timings, up to rounding: `same_outcome`)
+equal FINE_DEFAULTS', so that a setting that changes no move there shows as such; then the outliers
 (the studies' `outlier_rows`: seed, shape, mass, start, move, overshoot, e_ss, hunting moves),
-which trace.py traces. FINE_DEFAULTS' summaries are one_mm_moves.json's, run before the
-reversal wait joined FINE_DEFAULTS: it leaves every count of these sets as it was but changes
-the summaries of one light-grid and eight ratchet-set seeds (reversal_wait.md), so with no
-setting given those show as changed. The choice rule itself (README.md) is the studies' to
-apply: a row qualifies with no move beyond 20 um and none hunting over all nine sets.
+which trace.py traces; last, the moves outside the bounds over the sets screened beside
+FINE_DEFAULTS', and whether they differ beyond chance (`draw_p`: a few misses in 59232 moves
+are a Poisson count, and one or two more or fewer are a draw). FINE_DEFAULTS' summaries are
+one_mm_moves.json's, run before the reversal wait joined FINE_DEFAULTS: it leaves every count
+of these sets as it was but changes the summaries of one light-grid and eight ratchet-set
+seeds (reversal_wait.md), so with no setting given those show as changed. The choice rule
+itself (README.md) is the studies' to apply: a row qualifies with no move beyond 20 um and
+none hunting over all nine sets.
 """
 
 import argparse
@@ -69,12 +72,42 @@ def counts_line(label, summaries):
             f"{sum(s['mean_command_tv_V'] for s in summaries) / len(summaries):.0f} V")
 
 
+def draw_p(count, reference):
+    """The exact two-sided p-value that `count` and `reference` events, counted on the same
+    number of moves, come from one rate: given their sum n, `count` is Binomial(n, 1/2) if they
+    do (the conditional test of two Poisson counts; the two rows run the same scenarios, whose
+    misses this treats as independent draws, as the trajectories of two settings part within
+    a move or two). Below 0.05 the rows differ; above, the difference is a draw.
+
+    Example: FINE_DEFAULTS' 4 moves outside the bounds on the nine sets against 2, and against
+    none of 12:
+
+    >>> round(draw_p(2, 4), 3), round(draw_p(0, 12), 4)
+    (0.688, 0.0005)
+    """
+    n = count + reference
+    if n == 0:
+        return 1.0
+
+    def at_most(k):
+        return sum(math.comb(n, i) for i in range(k + 1)) / 2**n
+
+    return min(1.0, 2.0 * min(at_most(count), at_most(n - count)))
+
+
+def outside_bounds(summaries):
+    """The moves outside issue 7's bounds in `summaries`: above 1 %, beyond 20 um, hunting or
+    unstable (a move outside two bounds counts twice)."""
+    return sum(s[key] for s in summaries for key in COUNTS)
+
+
 def screen(settings, titles):
     """Print the counts and outliers of `settings` (on top of FINE_DEFAULTS) on the sets
     `titles` of one_mm_moves.GRIDS, FINE_DEFAULTS' beside them."""
     gains = study.with_settings(study.TUNED, **settings)
     stored = one_mm_moves.stored_summaries({one_mm_moves.DEFAULTS: "one_mm_moves.json"})
     print(f"settings on top of FINE_DEFAULTS: {settings or 'none'}", flush=True)
+    screened_all, defaults_all = [], []
     for title in titles:
         seeds = one_mm_moves.GRID_SEEDS.get(title, study.DEVELOPMENT_SEEDS)
         for shape in ("scurve", "step"):
@@ -87,10 +120,16 @@ def screen(settings, titles):
             defaults = [stored[title][f"{one_mm_moves.DEFAULTS} / {shape} / seed {seed}"]
                         for seed in seeds]
             same = sum(same_outcome(s, d) for s, d in zip(summaries, defaults))
+            screened_all += summaries
+            defaults_all += defaults
             print(f"{title}, {shape}", counts_line("screened", summaries),
                   counts_line("FINE_DEFAULTS", defaults),
                   f"seeds whose summary equals FINE_DEFAULTS': {same} of {len(seeds)}",
                   *listing, sep="\n  ", flush=True)
+    screened, defaults = outside_bounds(screened_all), outside_bounds(defaults_all)
+    print(f"outside the bounds over these sets: screened {screened}, FINE_DEFAULTS {defaults}; "
+          f"exact two-sided p = {draw_p(screened, defaults):.3f} "
+          "(below 0.05: they differ; above: a draw)")
 
 
 def main():
