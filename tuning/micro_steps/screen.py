@@ -10,32 +10,37 @@ The one-mm set (0.9-1.1-mm moves at 2.05-2.25 kg, 13440 moves) decides most cand
 changes this folder tried after the record speed failed there first, with moves above 1 % or
 beyond 20 um that their traced cases did not show (README.md, from "Tried after the record
 speed"), so it is the default; `--sets all` runs the nine sets the choice rule counts (59232
-moves), `--sets ratchet` (or another's first word) one of them. Printed per set and shape:
-moves above 1 % overshoot, beyond 20 um, hunting, unstable, max e_ss, mean command TV; how
-many seeds' summaries (every number in them but the timings, up to rounding: `same_outcome`)
-equal FINE_DEFAULTS', so that a setting that changes no move there shows as such; then the outliers
+moves), `--sets ratchet` (or another's first word) one of them, `--sets tail` the one-mm grid
+over tail_rate.py's 1800 seeds (201600 moves, 30 min), where FINE_DEFAULTS' misses are many
+enough for a remedy's to differ beyond chance. Printed per set and shape: moves above 1 %
+overshoot, beyond 20 um, hunting, unstable, max e_ss, mean command TV; how many seeds'
+summaries (every number in them but the timings, up to rounding: `same_outcome`) equal
+FINE_DEFAULTS', so that a setting that changes no move there shows as such; then the outliers
 (the studies' `outlier_rows`: seed, shape, mass, start, move, overshoot, e_ss, hunting moves),
 which trace.py traces; last, the moves outside the bounds over the sets screened beside
 FINE_DEFAULTS', and whether they differ beyond chance (`draw_p`: a few misses in 59232 moves
 are a Poisson count, and one or two more or fewer are a draw). FINE_DEFAULTS' summaries are
 one_mm_moves.json's, run before the reversal wait joined FINE_DEFAULTS: it leaves every count
-of these sets as it was but changes the summaries of one light-grid and eight ratchet-set
-seeds (reversal_wait.md), so with no setting given those show as changed. The choice rule
-itself (README.md) is the studies' to apply: a row qualifies with no move beyond 20 um and
-none hunting over all nine sets.
+of the nine sets as it was but changes the summaries of one light-grid and eight ratchet-set
+seeds (reversal_wait.md), so with no setting given those show as changed (the tail set's are
+tail_rate.json's, run with it). The choice rule itself (README.md) is the studies' to apply:
+a row qualifies with no move beyond 20 um and none hunting over all nine sets.
 """
 
 import argparse
 import json
 import math
 
+from servopneu_jax.io.errors import InputError
+from servopneu_jax.io.json_file import read_json_object
 from servopneu_jax.tune.held_out import grid_of
 
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
 import study
 import one_mm_moves
+import tail_rate
 
-#: the sets by the first word of their titles: one-mm, record, smallest-move, ..., ratchet
+#: the nine sets by the first word of their titles: one-mm, record, smallest-move, ..., ratchet
 SETS = {title.split()[0]: title for title in one_mm_moves.GRIDS}
 #: the summaries' timings, which differ from run to run
 TIMINGS = ("compile_s", "run_s", "sim_seconds_per_second")
@@ -101,24 +106,37 @@ def outside_bounds(summaries):
     return sum(s[key] for s in summaries for key in COUNTS)
 
 
-def screen(settings, titles):
-    """Print the counts and outliers of `settings` (on top of FINE_DEFAULTS) on the sets
-    `titles` of one_mm_moves.GRIDS, FINE_DEFAULTS' beside them."""
+def development_sets(names):
+    """[(title, grid values, seeds, FINE_DEFAULTS' stored summaries {"label / shape / seed N":
+    summary}, their label)] of the sets `names` (keys of SETS, or "tail": tail_rate.py's)."""
+    sets = []
+    if any(name in SETS for name in names):
+        stored = one_mm_moves.stored_summaries({one_mm_moves.DEFAULTS: "one_mm_moves.json"})
+        sets += [(SETS[name], one_mm_moves.GRIDS[SETS[name]],
+                  one_mm_moves.GRID_SEEDS.get(SETS[name], study.DEVELOPMENT_SEEDS),
+                  stored[SETS[name]], one_mm_moves.DEFAULTS) for name in names if name in SETS]
+    if "tail" in names:
+        stored = read_json_object(study.HERE / "tail_rate.json")[tail_rate.TITLE]
+        sets.append((tail_rate.TITLE, tail_rate.GRID, tail_rate.SEEDS, stored,
+                     tail_rate.DEFAULTS))
+    return sets
+
+
+def screen(settings, sets):
+    """Print the counts and outliers of `settings` (on top of FINE_DEFAULTS) on the
+    `development_sets`, FINE_DEFAULTS' beside them."""
     gains = study.with_settings(study.TUNED, **settings)
-    stored = one_mm_moves.stored_summaries({one_mm_moves.DEFAULTS: "one_mm_moves.json"})
     print(f"settings on top of FINE_DEFAULTS: {settings or 'none'}", flush=True)
     screened_all, defaults_all = [], []
-    for title in titles:
-        seeds = one_mm_moves.GRID_SEEDS.get(title, study.DEVELOPMENT_SEEDS)
+    for title, grid_values, seeds, stored, label in sets:
         for shape in ("scurve", "step"):
-            grid = grid_of(shape, study.DWELL, one_mm_moves.GRIDS[title])
+            grid = grid_of(shape, study.DWELL, grid_values)
             summaries, listing = [], []
             for seed in seeds:
                 result = study.sweep(gains, grid, seed)
                 summaries.append(study.summarise(result, grid))
                 listing.extend(study.outlier_rows(result, grid, seed, shape, "screened"))
-            defaults = [stored[title][f"{one_mm_moves.DEFAULTS} / {shape} / seed {seed}"]
-                        for seed in seeds]
+            defaults = [stored[f"{label} / {shape} / seed {seed}"] for seed in seeds]
             same = sum(same_outcome(s, d) for s, d in zip(summaries, defaults))
             screened_all += summaries
             defaults_all += defaults
@@ -136,15 +154,20 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                         help="a fine-positioning setting on top of FINE_DEFAULTS (repeatable)")
-    parser.add_argument("--sets", choices=(*SETS, "all"), default="one-mm",
-                        help="one set (default: the one-mm set) or all nine")
+    parser.add_argument("--sets", choices=(*SETS, "all", "tail"), default="one-mm",
+                        help="one set (default: the one-mm set), all nine, or the tail set "
+                             "(tail_rate.py's 1800 seeds of the one-mm grid)")
     args = parser.parse_args()
     settings = study.parse_settings(args.set, "screen.py")
     try:
         study.with_settings(study.TUNED, **settings)
     except (KeyError, TypeError, ValueError) as error:
         parser.exit(2, f"screen.py: {error}\n")
-    screen(settings, list(SETS.values()) if args.sets == "all" else [SETS[args.sets]])
+    try:
+        sets = development_sets(list(SETS) if args.sets == "all" else [args.sets])
+    except InputError as error:  # tail_rate.json not written yet
+        parser.exit(2, f"screen.py: {error} (tail_rate.py writes it)\n")
+    screen(settings, sets)
 
 
 if __name__ == "__main__":
