@@ -16,6 +16,9 @@ import numpy as np
 from servopneu_jax.metrics import find_moves, window_metrics
 from servopneu_jax.sensors.measurement import Sensors
 
+#: the thesis's encoder, read without the straight-through gradient (nothing is differentiated)
+SENSORS = Sensors(straight_through=False)
+
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
 import study
 import trace
@@ -36,7 +39,7 @@ def read_moves(result):
     """[(amplitude [m], true overshoot [%], encoder overshoot [%])] of each move of `result`."""
     x = np.asarray(result.states.x[1:])  # the position after each held command (metrics)
     x_ref = np.asarray(result.x_ref)
-    read = np.asarray(Sensors(straight_through=False).encoder(x))
+    read = np.asarray(SENSORS.encoder(x))
     u_A, u_B = np.asarray(result.u_A), np.asarray(result.u_B)
     moves = []
     for window in find_moves(x_ref):
@@ -60,8 +63,9 @@ def main():
             lines.append(
                 f"| {seed} | {shape} | {mass:g} kg | {1e3 * x0:+g} mm | {1e3 * move:+g} mm | "
                 f"{source} | {float(summary['max_overshoot_pct']):.2f} % | "
-                f"{1e3 * amplitude:+g} mm | {true:.2f} % ({10 * true * abs(amplitude) * 1e3:.1f}"
-                f" um) | {encoder:.2f} % ({encoder * abs(amplitude) / 100 / 5e-6:.0f} counts) |")
+                f"{1e3 * amplitude:+g} mm | {true:.2f} % ({1e4 * true * abs(amplitude):.1f} um) | "
+                f"{encoder:.2f} % ("
+                f"{encoder / 100 * abs(amplitude) / SENSORS.encoder_resolution:.0f} counts) |")
         print(lines[-2], lines[-1], sep="\n", flush=True)
     study.atomic_write_text(study.HERE / "encoder_overshoot.md", "\n".join(lines) + "\n")
 

@@ -28,6 +28,7 @@ from servopneu_jax.control.observation import measured_pneumatic_force
 from servopneu_jax.control.presets import build_controller
 from servopneu_jax.plant.models import get_model
 from servopneu_jax.plant.params import thesis_params
+from servopneu_jax.routes import SAMPLE_TIME
 from servopneu_jax.sweep import scenario_lane, simulate_scenario
 from servopneu_jax.tune.held_out import HELD_OUT_GRID, grid_of
 
@@ -112,7 +113,6 @@ def main():
           f"{1e6 * float(summary['max_ess_m']):.1f} um, hunting moves "
           f"{int(summary['hunting_count'])} (the sweep's summary)")
 
-    controller = build_controller("fine", volume_scaling=True)
     states, memory = result.states, result.controller_states
     x, v = np.asarray(states.x[:-1]), np.asarray(states.v[:-1])  # at each sample's reading
     x_ref, encoder = np.asarray(result.x_ref), np.asarray(result.x_measured)
@@ -124,7 +124,7 @@ def main():
     print("t s | x_ref mm | x mm | e mm | travel um | v mm/s | v_hat mm/s | F N | target N | "
           "B N | a m/s^2 | mode")
     for k in range(len(x_ref)):
-        t = k * controller.sample_time
+        t = k * SAMPLE_TIME
         changed = k > 0 and mode[k] != mode[k - 1]
         periodic = args.every > 0 and k % args.every == 0
         if args.start <= t <= args.stop and (changed or periodic):
