@@ -197,6 +197,50 @@ def test_near_the_target_a_push_ramps_slowly_beyond_the_last_slips_measured_forc
                                rtol=1e-5)
 
 
+@pytest.mark.parametrize("ramp_band_steps, set_point, expected", [
+    (0.0, False, 42.0 + 19 * 0.05), (1.0, True, 42.0 + 19 * 0.05), (1.0, False, 48.0 + 20 * 0.4)])
+def test_with_ramp_band_steps_the_ramp_band_widens_the_near_ramp_on_a_set_point_only(
+        ramp_band_steps, set_point, expected):
+    """As above, a push from hold 35 um short (beyond `near_band`, within a `ramp_band` of 40
+    um), `near_ceiling` 1.05, `near_ramp` 50 N/s: the near ramp holds it at 1.05 F_s and beyond
+    rises 0.05 N a sample, on every move, or with `ramp_band_steps` on a set-point reference
+    only; after a velocity reference (`set_point` False) it ramps at 400 N/s throughout."""
+    controller = build_controller("fine")
+    gains = dataclasses.replace(preset_gains("fine"), ramp_band=jnp.asarray(4e-5),
+                                ramp_band_steps=jnp.asarray(ramp_band_steps))
+    assert float(gains.near_band) == 3e-5 and float(gains.near_ceiling) == 1.05
+    state = dataclasses.replace(controller.init(), mode=jnp.asarray(HOLD),
+                                breakaway=jnp.asarray(60.0), slip_force=jnp.asarray(40.0),
+                                set_point=jnp.asarray(set_point))
+    p_A = _p_A_for(float(gains.hold_force), controller.cylinder)
+    for _ in range(20):
+        state, _ = controller.step(gains, state, _obs(0.01 - 3.5e-5, 0.01, p_A=p_A))
+    assert int(state.mode) == PUSH and bool(state.set_point) == set_point
+    np.testing.assert_allclose(float(state.force_target), float(gains.hold_force) + expected,
+                               rtol=1e-5)
+
+
+@pytest.mark.parametrize("before, moved_before, x_ref_prev, v_ref, after", [
+    (False, False, 0.009, 0.0, True), (True, False, 0.01, 0.1, False),
+    (False, True, 0.01 - 1e-9, 0.0, False), (True, False, 0.01, 0.0, True),
+    (False, False, 0.01, 0.0, False)])
+def test_the_set_point_flag_is_set_by_a_step_and_cleared_by_a_velocity_reference(
+        before, moved_before, x_ref_prev, v_ref, after):
+    """`set_point` (the controller state's flag, True at the start): a reference that jumps
+    from standing with v_ref = 0 (a step) sets it; one with a velocity reference clears it; an
+    S-curve's last sample (it changes by 1e-9 m with v_ref = 0 after moving) leaves it False;
+    a standing reference keeps it as it was."""
+    controller = build_controller("fine")
+    assert bool(controller.init().set_point)
+    state = dataclasses.replace(controller.init(), set_point=jnp.asarray(before),
+                                reference_moved=jnp.asarray(moved_before))
+    obs = Observation(x=jnp.asarray(0.0), p_A=jnp.asarray(3e5), p_B=jnp.asarray(3e5),
+                      v_hat=jnp.asarray(0.0), a_hat=jnp.asarray(0.0), x_ref=jnp.asarray(0.01),
+                      v_ref=jnp.asarray(v_ref), x_ref_prev=jnp.asarray(x_ref_prev))
+    state, _ = controller.step(preset_gains("fine"), state, obs)
+    assert bool(state.set_point) == after
+
+
 @pytest.mark.parametrize("record_speed, before, expected", [(0.01, 12.0, 40.0),
                                                             (0.02, 12.0, 12.0)])
 def test_a_slip_records_its_measured_force_when_its_acceleration_is_recorded(

@@ -60,7 +60,11 @@ regulating position with the linear law and steers the friction instead:
                     with `near_ceiling` c > 0 its target ramps at `ramp` up to
                     F_0 + d c F_s and at `near_ramp` beyond (once an F_s is recorded); that
                     ramp acts on the pushes that start within `ramp_band` [m] instead where
-                    > 0 (0: within `near_band`, the one-count band).
+                    > 0 (0: within `near_band`, the one-count band); with `ramp_band_steps`
+                    1 only on a set-point reference, one that jumped (a step: it changed
+                    from standing, with v_ref = 0) or has stood since the start, and within
+                    `near_band` on a move that followed a velocity reference (an S-curve's;
+                    0: on every move).
                     With `breakaway_cap` c > 0, on moves shorter than `cap_below` (0: every
                     move; the move: |x_ref - the reference where it last started to move|,
                     the travel so far: a longer move's first `cap_below` counts too),
@@ -449,7 +453,7 @@ FINE_DEFAULTS = {
     "near_start": 0.0, "near_ceiling": 1.05, "near_ramp": 50.0, "short_near_band": 0.0,
     "short_kinematic_speed": 0.0, "short_standing": 0.0, "ramp_band": 0.0,
     "far_preload": 0.0, "far_from": 0.0, "far_below": 0.0, "reversal_wait": 0.3,
-    "retry_tolerance": 0.0,
+    "retry_tolerance": 0.0, "ramp_band_steps": 0.0,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
@@ -468,7 +472,7 @@ FIRST_FINE_SETTINGS = {
     "peak_below": 0.0, "cap_from": 0.0, "cap_to": 0.0, "near_start": 0.0, "near_ceiling": 0.0,
     "near_ramp": 0.0, "short_near_band": 0.0, "short_kinematic_speed": 0.0,
     "short_standing": 0.0, "ramp_band": 0.0, "far_preload": 0.0, "far_from": 0.0,
-    "far_below": 0.0, "reversal_wait": 0.0, "retry_tolerance": 0.0,
+    "far_below": 0.0, "reversal_wait": 0.0, "retry_tolerance": 0.0, "ramp_band_steps": 0.0,
 }
 
 FineGains = extended_gains(
@@ -486,8 +490,8 @@ FineGains = extended_gains(
     "[m]; `near_start`, `near_ceiling` (fractions of the last slip's measured force); "
     "`near_ramp` [N/s]; `short_near_band` [m]; `short_kinematic_speed` (a fraction); "
     "`short_standing` (1: on, 0: off); `ramp_band` [m]; `far_preload` (a fraction); "
-    "`far_from`, `far_below` [m]; `reversal_wait` [s]; `retry_tolerance` [m] (module "
-    "docstring).\n\n"
+    "`far_from`, `far_below` [m]; `reversal_wait` [s]; `retry_tolerance` [m]; "
+    "`ramp_band_steps` (1: on, 0: off) (module docstring).\n\n"
     "    Example (preset `fine universal`: the thesis's two-valve gains and FINE_DEFAULTS):\n\n"
     "    >>> from servopneu_jax.control.presets import preset_gains\n"
     "    >>> gains = preset_gains('fine')\n"
@@ -528,7 +532,9 @@ class FineState(eqx.Module):
     the reference moved in the last sample; `handover_offset` d, the move controller's
     reference offset after a hand-over from tracking pushes [m] (0 when off); `slip_force`
     F_s, the measured force |F - F_0| at the brake of the last slip whose acceleration was
-    recorded [N] (0 before the first).
+    recorded [N] (0 before the first); `set_point` whether the reference is a set-point: it
+    last changed by a jump from standing with v_ref = 0 (a step), or has stood since the
+    start (False from a sample with a velocity reference on).
 
     Example:
 
@@ -554,6 +560,7 @@ class FineState(eqx.Module):
     reference_moved: jnp.ndarray
     handover_offset: jnp.ndarray
     slip_force: jnp.ndarray
+    set_point: jnp.ndarray
 
     @property
     def direction(self):
@@ -599,7 +606,7 @@ class FineController(eqx.Module):
                          after_move=jnp.asarray(False), slip_acceleration=zero,
                          count_age=zero, count_speed=zero, move_from=zero,
                          reference_moved=jnp.asarray(False), handover_offset=zero,
-                         slip_force=zero)
+                         slip_force=zero, set_point=jnp.asarray(True))
 
     def rest_commands(self):
         """(u_A, u_B) [V] at rest: the two-valve controller's forward equilibrium (Table 2.4).
@@ -830,7 +837,12 @@ class FineController(eqx.Module):
         # `near_ceiling` F_s, then on at `near_ramp` only: it reaches the breakaway slowly, so
         # that the force loop's lag (35-43 ms) carries it only near_ramp x lag past it (0: off;
         # near_ramp 0: a ceiling)
-        ramp_band = jnp.where(gains.ramp_band > 0.0, gains.ramp_band, near_band)  # [m]
+        # with `ramp_band_steps` only on a set-point reference: an S-curve's pushes track its
+        # creeping end, and a slower force rise there leaves the piston behind it
+        set_point = jnp.where(obs.v_ref != 0.0, False, jnp.where(
+            moving_reference & ~state.reference_moved, True, state.set_point))
+        widened = (gains.ramp_band > 0.0) & ((gains.ramp_band_steps <= 0.0) | set_point)
+        ramp_band = jnp.where(widened, gains.ramp_band, near_band)  # [m]
         ceiling_push = (mode == PUSH) & (gains.near_ceiling > 0.0) & (slip_force > 0.0) & (
             ramp_band > 0.0) & (sense * (obs.x_ref - x_start) <= ramp_band)
         pushed_before = jnp.where((state.mode == PUSH) & ~start,
@@ -864,5 +876,5 @@ class FineController(eqx.Module):
                               slip_acceleration=slip_acceleration, count_age=count_age,
                               count_speed=count_speed, move_from=move_from,
                               reference_moved=moving_reference, handover_offset=handover_offset,
-                              slip_force=slip_force)
+                              slip_force=slip_force, set_point=set_point)
         return new_state, (u_A, u_B)
