@@ -1,0 +1,51 @@
+"""The near ramp from 40 um on set-point references only (`ramp_band` 40 um with
+`ramp_band_steps`): on one_mm_moves.py's nine development sets against FINE_DEFAULTS, the chosen
+row held out on fresh seeds 303-332.
+
+    python tuning/micro_steps/ramp_band_steps.py    # ramp_band_steps.md, .json (25 min)
+
+Why: the step misses of FINE_DEFAULTS (46 of the tail set's 100800 steps, three of the five
+held-out misses) are a push 32-37 um short, just outside the 30-um near band, that ramps at 400
+N/s through the breakaway with its force target 16 N ahead and slips 10-15 um past. The ramp
+band of 40 um ends them (the tail set's steps: 0 above 1 %), but it also slows the pushes that
+track an S-curve's creeping end, and 4 of the tail set's S-curves and 9 of the nine sets' ended
+20-25 um off (tail_ramp_band_40um.txt, nine_sets_ramp_band_40um.txt). With `ramp_band_steps`
+the band widens the near ramp only on a set-point reference (one that jumped, a step, or has
+stood since the start); after a velocity reference the pushes ramp as FINE_DEFAULTS'.
+FINE_DEFAULTS' summaries on the nine sets are reversal_wait.json's (its row "reversal wait 0.3
+s" is FINE_DEFAULTS since), not run again. The choice rule of README.md picks a row; unless it
+is the first, both are held out on the fresh seeds.
+"""
+
+from servopneu_jax.io.json_file import read_json_object
+
+# the folder's other scripts (each is run as a script: its folder is on sys.path)
+import study
+import cap_range
+import one_mm_moves
+import reversal_wait
+
+DEFAULTS = "FINE_DEFAULTS (the near ramp within 30 um on every move)"
+#: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time)
+ROWS = {DEFAULTS: {},
+        "near ramp from 40 um on set-points": {"ramp_band": 4e-5, "ramp_band_steps": 1.0}}
+HELD_OUT_SEEDS = tuple(range(303, 333))
+
+
+def stored_defaults():
+    """FINE_DEFAULTS' summaries on the nine sets: reversal_wait.json's row, under DEFAULTS."""
+    earlier = read_json_object(study.HERE / "reversal_wait.json")
+    prefix = f"{reversal_wait.ROW} / "
+    return {title: {f"{DEFAULTS} / {key[len(prefix):]}": summary
+                    for key, summary in earlier[title].items() if key.startswith(prefix)}
+            for title in one_mm_moves.GRIDS}
+
+
+def main():
+    study.choose_and_hold_out("ramp_band_steps", ROWS, one_mm_moves.GRIDS, cap_range.HELD_OUT,
+                              HELD_OUT_SEEDS, grid_seeds=one_mm_moves.GRID_SEEDS,
+                              stored=stored_defaults())
+
+
+if __name__ == "__main__":
+    main()
