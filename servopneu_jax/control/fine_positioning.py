@@ -396,13 +396,20 @@ with or without the factor) nothing leaks into longer moves, but the one-mm set'
 2 above 1 % and one 22 um off, and a 1.5-mm S-curve of the wider grid 20.2 um off: pushes from
 within 0.1 mm are braked on creep at two counts, and a last slip that stops further short
 leaves more to creep (tuning/micro_steps/one_mm_moves.md, short_moves.md).
-`ramp_band` = 0 (the near ramp within `near_band`): from 40 / 50 um the traced held-out 1-mm
-steps of seeds 100 and 186 end 0.00 % (a push from 32-37 um short no longer breaks away with its
-force target 16 N ahead), but on the one-mm development set 0 / 1 S-curves overshoot 1 % and one
-ends beyond 20 um (21.7 um with 40 um: the return's last slip stops 0.12 mm short, and the
-micro-steps run out of dwell); with the counts' speed at
-2 mm/s to end that creeping finish, 18-28 of the set's 6720 S-curves overshoot 1 % (a push from
-88 um short braked at 14 mm/s runs 20 um past; tuning/micro_steps/ramp_band.py).
+`ramp_band` = 40 um with `ramp_band_steps` = 1 (the near ramp from 40 um, on set-point references
+only): a push from 32-37 um short, just outside the 30-um near band, ramped at 400 N/s through
+the breakaway with its force target 16 N ahead and slipped 10-15 um past (three of the five
+held-out misses of the defaults before, 1-mm steps at 2 kg; 46 of the one-mm tail set's 100800
+steps, tuning/micro_steps/tail_rate.py); from 40 um on a set-point the tail set's steps end 0
+above 1 %. On every move (`ramp_band_steps` 0) it also slows the pushes that track an S-curve's
+creeping end: 4 of the tail set's S-curves and 9 of the nine development sets' ended 20-25 um
+off (0 before), so the band acts only on a reference that jumped (a step) or has stood since the
+start, and after a velocity reference the pushes ramp as before: every S-curve summary of the
+tail set and the nine sets is the defaults' before. Nine sets: 3 moves above 1 % (4 before),
+none beyond 20 um; fresh held-out seeds 303-332: 1 / 0 (1 / 2); the steps' command activity
++5 to +8 % (tuning/micro_steps/ramp_band_steps.py). From 40 / 50 um on every move with the
+counts' speed at 2 mm/s to end the creeping finish, 18-28 of the one-mm set's 6720 S-curves
+overshoot 1 % (a push from 88 um short braked at 14 mm/s runs 20 um past; ramp_band.py).
 `far_preload` = 0 (every push from `preload` B): at 0.9 from beyond 65 um with the 40-um short
 band, on every move (a prototype), the three held-out misses end 0.00 % (traced), but 13 of the
 nine development sets' 59232 moves end above 1 % (FINE_DEFAULTS 4), 6 of them 2.75-4-mm moves;
@@ -451,9 +458,9 @@ FINE_DEFAULTS = {
     "near_force": 1.0, "breakaway_cap": 1.4, "cap_below": 2e-3, "handover_decay": 5e-2,
     "peak_record_speed": 1e-2, "peak_below": 2e-3, "cap_from": 0.0, "cap_to": 0.0,
     "near_start": 0.0, "near_ceiling": 1.05, "near_ramp": 50.0, "short_near_band": 0.0,
-    "short_kinematic_speed": 0.0, "short_standing": 0.0, "ramp_band": 0.0,
+    "short_kinematic_speed": 0.0, "short_standing": 0.0, "ramp_band": 4e-5,
     "far_preload": 0.0, "far_from": 0.0, "far_below": 0.0, "reversal_wait": 0.3,
-    "retry_tolerance": 0.0, "ramp_band_steps": 0.0,
+    "retry_tolerance": 0.0, "ramp_band_steps": 1.0,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake

@@ -45,10 +45,10 @@ import one_mm_moves
 DEFAULTS = one_mm_moves.DEFAULTS
 #: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time)
 ROWS = {DEFAULTS: one_mm_moves.ROWS[DEFAULTS],
-        "counts' speed 2 mm/s, near ramp from 40 um": {"slip_speed": 2e-3, "ramp_band": 4e-5,
-                                                       **study.RECORD_SPEED},
-        "counts' speed 2 mm/s, near ramp from 50 um": {"slip_speed": 2e-3, "ramp_band": 5e-5,
-                                                       **study.RECORD_SPEED}}
+        "counts' speed 2 mm/s, near ramp from 40 um": {**study.RECORD_SPEED, "slip_speed": 2e-3,
+                                                       "ramp_band": 4e-5},
+        "counts' speed 2 mm/s, near ramp from 50 um": {**study.RECORD_SPEED, "slip_speed": 2e-3,
+                                                       "ramp_band": 5e-5}}
 
 
 def main():

@@ -27,8 +27,8 @@ import reversal_wait
 
 DEFAULTS = "FINE_DEFAULTS (the near ramp within 30 um on every move)"
 #: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time)
-ROWS = {DEFAULTS: {},
-        "near ramp from 40 um on set-points": {"ramp_band": 4e-5, "ramp_band_steps": 1.0}}
+CHOSEN = "near ramp from 40 um on set-points"
+ROWS = {DEFAULTS: study.REVERSAL_WAIT, CHOSEN: {"ramp_band": 4e-5, "ramp_band_steps": 1.0}}
 HELD_OUT_SEEDS = tuple(range(303, 333))
 
 

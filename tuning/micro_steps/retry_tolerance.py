@@ -17,11 +17,12 @@ of README.md picks a row, held out on one_mm_moves.HELD_OUT_SEEDS if it is not t
 
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
 import one_mm_moves
+import study
 
 DEFAULTS = one_mm_moves.DEFAULTS
 #: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time)
 ROWS = {DEFAULTS: one_mm_moves.ROWS[DEFAULTS],
-        "retry tolerance 12.5 um": {"retry_tolerance": 1.25e-5}}
+        "retry tolerance 12.5 um": {"retry_tolerance": 1.25e-5, **study.REVERSAL_WAIT}}
 
 
 def main():

@@ -29,8 +29,10 @@ development sets' 600 seed sweeps and 17 of the held-out seeds' 240 change, none
 +40 mm, seed 4, and ten 7-11-mm ratchet-set moves): a reversal from 7-8 um past that waited up
 to 0.47 s for the force (1-3 N off F_0) starts at 0.3 s; e_ss 7.5-8.0 -> 7.5 um, 100-360 V
 more command activity each, the light S-curve's settling 0.73 -> 0.66 s. So FINE_DEFAULTS take
-it. (FINE_DEFAULTS now hold the wait, so a rerun's row is FINE_DEFAULTS; the stored summaries
-it is compared with stay those of the defaults before.)
+it. (The stored summaries the row is compared with are those of the defaults before the wait.
+Since the set-point ramp joined FINE_DEFAULTS the row is pinned to the defaults before it,
+`study.REVERSAL_WAIT`, and study.py's summaries are read from its evaluation.json of that time,
+kept as EVALUATION.)
 """
 
 from servopneu_jax.cli.main import HELD_OUT_GRID
@@ -46,15 +48,19 @@ import record_speed_seeds
 import screen
 
 ROW = "reversal wait 0.3 s"
-SETTINGS = {"reversal_wait": 0.3}
+SETTINGS = {"reversal_wait": 0.3, **study.REVERSAL_WAIT}
 #: where FINE_DEFAULTS' held-out summaries are: {title: (seeds, file, title there, label there)}
 HELD_OUT_SETS = {
     **{title: (seeds, "record_speed_seeds.json", title, record_speed_seeds.CHOSEN)
        for title, seeds in record_speed_seeds.SEED_SETS.items()},
     "Held-out grid, noise seeds 183-212": (record_speed.HELD_OUT_SEEDS, "record_speed.json",
                                            cap_range.HELD_OUT, record_speed_seeds.CHOSEN)}
-#: study.py's own FINE_DEFAULTS rows on sweeps not above (evaluation.json): (its section, its
-#: label by shape, gains, volume-scaled loop, grid values, noise seed)
+#: study.py's outputs as they were when this ran, before the set-point ramp (study.py's
+#: FINE_DEFAULTS rows since hold it): the summaries the rows below are compared with
+EVALUATION = "evaluation_before_set_point_ramp.json"
+#: study.py's own FINE_DEFAULTS rows on sweeps not above (EVALUATION): (its section, its label
+#: by shape, gains, volume-scaled loop, grid values, noise seed; SETTINGS pins the set-point
+#: ramp off on every one)
 STUDY_ROWS = (
     ("development", {"scurve": "... + record from 25 mm/s = FINE_DEFAULTS / scurve",
                      "step": "+ record from 25 mm/s = FINE_DEFAULTS / step"},
@@ -90,7 +96,7 @@ def compared(title, grid_values, seeds, defaults_label, defaults, results):
 def study_rows(results):
     """The lines of the table of STUDY_ROWS: the row on each of study.py's FINE_DEFAULTS sweeps
     beside FINE_DEFAULTS' summary there, and whether the row leaves it equal."""
-    evaluation = read_json_object(study.HERE / "evaluation.json")
+    evaluation = read_json_object(study.HERE / EVALUATION)
     lines = ["study.py's FINE_DEFAULTS rows on its other sweeps (evaluation.json), with the "
              "reversal wait: moves above 1 % overshoot, max e_ss, mean command TV (FINE_DEFAULTS "
              "there in brackets)", "",

@@ -15,7 +15,7 @@ import one_mm_moves
 
 TITLE = "Held-out grid, fresh noise seeds 213-242"
 #: label: settings on top of FINE_DEFAULTS
-ROWS = {"FINE_DEFAULTS (reversal wait 0.3 s)": {},
+ROWS = {"FINE_DEFAULTS (reversal wait 0.3 s)": study.REVERSAL_WAIT,
         "the defaults before (no reversal wait)": study.RECORD_SPEED}
 
 

@@ -20,10 +20,8 @@ FINE_DEFAULTS', so that a setting that changes no move there shows as such; then
 which trace.py traces; last, the moves outside the bounds over the sets screened beside
 FINE_DEFAULTS', and whether they differ beyond chance (`draw_p`: a few misses in 59232 moves
 are a Poisson count, and one or two more or fewer are a draw). FINE_DEFAULTS' summaries are
-one_mm_moves.json's, run before the reversal wait joined FINE_DEFAULTS: it leaves every count
-of the nine sets as it was but changes the summaries of one light-grid and eight ratchet-set
-seeds (reversal_wait.md), so with no setting given those show as changed (the tail set's are
-tail_rate.json's, run with it). The choice rule itself (README.md) is the studies' to apply:
+ramp_band_steps.json's chosen row on the nine sets and tail_rate.json's on the tail set, both
+run with the FINE_DEFAULTS of now. The choice rule itself (README.md) is the studies' to apply:
 a row qualifies with no move beyond 20 um and none hunting over all nine sets.
 """
 
@@ -38,6 +36,7 @@ from servopneu_jax.tune.held_out import grid_of
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
 import study
 import one_mm_moves
+import ramp_band_steps
 import tail_rate
 
 #: the nine sets by the first word of their titles: one-mm, record, smallest-move, ..., ratchet
@@ -111,10 +110,10 @@ def development_sets(names):
     summary}, their label)] of the sets `names` (keys of SETS, or "tail": tail_rate.py's)."""
     sets = []
     if any(name in SETS for name in names):
-        stored = one_mm_moves.stored_summaries({one_mm_moves.DEFAULTS: "one_mm_moves.json"})
+        stored = one_mm_moves.stored_summaries({ramp_band_steps.CHOSEN: "ramp_band_steps.json"})
         sets += [(SETS[name], one_mm_moves.GRIDS[SETS[name]],
                   one_mm_moves.GRID_SEEDS.get(SETS[name], study.DEVELOPMENT_SEEDS),
-                  stored[SETS[name]], one_mm_moves.DEFAULTS) for name in names if name in SETS]
+                  stored[SETS[name]], ramp_band_steps.CHOSEN) for name in names if name in SETS]
     if "tail" in names:
         stored = read_json_object(study.HERE / "tail_rate.json")[tail_rate.TITLE]
         sets.append((tail_rate.TITLE, tail_rate.GRID, tail_rate.SEEDS, stored,

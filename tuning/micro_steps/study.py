@@ -83,9 +83,13 @@ def parse_settings(pairs, program):
     return settings
 
 
+#: the defaults before the near ramp from 40 um on set-points: the near ramp within `near_band`
+#: on every move (ramp_band_steps.py); every older row below, and every older script's, builds
+#: on it
+REVERSAL_WAIT = {"ramp_band": 0.0, "ramp_band_steps": 0.0}
 #: the defaults before the reversal wait: a reversal waits for the force without limit (the
 #: defaults since change no count of any sweep the studies ran them on: reversal_wait.py)
-RECORD_SPEED = {"reversal_wait": 0.0}
+RECORD_SPEED = {"reversal_wait": 0.0, **REVERSAL_WAIT}
 #: the defaults before the record speed: a slip's acceleration recorded from brakes faster than
 #: 20 mm/s (the twentieth held-out measurement); every older row below, and every older
 #: script's, builds on it. (A row that sets a key a newer constant also pins, as
@@ -194,7 +198,9 @@ DEVELOPMENT_ROWS = {
         PEAK_RECORD,
     "... + near the target 1.05 F_s, then 50 N/s (the defaults before the record speed)":
         NEAR_RAMP,
-    "... + record from 25 mm/s = FINE_DEFAULTS": {},
+    "... + record from 25 mm/s, reversal wait 0.3 s (the defaults before the set-point ramp)":
+        REVERSAL_WAIT,
+    "... + near ramp from 40 um on set-points = FINE_DEFAULTS": {},
 }
 #: the same on the development grid's steps
 DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "brake_gain": 0.15,
@@ -235,7 +241,9 @@ DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "b
                          "near ramp)": PEAK_RECORD,
                          "+ near the target 1.05 F_s, then 50 N/s (the defaults before the "
                          "record speed)": NEAR_RAMP,
-                         "+ record from 25 mm/s = FINE_DEFAULTS": {}}
+                         "+ record from 25 mm/s, reversal wait 0.3 s (the defaults before "
+                         "the set-point ramp)": REVERSAL_WAIT,
+                         "+ near ramp from 40 um on set-points = FINE_DEFAULTS": {}}
 #: a second, wider development grid (added with `track_band`, whose hand-over to the move sits
 #: at the move's size: the first grid has no move between 5 and 20 mm), still sharing no mass,
 #: position, move or seed with the held-out grid
@@ -336,7 +344,11 @@ NEAR_RAMP_ROWS = {"near the target 1.05 F_s, then 50 N/s (the defaults before th
                   NEAR_RAMP}
 #: the record speed raised: a slip's acceleration recorded from brakes faster than 25 mm/s
 #: (record_speed.py has the record set and the other grids that chose it, and its held-out check)
-RECORD_SPEED_ROWS = {"record from 25 mm/s = FINE_DEFAULTS": {}}
+RECORD_SPEED_ROWS = {"record from 25 mm/s, reversal wait 0.3 s (the defaults before the set-point "
+                     "ramp)": REVERSAL_WAIT}
+#: the near ramp from 40 um on set-point references (ramp_band_steps.py has the nine sets and the
+#: tail set that chose it, and its held-out check)
+SET_POINT_RAMP_ROWS = {"near ramp from 40 um on set-points = FINE_DEFAULTS": {}}
 WIDE_DEVELOPMENT_ROWS = {
     "micro-steps": MICRO_STEPS,
     "tracking, track band 10 mm (no approach limit)": NO_APPROACH_LIMIT,
@@ -386,6 +398,7 @@ WIDE_DEVELOPMENT_ROWS = {
     **PEAK_RECORD_ROWS,
     **NEAR_RAMP_ROWS,
     **RECORD_SPEED_ROWS,
+    **SET_POINT_RAMP_ROWS,
 }
 #: the last choice over several noise seeds of the wider grid: its rare events (a move beyond
 #: 20 um, hunting) are a few per thousand, too few for one seed to rank settings
@@ -397,10 +410,13 @@ SEED_ROWS = {"brake lag 1.5 ms (the defaults before the encoder lead)": BRAKE_LA
              "brake margin 12.5 um": {**BRAKE_MARGIN, "brake_margin": 1.25e-5},
              **SLIP_OFFSET_ROWS, **KINEMATIC_ROWS, **APPROACH_STOP_ROWS, **ENDING_ROWS,
              **COUNT_SPEED_ROWS, **FIRST_RECORD_ROWS, **NEAR_BAND_ROWS, **BREAKAWAY_CAP_ROWS,
-             **HANDOVER_ROWS, **PEAK_RECORD_ROWS, **NEAR_RAMP_ROWS, **RECORD_SPEED_ROWS}
+             **HANDOVER_ROWS, **PEAK_RECORD_ROWS, **NEAR_RAMP_ROWS, **RECORD_SPEED_ROWS,
+             **SET_POINT_RAMP_ROWS}
 DEVELOPMENT_SEEDS = (1, 2, 3, 4, 5, 6)
 HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
     "FINE_DEFAULTS on the volume-scaled loop, random-search tuned gains": (TUNED, True),
+    "record speed, reversal wait, no set-point ramp (the defaults before the set-point ramp), "
+    "volume-scaled loop, tuned gains": (with_settings(TUNED, **REVERSAL_WAIT), True),
     "near ramp, record from 20 mm/s (the defaults before the record speed), volume-scaled loop, "
     "tuned gains": (with_settings(TUNED, **NEAR_RAMP), True),
     "peak record, no near ramp (the defaults before the near ramp), volume-scaled loop, tuned "
@@ -446,6 +462,8 @@ HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
 #: held out again on other noise seeds (a measurement of the counts' spread, not a choice)
 HELD_OUT_SEED_ROWS = {
     "FINE_DEFAULTS": TUNED,
+    "record speed, reversal wait, no set-point ramp (the defaults before the set-point ramp)":
+        with_settings(TUNED, **REVERSAL_WAIT),
     "near ramp, record from 20 mm/s (the defaults before the record speed)": with_settings(
         TUNED, **NEAR_RAMP),
     "peak record, no near ramp (the defaults before the near ramp)": with_settings(
