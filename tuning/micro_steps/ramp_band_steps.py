@@ -13,8 +13,18 @@ track an S-curve's creeping end, and 4 of the tail set's S-curves and 9 of the n
 the band widens the near ramp only on a set-point reference (one that jumped, a step, or has
 stood since the start); after a velocity reference the pushes ramp as FINE_DEFAULTS'.
 FINE_DEFAULTS' summaries on the nine sets are reversal_wait.json's (its row "reversal wait 0.3
-s" is FINE_DEFAULTS since), not run again. The choice rule of README.md picks a row; unless it
+s" was FINE_DEFAULTS then), not run again. The choice rule of README.md picks a row; unless it
 is the first, both are held out on the fresh seeds.
+
+Measured (ramp_band_steps.md): every S-curve summary of the nine sets as FINE_DEFAULTS', the
+steps above 1 % 1 (2), none beyond 20 um or hunting: 3 against 4 moves outside the bounds, the
+steps' command activity +5 to +8 %; the rule takes the row. On fresh seeds 303-332 1 / 0 above
+1 % (S-curves / steps; FINE_DEFAULTS 1 / 2, the S-curve the same move), none beyond 20 um (max
+e_ss 0.015 / 0.009 mm), none hunting, steps 1184 V (1115). On the tail set (`screen.py --sets
+tail --set ramp_band=4e-5 --set ramp_band_steps=1` before the change, printout
+tail_ramp_band_steps.txt): steps 0 of 100800 above 1 % (46), S-curves 28 (28, every seed's
+summary equal), 28 against 74 outside the bounds (p < 0.001). FINE_DEFAULTS since, so the first
+row is pinned to the defaults before (`study.REVERSAL_WAIT`) and the chosen one is FINE_DEFAULTS.
 """
 
 from servopneu_jax.io.json_file import read_json_object
