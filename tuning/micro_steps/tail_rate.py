@@ -7,9 +7,12 @@ enough to tell a remedy for the 1-mm misses from FINE_DEFAULTS beyond chance.
 Why: FINE_DEFAULTS leave about one held-out move in 46000 above 1 % (README.md, "The residual
 on fresh seeds 243-302"), most of them 1-mm moves at 2 kg; the one-mm set (one_mm_moves.py: the
 same grid, seeds 7-126, 13440 moves) holds 2 such misses, and a candidate's 0-4 there is a draw
-(screen.draw_p). Fifteen times its seeds hold 74 (28 / 46 S-curves / steps, none beyond 20 um,
-tail_rate.md): the rate to within about a quarter, so that a remedy that halves it shows. The
-seeds are disjoint from every held-out and development seed used (0-302). Its FINE_DEFAULTS'
+(screen.draw_p). Fifteen times its seeds held 74 with the defaults before the set-point ramp
+(28 / 46 S-curves / steps, none beyond 20 um): the rate to within about a quarter, so that a
+remedy that halves it shows. The seeds are disjoint from every held-out and development seed
+used (0-332). Rerun with the set-point ramp (tail_rate.md): 28 / 0, none beyond 20 um, every
+S-curve summary as before, the steps' command activity 1279 V (1183), the counts of
+`screen.py`'s run of it before the change (tail_ramp_band_steps.txt). Its FINE_DEFAULTS'
 summaries are the ones `screen.py --sets tail` compares a candidate with.
 """
 
