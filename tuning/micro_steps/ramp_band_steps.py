@@ -2,7 +2,7 @@
 `ramp_band_steps`): on one_mm_moves.py's nine development sets against FINE_DEFAULTS, the chosen
 row held out on fresh seeds 303-332.
 
-    python tuning/micro_steps/ramp_band_steps.py    # ramp_band_steps.md, .json (25 min)
+    python tuning/micro_steps/ramp_band_steps.py    # ramp_band_steps.md, .json (22 min)
 
 Why: the step misses of FINE_DEFAULTS (46 of the tail set's 100800 steps, three of the five
 held-out misses) are a push 32-37 um short, just outside the 30-um near band, that ramps at 400
@@ -36,8 +36,8 @@ import one_mm_moves
 import reversal_wait
 
 DEFAULTS = "FINE_DEFAULTS (the near ramp within 30 um on every move)"
-#: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time)
 CHOSEN = "near ramp from 40 um on set-points"
+#: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time)
 ROWS = {DEFAULTS: study.REVERSAL_WAIT, CHOSEN: {"ramp_band": 4e-5, "ramp_band_steps": 1.0}}
 HELD_OUT_SEEDS = tuple(range(303, 333))
 
