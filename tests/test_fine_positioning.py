@@ -169,52 +169,40 @@ def test_a_hold_on_a_standing_reference_is_left_beyond_the_retry_tolerance(
     assert int(state.mode) == (PUSH if pushes else HOLD)
 
 
-@pytest.mark.parametrize("ceiling, near_ramp, short, breakaway, ramp_band, expected", [
-    (0.0, 0.0, 2.5e-5, 60.0, 0.0, 48.0 + 20 * 0.4), (1.05, 0.0, 2.5e-5, 60.0, 0.0, 42.0),
-    (1.05, 50.0, 2.5e-5, 60.0, 0.0, 42.0 + 19 * 0.05),
-    (1.0, 50.0, 2.5e-5, 45.0, 0.0, 40.0 + 10 * 0.05),
-    (1.05, 50.0, 5e-5, 60.0, 0.0, 48.0 + 20 * 0.4),
-    (1.05, 50.0, 5e-5, 60.0, 6e-5, 42.0 + 19 * 0.05),
-    (1.05, 50.0, 2.5e-5, 60.0, 2e-5, 48.0 + 20 * 0.4)])
+@pytest.mark.parametrize(
+    "ceiling, near_ramp, short, breakaway, ramp_band, ramp_band_steps, set_point, expected", [
+        (0.0, 0.0, 2.5e-5, 60.0, 0.0, 1.0, True, 48.0 + 20 * 0.4),
+        (1.05, 0.0, 2.5e-5, 60.0, 0.0, 1.0, True, 42.0),
+        (1.05, 50.0, 2.5e-5, 60.0, 0.0, 1.0, True, 42.0 + 19 * 0.05),
+        (1.0, 50.0, 2.5e-5, 45.0, 0.0, 1.0, True, 40.0 + 10 * 0.05),
+        (1.05, 50.0, 5e-5, 60.0, 0.0, 1.0, True, 48.0 + 20 * 0.4),
+        (1.05, 50.0, 5e-5, 60.0, 6e-5, 1.0, True, 42.0 + 19 * 0.05),
+        (1.05, 50.0, 2.5e-5, 60.0, 2e-5, 1.0, True, 48.0 + 20 * 0.4),
+        (1.05, 50.0, 3.5e-5, 60.0, 4e-5, 0.0, False, 42.0 + 19 * 0.05),
+        (1.05, 50.0, 3.5e-5, 60.0, 4e-5, 1.0, True, 42.0 + 19 * 0.05),
+        (1.05, 50.0, 3.5e-5, 60.0, 4e-5, 1.0, False, 48.0 + 20 * 0.4)])
 def test_near_the_target_a_push_ramps_slowly_beyond_the_last_slips_measured_force(
-        ceiling, near_ramp, short, breakaway, ramp_band, expected):
+        ceiling, near_ramp, short, breakaway, ramp_band, ramp_band_steps, set_point, expected):
     """A push from hold `short` of the target, B `breakaway`, the last slip braked at a measured
     F_s = 40 N, 20 samples at rest: it starts at F_0 + preload B (0.8 B) and ramps 0.4 N a
     sample (400 N/s); with `near_ceiling` c within `near_band` (30 um), or within `ramp_band`
     where > 0 (60 um: a push from 50 um too; 20 um: not one from 25 um), it rises at that rate
-    only up to c F_s, and beyond at `near_ramp` (50 N/s: 0.05 N a sample; 0: not at all)."""
+    only up to c F_s, and beyond at `near_ramp` (50 N/s: 0.05 N a sample; 0: not at all). A
+    `ramp_band` of 40 um holds a push from 35 um on every move with `ramp_band_steps` 0, with 1
+    on a set-point reference only: after a velocity reference (`set_point` False) it ramps at
+    400 N/s throughout, and the standing reference leaves the flag as it was."""
     controller = build_controller("fine")
     gains = dataclasses.replace(preset_gains("fine"), near_ceiling=jnp.asarray(ceiling),
                                 near_ramp=jnp.asarray(near_ramp),
-                                ramp_band=jnp.asarray(ramp_band))
-    state = dataclasses.replace(controller.init(), mode=jnp.asarray(HOLD),
-                                breakaway=jnp.asarray(breakaway), slip_force=jnp.asarray(40.0))
-    p_A = _p_A_for(float(gains.hold_force), controller.cylinder)
-    for _ in range(20):
-        state, _ = controller.step(gains, state, _obs(0.01 - short, 0.01, p_A=p_A))
-    assert int(state.mode) == PUSH
-    np.testing.assert_allclose(float(state.force_target), float(gains.hold_force) + expected,
-                               rtol=1e-5)
-
-
-@pytest.mark.parametrize("ramp_band_steps, set_point, expected", [
-    (0.0, False, 42.0 + 19 * 0.05), (1.0, True, 42.0 + 19 * 0.05), (1.0, False, 48.0 + 20 * 0.4)])
-def test_with_ramp_band_steps_the_ramp_band_widens_the_near_ramp_on_a_set_point_only(
-        ramp_band_steps, set_point, expected):
-    """As above, a push from hold 35 um short (beyond `near_band`, within a `ramp_band` of 40
-    um), `near_ceiling` 1.05, `near_ramp` 50 N/s: the near ramp holds it at 1.05 F_s and beyond
-    rises 0.05 N a sample, on every move, or with `ramp_band_steps` on a set-point reference
-    only; after a velocity reference (`set_point` False) it ramps at 400 N/s throughout."""
-    controller = build_controller("fine")
-    gains = dataclasses.replace(preset_gains("fine"), ramp_band=jnp.asarray(4e-5),
+                                ramp_band=jnp.asarray(ramp_band),
                                 ramp_band_steps=jnp.asarray(ramp_band_steps))
-    assert float(gains.near_band) == 3e-5 and float(gains.near_ceiling) == 1.05
+    assert float(gains.near_band) == 3e-5
     state = dataclasses.replace(controller.init(), mode=jnp.asarray(HOLD),
-                                breakaway=jnp.asarray(60.0), slip_force=jnp.asarray(40.0),
+                                breakaway=jnp.asarray(breakaway), slip_force=jnp.asarray(40.0),
                                 set_point=jnp.asarray(set_point))
     p_A = _p_A_for(float(gains.hold_force), controller.cylinder)
     for _ in range(20):
-        state, _ = controller.step(gains, state, _obs(0.01 - 3.5e-5, 0.01, p_A=p_A))
+        state, _ = controller.step(gains, state, _obs(0.01 - short, 0.01, p_A=p_A))
     assert int(state.mode) == PUSH and bool(state.set_point) == set_point
     np.testing.assert_allclose(float(state.force_target), float(gains.hold_force) + expected,
                                rtol=1e-5)

@@ -718,8 +718,8 @@ class FineController(eqx.Module):
             ((mode == HOLD) & (jnp.abs(error) > retry) & (resettled | waited))
             | (enter & (jnp.abs(error) > gains.tolerance)))
         settle = enter & at_rest & (jnp.abs(error) <= gains.tolerance)
-        move_from = jnp.where(moving_reference & ~state.reference_moved, obs.x_ref_prev,
-                              state.move_from)  # [m]
+        starts_moving = moving_reference & ~state.reference_moved  # it stood the last sample
+        move_from = jnp.where(starts_moving, obs.x_ref_prev, state.move_from)  # [m]
         move_length = jnp.abs(obs.x_ref - move_from)  # [m] the move so far
 
         def shorter_than(limit):  # [m], 0: every move
@@ -846,8 +846,8 @@ class FineController(eqx.Module):
         # near_ramp 0: a ceiling)
         # with `ramp_band_steps` only on a set-point reference: an S-curve's pushes track its
         # creeping end, and a slower force rise there leaves the piston behind it
-        set_point = jnp.where(obs.v_ref != 0.0, False, jnp.where(
-            moving_reference & ~state.reference_moved, True, state.set_point))
+        set_point = jnp.where(obs.v_ref != 0.0, False,
+                              jnp.where(starts_moving, True, state.set_point))
         widened = (gains.ramp_band > 0.0) & ((gains.ramp_band_steps <= 0.0) | set_point)
         ramp_band = jnp.where(widened, gains.ramp_band, near_band)  # [m]
         ceiling_push = (mode == PUSH) & (gains.near_ceiling > 0.0) & (slip_force > 0.0) & (

@@ -27,8 +27,6 @@ summary equal), 28 against 74 outside the bounds (p < 0.001). FINE_DEFAULTS sinc
 row is pinned to the defaults before (`study.REVERSAL_WAIT`) and the chosen one is FINE_DEFAULTS.
 """
 
-from servopneu_jax.io.json_file import read_json_object
-
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
 import study
 import cap_range
@@ -44,11 +42,11 @@ HELD_OUT_SEEDS = tuple(range(303, 333))
 
 def stored_defaults():
     """FINE_DEFAULTS' summaries on the nine sets: reversal_wait.json's row, under DEFAULTS."""
-    earlier = read_json_object(study.HERE / "reversal_wait.json")
+    stored = one_mm_moves.stored_summaries({reversal_wait.ROW: "reversal_wait.json"})
     prefix = f"{reversal_wait.ROW} / "
     return {title: {f"{DEFAULTS} / {key[len(prefix):]}": summary
-                    for key, summary in earlier[title].items() if key.startswith(prefix)}
-            for title in one_mm_moves.GRIDS}
+                    for key, summary in summaries.items()}
+            for title, summaries in stored.items()}
 
 
 def main():
