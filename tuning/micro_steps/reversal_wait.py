@@ -19,7 +19,7 @@ leaves what was measured as it was: the row is run on the nine development sets,
 grid's seeds 23-52, 93-122, 153-182 (record_speed_seeds.json) and 183-212 (record_speed.json),
 and study.py's own FINE_DEFAULTS sweeps (its development grid, the held-out grid's seeds 0-2,
 the thesis's gains and the unscaled loop; evaluation.json), and each seed's summary (every
-number in it but the timings, up to rounding: `screen.same_outcome`) is compared with the
+number in it but the timings, up to rounding: `study.same_outcome`) is compared with the
 defaults' before there, stored by the studies that ran them on the same code.
 
 Measured (reversal_wait.md): no count changes anywhere (moves above 1 %, beyond 20 um,
@@ -45,7 +45,6 @@ import cap_range
 import one_mm_moves
 import record_speed
 import record_speed_seeds
-import screen
 
 ROW = "reversal wait 0.3 s"
 SETTINGS = {"reversal_wait": 0.3, **study.REVERSAL_WAIT}
@@ -84,7 +83,7 @@ def compared(title, grid_values, seeds, defaults_label, defaults, results):
         before = [defaults[f"{defaults_label} / {shape} / seed {seed}"] for seed in seeds]
         after = [results[f"{ROW} / {shape} / seed {seed}"] for seed in seeds]
         changed = [seed for seed, b, a in zip(seeds, before, after)
-                   if not screen.same_outcome(a, b)]
+                   if not study.same_outcome(a, b)]
         lines += [f"FINE_DEFAULTS ({defaults_label}), {shape}:", "", study.SEED_HEADER,
                   study.seed_line("FINE_DEFAULTS", shape, seeds, before), "",
                   f"Seeds whose {shape} summary the row changes: {len(changed)} of {len(seeds)}"
@@ -113,7 +112,7 @@ def study_rows(results):
                 f"({before['overshoot_over_1pct']}) | {1e3 * after['max_ess_m']:.4f} "
                 f"({1e3 * before['max_ess_m']:.4f}) | {after['mean_command_tv_V']:.1f} "
                 f"({before['mean_command_tv_V']:.1f}) | "
-                f"{'yes' if screen.same_outcome(after, before) else 'no'} |")
+                f"{'yes' if study.same_outcome(after, before) else 'no'} |")
             print(lines[-1], flush=True)
     return [*lines, ""]
 

@@ -14,7 +14,7 @@ moves), `--sets ratchet` (or another's first word) one of them, `--sets tail` th
 over tail_rate.py's 1800 seeds (201600 moves, 30 min), where FINE_DEFAULTS' misses are many
 enough for a remedy's to differ beyond chance. Printed per set and shape: moves above 1 %
 overshoot, beyond 20 um, hunting, unstable, max e_ss, mean command TV; how many seeds'
-summaries (every number in them but the timings, up to rounding: `same_outcome`) equal
+summaries (every number in them but the timings, up to rounding: `study.same_outcome`) equal
 FINE_DEFAULTS', so that a setting that changes no move there shows as such; then the outliers
 (the studies' `outlier_rows`: seed, shape, mass, start, move, overshoot, e_ss, hunting moves),
 which trace.py traces; last, the moves outside the bounds over the sets screened beside
@@ -26,7 +26,6 @@ a row qualifies with no move beyond 20 um and none hunting over all nine sets.
 """
 
 import argparse
-import json
 import math
 
 from servopneu_jax.io.errors import InputError
@@ -41,28 +40,7 @@ import tail_rate
 
 #: the nine sets by the first word of their titles: one-mm, record, smallest-move, ..., ratchet
 SETS = {title.split()[0]: title for title in one_mm_moves.GRIDS}
-#: the summaries' timings, which differ from run to run
-TIMINGS = ("compile_s", "run_s", "sim_seconds_per_second")
 COUNTS = ("overshoot_over_1pct", "beyond_20um", "hunting_count", "unstable_count")
-
-
-def same_outcome(summary, stored):
-    """Whether a fresh `summary` equals a `stored` one (read from JSON) in every number but the
-    timings, up to rounding: floats within 1e-9 relative (runs compiled apart can differ in the
-    last digits, as evaluation.json's do from a rerun's by 1e-10; a move that went otherwise
-    changes them by far more), counts exactly."""
-    def close(a, b):
-        if isinstance(a, dict) and isinstance(b, dict):
-            return a.keys() == b.keys() and all(close(a[key], b[key]) for key in a)
-        if isinstance(a, list) and isinstance(b, list):
-            return len(a) == len(b) and all(map(close, a, b))
-        if isinstance(a, float) or isinstance(b, float):
-            return math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-15)
-        return a == b
-
-    fresh = json.loads(json.dumps(summary))
-    return close({key: value for key, value in fresh.items() if key not in TIMINGS},
-                 {key: value for key, value in stored.items() if key not in TIMINGS})
 
 
 def counts_line(label, summaries):
@@ -136,7 +114,7 @@ def screen(settings, sets):
                 summaries.append(study.summarise(result, grid))
                 listing.extend(study.outlier_rows(result, grid, seed, shape, "screened"))
             defaults = [stored[f"{label} / {shape} / seed {seed}"] for seed in seeds]
-            same = sum(same_outcome(s, d) for s, d in zip(summaries, defaults))
+            same = sum(study.same_outcome(s, d) for s, d in zip(summaries, defaults))
             screened_all += summaries
             defaults_all += defaults
             print(f"{title}, {shape}", counts_line("screened", summaries),

@@ -41,6 +41,8 @@
    alone.
 """
 
+import json
+import math
 import pathlib
 import sys
 
@@ -521,6 +523,29 @@ def summarise(result, grid):
     return {**distribution_summary(result), "overshoot_over_1pct": int(np.sum(overshoot > 1.0)),
             "overshoot_over_1pct_by_move_mm": by_move,
             "beyond_20um": int(np.sum(result.columns["max_ess_m"] > 2e-5))}
+
+
+#: a summary's timings, which differ from run to run
+TIMINGS = ("compile_s", "run_s", "sim_seconds_per_second")
+
+
+def same_outcome(summary, stored):
+    """Whether a fresh `summary` equals a `stored` one (read from JSON) in every number but the
+    timings, up to rounding: floats within 1e-9 relative (runs compiled apart can differ in the
+    last digits, as evaluation.json's do from a rerun's by 1e-10; a move that went otherwise
+    changes them by far more), counts exactly."""
+    def close(a, b):
+        if isinstance(a, dict) and isinstance(b, dict):
+            return a.keys() == b.keys() and all(close(a[key], b[key]) for key in a)
+        if isinstance(a, list) and isinstance(b, list):
+            return len(a) == len(b) and all(map(close, a, b))
+        if isinstance(a, float) or isinstance(b, float):
+            return math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-15)
+        return a == b
+
+    fresh = json.loads(json.dumps(summary))
+    return close({key: value for key, value in fresh.items() if key not in TIMINGS},
+                 {key: value for key, value in stored.items() if key not in TIMINGS})
 
 
 def line(label, shape, s):
