@@ -66,6 +66,16 @@ def stored_summaries(stored_from):
     return stored
 
 
+def stored_as(label, file_name, new_label):
+    """`stored_summaries` of the row `label` of the JSON file `file_name`, its keys relabelled
+    `new_label` (a row that was FINE_DEFAULTS when it ran, under the name a later study gives
+    FINE_DEFAULTS)."""
+    prefix = f"{label} / "
+    return {title: {f"{new_label} / {key[len(prefix):]}": summary
+                    for key, summary in summaries.items()}
+            for title, summaries in stored_summaries({label: file_name}).items()}
+
+
 def choose_on_these_sets(name, rows, stored_from=None):
     """`study.choose_and_hold_out` of `rows` on GRIDS, held out on HELD_OUT_SEEDS; the rows of
     `stored_from` (`stored_summaries`) are taken from their earlier runs, not run again. Writes

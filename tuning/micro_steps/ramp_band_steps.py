@@ -42,11 +42,7 @@ HELD_OUT_SEEDS = tuple(range(303, 333))
 
 def stored_defaults():
     """FINE_DEFAULTS' summaries on the nine sets: reversal_wait.json's row, under DEFAULTS."""
-    stored = one_mm_moves.stored_summaries({reversal_wait.ROW: "reversal_wait.json"})
-    prefix = f"{reversal_wait.ROW} / "
-    return {title: {f"{DEFAULTS} / {key[len(prefix):]}": summary
-                    for key, summary in summaries.items()}
-            for title, summaries in stored.items()}
+    return one_mm_moves.stored_as(reversal_wait.ROW, "reversal_wait.json", DEFAULTS)
 
 
 def main():

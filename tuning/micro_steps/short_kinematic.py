@@ -1,0 +1,48 @@
+"""The kinematic factor 1.1 on short moves (`short_kinematic_speed`, below `peak_below` = 2 mm
+of the reference's travel): on one_mm_moves.py's nine development sets against FINE_DEFAULTS,
+the chosen row held out on fresh seeds 333-362.
+
+    python tuning/micro_steps/short_kinematic.py    # short_kinematic.md, .json (25 min)
+
+Why: FINE_DEFAULTS' S-curve misses (28 of the tail set's 100800 S-curves, the held-out S-curves
+of seeds 161 and 325) are a tracking push braked late on a slip that accelerates faster than
+the slip acceleration on record: braked after 30 um at 20 mm/s true on a record of 4.4 m/s^2,
+the slip ran at 6.7 m/s^2 and stopped 15 um past (seed 325, traced). A kinematic factor k > 1
+raises the speed the brake test assumes, sqrt(2 k a s), so the push is braked sooner. On every
+move 1.3 left 54 S-curves of the nine sets 20-39 um off; on short moves only, 1.3 and 1.15 each
+left a short S-curve beyond 20 um (a push braked so early that it stops 76 um short and the
+creeping finish, one count a push, does not end within the dwell: README.md, "Screened after
+the set-point ramp"). With 1.05 and 1.1 the held-out S-curves of seeds 161 and 325 and the
+short-slip S-curve of seed 13 end within the bounds when traced; 1.1 is the larger of them.
+FINE_DEFAULTS' summaries on the nine sets are ramp_band_steps.json's (its chosen row is
+FINE_DEFAULTS of now), not run again. The choice rule of README.md picks a row; unless it is
+the first, both are held out on the fresh seeds.
+"""
+
+# the folder's other scripts (each is run as a script: its folder is on sys.path)
+import study
+import cap_range
+import one_mm_moves
+import ramp_band_steps
+
+DEFAULTS = "FINE_DEFAULTS (kinematic factor 1 on every move)"
+CHOSEN = "kinematic factor 1.1 below 2 mm"
+#: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time)
+ROWS = {DEFAULTS: {}, CHOSEN: {"short_kinematic_speed": 1.1}}
+HELD_OUT_SEEDS = tuple(range(333, 363))
+
+
+def stored_defaults():
+    """FINE_DEFAULTS' summaries on the nine sets: ramp_band_steps.json's chosen row, under
+    DEFAULTS."""
+    return one_mm_moves.stored_as(ramp_band_steps.CHOSEN, "ramp_band_steps.json", DEFAULTS)
+
+
+def main():
+    study.choose_and_hold_out("short_kinematic", ROWS, one_mm_moves.GRIDS, cap_range.HELD_OUT,
+                              HELD_OUT_SEEDS, grid_seeds=one_mm_moves.GRID_SEEDS,
+                              stored=stored_defaults())
+
+
+if __name__ == "__main__":
+    main()
