@@ -17,6 +17,16 @@ short-slip S-curve of seed 13 end within the bounds when traced; 1.1 is the larg
 FINE_DEFAULTS' summaries on the nine sets are ramp_band_steps.json's (its chosen row is
 FINE_DEFAULTS of now), not run again. The choice rule of README.md picks a row; unless it is
 the first, both are held out on the fresh seeds.
+
+Measured (short_kinematic.md, 27 min beside screen.py): on the nine sets the counts of the
+screen (nine_sets_short_kinematic_1.1.txt): 2 against 3 moves above 1 % (the one-mm set's
+S-curve 0 against 1), none beyond 20 um or hunting, so the rule takes the row, by one move. On
+fresh seeds 333-362 (32400 moves) the two rows tie: 0 / 0 above 1 % each, and each the same
+S-curve 20.2 um off (seed 343, 2 kg from +46.25 mm by -150 mm: a long move's creeping finish
+that runs out of dwell, which the factor on the first 2 mm does not reach); steps' command
+activity 1189 V (1183). On the tail set (screen.py --sets tail, printout
+tail_short_kinematic_1.1.txt) the S-curves 17 of 100800 above 1 % against 28, p = 0.14: not
+beyond chance. Not adopted (README.md, "The kinematic factor 1.1 on short moves").
 """
 
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
