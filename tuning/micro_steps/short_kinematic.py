@@ -2,7 +2,7 @@
 of the reference's travel): on one_mm_moves.py's nine development sets against FINE_DEFAULTS,
 the chosen row held out on fresh seeds 333-362.
 
-    python tuning/micro_steps/short_kinematic.py    # short_kinematic.md, .json (25 min)
+    python tuning/micro_steps/short_kinematic.py    # short_kinematic.md, .json (27 min beside a screen)
 
 Why: FINE_DEFAULTS' S-curve misses (28 of the tail set's 100800 S-curves, the held-out S-curves
 of seeds 161 and 325) are a tracking push braked late on a slip that accelerates faster than
