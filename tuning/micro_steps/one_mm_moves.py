@@ -76,13 +76,12 @@ def stored_as(label, file_name, new_label):
             for title, summaries in stored_summaries({label: file_name}).items()}
 
 
-def choose_on_these_sets(name, rows, stored_from=None):
-    """`study.choose_and_hold_out` of `rows` on GRIDS, held out on HELD_OUT_SEEDS; the rows of
-    `stored_from` (`stored_summaries`) are taken from their earlier runs, not run again. Writes
-    `name`.md and .json."""
-    study.choose_and_hold_out(name, rows, GRIDS, cap_range.HELD_OUT, HELD_OUT_SEEDS,
-                              grid_seeds=GRID_SEEDS,
-                              stored=stored_summaries(stored_from) if stored_from else None)
+def choose_on_these_sets(name, rows, stored=None, held_out_seeds=HELD_OUT_SEEDS):
+    """`study.choose_and_hold_out` of `rows` on GRIDS, held out on `held_out_seeds`; the
+    summaries in `stored` (`stored_summaries`, `stored_as`) are taken from their earlier runs,
+    not run again. Writes `name`.md and .json."""
+    study.choose_and_hold_out(name, rows, GRIDS, cap_range.HELD_OUT, held_out_seeds,
+                              grid_seeds=GRID_SEEDS, stored=stored)
 
 
 def main():

@@ -52,7 +52,8 @@ ROWS = {DEFAULTS: one_mm_moves.ROWS[DEFAULTS],
 
 
 def main():
-    one_mm_moves.choose_on_these_sets("ramp_band", ROWS, {DEFAULTS: "one_mm_moves.json"})
+    one_mm_moves.choose_on_these_sets(
+        "ramp_band", ROWS, one_mm_moves.stored_summaries({DEFAULTS: "one_mm_moves.json"}))
 
 
 if __name__ == "__main__":

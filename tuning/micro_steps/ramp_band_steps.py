@@ -29,7 +29,6 @@ row is pinned to the defaults before (`study.REVERSAL_WAIT`) and the chosen one 
 
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
 import study
-import cap_range
 import one_mm_moves
 import reversal_wait
 
@@ -40,15 +39,10 @@ ROWS = {DEFAULTS: study.REVERSAL_WAIT, CHOSEN: {"ramp_band": 4e-5, "ramp_band_st
 HELD_OUT_SEEDS = tuple(range(303, 333))
 
 
-def stored_defaults():
-    """FINE_DEFAULTS' summaries on the nine sets: reversal_wait.json's row, under DEFAULTS."""
-    return one_mm_moves.stored_as(reversal_wait.ROW, "reversal_wait.json", DEFAULTS)
-
-
 def main():
-    study.choose_and_hold_out("ramp_band_steps", ROWS, one_mm_moves.GRIDS, cap_range.HELD_OUT,
-                              HELD_OUT_SEEDS, grid_seeds=one_mm_moves.GRID_SEEDS,
-                              stored=stored_defaults())
+    # FINE_DEFAULTS' summaries on the nine sets: reversal_wait.json's row, under DEFAULTS
+    stored = one_mm_moves.stored_as(reversal_wait.ROW, "reversal_wait.json", DEFAULTS)
+    one_mm_moves.choose_on_these_sets("ramp_band_steps", ROWS, stored, HELD_OUT_SEEDS)
 
 
 if __name__ == "__main__":

@@ -26,7 +26,8 @@ ROWS = {DEFAULTS: one_mm_moves.ROWS[DEFAULTS],
 
 
 def main():
-    one_mm_moves.choose_on_these_sets("retry_tolerance", ROWS, {DEFAULTS: "one_mm_moves.json"})
+    one_mm_moves.choose_on_these_sets(
+        "retry_tolerance", ROWS, one_mm_moves.stored_summaries({DEFAULTS: "one_mm_moves.json"}))
 
 
 if __name__ == "__main__":

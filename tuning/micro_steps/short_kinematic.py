@@ -26,12 +26,10 @@ S-curve 20.2 um off (seed 343, 2 kg from +46.25 mm by -150 mm: a long move's cre
 that runs out of dwell, which the factor on the first 2 mm does not reach); steps' command
 activity 1189 V (1183). On the tail set (screen.py --sets tail, printout
 tail_short_kinematic_1.1.txt) the S-curves 17 of 100800 above 1 % against 28, p = 0.14: not
-beyond chance. Not adopted (README.md, "The kinematic factor 1.1 on short moves").
+beyond chance. Not adopted (README.md, "Studied after the set-point ramp").
 """
 
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
-import study
-import cap_range
 import one_mm_moves
 import ramp_band_steps
 
@@ -42,16 +40,10 @@ ROWS = {DEFAULTS: {}, CHOSEN: {"short_kinematic_speed": 1.1}}
 HELD_OUT_SEEDS = tuple(range(333, 363))
 
 
-def stored_defaults():
-    """FINE_DEFAULTS' summaries on the nine sets: ramp_band_steps.json's chosen row, under
-    DEFAULTS."""
-    return one_mm_moves.stored_as(ramp_band_steps.CHOSEN, "ramp_band_steps.json", DEFAULTS)
-
-
 def main():
-    study.choose_and_hold_out("short_kinematic", ROWS, one_mm_moves.GRIDS, cap_range.HELD_OUT,
-                              HELD_OUT_SEEDS, grid_seeds=one_mm_moves.GRID_SEEDS,
-                              stored=stored_defaults())
+    # FINE_DEFAULTS' summaries on the nine sets: ramp_band_steps.json's row, under DEFAULTS
+    stored = one_mm_moves.stored_as(ramp_band_steps.CHOSEN, "ramp_band_steps.json", DEFAULTS)
+    one_mm_moves.choose_on_these_sets("short_kinematic", ROWS, stored, HELD_OUT_SEEDS)
 
 
 if __name__ == "__main__":

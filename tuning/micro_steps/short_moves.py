@@ -50,7 +50,8 @@ STORED = {DEFAULTS: "one_mm_moves.json", BELOW_2_MM: "short_moves.json",
 
 
 def main():
-    one_mm_moves.choose_on_these_sets("short_moves", ROWS, STORED)
+    one_mm_moves.choose_on_these_sets("short_moves", ROWS,
+                                      one_mm_moves.stored_summaries(STORED))
 
 
 if __name__ == "__main__":
