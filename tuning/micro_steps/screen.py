@@ -12,7 +12,8 @@ beyond 20 um that their traced cases did not show (README.md, from "Tried after 
 speed"), so it is the default; `--sets all` runs the nine sets the choice rule counts (59232
 moves), `--sets ratchet` (or another's first word) one of them, `--sets tail` the one-mm grid
 over tail_rate.py's 1800 seeds (201600 moves, 30 min), where FINE_DEFAULTS' misses are many
-enough for a remedy's to differ beyond chance. Printed per set and shape: moves above 1 %
+enough for a remedy's to differ beyond chance, and `--sets tail-3mm` the 2.75-3.25-mm moves at
+the same masses over tail_rate_3mm.py's 1800 seeds (30 min). Printed per set and shape: moves above 1 %
 overshoot, beyond 20 um, hunting, unstable, max e_ss, mean command TV; how many seeds'
 summaries (every number in them but the timings, up to rounding: `study.same_outcome`) equal
 FINE_DEFAULTS', so that a setting that changes no move there shows as such; then the outliers
@@ -20,8 +21,8 @@ FINE_DEFAULTS', so that a setting that changes no move there shows as such; then
 which trace.py traces; last, the moves outside the bounds over the sets screened beside
 FINE_DEFAULTS', and whether they differ beyond chance (`draw_p`: a few misses in 59232 moves
 are a Poisson count, and one or two more or fewer are a draw). FINE_DEFAULTS' summaries are
-ramp_band_steps.json's chosen row on the nine sets and tail_rate.json's on the tail set, both
-run with the FINE_DEFAULTS of now. The choice rule itself (README.md) is the studies' to apply:
+ramp_band_steps.json's chosen row on the nine sets and tail_rate.json's and
+tail_rate_3mm.json's on the tail sets, all run with the FINE_DEFAULTS of now. The choice rule itself (README.md) is the studies' to apply:
 a row qualifies with no move beyond 20 um and none hunting over all nine sets.
 """
 
@@ -37,9 +38,12 @@ import study
 import one_mm_moves
 import ramp_band_steps
 import tail_rate
+import tail_rate_3mm
 
 #: the nine sets by the first word of their titles: one-mm, record, smallest-move, ..., ratchet
 SETS = {title.split()[0]: title for title in one_mm_moves.GRIDS}
+#: the tail sets by name: (their script, its JSON, which stores FINE_DEFAULTS' summaries there)
+TAILS = {"tail": (tail_rate, "tail_rate.json"), "tail-3mm": (tail_rate_3mm, "tail_rate_3mm.json")}
 COUNTS = ("overshoot_over_1pct", "beyond_20um", "hunting_count", "unstable_count")
 
 
@@ -85,17 +89,18 @@ def outside_bounds(summaries):
 
 def development_sets(names):
     """[(title, grid values, seeds, FINE_DEFAULTS' stored summaries {"label / shape / seed N":
-    summary}, their label)] of the sets `names` (keys of SETS, or "tail": tail_rate.py's)."""
+    summary}, their label)] of the sets `names` (keys of SETS or of TAILS)."""
     sets = []
     if any(name in SETS for name in names):
         stored = one_mm_moves.stored_summaries({ramp_band_steps.CHOSEN: "ramp_band_steps.json"})
         sets += [(SETS[name], one_mm_moves.GRIDS[SETS[name]],
                   one_mm_moves.GRID_SEEDS.get(SETS[name], study.DEVELOPMENT_SEEDS),
                   stored[SETS[name]], ramp_band_steps.CHOSEN) for name in names if name in SETS]
-    if "tail" in names:
-        stored = read_json_object(study.HERE / "tail_rate.json")[tail_rate.TITLE]
-        sets.append((tail_rate.TITLE, tail_rate.GRID, tail_rate.SEEDS, stored,
-                     tail_rate.DEFAULTS))
+    for name in names:
+        if name in TAILS:
+            script, file_name = TAILS[name]
+            stored = read_json_object(study.HERE / file_name)[script.TITLE]
+            sets.append((script.TITLE, script.GRID, script.SEEDS, stored, script.DEFAULTS))
     return sets
 
 
@@ -131,9 +136,10 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                         help="a fine-positioning setting on top of FINE_DEFAULTS (repeatable)")
-    parser.add_argument("--sets", choices=(*SETS, "all", "tail"), default="one-mm",
+    parser.add_argument("--sets", choices=(*SETS, "all", *TAILS), default="one-mm",
                         help="one set (default: the one-mm set), all nine, or the tail set "
-                             "(tail_rate.py's 1800 seeds of the one-mm grid)")
+                             "(tail_rate.py's 1800 seeds of the one-mm grid), or the three-mm "
+                             "tail set (tail_rate_3mm.py's)")
     args = parser.parse_args()
     settings = study.parse_settings(args.set, "screen.py")
     try:
@@ -142,8 +148,8 @@ def main():
         parser.exit(2, f"screen.py: {error}\n")
     try:
         sets = development_sets(list(SETS) if args.sets == "all" else [args.sets])
-    except InputError as error:  # tail_rate.json not written yet
-        parser.exit(2, f"screen.py: {error} (tail_rate.py writes it)\n")
+    except InputError as error:  # a tail set's JSON not written yet
+        parser.exit(2, f"screen.py: {error} (tail_rate.py / tail_rate_3mm.py write it)\n")
     screen(settings, sets)
 
 
