@@ -1,7 +1,7 @@
 """FINE_DEFAULTS on a three-mm grid over 1800 noise seeds (4800-6599): the tail set of the
 2.75-3.25-mm moves at 2 kg, where a remedy for the held-out 3-mm misses could show.
 
-    python tuning/micro_steps/tail_rate_3mm.py                        # tail_rate_3mm.md, .json (30 min)
+    python tuning/micro_steps/tail_rate_3mm.py                        # tail_rate_3mm.md, .json (31 min)
     python tuning/micro_steps/screen.py --sets tail-3mm --set NAME=VALUE   # a candidate beside it
 
 Why: of FINE_DEFAULTS' five held-out misses over seeds 0-2 and 303-392, two are 3-mm moves at
@@ -13,6 +13,11 @@ of them, so no development set measures the rate. The grid: the one-mm grid's ma
 positions (2.05, 2.25 kg; seven positions) with the record set's 2.75 and 3.25-mm moves both
 ways (none of them the held-out grid's values), over seeds disjoint from every seed used
 (0-392, 3000-4799).
+
+Measured (tail_rate_3mm.md, 31 min beside a screen): S-curves 28 of 100800 above 1 % (1.00-1.48
+%), steps 5 (1.02-1.28 %), none beyond 20 um (max e_ss 0.013 / 0.008 mm), none hunting or
+unstable; command activity 1627 / 1368 V. 33 misses: a set on which a remedy that halves the
+rate shows (`screen.draw_p`).
 """
 
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
