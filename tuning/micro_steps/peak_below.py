@@ -1,7 +1,7 @@
 """The peak record below 3.5 mm (`peak_below` 3.5 mm, FINE_DEFAULTS 2 mm): on one_mm_moves.py's
 nine development sets against FINE_DEFAULTS, the chosen row held out on fresh seeds 393-422.
 
-    python tuning/micro_steps/peak_below.py    # peak_below.md, .json (25 min)
+    python tuning/micro_steps/peak_below.py    # peak_below.md, .json (27 min)
 
 Why: FINE_DEFAULTS' held-out 3-mm step miss of seed 367 (2 kg, 1.04 %) is the trailing record:
 a slower brake's measured speed, which trails the slip, lowered the slip acceleration on record
@@ -14,6 +14,15 @@ tail_3mm_peak_below_3.5mm.txt), and on the nine sets 2 against 3 (nine_sets_peak
 FINE_DEFAULTS' summaries on the nine sets are ramp_band_steps.json's (its chosen row is
 FINE_DEFAULTS of now), not run again. The choice rule of README.md picks a row; unless it is
 the first, both are held out on the fresh seeds.
+
+Measured (peak_below.md, 27 min beside the suite): the nine sets as screened, 2 against 3
+outside the bounds, none beyond 20 um or hunting: the rule takes the row. On fresh seeds
+393-422 (32400 moves a row) a tie: 0 / 0 above 1 % each (S-curves / steps), and each the same
+S-curve 23.7 um off (seed 421, 2 kg from -92.5 mm by +150 mm: handed over 2.49 mm short, its
+last slip stops 86 um short and the creeping finish, about 10 um per 70-80 ms, is 18 um short
+when the return starts; traced, the mechanism of seed 343); command activity 1436 / 1195 V
+against 1425 / 1184 (+0.8 / +0.9 %). Its case rests on the three-mm tail set (0 against 33).
+Not yet in FINE_DEFAULTS (README.md, "A second tail set").
 """
 
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
