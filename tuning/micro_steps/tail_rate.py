@@ -26,11 +26,17 @@ SEEDS = tuple(range(3000, 4800))
 DEFAULTS = "FINE_DEFAULTS"
 
 
-def main():
-    results = {TITLE: {}}
-    text = study.outlier_section(TITLE, {DEFAULTS: study.TUNED}, GRID, SEEDS, results[TITLE],
+def run_tail_set(name, title, grid, seeds):
+    """FINE_DEFAULTS (row DEFAULTS) on `grid` over `seeds`, outliers listed: HERE / `name`.md
+    and .json, the summaries under `title`."""
+    results = {title: {}}
+    text = study.outlier_section(title, {DEFAULTS: study.TUNED}, grid, seeds, results[title],
                                  "The scenarios above 1 % overshoot, beyond 20 um or hunting")
-    study.write_outputs("tail_rate", results, text)
+    study.write_outputs(name, results, text)
+
+
+def main():
+    run_tail_set("tail_rate", TITLE, GRID, SEEDS)
 
 
 if __name__ == "__main__":

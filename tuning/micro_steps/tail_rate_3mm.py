@@ -22,20 +22,17 @@ rate shows (`screen.draw_p`).
 
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
 import one_mm_moves
-import study
+import tail_rate
 
 TITLE = "three-mm tail set (2.75-3.25-mm moves at 2.05-2.25 kg, seeds 4800-6599)"
 GRID = (one_mm_moves.ONE_MM_GRID[0], one_mm_moves.ONE_MM_GRID[1],
         "0.00275,0.00325,-0.00275,-0.00325")
 SEEDS = tuple(range(4800, 6600))
-DEFAULTS = "FINE_DEFAULTS"
+DEFAULTS = tail_rate.DEFAULTS
 
 
 def main():
-    results = {TITLE: {}}
-    text = study.outlier_section(TITLE, {DEFAULTS: study.TUNED}, GRID, SEEDS, results[TITLE],
-                                 "The scenarios above 1 % overshoot, beyond 20 um or hunting")
-    study.write_outputs("tail_rate_3mm", results, text)
+    tail_rate.run_tail_set("tail_rate_3mm", TITLE, GRID, SEEDS)
 
 
 if __name__ == "__main__":
