@@ -27,7 +27,7 @@ Not yet in FINE_DEFAULTS (README.md, "A second tail set").
 
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
 import one_mm_moves
-import ramp_band_steps
+import screen
 
 DEFAULTS = "FINE_DEFAULTS (the peak record below 2 mm)"
 CHOSEN = "peak record below 3.5 mm"
@@ -37,9 +37,8 @@ HELD_OUT_SEEDS = tuple(range(393, 423))
 
 
 def main():
-    # FINE_DEFAULTS' summaries on the nine sets: ramp_band_steps.json's row, under DEFAULTS
-    stored = one_mm_moves.stored_as(ramp_band_steps.CHOSEN, "ramp_band_steps.json", DEFAULTS)
-    one_mm_moves.choose_on_these_sets("peak_below", ROWS, stored, HELD_OUT_SEEDS)
+    one_mm_moves.choose_on_these_sets("peak_below", ROWS, screen.nine_set_defaults(DEFAULTS),
+                                      HELD_OUT_SEEDS)
 
 
 if __name__ == "__main__":

@@ -12,18 +12,19 @@ beyond 20 um that their traced cases did not show (README.md, from "Tried after 
 speed"), so it is the default; `--sets all` runs the nine sets the choice rule counts (59232
 moves), `--sets ratchet` (or another's first word) one of them, `--sets tail` the one-mm grid
 over tail_rate.py's 1800 seeds (201600 moves, 30 min), where FINE_DEFAULTS' misses are many
-enough for a remedy's to differ beyond chance, and `--sets tail-3mm` the 2.75-3.25-mm moves at
-the same masses over tail_rate_3mm.py's 1800 seeds (30 min). Printed per set and shape: moves above 1 %
-overshoot, beyond 20 um, hunting, unstable, max e_ss, mean command TV; how many seeds'
-summaries (every number in them but the timings, up to rounding: `study.same_outcome`) equal
-FINE_DEFAULTS', so that a setting that changes no move there shows as such; then the outliers
+enough for a remedy's to differ beyond chance, and `--sets tail-3mm` the 2.75-3.25-mm moves
+at the same masses over tail_rate_3mm.py's 1800 seeds (30 min). Printed per set and shape:
+moves above 1 % overshoot, beyond 20 um, hunting, unstable, max e_ss, mean command TV; how many
+seeds' summaries (every number in them but the timings, up to rounding: `study.same_outcome`)
+equal FINE_DEFAULTS', so that a setting that changes no move there shows as such; then the outliers
 (the studies' `outlier_rows`: seed, shape, mass, start, move, overshoot, e_ss, hunting moves),
 which trace.py traces; last, the moves outside the bounds over the sets screened beside
 FINE_DEFAULTS', and whether they differ beyond chance (`draw_p`: a few misses in 59232 moves
 are a Poisson count, and one or two more or fewer are a draw). FINE_DEFAULTS' summaries are
-ramp_band_steps.json's chosen row on the nine sets and tail_rate.json's and
-tail_rate_3mm.json's on the tail sets, all run with the FINE_DEFAULTS of now. The choice rule itself (README.md) is the studies' to apply:
-a row qualifies with no move beyond 20 um and none hunting over all nine sets.
+ramp_band_steps.json's chosen row on the nine sets (`nine_set_defaults`) and tail_rate.json's
+and tail_rate_3mm.json's on the tail sets, all run with the FINE_DEFAULTS of now. The choice
+rule itself (README.md) is the studies' to apply: a row qualifies with no move beyond 20 um
+and none hunting over all nine sets.
 """
 
 import argparse
@@ -42,8 +43,9 @@ import tail_rate_3mm
 
 #: the nine sets by the first word of their titles: one-mm, record, smallest-move, ..., ratchet
 SETS = {title.split()[0]: title for title in one_mm_moves.GRIDS}
-#: the tail sets by name: (their script, its JSON, which stores FINE_DEFAULTS' summaries there)
-TAILS = {"tail": (tail_rate, "tail_rate.json"), "tail-3mm": (tail_rate_3mm, "tail_rate_3mm.json")}
+#: the tail sets by name: the script whose JSON, named as the script, holds FINE_DEFAULTS'
+#: summaries there
+TAILS = {"tail": tail_rate, "tail-3mm": tail_rate_3mm}
 COUNTS = ("overshoot_over_1pct", "beyond_20um", "hunting_count", "unstable_count")
 
 
@@ -87,19 +89,26 @@ def outside_bounds(summaries):
     return sum(s[key] for s in summaries for key in COUNTS)
 
 
+def nine_set_defaults(label):
+    """FINE_DEFAULTS' stored summaries on the nine sets, run with the FINE_DEFAULTS of now (the
+    chosen row of ramp_band_steps.json), their keys under `label` ({title: {"label / shape /
+    seed N": summary}}): what a screen and a study compare a candidate with."""
+    return one_mm_moves.stored_as(ramp_band_steps.CHOSEN, "ramp_band_steps.json", label)
+
+
 def development_sets(names):
     """[(title, grid values, seeds, FINE_DEFAULTS' stored summaries {"label / shape / seed N":
     summary}, their label)] of the sets `names` (keys of SETS or of TAILS)."""
     sets = []
     if any(name in SETS for name in names):
-        stored = one_mm_moves.stored_summaries({ramp_band_steps.CHOSEN: "ramp_band_steps.json"})
+        stored = nine_set_defaults(ramp_band_steps.CHOSEN)
         sets += [(SETS[name], one_mm_moves.GRIDS[SETS[name]],
                   one_mm_moves.GRID_SEEDS.get(SETS[name], study.DEVELOPMENT_SEEDS),
                   stored[SETS[name]], ramp_band_steps.CHOSEN) for name in names if name in SETS]
     for name in names:
         if name in TAILS:
-            script, file_name = TAILS[name]
-            stored = read_json_object(study.HERE / file_name)[script.TITLE]
+            script = TAILS[name]
+            stored = read_json_object(study.HERE / f"{script.__name__}.json")[script.TITLE]
             sets.append((script.TITLE, script.GRID, script.SEEDS, stored, script.DEFAULTS))
     return sets
 

@@ -2,7 +2,7 @@
 of the reference's travel): on one_mm_moves.py's nine development sets against FINE_DEFAULTS,
 the chosen row held out on fresh seeds 333-362.
 
-    python tuning/micro_steps/short_kinematic.py    # short_kinematic.md, .json (27 min beside a screen)
+    python tuning/micro_steps/short_kinematic.py    # short_kinematic.md, .json (27 min)
 
 Why: FINE_DEFAULTS' S-curve misses (28 of the tail set's 100800 S-curves, the held-out S-curves
 of seeds 161 and 325) are a tracking push braked late on a slip that accelerates faster than
@@ -31,7 +31,7 @@ beyond chance. Not adopted (README.md, "Studied after the set-point ramp").
 
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
 import one_mm_moves
-import ramp_band_steps
+import screen
 
 DEFAULTS = "FINE_DEFAULTS (kinematic factor 1 on every move)"
 CHOSEN = "kinematic factor 1.1 below 2 mm"
@@ -41,9 +41,8 @@ HELD_OUT_SEEDS = tuple(range(333, 363))
 
 
 def main():
-    # FINE_DEFAULTS' summaries on the nine sets: ramp_band_steps.json's row, under DEFAULTS
-    stored = one_mm_moves.stored_as(ramp_band_steps.CHOSEN, "ramp_band_steps.json", DEFAULTS)
-    one_mm_moves.choose_on_these_sets("short_kinematic", ROWS, stored, HELD_OUT_SEEDS)
+    one_mm_moves.choose_on_these_sets("short_kinematic", ROWS, screen.nine_set_defaults(DEFAULTS),
+                                      HELD_OUT_SEEDS)
 
 
 if __name__ == "__main__":

@@ -3,7 +3,7 @@ S-curve of the nine sets 20.4 um off), held out anyway beside FINE_DEFAULTS on f
 363-392: a measurement for the decision README.md leaves to a person (whether the rule should
 count moves outside the bounds rather than veto on one), not a choice.
 
-    python tuning/micro_steps/short_kinematic_held_out.py   # short_kinematic_held_out.md, .json (7 min)
+    python tuning/micro_steps/short_kinematic_held_out.py   # its .md and .json (7 min)
 
 Why: on the tail set 1.15 leaves 9 of 100800 S-curves above 1 % against 28 (p = 0.003) with
 none beyond 20 um, and over the tail set and the nine sets 11 moves outside the bounds against

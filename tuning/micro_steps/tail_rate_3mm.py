@@ -1,15 +1,15 @@
 """FINE_DEFAULTS on a three-mm grid over 1800 noise seeds (4800-6599): the tail set of the
 2.75-3.25-mm moves at 2 kg, where a remedy for the held-out 3-mm misses could show.
 
-    python tuning/micro_steps/tail_rate_3mm.py                        # tail_rate_3mm.md, .json (31 min)
+    python tuning/micro_steps/tail_rate_3mm.py        # tail_rate_3mm.md, .json (31 min)
     python tuning/micro_steps/screen.py --sets tail-3mm --set NAME=VALUE   # a candidate beside it
 
 Why: of FINE_DEFAULTS' five held-out misses over seeds 0-2 and 303-392, two are 3-mm moves at
 2 kg (seed 367, a step, 1.04 %: a slower brake's trailing measurement lowered the slip
 acceleration on record, which the peak record prevents below 2 mm only; seed 389, an S-curve,
 1.03 %, not traced), and earlier defaults missed on 3-mm moves at 2 kg on seeds 23-52,
-153-182, 183-212 and 243-302 too; the record set (2-4-mm moves at 2.05-3.35 kg, seeds 7-66) holds none
-of them, so no development set measures the rate. The grid: the one-mm grid's masses and
+153-182, 183-212 and 243-302 too; the record set (2-4-mm moves at 2.05-3.35 kg, seeds 7-66)
+holds none of them, so no development set measures the rate. The grid: the one-mm grid's masses and
 positions (2.05, 2.25 kg; seven positions) with the record set's 2.75 and 3.25-mm moves both
 ways (none of them the held-out grid's values), over seeds disjoint from every seed used
 (0-392, 3000-4799).
