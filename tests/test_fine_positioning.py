@@ -376,9 +376,9 @@ def test_a_slip_records_its_acceleration_only_when_braked_faster_than_the_record
     assert float(state.slip_acceleration) == pytest.approx(expected, rel=1e-4, abs=1e-9)
 
 
-@pytest.mark.parametrize("peak_record_speed, peak_below", [(0.0, 0.0), (0.01, 2e-3),
+@pytest.mark.parametrize("peak_record_speed, peak_below", [(0.0, 0.0), (0.01, 3.5e-3),
                                                            (0.01, 0.0)])
-@pytest.mark.parametrize("move", [1e-3, 3e-3])
+@pytest.mark.parametrize("move", [1e-3, 3e-3, 4e-3])
 @pytest.mark.parametrize("speed, left, before", [(0.015, 7e-5, 0.05), (0.025, 1.5e-4, 7.3)])
 def test_on_a_short_move_the_peak_record_records_slower_brakes_and_keeps_the_fastest(
         peak_record_speed, peak_below, move, speed, left, before):
@@ -386,7 +386,7 @@ def test_on_a_short_move_the_peak_record_records_slower_brakes_and_keeps_the_fas
     measured `speed`: its mean acceleration speed^2 / (2 (1 mm - left)) is 0.121 m/s^2 at
     15 mm/s, 0.368 at 25 mm/s. Without the peak record (`peak_record_speed` 0) it is recorded
     from `record_speed` 20 mm/s, the last slip replacing the record (0.05 kept at 15 mm/s, 7.3
-    replaced at 25 mm/s). With `peak_record_speed` 10 mm/s (FINE_DEFAULTS, below 2 mm), on a
+    replaced at 25 mm/s). With `peak_record_speed` 10 mm/s (FINE_DEFAULTS, below 3.5 mm), on a
     move shorter than `peak_below` (0: every move), it is recorded from 10 mm/s and the record
     keeps the fastest (0.05 -> 0.121, 7.3 kept). (`record_speed` pinned at 20 mm/s, the default
     before it was raised to 25 mm/s, under which a brake at 25 mm/s records nothing.)"""
@@ -396,7 +396,7 @@ def test_on_a_short_move_the_peak_record_records_slower_brakes_and_keeps_the_fas
                                 peak_record_speed=jnp.asarray(peak_record_speed),
                                 peak_below=jnp.asarray(peak_below))
     defaults = preset_gains("fine")
-    assert (float(defaults.peak_record_speed), float(defaults.peak_below)) == (0.01, 2e-3)
+    assert (float(defaults.peak_record_speed), float(defaults.peak_below)) == (0.01, 3.5e-3)
     state = dataclasses.replace(_pushing_forward_1mm_short(controller, gains),
                                 move_from=jnp.asarray(0.01 - move),
                                 slip_acceleration=jnp.asarray(before))
@@ -514,30 +514,30 @@ def _mode_after_one_count_near_the_target(gains, short, force, move=None, moving
 
 @pytest.mark.parametrize("short_near_band, short_standing, move, moving, brakes", [
     (0.0, 0.0, 1e-3, False, False), (4e-5, 0.0, 1e-3, False, True),
-    (4e-5, 0.0, 3e-3, False, False), (4e-5, 0.0, 1e-4, True, True),
+    (4e-5, 0.0, 4e-3, False, False), (4e-5, 0.0, 1e-4, True, True),
     (4e-5, 1.0, 1e-4, True, False), (4e-5, 1.0, 1e-4, False, True)])
 def test_on_a_short_move_the_short_near_band_replaces_the_near_band(
         short_near_band, short_standing, move, moving, brakes):
     """As above, a micro-step from hold 35 um short, B 40 N reached, one count: outside the
     30-um near band it pushes on; with `short_near_band` 40 um on a move shorter than
-    `peak_below` (2 mm: 1 mm, or 0.1 mm so far) it brakes on the count, on a 3-mm move it
+    `peak_below` (3.5 mm: 1 mm, or 0.1 mm so far) it brakes on the count, on a 4-mm move it
     pushes on. With `short_standing` 1 the short band acts only on a standing reference (the
     move's length known): on a moving one the 30-um band holds and the push goes on."""
     gains = dataclasses.replace(preset_gains("fine"),
                                 short_near_band=jnp.asarray(short_near_band),
                                 short_standing=jnp.asarray(short_standing))
-    assert (float(gains.near_band), float(gains.peak_below)) == (3e-5, 2e-3)
+    assert (float(gains.near_band), float(gains.peak_below)) == (3e-5, 3.5e-3)
     assert _mode_after_one_count_near_the_target(gains, 3.5e-5, 40.0, move, moving) == (
         BRAKE if brakes else PUSH)
 
 
 @pytest.mark.parametrize("short_kinematic_speed, move, brakes", [
-    (0.0, 1e-3, False), (1.0, 1e-3, True), (1.0, 3e-3, False)])
+    (0.0, 1e-3, False), (1.0, 1e-3, True), (1.0, 4e-3, False)])
 def test_on_a_short_move_the_short_kinematic_factor_replaces_the_kinematic_one(
         short_kinematic_speed, move, brakes):
     """The push of the kinematic test above, the kinematic speed off (0): on the measured
-    speed it goes on; with `short_kinematic_speed` 1 on a move shorter than `peak_below` (1
-    mm) it brakes on the last slip's kinematics, on a 3-mm move it goes on."""
+    speed it goes on; with `short_kinematic_speed` 1 on a move shorter than `peak_below` (3.5
+    mm: 1 mm) it brakes on the last slip's kinematics, on a 4-mm move it goes on."""
     controller = build_controller("fine")
     gains = dataclasses.replace(preset_gains("fine"), encoder_lead=jnp.asarray(0.0),
                                 kinematic_speed=jnp.asarray(0.0),

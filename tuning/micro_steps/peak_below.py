@@ -26,19 +26,20 @@ Not yet in FINE_DEFAULTS (README.md, "A second tail set").
 """
 
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
+import study
 import one_mm_moves
-import screen
+import ramp_band_steps
 
 DEFAULTS = "FINE_DEFAULTS (the peak record below 2 mm)"
 CHOSEN = "peak record below 3.5 mm"
 #: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time)
-ROWS = {DEFAULTS: {}, CHOSEN: {"peak_below": 3.5e-3}}
+ROWS = {DEFAULTS: study.SET_POINT_RAMP, CHOSEN: {"peak_below": 3.5e-3}}
 HELD_OUT_SEEDS = tuple(range(393, 423))
 
 
 def main():
-    one_mm_moves.choose_on_these_sets("peak_below", ROWS, screen.nine_set_defaults(DEFAULTS),
-                                      HELD_OUT_SEEDS)
+    one_mm_moves.choose_on_these_sets("peak_below", ROWS,
+                                      ramp_band_steps.chosen_summaries(DEFAULTS), HELD_OUT_SEEDS)
 
 
 if __name__ == "__main__":

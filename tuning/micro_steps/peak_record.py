@@ -30,7 +30,7 @@ import smallest
 #: peak record, those of the time)
 ROWS = {"FINE_DEFAULTS (no peak record)": study.HANDOVER_OFFSET,
         **{f"peak record from 10 mm/s below {1e3 * below:g} mm": {
-            "peak_record_speed": 1e-2, "peak_below": below, **study.PEAK_RECORD}
+            **study.PEAK_RECORD, "peak_record_speed": 1e-2, "peak_below": below}
            for below in (2e-3, 5e-3)}}
 SHORT_SLIPS = "short-slip development set (short_slips.py: smallest.py's grid, seeds 7-36)"
 #: grid label: grid values

@@ -24,7 +24,8 @@ e_ss 0.015 / 0.009 mm), none hunting, steps 1184 V (1115). On the tail set (`scr
 tail --set ramp_band=4e-5 --set ramp_band_steps=1` before the change, printout
 tail_ramp_band_steps.txt): steps 0 of 100800 above 1 % (46), S-curves 28 (28, every seed's
 summary equal), 28 against 74 outside the bounds (p < 0.001). FINE_DEFAULTS since, so the first
-row is pinned to the defaults before (`study.REVERSAL_WAIT`) and the chosen one is FINE_DEFAULTS.
+row is pinned to the defaults before (`study.REVERSAL_WAIT`); the chosen one was FINE_DEFAULTS
+until the peak record below 3.5 mm (peak_below.py) and is pinned to them (`study.SET_POINT_RAMP`).
 """
 
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
@@ -35,7 +36,8 @@ import reversal_wait
 DEFAULTS = "FINE_DEFAULTS (the near ramp within 30 um on every move)"
 CHOSEN = "near ramp from 40 um on set-points"
 #: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time)
-ROWS = {DEFAULTS: study.REVERSAL_WAIT, CHOSEN: {"ramp_band": 4e-5, "ramp_band_steps": 1.0}}
+ROWS = {DEFAULTS: study.REVERSAL_WAIT,
+        CHOSEN: {"ramp_band": 4e-5, "ramp_band_steps": 1.0, **study.SET_POINT_RAMP}}
 HELD_OUT_SEEDS = tuple(range(303, 333))
 
 
@@ -43,6 +45,13 @@ def main():
     # FINE_DEFAULTS' summaries on the nine sets: reversal_wait.json's row, under DEFAULTS
     stored = one_mm_moves.stored_as(reversal_wait.ROW, "reversal_wait.json", DEFAULTS)
     one_mm_moves.choose_on_these_sets("ramp_band_steps", ROWS, stored, HELD_OUT_SEEDS)
+
+
+def chosen_summaries(label):
+    """The chosen row's stored summaries on the nine sets (ramp_band_steps.json), their keys
+    under `label`: FINE_DEFAULTS from the set-point ramp to the peak record below 3.5 mm
+    (`study.SET_POINT_RAMP`), what the studies of that time compared a candidate with."""
+    return one_mm_moves.stored_as(CHOSEN, "ramp_band_steps.json", label)
 
 
 if __name__ == "__main__":

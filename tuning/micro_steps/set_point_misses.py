@@ -21,7 +21,7 @@ MISSES = (*encoder_overshoot.MISSES,
           (312, "step", 2.0, 0.0, -0.001, "ramp_band_steps.md"),
           (330, "step", 2.0, -0.13875, 0.001, "ramp_band_steps.md"))
 ROWS = {"before the set-point ramp": study.with_settings(study.TUNED, **study.REVERSAL_WAIT),
-        "FINE_DEFAULTS": study.TUNED}
+        "FINE_DEFAULTS": study.with_settings(study.TUNED, **study.SET_POINT_RAMP)}
 
 
 def main():

@@ -30,19 +30,21 @@ beyond chance. Not adopted (README.md, "Studied after the set-point ramp").
 """
 
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
+import study
 import one_mm_moves
-import screen
+import ramp_band_steps
 
 DEFAULTS = "FINE_DEFAULTS (kinematic factor 1 on every move)"
 CHOSEN = "kinematic factor 1.1 below 2 mm"
 #: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time)
-ROWS = {DEFAULTS: {}, CHOSEN: {"short_kinematic_speed": 1.1}}
+ROWS = {DEFAULTS: study.SET_POINT_RAMP,
+        CHOSEN: {"short_kinematic_speed": 1.1, **study.SET_POINT_RAMP}}
 HELD_OUT_SEEDS = tuple(range(333, 363))
 
 
 def main():
-    one_mm_moves.choose_on_these_sets("short_kinematic", ROWS, screen.nine_set_defaults(DEFAULTS),
-                                      HELD_OUT_SEEDS)
+    one_mm_moves.choose_on_these_sets("short_kinematic", ROWS,
+                                      ramp_band_steps.chosen_summaries(DEFAULTS), HELD_OUT_SEEDS)
 
 
 if __name__ == "__main__":

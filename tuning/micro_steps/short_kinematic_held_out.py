@@ -24,8 +24,9 @@ import study
 TITLE = "Held-out grid, fresh noise seeds 363-392"
 SEEDS = tuple(range(363, 393))
 #: label: settings on top of FINE_DEFAULTS
-ROWS = {"FINE_DEFAULTS (kinematic factor 1 on every move)": {},
-        "kinematic factor 1.15 below 2 mm": {"short_kinematic_speed": 1.15}}
+ROWS = {"FINE_DEFAULTS (kinematic factor 1 on every move)": study.SET_POINT_RAMP,
+        "kinematic factor 1.15 below 2 mm": {"short_kinematic_speed": 1.15,
+                                             **study.SET_POINT_RAMP}}
 
 
 def main():

@@ -41,7 +41,7 @@ import trace
 
 #: label: gains
 ROWS = {"before the set-point ramp": study.with_settings(study.TUNED, **study.REVERSAL_WAIT),
-        "FINE_DEFAULTS": study.TUNED}
+        "FINE_DEFAULTS": study.with_settings(study.TUNED, **study.SET_POINT_RAMP)}
 MASSES = (2.0, 5.0, 8.0)  # [kg]
 MOVES = (0.001, 0.01, 0.1)  # [m]
 SEED = 0

@@ -85,10 +85,12 @@ def parse_settings(pairs, program):
     return settings
 
 
+#: the defaults before the peak record below 3.5 mm: the peak record below 2 mm
+#: (peak_below.py); every older row below, and every older script's, builds on it
+SET_POINT_RAMP = {"peak_below": 2e-3}
 #: the defaults before the near ramp from 40 um on set-points: the near ramp within `near_band`
-#: on every move (ramp_band_steps.py); every older row below, and every older script's, builds
-#: on it
-REVERSAL_WAIT = {"ramp_band": 0.0, "ramp_band_steps": 0.0}
+#: on every move (ramp_band_steps.py)
+REVERSAL_WAIT = {"ramp_band": 0.0, "ramp_band_steps": 0.0, **SET_POINT_RAMP}
 #: the defaults before the reversal wait: a reversal waits for the force without limit (the
 #: defaults since change no count of any sweep the studies ran them on: reversal_wait.py)
 RECORD_SPEED = {"reversal_wait": 0.0, **REVERSAL_WAIT}
@@ -202,7 +204,9 @@ DEVELOPMENT_ROWS = {
         NEAR_RAMP,
     "... + record from 25 mm/s, reversal wait 0.3 s (the defaults before the set-point ramp)":
         REVERSAL_WAIT,
-    "... + near ramp from 40 um on set-points = FINE_DEFAULTS": {},
+    "... + near ramp from 40 um on set-points (the defaults before the peak record below "
+    "3.5 mm)": SET_POINT_RAMP,
+    "... + peak record below 3.5 mm = FINE_DEFAULTS": {},
 }
 #: the same on the development grid's steps
 DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "brake_gain": 0.15,
@@ -245,7 +249,9 @@ DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "b
                          "record speed)": NEAR_RAMP,
                          "+ record from 25 mm/s, reversal wait 0.3 s (the defaults before "
                          "the set-point ramp)": REVERSAL_WAIT,
-                         "+ near ramp from 40 um on set-points = FINE_DEFAULTS": {}}
+                         "+ near ramp from 40 um on set-points (the defaults before the peak "
+                         "record below 3.5 mm)": SET_POINT_RAMP,
+                         "+ peak record below 3.5 mm = FINE_DEFAULTS": {}}
 #: a second, wider development grid (added with `track_band`, whose hand-over to the move sits
 #: at the move's size: the first grid has no move between 5 and 20 mm), still sharing no mass,
 #: position, move or seed with the held-out grid
@@ -336,7 +342,7 @@ HANDOVER_ROWS = {
 #: `peak_record_speed` and the fastest kept (peak_record.py has the other grids and the
 #: short-slip set that chose it, and its held-out check)
 PEAK_RECORD_ROWS = {
-    "peak record from 10 mm/s below 5 mm": {"peak_below": 5e-3, **PEAK_RECORD},
+    "peak record from 10 mm/s below 5 mm": {**PEAK_RECORD, "peak_below": 5e-3},
     "peak record from 10 mm/s below 2 mm (the defaults before the near ramp)": PEAK_RECORD,
 }
 #: the near ramp: a push that starts within `near_band` ramps at `ramp` up to `near_ceiling`
@@ -350,7 +356,11 @@ RECORD_SPEED_ROWS = {"record from 25 mm/s, reversal wait 0.3 s (the defaults bef
                      "ramp)": REVERSAL_WAIT}
 #: the near ramp from 40 um on set-point references (ramp_band_steps.py has the nine sets and the
 #: tail set that chose it, and its held-out check)
-SET_POINT_RAMP_ROWS = {"near ramp from 40 um on set-points = FINE_DEFAULTS": {}}
+SET_POINT_RAMP_ROWS = {"near ramp from 40 um on set-points (the defaults before the peak record "
+                       "below 3.5 mm)": SET_POINT_RAMP}
+#: the peak record below 3.5 mm (peak_below.py has the nine sets that chose it and its held-out
+#: check; tail_rate_3mm.py the three-mm tail set that showed it)
+PEAK_BELOW_ROWS = {"peak record below 3.5 mm = FINE_DEFAULTS": {}}
 WIDE_DEVELOPMENT_ROWS = {
     "micro-steps": MICRO_STEPS,
     "tracking, track band 10 mm (no approach limit)": NO_APPROACH_LIMIT,
@@ -401,6 +411,7 @@ WIDE_DEVELOPMENT_ROWS = {
     **NEAR_RAMP_ROWS,
     **RECORD_SPEED_ROWS,
     **SET_POINT_RAMP_ROWS,
+    **PEAK_BELOW_ROWS,
 }
 #: the last choice over several noise seeds of the wider grid: its rare events (a move beyond
 #: 20 um, hunting) are a few per thousand, too few for one seed to rank settings
@@ -413,10 +424,12 @@ SEED_ROWS = {"brake lag 1.5 ms (the defaults before the encoder lead)": BRAKE_LA
              **SLIP_OFFSET_ROWS, **KINEMATIC_ROWS, **APPROACH_STOP_ROWS, **ENDING_ROWS,
              **COUNT_SPEED_ROWS, **FIRST_RECORD_ROWS, **NEAR_BAND_ROWS, **BREAKAWAY_CAP_ROWS,
              **HANDOVER_ROWS, **PEAK_RECORD_ROWS, **NEAR_RAMP_ROWS, **RECORD_SPEED_ROWS,
-             **SET_POINT_RAMP_ROWS}
+             **SET_POINT_RAMP_ROWS, **PEAK_BELOW_ROWS}
 DEVELOPMENT_SEEDS = (1, 2, 3, 4, 5, 6)
 HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
     "FINE_DEFAULTS on the volume-scaled loop, random-search tuned gains": (TUNED, True),
+    "set-point ramp, peak record below 2 mm (the defaults before the peak record below 3.5 mm), "
+    "volume-scaled loop, tuned gains": (with_settings(TUNED, **SET_POINT_RAMP), True),
     "record speed, reversal wait, no set-point ramp (the defaults before the set-point ramp), "
     "volume-scaled loop, tuned gains": (with_settings(TUNED, **REVERSAL_WAIT), True),
     "near ramp, record from 20 mm/s (the defaults before the record speed), volume-scaled loop, "
@@ -464,6 +477,8 @@ HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
 #: held out again on other noise seeds (a measurement of the counts' spread, not a choice)
 HELD_OUT_SEED_ROWS = {
     "FINE_DEFAULTS": TUNED,
+    "set-point ramp, peak record below 2 mm (the defaults before the peak record below 3.5 mm)":
+        with_settings(TUNED, **SET_POINT_RAMP),
     "record speed, reversal wait, no set-point ramp (the defaults before the set-point ramp)":
         with_settings(TUNED, **REVERSAL_WAIT),
     "near ramp, record from 20 mm/s (the defaults before the record speed)": with_settings(
