@@ -322,7 +322,8 @@ than the band (tuning/micro_steps/handover_offset.md), seeds 1-6: 1 -> 0 of 7920
 8 -> 7 of 32400 (the one hand-over, seed 63, 8 kg, 1.37 %, ends within 1 %; the other seven,
 1-3-mm moves at 2-3.5 kg, unchanged), none beyond 20 um, no hunting, the same command
 activity (1430 / 1099 V).
-`peak_record_speed` = 10 mm/s below `peak_below` = 2 mm: those short moves at 2-3.5 kg were
+`peak_record_speed` = 10 mm/s below `peak_below` = 3.5 mm (2 mm when adopted; raised later, see
+below): those short moves at 2-3.5 kg were
 slips braked late, faster than the slip acceleration recorded (traced, development seed 7,
 3.2 kg, the 0.8-mm S-curve back to -175 mm: a push braked at 22 mm/s true on a record of
 2.5 m/s^2 against about 4.8; it stopped 20-23 um past, 2.85 %). On short moves the record now
@@ -337,6 +338,20 @@ activity +0-4 %. Held out on fresh seeds 93-122: above 1 % 2 / 4 -> 1 / 1 of 162
 2 kg near +185 mm), command activity +0.4 %; seed 0 0 / 0 before and after, seeds 1-2 0 -> 1
 (a 1-mm S-curve at 2 kg, 1.42 %), seeds 23-52 (rerun; their misses had led to it) 6 -> 0,
 and their 20.7-um S-curve within 20 um.
+`peak_below` raised from 2 to 3.5 mm: the held-out 3-mm step miss of seed 367 (2 kg, 1.04 %)
+was the trailing record the peak record prevents, outside its 2-mm gate (traced: a slower
+brake's measured speed, which trails the slip, lowered the record 8.6 -> 5.6 m/s^2, and the
+next slip, about 8.3 m/s^2, was braked late and stopped 28 um past). On a three-mm tail set
+(2.75-3.25-mm moves at 2.05-2.25 kg, 1800 seeds, 100800 S-curves + 100800 steps;
+tuning/micro_steps/tail_rate_3mm.py) 28 / 5 moves above 1 % with 2 mm, 0 / 0 with 3.5 mm
+(p < 0.001), none beyond 20 um with either, command activity +5 / +7 %. On the nine
+development sets 2 against 3 moves outside the bounds, none beyond 20 um or hunting (the
+one-mm set's 240 seed summaries unchanged: its moves are below 2 mm); fresh held-out seeds
+393-422 a tie, 0 / 0 above 1 % each, one 150-mm S-curve at 2 kg 23.7 um off with both (a
+creeping finish), command activity +0.8 / +0.9 % (tuning/micro_steps/peak_below.md). The
+gate also sets where `short_near_band` and `short_kinematic_speed` act (both off), and the
+record speed (below) now acts from 3.5 mm: the 3-mm moves it was chosen on are under the peak
+record, as the three-mm tail set measured them.
 `cap_from` = `cap_to` = 0 (no second range of capped moves): the cap also on the 5-12-mm
 moves, which the pushes make all the way, ended the hunting of the ratchet set (2.05-2.15 kg,
 7-11-mm moves near the end stops, seeds 7-66: 4 -> 0 of 4320 S-curves) but left 19 of its
@@ -389,7 +404,8 @@ moves left above 1 % (1-mm moves at 2 kg, 1.01-1.21 %) end within 1 % with a 40-
 and the kinematic factor 1.3 (traced: a push from 32-37 um short braked at two counts, a slip
 faster than the peak record), and so do a one-mm development set's (0.9-1.1 mm at 2.05-2.25
 kg, seeds 7-126: 1 / 1 -> 0 / 0), but on every move they leave 12-47 S-curves of each
-development set with longer moves 20-47 um off; below 2 mm only one 20-35-mm S-curve 24 um off
+development set with longer moves 20-47 um off; below 2 mm (`peak_below` then) only one
+20-35-mm S-curve 24 um off
 and two 2.75-4-mm S-curves above 1 % (a move's length is the reference's travel so far, so the
 first 2 mm of a longer move count as short); below 2 mm on a standing reference (the band
 with or without the factor) nothing leaks into longer moves, but the one-mm set's S-curves end
@@ -728,7 +744,7 @@ class FineController(eqx.Module):
         # on a move shorter than `peak_below`, where 1 % is less than a slip's overshoot,
         # `short_near_band` and `short_kinematic_speed` replace `near_band` and
         # `kinematic_speed` (0: not replaced); with `short_standing` only while the reference
-        # stands: the move's length is then known, the first 2 mm of a longer move not short
+        # stands: the move's length is then known, a longer move's first `peak_below` not short
         short_move = shorter_than(gains.peak_below) & (
             (gains.short_standing <= 0.0) | ~moving_reference)
         near_band = jnp.where(short_move & (gains.short_near_band > 0.0), gains.short_near_band,
