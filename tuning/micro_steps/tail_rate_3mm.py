@@ -14,10 +14,15 @@ positions (2.05, 2.25 kg; seven positions) with the record set's 2.75 and 3.25-m
 ways (none of them the held-out grid's values), over seeds disjoint from every seed used
 (0-392, 3000-4799).
 
-Measured (tail_rate_3mm.md, 31 min beside a screen): S-curves 28 of 100800 above 1 % (1.00-1.48
-%), steps 5 (1.02-1.28 %), none beyond 20 um (max e_ss 0.013 / 0.008 mm), none hunting or
-unstable; command activity 1627 / 1368 V. 33 misses: a set on which a remedy that halves the
-rate shows (`screen.draw_p`).
+Measured first with the defaults before the peak record below 3.5 mm (31 min beside a screen;
+tail_rate_3mm.md of commit 000b65d): S-curves 28 of 100800 above 1 % (1.00-1.48 %), steps 5
+(1.02-1.28 %), none beyond 20 um (max e_ss 0.013 / 0.008 mm), none hunting or unstable; command
+activity 1627 / 1368 V. 33 misses: a set on which a remedy that halves the rate shows
+(`screen.draw_p`), and the peak record below 3.5 mm left none (tail_3mm_peak_below_3.5mm.txt).
+Rerun with it, FINE_DEFAULTS since (tail_rate_3mm.md, 37 min beside study.py): 0 / 0 above 1 %,
+none beyond 20 um (max e_ss 0.014 / 0.009 mm), none hunting or unstable, 1711 / 1470 V: the
+counts of screen.py's run before the change. Its FINE_DEFAULTS' summaries are the ones
+`screen.py --sets tail-3mm` compares a candidate with.
 """
 
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
