@@ -11,9 +11,9 @@ The peak record (keep the fastest slip, record from 10 mm/s) prevents that on mo
 (tail_rate_3mm.py, 201600 moves) FINE_DEFAULTS leave 28 S-curves and 5 steps above 1 %; with
 the gate at 3.5 mm none (`screen.py --sets tail-3mm --set peak_below=3.5e-3`, printout
 tail_3mm_peak_below_3.5mm.txt), and on the nine sets 2 against 3 (nine_sets_peak_below_3.5mm.txt).
-FINE_DEFAULTS' summaries on the nine sets are ramp_band_steps.json's (its chosen row is
-FINE_DEFAULTS of now), not run again. The choice rule of README.md picks a row; unless it is
-the first, both are held out on the fresh seeds.
+FINE_DEFAULTS' summaries on the nine sets are ramp_band_steps.json's (its chosen row was
+FINE_DEFAULTS then: `ramp_band_steps.chosen_summaries`), not run again. The choice rule of
+README.md picks a row; unless it is the first, both are held out on the fresh seeds.
 
 Measured (peak_below.md, 27 min beside the suite): the nine sets as screened, 2 against 3
 outside the bounds, none beyond 20 um or hunting: the rule takes the row. On fresh seeds
@@ -22,7 +22,9 @@ S-curve 23.7 um off (seed 421, 2 kg from -92.5 mm by +150 mm: handed over 2.49 m
 last slip stops 86 um short and the creeping finish, about 10 um per 70-80 ms, is 18 um short
 when the return starts; traced, the mechanism of seed 343); command activity 1436 / 1195 V
 against 1425 / 1184 (+0.8 / +0.9 %). Its case rests on the three-mm tail set (0 against 33).
-Not yet in FINE_DEFAULTS (README.md, "A second tail set").
+FINE_DEFAULTS since (README.md, "A second tail set"): the first row is pinned to the defaults
+before (`study.SET_POINT_RAMP`), the chosen one is FINE_DEFAULTS; peak_below_seeds.py has it on
+the held-out seeds the defaults before ran (303-392).
 """
 
 # the folder's other scripts (each is run as a script: its folder is on sys.path)

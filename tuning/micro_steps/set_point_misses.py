@@ -5,8 +5,9 @@ run again with FINE_DEFAULTS (the near ramp from 40 um on set-points): which of 
 
 Not a held-out measurement (these moves were picked for missing); ramp_band_steps.md has the
 fresh seeds. Each move is simulated as its study's sweep ran it (trace.py), with the defaults
-before (`study.REVERSAL_WAIT`) and with FINE_DEFAULTS; the sweep's summary of the scenario
-(both moves, there and back) gives the overshoot and the e_ss.
+before (`study.REVERSAL_WAIT`) and with FINE_DEFAULTS of that time (the row "FINE_DEFAULTS",
+pinned to `study.SET_POINT_RAMP` since the peak record below 3.5 mm); the sweep's summary of
+the scenario (both moves, there and back) gives the overshoot and the e_ss.
 """
 
 # the folder's other scripts (each is run as a script: its folder is on sys.path)

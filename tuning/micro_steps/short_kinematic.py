@@ -14,9 +14,11 @@ left a short S-curve beyond 20 um (a push braked so early that it stops 76 um sh
 creeping finish, one count a push, does not end within the dwell: README.md, "Screened after
 the set-point ramp"). With 1.05 and 1.1 the held-out S-curves of seeds 161 and 325 and the
 short-slip S-curve of seed 13 end within the bounds when traced; 1.1 is the larger of them.
-FINE_DEFAULTS' summaries on the nine sets are ramp_band_steps.json's (its chosen row is
-FINE_DEFAULTS of now), not run again. The choice rule of README.md picks a row; unless it is
-the first, both are held out on the fresh seeds.
+FINE_DEFAULTS' summaries on the nine sets are ramp_band_steps.json's (its chosen row was
+FINE_DEFAULTS then: `ramp_band_steps.chosen_summaries`), not run again. Since the peak record
+below 3.5 mm joined FINE_DEFAULTS both rows are pinned to the defaults of this study's time
+(`study.SET_POINT_RAMP`; the factor's gate, `peak_below`, stays at 2 mm). The choice rule of
+README.md picks a row; unless it is the first, both are held out on the fresh seeds.
 
 Measured (short_kinematic.md, 27 min beside screen.py): on the nine sets the counts of the
 screen (nine_sets_short_kinematic_1.1.txt): 2 against 3 moves above 1 % (the one-mm set's

@@ -1,7 +1,8 @@
 """The kinematic factor 1.15 on short moves, which the choice rule does not take (one short-slip
 S-curve of the nine sets 20.4 um off), held out anyway beside FINE_DEFAULTS on fresh seeds
 363-392: a measurement for the decision README.md leaves to a person (whether the rule should
-count moves outside the bounds rather than veto on one), not a choice.
+count moves outside the bounds rather than veto on one), not a choice. Both rows are pinned
+to the defaults of that time (`study.SET_POINT_RAMP`: the peak record below 2 mm).
 
     python tuning/micro_steps/short_kinematic_held_out.py   # its .md and .json (7 min)
 

@@ -1,6 +1,7 @@
 """Where the set-point ramp's valve activity goes: nine held-out steps traced with FINE_DEFAULTS
 and with the defaults before the set-point ramp (`study.REVERSAL_WAIT`), the command's total
-variation split by the fine-positioning mode it was spent in.
+variation split by the fine-positioning mode it was spent in. (The row "FINE_DEFAULTS" is those
+of that time, pinned to `study.SET_POINT_RAMP` since the peak record below 3.5 mm.)
 
     python tuning/micro_steps/step_activity.py    # step_activity.md (3 min)
 
