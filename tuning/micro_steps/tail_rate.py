@@ -12,8 +12,11 @@ same grid, seeds 7-126, 13440 moves) holds 2 such misses, and a candidate's 0-4 
 remedy that halves it shows. The seeds are disjoint from every held-out and development seed
 used (0-332). Rerun with the set-point ramp (tail_rate.md): 28 / 0, none beyond 20 um, every
 S-curve summary as before, the steps' command activity 1279 V (1183), the counts of
-`screen.py`'s run of it before the change (tail_ramp_band_steps.txt). Its FINE_DEFAULTS'
-summaries are the ones `screen.py --sets tail` compares a candidate with.
+`screen.py`'s run of it before the change (tail_ramp_band_steps.txt). Rerun with the peak
+record below 3.5 mm (34 min beside the suite): every one of the 3600 seed summaries as before
+(`study.same_outcome`; its moves are below the 2-mm gate of the defaults before), tail_rate.md
+unchanged. Its FINE_DEFAULTS' summaries are the ones `screen.py --sets tail` compares a
+candidate with.
 """
 
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
