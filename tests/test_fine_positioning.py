@@ -339,6 +339,32 @@ def test_after_a_move_a_push_from_beyond_the_brake_offset_predicts_with_the_slip
     assert int(state.mode) == (PUSH if after_move else BRAKE)
 
 
+@pytest.mark.parametrize("ending_after_move, reference_speed, moved_before, after", [
+    (1.0, 8e-3, True, True), (1.0, 1.5e-2, True, False), (1.0, 8e-3, False, False),
+    (0.0, 8e-3, True, False), (1.0, 0.0, True, True), (0.0, 0.0, True, True)])
+def test_with_ending_after_move_pushes_that_take_over_an_ending_reference_finish_the_move(
+        ending_after_move, reference_speed, moved_before, after):
+    """`after_move` (the slip offset's gate), held by pushes 50 um short that follow the
+    reference: with `ending_after_move` 1 a reference that moved 8 um in the last sample, and
+    moved in the one before (it ends its move: slower than `ending_speed`, 10 mm/s), keeps it;
+    at 15 mm/s, at 8 mm/s from standing (a move that starts) or with the setting 0 it is
+    lost; a standing reference keeps it either way."""
+    controller = build_controller("fine")
+    gains = dataclasses.replace(preset_gains("fine"),
+                                ending_after_move=jnp.asarray(ending_after_move))
+    assert float(preset_gains("fine").ending_speed) == 1e-2
+    state = dataclasses.replace(controller.init(), mode=jnp.asarray(HOLD),
+                                after_move=jnp.asarray(True),
+                                reference_moved=jnp.asarray(moved_before))
+    x_ref = 0.01
+    obs = Observation(x=jnp.asarray(x_ref - 5e-5), p_A=jnp.asarray(3e5), p_B=jnp.asarray(3e5),
+                      v_hat=jnp.asarray(0.0), a_hat=jnp.asarray(0.0), x_ref=jnp.asarray(x_ref),
+                      v_ref=jnp.asarray(reference_speed),
+                      x_ref_prev=jnp.asarray(x_ref - reference_speed * 1e-3))
+    state, _ = controller.step(gains, state, obs)
+    assert int(state.mode) != MOVE and bool(state.after_move) == after
+
+
 def test_a_slip_records_its_mean_acceleration_at_the_brake():
     """A push from 1 mm short that brakes 0.1 mm short at 0.1 m/s, 0.9 mm travelled: its mean
     acceleration from rest 0.1^2 / (2 x 0.9e-3) = 5.56 m/s^2 is kept through the brake."""

@@ -36,8 +36,11 @@ regulating position with the linear law and steers the friction instead:
                     predicted stopping distance v^2 / (2 `decel`) + `brake_offset`, or at
                     once if the piston moves `detect` the wrong way. A push that starts more
                     than `brake_offset` from the target after a move of the two-valve
-                    controller (from mode 0 until pushes next follow a moving reference)
-                    predicts with `slip_offset` in place of `brake_offset` (0: off). The
+                    controller (from mode 0 until pushes next follow a moving reference;
+                    with `ending_after_move` 1 a reference that ends its move, slower than
+                    `ending_speed` and not starting one, is not followed: the pushes that
+                    take over there finish the move) predicts with `slip_offset` in place of
+                    `brake_offset` (0: off). The
                     speed v is the Kalman estimate's, d v_hat, raised by `encoder_lead` times
                     the encoder's lead over it, max(0, d (v_enc - v_hat)), v_enc = (x_k -
                     x_{k-1}) / T the encoder's backward difference (T the sample time), and
@@ -476,7 +479,7 @@ FINE_DEFAULTS = {
     "near_start": 0.0, "near_ceiling": 1.05, "near_ramp": 50.0, "short_near_band": 0.0,
     "short_kinematic_speed": 0.0, "short_standing": 0.0, "ramp_band": 4e-5,
     "far_preload": 0.0, "far_from": 0.0, "far_below": 0.0, "reversal_wait": 0.3,
-    "retry_tolerance": 0.0, "ramp_band_steps": 1.0,
+    "retry_tolerance": 0.0, "ramp_band_steps": 1.0, "ending_after_move": 0.0,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
@@ -496,6 +499,7 @@ FIRST_FINE_SETTINGS = {
     "near_ramp": 0.0, "short_near_band": 0.0, "short_kinematic_speed": 0.0,
     "short_standing": 0.0, "ramp_band": 0.0, "far_preload": 0.0, "far_from": 0.0,
     "far_below": 0.0, "reversal_wait": 0.0, "retry_tolerance": 0.0, "ramp_band_steps": 0.0,
+    "ending_after_move": 0.0,
 }
 
 FineGains = extended_gains(
@@ -514,7 +518,7 @@ FineGains = extended_gains(
     "`near_ramp` [N/s]; `short_near_band` [m]; `short_kinematic_speed` (a fraction); "
     "`short_standing` (1: on, 0: off); `ramp_band` [m]; `far_preload` (a fraction); "
     "`far_from`, `far_below` [m]; `reversal_wait` [s]; `retry_tolerance` [m]; "
-    "`ramp_band_steps` (1: on, 0: off) (module docstring).\n\n"
+    "`ramp_band_steps`, `ending_after_move` (1: on, 0: off) (module docstring).\n\n"
     "    Example (preset `fine universal`: the thesis's two-valve gains and FINE_DEFAULTS):\n\n"
     "    >>> from servopneu_jax.control.presets import preset_gains\n"
     "    >>> gains = preset_gains('fine')\n"
@@ -875,7 +879,10 @@ class FineController(eqx.Module):
         target = jnp.where(ceiling_push, gains.hold_force + sense * jnp.minimum(
             sense * (target - gains.hold_force), ceiling), target)
         in_mode = jnp.where(mode == state.mode, state.in_mode, 0.0) + self.sample_time
-        after_move = (mode == MOVE) | (state.after_move & ~moving_reference)
+        # with `ending_after_move` a reference that ends its move (slower than `ending_speed`,
+        # not one that starts to move) keeps it: the pushes that take over there finish it
+        follows = moving_reference & ((gains.ending_after_move <= 0.0) | ~ending | starts_moving)
+        after_move = (mode == MOVE) | (state.after_move & ~follows)
 
         # commands
         u0_A, u0_B = self.two_valve.rest_commands()
