@@ -12,19 +12,21 @@ beyond 20 um that their traced cases did not show (README.md, from "Tried after 
 speed"), so it is the default; `--sets all` runs the nine sets the choice rule counts (59232
 moves), `--sets ratchet` (or another's first word) one of them, `--sets tail` the one-mm grid
 over tail_rate.py's 1800 seeds (201600 moves, 30 min), where FINE_DEFAULTS' misses are many
-enough for a remedy's to differ beyond chance, and `--sets tail-3mm` the 2.75-3.25-mm moves
-at the same masses over tail_rate_3mm.py's 1800 seeds (30 min). Printed per set and shape:
-moves above 1 % overshoot, beyond 20 um, hunting, unstable, max e_ss, mean command TV; how many
-seeds' summaries (every number in them but the timings, up to rounding: `study.same_outcome`)
-equal FINE_DEFAULTS', so that a setting that changes no move there shows as such; then the outliers
-(the studies' `outlier_rows`: seed, shape, mass, start, move, overshoot, e_ss, hunting moves),
-which trace.py traces; last, the moves outside the bounds over the sets screened beside
-FINE_DEFAULTS', and whether they differ beyond chance (`draw_p`: a few misses in 59232 moves
-are a Poisson count, and one or two more or fewer are a draw). FINE_DEFAULTS' summaries are
-peak_below.json's chosen row on the nine sets (`nine_set_defaults`) and tail_rate.json's
-and tail_rate_3mm.json's on the tail sets, all run with the FINE_DEFAULTS of now. The choice
-rule itself (README.md) is the studies' to apply: a row qualifies with no move beyond 20 um
-and none hunting over all nine sets.
+enough for a remedy's to differ beyond chance, `--sets tail-3mm` the 2.75-3.25-mm moves at
+the same masses over tail_rate_3mm.py's 1800 seeds (30 min), and `--sets tail-long` the
+80-140-mm moves at the same masses over tail_rate_long.py's 900 seeds (15 min). Printed per
+set and shape: moves above 1 % overshoot, beyond 20 um, hunting, unstable, max e_ss, mean
+command TV; how many seeds' summaries (every number in them but the timings, up to rounding:
+`study.same_outcome`) equal FINE_DEFAULTS', so that a setting that changes no move there shows
+as such; then the outliers (the studies' `outlier_rows`: seed, shape, mass, start, move,
+overshoot, e_ss, hunting moves), which trace.py traces; last, the moves outside the bounds over
+the sets screened beside FINE_DEFAULTS', and whether they differ beyond chance (`draw_p`: a few
+misses in 59232 moves are a Poisson count, and one or two more or fewer are a draw).
+FINE_DEFAULTS' summaries are peak_below.json's chosen row on the nine sets
+(`nine_set_defaults`) and tail_rate.json's, tail_rate_3mm.json's and tail_rate_long.json's on
+the tail sets, all run with the FINE_DEFAULTS of now. The choice rule itself (README.md) is the
+studies' to apply: a row qualifies with no move beyond 20 um and none hunting over all nine
+sets.
 """
 
 import argparse
@@ -40,12 +42,13 @@ import one_mm_moves
 import peak_below
 import tail_rate
 import tail_rate_3mm
+import tail_rate_long
 
 #: the nine sets by the first word of their titles: one-mm, record, smallest-move, ..., ratchet
 SETS = {title.split()[0]: title for title in one_mm_moves.GRIDS}
 #: the tail sets by name: the script whose JSON, named as the script, holds FINE_DEFAULTS'
 #: summaries there
-TAILS = {"tail": tail_rate, "tail-3mm": tail_rate_3mm}
+TAILS = {"tail": tail_rate, "tail-3mm": tail_rate_3mm, "tail-long": tail_rate_long}
 COUNTS = ("overshoot_over_1pct", "beyond_20um", "hunting_count", "unstable_count")
 
 
@@ -158,7 +161,7 @@ def main():
     try:
         sets = development_sets(list(SETS) if args.sets == "all" else [args.sets])
     except InputError as error:  # a tail set's JSON not written yet
-        parser.exit(2, f"screen.py: {error} (tail_rate.py / tail_rate_3mm.py write it)\n")
+        parser.exit(2, f"screen.py: {error} (tail_rate.py / tail_rate_3mm.py / tail_rate_long.py write it)\n")
     screen(settings, sets)
 
 
