@@ -1,7 +1,7 @@
 """FINE_DEFAULTS on a long-move grid over 900 noise seeds (6600-7499): the tail set of the
 80-140-mm moves at 2 kg, where a remedy for the creeping finish of long S-curves could show.
 
-    python tuning/micro_steps/tail_rate_long.py       # tail_rate_long.md, .json (about 15 min)
+    python tuning/micro_steps/tail_rate_long.py       # tail_rate_long.md, .json (about 17 min)
     python tuning/micro_steps/screen.py --sets tail-long --set NAME=VALUE   # a candidate beside it
 
 Why: two of FINE_DEFAULTS' four held-out misses over seeds 0-2 and 303-452 are 150-mm
@@ -13,7 +13,7 @@ positions) with 80 and 140-mm moves both ways (a move past a stroke end is mirro
 them the held-out grid's values), over seeds disjoint from every seed used (0-452,
 3000-6599).
 
-Measured (tail_rate_long.md, 23 min beside a screen): S-curves 0 of 50400 above 1 %, 6 beyond
+Measured (tail_rate_long.md, 17 min beside a screen and a study): S-curves 0 of 50400 above 1 %, 6 beyond
 20 um (20.0-23.3 um, 80 and 140-mm moves at both masses, all short of the target), steps 0 and
 0 (max e_ss 0.013 mm); none hunting or unstable; command activity 1895 / 1572 V. Six misses:
 a set on which a remedy that ends them could show (`screen.draw_p`(0, 6) = 0.03). Its
