@@ -161,7 +161,8 @@ def main():
     try:
         sets = development_sets(list(SETS) if args.sets == "all" else [args.sets])
     except InputError as error:  # a tail set's JSON not written yet
-        parser.exit(2, f"screen.py: {error} (tail_rate.py / tail_rate_3mm.py / tail_rate_long.py write it)\n")
+        parser.exit(2, f"screen.py: {error} (tail_rate.py / tail_rate_3mm.py / "
+                       "tail_rate_long.py write it)\n")
     screen(settings, sets)
 
 
