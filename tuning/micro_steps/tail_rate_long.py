@@ -15,9 +15,10 @@ them the held-out grid's values), over seeds disjoint from every seed used (0-45
 
 Measured (tail_rate_long.md, 17 min beside a screen and a study): S-curves 0 of 50400 above 1 %,
 6 beyond 20 um (20.0-23.3 um, 80 and 140-mm moves at both masses, all short of the target),
-steps none outside the bounds (max e_ss 0.013 mm); none hunting or unstable; command activity 1895 / 1572 V. Six
-misses: a set on which a remedy that ends them could show (`screen.draw_p`(0, 6) = 0.03). Its
-FINE_DEFAULTS' summaries are the ones `screen.py --sets tail-long` compares a candidate with.
+steps none outside the bounds (max e_ss 0.013 mm); none hunting or unstable; command activity
+1895 / 1572 V. Six misses: a set on which a remedy that ends them could show (`screen.draw_p`(0,
+6) = 0.03). Its FINE_DEFAULTS' summaries are the ones `screen.py --sets tail-long` compares a
+candidate with.
 """
 
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
