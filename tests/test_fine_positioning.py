@@ -339,6 +339,25 @@ def test_after_a_move_a_push_from_beyond_the_brake_offset_predicts_with_the_slip
     assert int(state.mode) == (PUSH if after_move else BRAKE)
 
 
+@pytest.mark.parametrize("slip_decel, after_move, left, brakes", [
+    (0.0, True, 1e-4, True), (4.0, True, 1e-4, False), (4.0, False, 1.4e-4, True)])
+def test_a_push_that_predicts_with_the_slip_offset_predicts_its_stop_at_the_slip_decel(
+        slip_decel, after_move, left, brakes):
+    """A push 1 mm short at 20 mm/s (the brake lag and the encoder's lead off): after a move
+    its predicted stop is 0.02^2 / (2 x 2) + 3e-5 = 0.13 mm at `decel` (2 m/s^2), 0.02^2 /
+    (2 x 4) + 3e-5 = 0.08 mm with `slip_decel` 4 m/s^2, so with 0.1 mm left only the push
+    with it goes on; where pushes follow a 1-mm move from hold (the 65-um brake offset) the
+    slip decel does not apply: 0.1 + 0.065 mm, and with 0.14 mm left it brakes (at 4 m/s^2
+    it would not: 0.05 + 0.065 mm)."""
+    controller = build_controller("fine")
+    gains = dataclasses.replace(preset_gains("fine"), slip_decel=jnp.asarray(slip_decel),
+                                encoder_lead=jnp.asarray(0.0), brake_lag=jnp.asarray(0.0))
+    assert float(gains.decel) == 2.0
+    state = _pushing_1mm_short(controller, gains, after_move)
+    state, _ = controller.step(gains, state, _obs(0.01 - left, 0.01, v_hat=0.02))
+    assert int(state.mode) == (BRAKE if brakes else PUSH)
+
+
 @pytest.mark.parametrize("ending_after_move, reference_speed, moved_before, after", [
     (1.0, 8e-3, True, True), (1.0, 1.5e-2, True, False), (1.0, 8e-3, False, False),
     (0.0, 8e-3, True, False), (1.0, 0.0, True, True), (0.0, 0.0, True, True)])

@@ -40,7 +40,8 @@ regulating position with the linear law and steers the friction instead:
                     with `ending_after_move` 1 a reference that ends its move, slower than
                     `ending_speed` and not starting one, is not followed: the pushes that
                     take over there finish the move) predicts with `slip_offset` in place of
-                    `brake_offset` (0: off). The
+                    `brake_offset` (0: off), and with `slip_decel` > 0 its stop at
+                    `slip_decel` in place of `decel` (0: `decel`). The
                     speed v is the Kalman estimate's, d v_hat, raised by `encoder_lead` times
                     the encoder's lead over it, max(0, d (v_enc - v_hat)), v_enc = (x_k -
                     x_{k-1}) / T the encoder's backward difference (T the sample time), and
@@ -480,6 +481,7 @@ FINE_DEFAULTS = {
     "short_kinematic_speed": 0.0, "short_standing": 0.0, "ramp_band": 4e-5,
     "far_preload": 0.0, "far_from": 0.0, "far_below": 0.0, "reversal_wait": 0.3,
     "retry_tolerance": 0.0, "ramp_band_steps": 1.0, "ending_after_move": 0.0,
+    "slip_decel": 0.0,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
@@ -499,7 +501,7 @@ FIRST_FINE_SETTINGS = {
     "near_ramp": 0.0, "short_near_band": 0.0, "short_kinematic_speed": 0.0,
     "short_standing": 0.0, "ramp_band": 0.0, "far_preload": 0.0, "far_from": 0.0,
     "far_below": 0.0, "reversal_wait": 0.0, "retry_tolerance": 0.0, "ramp_band_steps": 0.0,
-    "ending_after_move": 0.0,
+    "ending_after_move": 0.0, "slip_decel": 0.0,
 }
 
 FineGains = extended_gains(
@@ -508,8 +510,9 @@ FineGains = extended_gains(
     "`tolerance`, `detect`, `brake_offset`, `brake_margin` [m]; `v_rest` [m/s]; `ramp` "
     "[N/s]; `settled`, `hold_force`, `resettle` [N]; `settle_time` [s]; `preload`, "
     "`force_scaling` (fractions); `force_gain` and `brake_gain` [V/N]; `decel` [m/s^2]; "
-    "`brake_time` [s]; `track_band` [m]; `approach_decel` [m/s^2]; `brake_lag` [s]; "
-    "`encoder_lead` (a fraction); `slip_offset` [m]; `kinematic_speed` (a fraction); "
+    "`brake_time` [s]; `track_band` [m]; `approach_decel`, `slip_decel` [m/s^2]; "
+    "`brake_lag` [s]; `encoder_lead` (a fraction); `slip_offset` [m]; `kinematic_speed` (a "
+    "fraction); "
     "`approach_stop` [m]; `ending_speed`, `slip_speed`, `record_speed`, "
     "`first_record_speed` [m/s]; `near_band` [m]; `near_force` (a fraction of the last "
     "breakaway force); `breakaway_cap` (a ratio to the measured force); `cap_below` [m]; "
@@ -777,10 +780,12 @@ class FineController(eqx.Module):
                                  jnp.maximum(measured_speed, kinematic), measured_speed)
         start_error = sense * (obs.x_ref - x_start)  # [m] from the push's start
         starts_far = start_error > gains.brake_offset
-        offset = jnp.where((gains.slip_offset > 0.0) & starts_far & state.after_move,
-                           gains.slip_offset, gains.brake_offset)  # [m]
+        slip_offset = (gains.slip_offset > 0.0) & starts_far & state.after_move
+        offset = jnp.where(slip_offset, gains.slip_offset, gains.brake_offset)  # [m]
+        decel = jnp.where(slip_offset & (gains.slip_decel > 0.0), gains.slip_decel,
+                          gains.decel)  # [m/s^2]
         stopping = sense * error <= (onward_speed * gains.brake_lag
-                                     + onward_speed**2 / (2.0 * gains.decel) + offset)
+                                     + onward_speed**2 / (2.0 * decel) + offset)
         # near the target, once the force has reached the last breakaway force B, a count is
         # the slip's start, not the bristles' creep: detected at one count
         at_breakaway = (state.breakaway > 0.0) & (

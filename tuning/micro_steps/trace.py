@@ -40,6 +40,7 @@ import smallest
 import cap_range
 import one_mm_moves
 import record_speed
+import tail_rate_long
 
 
 #: name: (masses, positions, amplitudes), as the studies' tables name them
@@ -48,7 +49,7 @@ GRIDS = {"development": study.DEVELOPMENT_GRID, "wider": study.WIDE_DEVELOPMENT_
          "20-35 mm": corners.GRIDS["20-35 mm"],
          "smallest": smallest.SMALLEST_DEVELOPMENT_GRID, "ratchet": cap_range.RATCHET_GRID,
          "record": record_speed.RECORD_GRID, "one-mm": one_mm_moves.ONE_MM_GRID,
-         "held-out": HELD_OUT_GRID}
+         "long-move": tail_rate_long.GRID, "held-out": HELD_OUT_GRID}
 
 
 def scenario_index(grid_name, shape, mass, x0, move, nth=0):
