@@ -22,6 +22,22 @@ predict with the slip offset only: after a move of the two-valve controller (one
 summaries are peak_below.json's chosen row on the nine sets (`screen.nine_set_defaults`) and
 tail_rate_long.json's, not run again. The choice rule of README.md, here over the ten sets,
 picks a row; unless it is the first, both are held out on the fresh seeds.
+
+Measured (slip_decel.md, 40 min, partly beside other runs): on the long-move tail set the row
+ends all six moves beyond 20 um (max e_ss 0.012 mm against 0.023) at 15 / 20 % less command
+activity (S-curves / steps: 1606 / 1255 V against 1895 / 1572); on the nine sets it leaves 166
+moves above 1 % against 2 (steps of the corner, 20-35-mm, wider and ratchet sets: 29, 23, 41,
+69), none beyond 20 um. Held out on fresh seeds 453-482: 43 / 434 above 1 % against 1 / 0 (305
+of them 8-kg steps, 128 6.5-kg steps), none beyond 20 um either way. Traced: a stop's distance
+is not one deceleration. At 7.9 kg (corner set, seed 1, the +20-mm step from -182 mm) a brake at
+16.5 mm/s stops 80 um on (v x 4.8 ms); at 2.05 kg near an end (ratchet set, seed 10, the -11-mm
+step from -183 mm) 32 mm/s stops 280 um on (8.8 ms), where mid-stroke 2-kg brakes stop within v
+x 3-4 ms: `decel` 2 m/s^2 is the worst case, and 4 m/s^2 runs those pushes 0.1-0.4 mm past. NOT
+ADOPTED. The choice rule, over the ten sets, takes the row: FINE_DEFAULTS' six long-move misses
+beyond 20 um make it ineligible, and the one eligible row wins whatever its moves above 1 %. The
+rule was written for rows that all pass its veto on the nine sets; where the defaults fail it on
+a set, it ranks no longer (README.md, "For a person to decide"). The fresh seeds 453-482 are
+spent; the next free one is 483.
 """
 
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
