@@ -400,22 +400,6 @@ def test_a_slip_records_its_stop_time_when_braked_faster_than_the_record_speed(
                                [stop_time, stop_speed], rtol=1e-5)
 
 
-def test_a_brake_left_for_the_move_controller_records_no_stop_time():
-    """A slip's brake at 30 mm/s, still moving when the reference runs 20 mm away (beyond the
-    track band): the move controller takes over, the brake's speed is cleared, and the stop
-    time on record (1 ms) stays: the travel until a later stop is the move's, not the
-    brake's."""
-    controller = build_controller("fine")
-    state = dataclasses.replace(controller.init(), mode=jnp.asarray(BRAKE),
-                                brake_from=jnp.asarray(0.00991), brake_speed=jnp.asarray(0.03),
-                                stop_time=jnp.asarray(1e-3), stop_speed=jnp.asarray(0.05),
-                                reference_moved=jnp.asarray(True))
-    state, _ = controller.step(preset_gains("fine"), state,
-                               _obs(0.01, 0.03, v_hat=0.03, p_A=_p_A_for(0.0), moving=True))
-    assert int(state.mode) == MOVE and float(state.brake_speed) == 0.0
-    assert (float(state.stop_time), float(state.stop_speed)) == (1e-3, 0.05)
-
-
 @pytest.mark.parametrize("ending_after_move, reference_speed, moved_before, after", [
     (1.0, 8e-3, True, True), (1.0, 1.5e-2, True, False), (1.0, 8e-3, False, False),
     (0.0, 8e-3, True, False), (1.0, 0.0, True, True), (0.0, 0.0, True, True)])

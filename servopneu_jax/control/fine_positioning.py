@@ -860,8 +860,7 @@ class FineController(eqx.Module):
         # the measured force at a slip's brake, recorded as its acceleration is (not a creep's)
         slip_force = jnp.where(slip_recorded, off_hold, state.slip_force)  # [N]
         # a slip's stop: from its brake (faster than `record_speed`) to rest, over the speed
-        # the prediction had at the brake (not a brake left for the move controller, whose
-        # travel is the move's); cleared where the reference starts to move
+        # the prediction had at the brake; cleared where the reference starts to move
         brake_from = jnp.where(slip_braked, obs.x, state.brake_from)  # [m]
         stop_recorded = stopped & (state.brake_speed > gains.record_speed)
         stop_time = jnp.where(
@@ -870,6 +869,8 @@ class FineController(eqx.Module):
                       / jnp.maximum(state.brake_speed, 1e-9), state.stop_time))  # [s]
         stop_speed = jnp.where(starts_moving, 0.0, jnp.where(stop_recorded, state.brake_speed,
                                                              state.stop_speed))  # [m/s]
+        brake_speed = jnp.where(slip_braked, onward_speed,
+                                jnp.where(stopped, 0.0, state.brake_speed))  # [m/s]
         # a push starts at F_0 + d preload B; near the target, with `near_start`, at a fraction
         # of the force the last slip was braked at (B, the force target at a slip, ratchets
         # far above it: README.md of tuning/micro_steps, "What B is")
@@ -893,8 +894,6 @@ class FineController(eqx.Module):
         hand_over = (state.mode != MOVE) & moving_reference & state.reference_moved & (
             ~pushes_keep_up)
         mode = jnp.where(moving_reference & ~pushes_keep_up, MOVE, mode)
-        brake_speed = jnp.where(slip_braked & (mode == BRAKE), onward_speed, jnp.where(
-            mode == BRAKE, state.brake_speed, 0.0))  # [m/s], 0 once the brake is left
         handover_offset = jnp.where(
             gains.handover_decay > 0.0,
             jnp.where(hand_over, error, d * jnp.exp(-self.sample_time / decay)), 0.0)  # [m]
