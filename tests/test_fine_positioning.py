@@ -358,48 +358,6 @@ def test_a_push_that_predicts_with_the_slip_offset_predicts_its_stop_at_the_slip
     assert int(state.mode) == (BRAKE if brakes else PUSH)
 
 
-@pytest.mark.parametrize("stop_factor, stop_speed, after_move, left, brakes", [
-    (0.0, 0.03, True, 1e-4, True), (1.0, 0.03, True, 1e-4, False),
-    (1.0, 0.015, True, 1e-4, True), (1.0, 0.03, False, 1.4e-4, True)])
-def test_after_a_move_a_push_predicts_its_stop_from_the_last_slips_stop_time(
-        stop_factor, stop_speed, after_move, left, brakes):
-    """A push 1 mm short at 20 mm/s (the encoder's lead off), a stop time of 3 ms on record:
-    after a move its predicted stop is 0.02 x 0.00075 + 0.02^2 / 4 + 3e-5 = 0.145 mm, with
-    `stop_factor` 1 0.02 x 0.003 + 3e-5 = 0.09 mm, so with 0.1 mm left only the push with it
-    goes on; not where the stop time was recorded at 15 mm/s, below this speed (a stop grows
-    faster than the speed), nor where pushes follow a 1-mm move from hold (the 65-um brake
-    offset: 0.18 mm against 0.125 mm with the stop time, 0.14 mm left)."""
-    controller = build_controller("fine")
-    gains = dataclasses.replace(preset_gains("fine"), stop_factor=jnp.asarray(stop_factor),
-                                encoder_lead=jnp.asarray(0.0))
-    assert float(gains.brake_lag) == 7.5e-4
-    state = dataclasses.replace(_pushing_1mm_short(controller, gains, after_move),
-                                stop_time=jnp.asarray(3e-3), stop_speed=jnp.asarray(stop_speed))
-    state, _ = controller.step(gains, state, _obs(0.01 - left, 0.01, v_hat=0.02))
-    assert int(state.mode) == (BRAKE if brakes else PUSH)
-
-
-@pytest.mark.parametrize("brake_speed, moving, stop_time, stop_speed", [
-    (0.03, False, 3e-3, 0.03), (0.02, False, 1e-3, 0.05), (0.03, True, 0.0, 0.0)])
-def test_a_slip_records_its_stop_time_when_braked_faster_than_the_record_speed(
-        brake_speed, moving, stop_time, stop_speed):
-    """A brake forward from 9.91 mm ends at rest at 10 mm with the force settled: 90 um over a
-    brake speed of 30 mm/s, above `record_speed` (25 mm/s), records a stop time of 3 ms at 30
-    mm/s; from 20 mm/s the record (1 ms at 50 mm/s) stays; a reference that starts to move
-    clears it."""
-    controller = build_controller("fine")
-    gains = preset_gains("fine")
-    assert float(gains.record_speed) == 0.025
-    state = dataclasses.replace(controller.init(), mode=jnp.asarray(BRAKE),
-                                brake_from=jnp.asarray(0.00991),
-                                brake_speed=jnp.asarray(brake_speed),
-                                stop_time=jnp.asarray(1e-3), stop_speed=jnp.asarray(0.05))
-    state, _ = controller.step(gains, state, _obs(0.01, 0.0101, p_A=_p_A_for(0.0), moving=moving))
-    assert int(state.mode) != BRAKE and float(state.brake_speed) == 0.0
-    np.testing.assert_allclose([float(state.stop_time), float(state.stop_speed)],
-                               [stop_time, stop_speed], rtol=1e-5)
-
-
 @pytest.mark.parametrize("ending_after_move, reference_speed, moved_before, after", [
     (1.0, 8e-3, True, True), (1.0, 1.5e-2, True, False), (1.0, 8e-3, False, False),
     (0.0, 8e-3, True, False), (1.0, 0.0, True, True), (0.0, 0.0, True, True)])

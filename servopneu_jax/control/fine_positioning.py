@@ -41,12 +41,7 @@ regulating position with the linear law and steers the friction instead:
                     `ending_speed` and not starting one, is not followed: the pushes that
                     take over there finish the move) predicts with `slip_offset` in place of
                     `brake_offset` (0: off), and with `slip_decel` > 0 its stop at
-                    `slip_decel` in place of `decel` (0: `decel`); with `stop_factor` k > 0,
-                    once a stop time tau is on record, at a speed v up to the one tau was
-                    recorded at, its stop as k v tau in place of v `brake_lag` + v^2 / (2
-                    decel): tau the last slip's travel from its brake to rest over its speed
-                    at the brake (recorded from brakes faster than `record_speed`; none from
-                    the start of each move). The
+                    `slip_decel` in place of `decel` (0: `decel`). The
                     speed v is the Kalman estimate's, d v_hat, raised by `encoder_lead` times
                     the encoder's lead over it, max(0, d (v_enc - v_hat)), v_enc = (x_k -
                     x_{k-1}) / T the encoder's backward difference (T the sample time), and
@@ -486,7 +481,7 @@ FINE_DEFAULTS = {
     "short_kinematic_speed": 0.0, "short_standing": 0.0, "ramp_band": 4e-5,
     "far_preload": 0.0, "far_from": 0.0, "far_below": 0.0, "reversal_wait": 0.3,
     "retry_tolerance": 0.0, "ramp_band_steps": 1.0, "ending_after_move": 0.0,
-    "slip_decel": 0.0, "stop_factor": 0.0,
+    "slip_decel": 0.0,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
@@ -506,7 +501,7 @@ FIRST_FINE_SETTINGS = {
     "near_ramp": 0.0, "short_near_band": 0.0, "short_kinematic_speed": 0.0,
     "short_standing": 0.0, "ramp_band": 0.0, "far_preload": 0.0, "far_from": 0.0,
     "far_below": 0.0, "reversal_wait": 0.0, "retry_tolerance": 0.0, "ramp_band_steps": 0.0,
-    "ending_after_move": 0.0, "slip_decel": 0.0, "stop_factor": 0.0,
+    "ending_after_move": 0.0, "slip_decel": 0.0,
 }
 
 FineGains = extended_gains(
@@ -517,7 +512,7 @@ FineGains = extended_gains(
     "`force_scaling` (fractions); `force_gain` and `brake_gain` [V/N]; `decel` [m/s^2]; "
     "`brake_time` [s]; `track_band` [m]; `approach_decel`, `slip_decel` [m/s^2]; "
     "`brake_lag` [s]; `encoder_lead` (a fraction); `slip_offset` [m]; `kinematic_speed` (a "
-    "fraction); `stop_factor` (a fraction); "
+    "fraction); "
     "`approach_stop` [m]; `ending_speed`, `slip_speed`, `record_speed`, "
     "`first_record_speed` [m/s]; `near_band` [m]; `near_force` (a fraction of the last "
     "breakaway force); `breakaway_cap` (a ratio to the measured force); `cap_below` [m]; "
@@ -569,11 +564,7 @@ class FineState(eqx.Module):
     F_s, the measured force |F - F_0| at the brake of the last slip whose acceleration was
     recorded [N] (0 before the first); `set_point` whether the reference is a set-point: it
     last changed by a jump from standing with v_ref = 0 (a step), or has stood since the
-    start (False from a sample with a velocity reference on); `brake_from` the encoder reading
-    at the last slip's brake [m] and `brake_speed` its speed there, v as the stop prediction
-    has it [m/s] (0 once it has stopped); `stop_time` tau, that slip's travel from the brake
-    to rest over `brake_speed` [s], and `stop_speed` that speed [m/s] (0 from the start of
-    each move).
+    start (False from a sample with a velocity reference on).
 
     Example:
 
@@ -600,10 +591,6 @@ class FineState(eqx.Module):
     handover_offset: jnp.ndarray
     slip_force: jnp.ndarray
     set_point: jnp.ndarray
-    brake_from: jnp.ndarray
-    brake_speed: jnp.ndarray
-    stop_time: jnp.ndarray
-    stop_speed: jnp.ndarray
 
     @property
     def direction(self):
@@ -649,8 +636,7 @@ class FineController(eqx.Module):
                          after_move=jnp.asarray(False), slip_acceleration=zero,
                          count_age=zero, count_speed=zero, move_from=zero,
                          reference_moved=jnp.asarray(False), handover_offset=zero,
-                         slip_force=zero, set_point=jnp.asarray(True), brake_from=zero,
-                         brake_speed=zero, stop_time=zero, stop_speed=zero)
+                         slip_force=zero, set_point=jnp.asarray(True))
 
     def rest_commands(self):
         """(u_A, u_B) [V] at rest: the two-valve controller's forward equilibrium (Table 2.4).
@@ -798,16 +784,8 @@ class FineController(eqx.Module):
         offset = jnp.where(slip_offset, gains.slip_offset, gains.brake_offset)  # [m]
         decel = jnp.where(slip_offset & (gains.slip_decel > 0.0), gains.slip_decel,
                           gains.decel)  # [m/s^2]
-        # with `stop_factor` k, after a move, once a stop time is on record: the last slip's
-        # stop, travel over speed at the brake, scaled to this speed (the brake's lag and the
-        # chambers' volumes set it: 3-5 ms mid-stroke at 2 kg, 8-9 ms near an end); up to the
-        # speed it was recorded at only, as a stop grows faster than the speed
-        predicted_stop = jnp.where(
-            slip_offset & (gains.stop_factor > 0.0) & (state.stop_time > 0.0)
-            & (onward_speed <= state.stop_speed),
-            gains.stop_factor * onward_speed * state.stop_time,
-            onward_speed * gains.brake_lag + onward_speed**2 / (2.0 * decel))  # [m]
-        stopping = sense * error <= predicted_stop + offset
+        stopping = sense * error <= (onward_speed * gains.brake_lag
+                                     + onward_speed**2 / (2.0 * decel) + offset)
         # near the target, once the force has reached the last breakaway force B, a count is
         # the slip's start, not the bristles' creep: detected at one count
         at_breakaway = (state.breakaway > 0.0) & (
@@ -859,18 +837,6 @@ class FineController(eqx.Module):
             state.slip_acceleration)  # [m/s^2]
         # the measured force at a slip's brake, recorded as its acceleration is (not a creep's)
         slip_force = jnp.where(slip_recorded, off_hold, state.slip_force)  # [N]
-        # a slip's stop: from its brake (faster than `record_speed`) to rest, over the speed
-        # the prediction had at the brake; cleared where the reference starts to move
-        brake_from = jnp.where(slip_braked, obs.x, state.brake_from)  # [m]
-        stop_recorded = stopped & (state.brake_speed > gains.record_speed)
-        stop_time = jnp.where(
-            starts_moving, 0.0,
-            jnp.where(stop_recorded, state.sense * (obs.x - state.brake_from)
-                      / jnp.maximum(state.brake_speed, 1e-9), state.stop_time))  # [s]
-        stop_speed = jnp.where(starts_moving, 0.0, jnp.where(stop_recorded, state.brake_speed,
-                                                             state.stop_speed))  # [m/s]
-        brake_speed = jnp.where(slip_braked, onward_speed,
-                                jnp.where(stopped, 0.0, state.brake_speed))  # [m/s]
         # a push starts at F_0 + d preload B; near the target, with `near_start`, at a fraction
         # of the force the last slip was braked at (B, the force target at a slip, ratchets
         # far above it: README.md of tuning/micro_steps, "What B is")
@@ -945,7 +911,5 @@ class FineController(eqx.Module):
                               slip_acceleration=slip_acceleration, count_age=count_age,
                               count_speed=count_speed, move_from=move_from,
                               reference_moved=moving_reference, handover_offset=handover_offset,
-                              slip_force=slip_force, set_point=set_point,
-                              brake_from=brake_from, brake_speed=brake_speed,
-                              stop_time=stop_time, stop_speed=stop_speed)
+                              slip_force=slip_force, set_point=set_point)
         return new_state, (u_A, u_B)
