@@ -1,8 +1,8 @@
 """The slip offset kept through a move's ending (`ending_after_move` 1, FINE_DEFAULTS 0): on
 one_mm_moves.py's nine development sets against FINE_DEFAULTS, the chosen row held out on
-fresh seeds 453-482.
+fresh seeds 453-482 (slip_decel.py has spent them since).
 
-    python tuning/micro_steps/ending_after_move.py    # ending_after_move.md, .json (25 min)
+    python tuning/micro_steps/ending_after_move.py    # ending_after_move.md, .json (16 min)
 
 Why: FINE_DEFAULTS' held-out miss of seed 421 (2 kg, a 150-mm S-curve, 23.7 um short) is a
 creeping finish that the slip offset was made to prevent: after a move of the two-valve

@@ -14,7 +14,7 @@ moves), `--sets ratchet` (or another's first word) one of them, `--sets tail` th
 over tail_rate.py's 1800 seeds (201600 moves, 30 min), where FINE_DEFAULTS' misses are many
 enough for a remedy's to differ beyond chance, `--sets tail-3mm` the 2.75-3.25-mm moves at
 the same masses over tail_rate_3mm.py's 1800 seeds (30 min), and `--sets tail-long` the
-80-140-mm moves at the same masses over tail_rate_long.py's 900 seeds (15 min). Printed per
+80-140-mm moves at the same masses over tail_rate_long.py's 900 seeds (17 min). Printed per
 set and shape: moves above 1 % overshoot, beyond 20 um, hunting, unstable, max e_ss, mean
 command TV; how many seeds' summaries (every number in them but the timings, up to rounding:
 `study.same_outcome`) equal FINE_DEFAULTS', so that a setting that changes no move there shows
