@@ -358,6 +358,29 @@ def test_a_push_that_predicts_with_the_slip_offset_predicts_its_stop_at_the_slip
     assert int(state.mode) == (BRAKE if brakes else PUSH)
 
 
+@pytest.mark.parametrize("slip_decel_from, curves, set_point, brakes", [
+    (5.0, 0.0, True, False), (7.0, 0.0, True, True), (5.0, 1.0, False, False),
+    (5.0, 1.0, True, True)])
+def test_the_slip_decel_acts_after_a_fast_slip_and_with_its_curves_gate_on_s_curves_only(
+        slip_decel_from, curves, set_point, brakes):
+    """The push of the test above (0.1 mm left at 20 mm/s after a move, `slip_decel` 4 m/s^2),
+    the slip acceleration on record 6 m/s^2, the kinematic bound off: with `slip_decel_from` 5 m/s^2 the push goes on,
+    with 7 m/s^2 (a slower slip on record: a heavier payload) it brakes at `decel`; with
+    `slip_decel_curves` 1 it goes on after a velocity reference and brakes on a set-point
+    one (a step)."""
+    controller = build_controller("fine")
+    gains = dataclasses.replace(preset_gains("fine"), slip_decel=jnp.asarray(4.0),
+                                slip_decel_from=jnp.asarray(slip_decel_from),
+                                slip_decel_curves=jnp.asarray(curves),
+                                encoder_lead=jnp.asarray(0.0), brake_lag=jnp.asarray(0.0),
+                                kinematic_speed=jnp.asarray(0.0))
+    state = dataclasses.replace(_pushing_1mm_short(controller, gains, True),
+                                slip_acceleration=jnp.asarray(6.0),
+                                set_point=jnp.asarray(set_point))
+    state, _ = controller.step(gains, state, _obs(0.01 - 1e-4, 0.01, v_hat=0.02))
+    assert int(state.mode) == (BRAKE if brakes else PUSH)
+
+
 @pytest.mark.parametrize("ending_after_move, reference_speed, moved_before, after", [
     (1.0, 8e-3, True, True), (1.0, 1.5e-2, True, False), (1.0, 8e-3, False, False),
     (0.0, 8e-3, True, False), (1.0, 0.0, True, True), (0.0, 0.0, True, True)])

@@ -41,7 +41,10 @@ regulating position with the linear law and steers the friction instead:
                     `ending_speed` and not starting one, is not followed: the pushes that
                     take over there finish the move) predicts with `slip_offset` in place of
                     `brake_offset` (0: off), and with `slip_decel` > 0 its stop at
-                    `slip_decel` in place of `decel` (0: `decel`). The
+                    `slip_decel` in place of `decel` (0: `decel`): once the slip acceleration
+                    on record is at least `slip_decel_from` [m/s^2] (0: always), and with
+                    `slip_decel_curves` 1 only after a velocity reference (not on a set-point
+                    one; 0: on both). The
                     speed v is the Kalman estimate's, d v_hat, raised by `encoder_lead` times
                     the encoder's lead over it, max(0, d (v_enc - v_hat)), v_enc = (x_k -
                     x_{k-1}) / T the encoder's backward difference (T the sample time), and
@@ -493,7 +496,7 @@ FINE_DEFAULTS = {
     "short_kinematic_speed": 0.0, "short_standing": 0.0, "ramp_band": 4e-5,
     "far_preload": 0.0, "far_from": 0.0, "far_below": 0.0, "reversal_wait": 0.3,
     "retry_tolerance": 0.0, "ramp_band_steps": 1.0, "ending_after_move": 0.0,
-    "slip_decel": 0.0,
+    "slip_decel": 0.0, "slip_decel_from": 0.0, "slip_decel_curves": 0.0,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
@@ -513,7 +516,8 @@ FIRST_FINE_SETTINGS = {
     "near_ramp": 0.0, "short_near_band": 0.0, "short_kinematic_speed": 0.0,
     "short_standing": 0.0, "ramp_band": 0.0, "far_preload": 0.0, "far_from": 0.0,
     "far_below": 0.0, "reversal_wait": 0.0, "retry_tolerance": 0.0, "ramp_band_steps": 0.0,
-    "ending_after_move": 0.0, "slip_decel": 0.0,
+    "ending_after_move": 0.0, "slip_decel": 0.0, "slip_decel_from": 0.0,
+    "slip_decel_curves": 0.0,
 }
 
 FineGains = extended_gains(
@@ -522,9 +526,10 @@ FineGains = extended_gains(
     "`tolerance`, `detect`, `brake_offset`, `brake_margin` [m]; `v_rest` [m/s]; `ramp` "
     "[N/s]; `settled`, `hold_force`, `resettle` [N]; `settle_time` [s]; `preload`, "
     "`force_scaling` (fractions); `force_gain` and `brake_gain` [V/N]; `decel` [m/s^2]; "
-    "`brake_time` [s]; `track_band` [m]; `approach_decel`, `slip_decel` [m/s^2]; "
-    "`brake_lag` [s]; `encoder_lead` (a fraction); `slip_offset` [m]; `kinematic_speed` (a "
-    "fraction); `approach_stop` [m]; `ending_speed`, `slip_speed`, `record_speed`, "
+    "`brake_time` [s]; `track_band` [m]; `approach_decel`, `slip_decel`, `slip_decel_from` "
+    "[m/s^2]; `brake_lag` [s]; `encoder_lead` (a fraction); `slip_offset` [m]; "
+    "`kinematic_speed` (a fraction); `approach_stop` [m]; `ending_speed`, `slip_speed`, "
+    "`record_speed`, "
     "`first_record_speed` [m/s]; `near_band` [m]; `near_force` (a fraction of the last "
     "breakaway force); `breakaway_cap` (a ratio to the measured force); `cap_below` [m]; "
     "`handover_decay` [s]; `peak_record_speed` [m/s]; `peak_below`, `cap_from`, `cap_to` "
@@ -532,7 +537,8 @@ FineGains = extended_gains(
     "`near_ramp` [N/s]; `short_near_band` [m]; `short_kinematic_speed` (a fraction); "
     "`short_standing` (1: on, 0: off); `ramp_band` [m]; `far_preload` (a fraction); "
     "`far_from`, `far_below` [m]; `reversal_wait` [s]; `retry_tolerance` [m]; "
-    "`ramp_band_steps`, `ending_after_move` (1: on, 0: off) (module docstring).\n\n"
+    "`ramp_band_steps`, `ending_after_move`, `slip_decel_curves` (1: on, 0: off) (module "
+    "docstring).\n\n"
     "    Example (preset `fine universal`: the thesis's two-valve gains and FINE_DEFAULTS):\n\n"
     "    >>> from servopneu_jax.control.presets import preset_gains\n"
     "    >>> gains = preset_gains('fine')\n"
@@ -793,8 +799,14 @@ class FineController(eqx.Module):
         starts_far = start_error > gains.brake_offset
         slip_offset = (gains.slip_offset > 0.0) & starts_far & state.after_move
         offset = jnp.where(slip_offset, gains.slip_offset, gains.brake_offset)  # [m]
-        decel = jnp.where(slip_offset & (gains.slip_decel > 0.0), gains.slip_decel,
-                          gains.decel)  # [m/s^2]
+        # `slip_decel` where the slip on record accelerated at `slip_decel_from` or faster (a
+        # light payload: its brakes stop sooner), with `slip_decel_curves` after an S-curve's
+        # velocity reference only (not a step's, which near an end stops later)
+        decel = jnp.where(
+            slip_offset & (gains.slip_decel > 0.0)
+            & (state.slip_acceleration >= gains.slip_decel_from)
+            & ((gains.slip_decel_curves <= 0.0) | ~state.set_point),
+            gains.slip_decel, gains.decel)  # [m/s^2]
         stopping = sense * error <= (onward_speed * gains.brake_lag
                                      + onward_speed**2 / (2.0 * decel) + offset)
         # near the target, once the force has reached the last breakaway force B, a count is
