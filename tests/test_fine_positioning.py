@@ -364,10 +364,10 @@ def test_a_push_that_predicts_with_the_slip_offset_predicts_its_stop_at_the_slip
 def test_the_slip_decel_acts_after_a_fast_slip_and_with_its_curves_gate_on_s_curves_only(
         slip_decel_from, curves, set_point, brakes):
     """The push of the test above (0.1 mm left at 20 mm/s after a move, `slip_decel` 4 m/s^2),
-    the slip acceleration on record 6 m/s^2, the kinematic bound off: with `slip_decel_from` 5 m/s^2 the push goes on,
-    with 7 m/s^2 (a slower slip on record: a heavier payload) it brakes at `decel`; with
-    `slip_decel_curves` 1 it goes on after a velocity reference and brakes on a set-point
-    one (a step)."""
+    the slip acceleration on record 6 m/s^2, the kinematic bound off: with `slip_decel_from`
+    5 m/s^2 the push goes on, with 7 m/s^2 (the slip on record slower than that: a heavier
+    payload) it brakes at `decel`; with `slip_decel_curves` 1 it goes on after a velocity
+    reference and brakes on a set-point one (a step)."""
     controller = build_controller("fine")
     gains = dataclasses.replace(preset_gains("fine"), slip_decel=jnp.asarray(4.0),
                                 slip_decel_from=jnp.asarray(slip_decel_from),
