@@ -12,6 +12,18 @@ held-out moves above 1 %). The slip acceleration on record, v^2 / (2 s) at the l
 brake, tells the payload (6-9 m/s^2 at 2-2.25 kg, 3.2 at 5.75 kg, 1.5 at 7.9 kg, traced), so
 `slip_decel_from` 5 m/s^2 keeps the slip decel to light payloads; `slip_decel_curves` 1 keeps it
 to moves after a velocity reference (an S-curve's), as no step of any set ended beyond 20 um.
+
+Screened first (`screen.py --sets all` and `--sets tail-long` with the four settings, 11 / 17
+min side by side; printouts nine_sets_slip_decel_gated.txt, tail_long_slip_decel_gated.txt): on
+the nine sets 2 against 2 outside the bounds, the same two moves, every step summary and every
+short move's as FINE_DEFAULTS', the S-curves of the sets with moves beyond the track band at
+-2 to -5 % command activity; on the long-move tail set 0 against 6 S-curves beyond 20 um
+(`draw_p` 0.031), max e_ss 0.013 against 0.023 mm, 1613 against 1895 V, every step as before.
+Measured here (slip_decel_gated.md, 12 min beside the tail screen): a tie, 1 of 32400 above 1 %
+each (the same 1-mm S-curve at 2 kg, seed 494, 1.07 %), none beyond 20 um or hunting, max e_ss
+0.013 / 0.009 mm against 0.018 / 0.009 (S-curves / steps), command activity 1396 / 1195 V
+against 1439 / 1195 (-3 % on S-curves), every step summary the same. The row has not been
+through a study or adopted (README.md, "Long moves"); seeds 483-512 are spent.
 """
 
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
