@@ -803,13 +803,13 @@ class FineController(eqx.Module):
                                  jnp.maximum(measured_speed, kinematic), measured_speed)
         start_error = sense * (obs.x_ref - x_start)  # [m] from the push's start
         starts_far = start_error > gains.brake_offset
-        slip_offset = (gains.slip_offset > 0.0) & starts_far & state.after_move
-        offset = jnp.where(slip_offset, gains.slip_offset, gains.brake_offset)  # [m]
+        with_slip_offset = (gains.slip_offset > 0.0) & starts_far & state.after_move
+        offset = jnp.where(with_slip_offset, gains.slip_offset, gains.brake_offset)  # [m]
         # `slip_decel` where the slip on record accelerated at `slip_decel_from` or faster (a
         # light payload: its brakes stop sooner), with `slip_decel_curves` after an S-curve's
         # velocity reference only (not a step's, which near an end stops later)
         decel = jnp.where(
-            slip_offset & (gains.slip_decel > 0.0)
+            with_slip_offset & (gains.slip_decel > 0.0)
             & (state.slip_acceleration >= gains.slip_decel_from)
             & ((gains.slip_decel_curves <= 0.0) | ~state.set_point),
             gains.slip_decel, gains.decel)  # [m/s^2]
