@@ -343,14 +343,16 @@ def test_after_a_move_a_push_from_beyond_the_brake_offset_predicts_with_the_slip
     (0.0, True, 1e-4, True), (4.0, True, 1e-4, False), (4.0, False, 1.4e-4, True)])
 def test_a_push_that_predicts_with_the_slip_offset_predicts_its_stop_at_the_slip_decel(
         slip_decel, after_move, left, brakes):
-    """A push 1 mm short at 20 mm/s (the brake lag and the encoder's lead off): after a move
-    its predicted stop is 0.02^2 / (2 x 2) + 3e-5 = 0.13 mm at `decel` (2 m/s^2), 0.02^2 /
-    (2 x 4) + 3e-5 = 0.08 mm with `slip_decel` 4 m/s^2, so with 0.1 mm left only the push
-    with it goes on; where pushes follow a 1-mm move from hold (the 65-um brake offset) the
-    slip decel does not apply: 0.1 + 0.065 mm, and with 0.14 mm left it brakes (at 4 m/s^2
-    it would not: 0.05 + 0.065 mm)."""
+    """A push 1 mm short at 20 mm/s (the brake lag, the encoder's lead and the slip decel's
+    two gates off): after a move its predicted stop is 0.02^2 / (2 x 2) + 3e-5 = 0.13 mm at
+    `decel` (2 m/s^2), 0.02^2 / (2 x 4) + 3e-5 = 0.08 mm with `slip_decel` 4 m/s^2, so with
+    0.1 mm left only the push with it goes on; where pushes follow a 1-mm move from hold (the
+    65-um brake offset) the slip decel does not apply: 0.1 + 0.065 mm, and with 0.14 mm left
+    it brakes (at 4 m/s^2 it would not: 0.05 + 0.065 mm)."""
     controller = build_controller("fine")
     gains = dataclasses.replace(preset_gains("fine"), slip_decel=jnp.asarray(slip_decel),
+                                slip_decel_from=jnp.asarray(0.0),
+                                slip_decel_curves=jnp.asarray(0.0),
                                 encoder_lead=jnp.asarray(0.0), brake_lag=jnp.asarray(0.0))
     assert float(gains.decel) == 2.0
     state = _pushing_1mm_short(controller, gains, after_move)
@@ -485,10 +487,12 @@ def test_a_push_brakes_on_the_last_slips_kinematics(after_move, kinematic_speed)
     measured 10 mm/s: as the last slip, it would move at sqrt(2 x 8 x 2e-4) = 57 mm/s and stop
     within 0.057^2 / 4 = 0.8 mm + the offset (30 um after a move of the two-valve controller,
     65 um where pushes finish a 1-mm move from hold), so it brakes 0.8 mm short; on the
-    measured speed alone (kinematic speed 0: 0.025 mm + the offset) it goes on."""
+    measured speed alone (kinematic speed 0: 0.025 mm + the offset) it goes on. (The slip
+    decel is off: every stop predicted at `decel`.)"""
     controller = build_controller("fine")
     gains = dataclasses.replace(preset_gains("fine"), encoder_lead=jnp.asarray(0.0),
-                                kinematic_speed=jnp.asarray(kinematic_speed))
+                                kinematic_speed=jnp.asarray(kinematic_speed),
+                                slip_decel=jnp.asarray(0.0))
     assert (float(gains.decel), float(gains.brake_offset)) == (2.0, 6.5e-5)
     state = _pushing_1mm_short(controller, gains, after_move)
     state = dataclasses.replace(state, slip_acceleration=jnp.asarray(8.0))
@@ -608,7 +612,7 @@ def test_on_a_short_move_the_short_kinematic_factor_replaces_the_kinematic_one(
     mm: 1 mm) it brakes on the last slip's kinematics, on a 4-mm move it goes on."""
     controller = build_controller("fine")
     gains = dataclasses.replace(preset_gains("fine"), encoder_lead=jnp.asarray(0.0),
-                                kinematic_speed=jnp.asarray(0.0),
+                                kinematic_speed=jnp.asarray(0.0), slip_decel=jnp.asarray(0.0),
                                 short_kinematic_speed=jnp.asarray(short_kinematic_speed))
     state = dataclasses.replace(_pushing_1mm_short(controller, gains, True),
                                 slip_acceleration=jnp.asarray(8.0),

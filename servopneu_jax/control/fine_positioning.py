@@ -441,24 +441,26 @@ band, 3-6 of the one-mm set's 13440 moves end above 1 % (FINE_DEFAULTS 2), from 
 ramp band 1 and one 20.4 um off: a push from 86 um that starts at 0.9 B is braked after 20 um
 at 12.7 mm/s true and stops 9 um past (tuning/micro_steps/README.md, "a faster force rise for
 pushes far from the target").
-`ending_after_move` = 0, `slip_decel` = 0 (`decel`), `slip_decel_from` = 0, `slip_decel_curves`
-= 0: the long S-curves at 2 kg whose last slip stops 80-100 um short and whose one-count pushes
-have not finished when the return starts (long-move tail set, 80 / 140-mm moves at 2.05-2.25 kg
-over 900 seeds: 6 of 50400 S-curves 20-23 um short). Traced, the slip offset's gate closes where
-the pushes take over an S-curve's creeping end, and a stop predicted at `decel` is 1.5-3 times
-what a 2-kg brake at mid-stroke takes (13-41 mm/s true: 35-175 um, about v x 3-4 ms).
-`ending_after_move` 1 keeps the gate open: 2 of the 6 left, a draw, and the nine development
-sets tie (2 against 2 outside the bounds). With `slip_decel` 4 m/s^2 too none is left, at 15-20
-% less valve activity there, but 6.5-8-kg moves and 2-kg moves near the ends, whose brakes stop
-as late as `decel` predicts (7.9 kg: 16.5 mm/s stops 80 um on; 2.05 kg near an end: 32 mm/s 280
-um), overshoot: 166 of the nine sets' moves above 1 % (2), held out on seeds 453-482 477 of
-32400 (1). Gated to light payloads (`slip_decel_from` 5 m/s^2: the slip on record accelerated at
-5 m/s^2 or more; 6-9 at 2-2.25 kg, 1.5-3.2 at 5.75-7.9 kg) and to moves after a velocity
-reference (`slip_decel_curves` 1), with `ending_after_move` 1: the nine sets' two misses and no
-other, every step as before, none of the six long-move misses, 15 % less valve activity on those
-S-curves; held out on fresh seeds 483-512 a tie (1 of 32400 above 1 % each, the same 1-mm
-S-curve; max e_ss 0.013 against 0.018 mm). Not yet in FINE_DEFAULTS: it has not been through a
-study (tuning/micro_steps/README.md, "Long moves").
+`ending_after_move` = 1, `slip_decel` = 4 m/s^2, `slip_decel_from` = 5 m/s^2,
+`slip_decel_curves` = 1 (the light slip decel; all 0 before): the long S-curves at 2 kg whose
+last slip stopped 80-100 um short and whose one-count pushes had not finished when the return
+started (long-move tail set, 80 / 140-mm moves at 2.05-2.25 kg over 900 seeds: 6 of 50400
+S-curves 20-23 um short with them 0). Traced, the slip offset's gate closed where the pushes
+take over an S-curve's creeping end, and a stop predicted at `decel` is 1.5-3 times what a
+2-kg brake at mid-stroke takes (13-41 mm/s true: 35-175 um, about v x 3-4 ms).
+`ending_after_move` 1 keeps the gate open: alone 2 of the 6 left, a draw, and the nine
+development sets tie (2 against 2 outside the bounds). With `slip_decel` 4 m/s^2 too none is
+left, at 15-20 % less valve activity there, but ungated 6.5-8-kg moves and 2-kg moves near the
+ends, whose brakes stop as late as `decel` predicts (7.9 kg: 16.5 mm/s stops 80 um on; 2.05 kg
+near an end: 32 mm/s 280 um), overshoot: 166 of the nine sets' moves above 1 % (2), held out
+on seeds 453-482 477 of 32400 (1). So it is gated to light payloads (`slip_decel_from` 5
+m/s^2: the slip on record accelerated at 5 m/s^2 or more; 6-9 at 2-2.25 kg, 1.5-3.2 at
+5.75-7.9 kg) and to moves after a velocity reference (`slip_decel_curves` 1): the nine sets'
+two misses and no other, every step as before, none of the six long-move misses, 15 % less
+valve activity on those S-curves; held out on fresh seeds 483-512 a tie (1 of 32400 above 1 %
+each, the same 1-mm S-curve; max e_ss 0.013 against 0.018 mm), on fresh seeds 513-542, the
+check of the choice rule's pick (tuning/micro_steps/light_slip_decel.py), 0 against 0, max
+e_ss 0.015 against 0.020 mm, -3 % valve activity on S-curves, every step the same.
 The first settings (`FIRST_FINE_SETTINGS`) planned one slip per push and hunted at 2 kg,
 where a slip travels 0.1-0.2 mm.
 
@@ -501,8 +503,8 @@ FINE_DEFAULTS = {
     "near_start": 0.0, "near_ceiling": 1.05, "near_ramp": 50.0, "short_near_band": 0.0,
     "short_kinematic_speed": 0.0, "short_standing": 0.0, "ramp_band": 4e-5,
     "far_preload": 0.0, "far_from": 0.0, "far_below": 0.0, "reversal_wait": 0.3,
-    "retry_tolerance": 0.0, "ramp_band_steps": 1.0, "ending_after_move": 0.0,
-    "slip_decel": 0.0, "slip_decel_from": 0.0, "slip_decel_curves": 0.0,
+    "retry_tolerance": 0.0, "ramp_band_steps": 1.0, "ending_after_move": 1.0,
+    "slip_decel": 4.0, "slip_decel_from": 5.0, "slip_decel_curves": 1.0,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake

@@ -18,8 +18,8 @@ ends 7.5 um off (traced: `trace.py held-out scurve 2 -0.0925 0.15 --seed 421 --s
 ending_after_move=1`). A traced miss that a setting ends is no evidence on its own (README.md,
 "How much one such move says"): the nine sets and the long-move tail set (tail_rate_long.py,
 `screen.py --sets tail-long`) count. FINE_DEFAULTS' summaries on the nine sets are
-peak_below.json's chosen row (`screen.nine_set_defaults`), not run again. The choice rule of
-README.md picks a row; unless it is the first, both are held out on the fresh seeds.
+peak_below.json's chosen row (`peak_below.chosen_summaries`), not run again. The choice
+rule of README.md picks a row; unless it is the first, both are held out on the fresh seeds.
 
 Measured (ending_after_move.md, 16 min beside the long-move tail set): on the nine sets a tie, 2
 against 2 outside the bounds, the same two moves (a one-mm S-curve at 1.36 %, a ratchet step at
@@ -34,19 +34,21 @@ FINE_DEFAULTS' (a step's reference does not creep onto its end). The two left (s
 """
 
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
+import study
 import one_mm_moves
-import screen
+import peak_below
 
 DEFAULTS = "FINE_DEFAULTS"
 CHOSEN = "the slip offset kept through a move's ending"
-#: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time)
-ROWS = {DEFAULTS: {}, CHOSEN: {"ending_after_move": 1.0}}
+#: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time,
+#: `study.PEAK_BELOW`)
+ROWS = {DEFAULTS: study.PEAK_BELOW, CHOSEN: {**study.PEAK_BELOW, "ending_after_move": 1.0}}
 HELD_OUT_SEEDS = tuple(range(453, 483))
 
 
 def main():
     one_mm_moves.choose_on_these_sets("ending_after_move", ROWS,
-                                      screen.nine_set_defaults(DEFAULTS), HELD_OUT_SEEDS)
+                                      peak_below.chosen_summaries(DEFAULTS), HELD_OUT_SEEDS)
 
 
 if __name__ == "__main__":

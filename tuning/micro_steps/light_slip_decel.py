@@ -1,17 +1,18 @@
 """The slip decel gated to light payloads and S-curves, chosen or not by the choice rule:
 `ending_after_move` 1, `slip_decel` 4 m/s^2 from a slip acceleration on record of 5 m/s^2
-(`slip_decel_from`), after a velocity reference only (`slip_decel_curves` 1); FINE_DEFAULTS 0.
-On one_mm_moves.py's nine development sets and the long-move tail set against FINE_DEFAULTS,
-the chosen row held out on fresh seeds 513-542.
+(`slip_decel_from`), after a velocity reference only (`slip_decel_curves` 1); all 0 in
+FINE_DEFAULTS before, these values since. On one_mm_moves.py's nine development sets and the
+long-move tail set against FINE_DEFAULTS, the chosen row held out on fresh seeds 513-542.
 
     python tuning/micro_steps/light_slip_decel.py   # light_slip_decel.md, .json (40 min)
 
 Why: slip_decel_gated.py screened this row (nine sets: 2 against 2 outside the bounds, the
 same moves, every step summary as FINE_DEFAULTS'; long-move tail set: 0 against 6 S-curves
 beyond 20 um) and held it out on seeds 483-512 (a tie, 1 against 1), as a measurement. This is
-the study: the choice rule of README.md over the ten sets (slip_decel.py's GRIDS and GRID_SEEDS,
-FINE_DEFAULTS' summaries from peak_below.json's chosen row and tail_rate_long.json, not run
-again), then, unless it keeps the first row, both rows held out on fresh seeds.
+the study: the choice rule of README.md over the ten sets (`GRIDS`, `GRID_SEEDS`; FINE_DEFAULTS'
+summaries from peak_below.json's chosen row and tail_rate_long.json of the time, not run again,
+since kept as this study's first row: `defaults_before`), then, unless it keeps the first row,
+both rows held out on fresh seeds.
 
 Measured (light_slip_decel.md, 42 min, beside study.py): on the nine sets as screened, 2
 against 2 above 1 % (the same one-mm S-curve and ratchet step), none beyond 20 um or
@@ -30,26 +31,49 @@ moves"); the seeds 513-542 are spent, the next free one is 543.
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
 import study
 import cap_range
-import screen
-import slip_decel
+import one_mm_moves
+import peak_below
 import tail_rate_long
 from servopneu_jax.io.json_file import read_json_object
 
 DEFAULTS = "FINE_DEFAULTS"
 CHOSEN = "the slip decel 4 m/s^2 from 5 m/s^2 on S-curves, the slip offset through the ending"
-#: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time)
-ROWS = {DEFAULTS: {},
+#: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time,
+#: `study.PEAK_BELOW`; the chosen one FINE_DEFAULTS since)
+ROWS = {DEFAULTS: study.PEAK_BELOW,
         CHOSEN: {"ending_after_move": 1.0, "slip_decel": 4.0, "slip_decel_from": 5.0,
                  "slip_decel_curves": 1.0}}
 HELD_OUT_SEEDS = tuple(range(513, 543))
+#: the ten sets: one_mm_moves.py's nine and the long-move tail set
+GRIDS = {**one_mm_moves.GRIDS, tail_rate_long.TITLE: tail_rate_long.GRID}
+GRID_SEEDS = {**one_mm_moves.GRID_SEEDS, tail_rate_long.TITLE: tail_rate_long.SEEDS}
+
+
+def defaults_before(label):
+    """FINE_DEFAULTS' stored summaries on the ten sets before the light slip decel
+    (`study.PEAK_BELOW`: peak_below.json's chosen row on the nine sets, tail_rate_long.json's
+    of the time on the long-move set, kept here as light_slip_decel.json's first row), their
+    keys under `label`: what slip_decel.py and this study compared a candidate with."""
+    stored = peak_below.chosen_summaries(label)
+    prefix = f"{DEFAULTS} / "
+    long_moves = read_json_object(study.HERE / "light_slip_decel.json")[tail_rate_long.TITLE]
+    stored[tail_rate_long.TITLE] = {f"{label} / {key[len(prefix):]}": summary
+                                    for key, summary in long_moves.items()
+                                    if key.startswith(prefix)}
+    return stored
+
+
+def chosen_summaries(label):
+    """The chosen row's stored summaries on the nine sets (light_slip_decel.json), their keys
+    under `label`: FINE_DEFAULTS since the light slip decel, what a screen and a study compare
+    a candidate with (its long-move summaries are tail_rate_long.json's)."""
+    return one_mm_moves.stored_as(CHOSEN, "light_slip_decel.json", label)
 
 
 def main():
-    stored = screen.nine_set_defaults(DEFAULTS)
-    stored[tail_rate_long.TITLE] = read_json_object(
-        study.HERE / "tail_rate_long.json")[tail_rate_long.TITLE]
-    study.choose_and_hold_out("light_slip_decel", ROWS, slip_decel.GRIDS, cap_range.HELD_OUT,
-                              HELD_OUT_SEEDS, grid_seeds=slip_decel.GRID_SEEDS, stored=stored)
+    study.choose_and_hold_out("light_slip_decel", ROWS, GRIDS, cap_range.HELD_OUT,
+                              HELD_OUT_SEEDS, grid_seeds=GRID_SEEDS,
+                              stored=defaults_before(DEFAULTS))
 
 
 if __name__ == "__main__":

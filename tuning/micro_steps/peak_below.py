@@ -23,7 +23,8 @@ last slip stops 86 um short and the creeping finish, about 10 um per 70-80 ms, i
 when the return starts; traced, the mechanism of seed 343); command activity 1436 / 1195 V
 against 1425 / 1184 (+0.8 / +0.9 %). Its case rests on the three-mm tail set (0 against 33).
 FINE_DEFAULTS since (README.md, "A second tail set"): the first row is pinned to the defaults
-before (`study.SET_POINT_RAMP`), the chosen one is FINE_DEFAULTS; peak_below_seeds.py has it on
+before (`study.SET_POINT_RAMP`), the chosen one to FINE_DEFAULTS from then to the light slip
+decel (`study.PEAK_BELOW`, light_slip_decel.py); peak_below_seeds.py has it on
 the held-out seeds the defaults before ran (303-392).
 """
 
@@ -35,13 +36,20 @@ import ramp_band_steps
 DEFAULTS = "FINE_DEFAULTS (the peak record below 2 mm)"
 CHOSEN = "peak record below 3.5 mm"
 #: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time)
-ROWS = {DEFAULTS: study.SET_POINT_RAMP, CHOSEN: {"peak_below": 3.5e-3}}
+ROWS = {DEFAULTS: study.SET_POINT_RAMP, CHOSEN: {"peak_below": 3.5e-3, **study.PEAK_BELOW}}
 HELD_OUT_SEEDS = tuple(range(393, 423))
 
 
 def main():
     one_mm_moves.choose_on_these_sets("peak_below", ROWS,
                                       ramp_band_steps.chosen_summaries(DEFAULTS), HELD_OUT_SEEDS)
+
+
+def chosen_summaries(label):
+    """The chosen row's stored summaries on the nine sets (peak_below.json), their keys under
+    `label`: FINE_DEFAULTS from the peak record below 3.5 mm to the light slip decel
+    (`study.PEAK_BELOW`), what the studies of that time compared a candidate with."""
+    return one_mm_moves.stored_as(CHOSEN, "peak_below.json", label)
 
 
 if __name__ == "__main__":

@@ -22,7 +22,7 @@ as such; then the outliers (the studies' `outlier_rows`: seed, shape, mass, star
 overshoot, e_ss, hunting moves), which trace.py traces; last, the moves outside the bounds over
 the sets screened beside FINE_DEFAULTS', and whether they differ beyond chance (`draw_p`: a few
 misses in 59232 moves are a Poisson count, and one or two more or fewer are a draw).
-FINE_DEFAULTS' summaries are peak_below.json's chosen row on the nine sets
+FINE_DEFAULTS' summaries are light_slip_decel.json's chosen row on the nine sets
 (`nine_set_defaults`) and tail_rate.json's, tail_rate_3mm.json's and tail_rate_long.json's on
 the tail sets, all run with the FINE_DEFAULTS of now. The choice rule itself (README.md) is the
 studies' to apply: a row qualifies with no move beyond 20 um and none hunting over all nine
@@ -39,7 +39,7 @@ from servopneu_jax.tune.held_out import grid_of
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
 import study
 import one_mm_moves
-import peak_below
+import light_slip_decel
 import tail_rate
 import tail_rate_3mm
 import tail_rate_long
@@ -94,9 +94,9 @@ def outside_bounds(summaries):
 
 def nine_set_defaults(label):
     """FINE_DEFAULTS' stored summaries on the nine sets, run with the FINE_DEFAULTS of now (the
-    chosen row of peak_below.json), their keys under `label` ({title: {"label / shape / seed
-    N": summary}}): what a screen and a study compare a candidate with."""
-    return one_mm_moves.stored_as(peak_below.CHOSEN, "peak_below.json", label)
+    chosen row of light_slip_decel.json), their keys under `label` ({title: {"label / shape /
+    seed N": summary}}): what a screen and a study compare a candidate with."""
+    return light_slip_decel.chosen_summaries(label)
 
 
 def development_sets(names):
@@ -104,10 +104,11 @@ def development_sets(names):
     summary}, their label)] of the sets `names` (keys of SETS or of TAILS)."""
     sets = []
     if any(name in SETS for name in names):
-        stored = nine_set_defaults(peak_below.CHOSEN)
+        stored = nine_set_defaults(light_slip_decel.CHOSEN)
         sets += [(SETS[name], one_mm_moves.GRIDS[SETS[name]],
                   one_mm_moves.GRID_SEEDS.get(SETS[name], study.DEVELOPMENT_SEEDS),
-                  stored[SETS[name]], peak_below.CHOSEN) for name in names if name in SETS]
+                  stored[SETS[name]], light_slip_decel.CHOSEN)
+                 for name in names if name in SETS]
     for name in names:
         if name in TAILS:
             script = TAILS[name]

@@ -19,9 +19,10 @@ then lands at half the distance and the last one 0.1 mm short. At 4 m/s^2 (3 and
 same there) the three traced moves end 7.5 um off. `slip_decel` acts on the pushes that
 predict with the slip offset only: after a move of the two-valve controller (one beyond the
 10-mm track band, where 1 % is 0.1 mm or more), from beyond `brake_offset`. FINE_DEFAULTS'
-summaries are peak_below.json's chosen row on the nine sets (`screen.nine_set_defaults`) and
-tail_rate_long.json's, not run again. The choice rule of README.md, here over the ten sets,
-picks a row; unless it is the first, both are held out on the fresh seeds.
+summaries are peak_below.json's chosen row on the nine sets and tail_rate_long.json's of the
+time (`light_slip_decel.defaults_before`), not run again. The choice rule of README.md, here
+over the ten sets (`light_slip_decel.GRIDS`), picks a row; unless it is the first, both are
+held out on the fresh seeds.
 
 Measured (slip_decel.md, 40 min, partly beside other runs): on the long-move tail set the row
 ends all six moves beyond 20 um (max e_ss 0.012 mm against 0.023) at 15 / 20 % less command
@@ -43,26 +44,21 @@ spent; the next free one is 483.
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
 import study
 import cap_range
-import one_mm_moves
-import screen
-import tail_rate_long
-from servopneu_jax.io.json_file import read_json_object
+import light_slip_decel
 
 DEFAULTS = "FINE_DEFAULTS"
 CHOSEN = "the slip offset kept through a move's ending, its stop at 4 m/s^2"
-#: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time)
-ROWS = {DEFAULTS: {}, CHOSEN: {"ending_after_move": 1.0, "slip_decel": 4.0}}
+#: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time,
+#: `study.PEAK_BELOW`)
+ROWS = {DEFAULTS: study.PEAK_BELOW,
+        CHOSEN: {**study.PEAK_BELOW, "ending_after_move": 1.0, "slip_decel": 4.0}}
 HELD_OUT_SEEDS = tuple(range(453, 483))
-GRIDS = {**one_mm_moves.GRIDS, tail_rate_long.TITLE: tail_rate_long.GRID}
-GRID_SEEDS = {**one_mm_moves.GRID_SEEDS, tail_rate_long.TITLE: tail_rate_long.SEEDS}
 
 
 def main():
-    stored = screen.nine_set_defaults(DEFAULTS)
-    stored[tail_rate_long.TITLE] = read_json_object(
-        study.HERE / "tail_rate_long.json")[tail_rate_long.TITLE]
-    study.choose_and_hold_out("slip_decel", ROWS, GRIDS, cap_range.HELD_OUT,
-                              HELD_OUT_SEEDS, grid_seeds=GRID_SEEDS, stored=stored)
+    study.choose_and_hold_out("slip_decel", ROWS, light_slip_decel.GRIDS, cap_range.HELD_OUT,
+                              HELD_OUT_SEEDS, grid_seeds=light_slip_decel.GRID_SEEDS,
+                              stored=light_slip_decel.defaults_before(DEFAULTS))
 
 
 if __name__ == "__main__":

@@ -31,8 +31,9 @@ import study
 
 TITLE = "Held-out grid, fresh noise seeds 483-512"
 SEEDS = tuple(range(483, 513))
-#: label: settings on top of FINE_DEFAULTS
-ROWS = {"FINE_DEFAULTS": {},
+#: label: settings on top of FINE_DEFAULTS (the first row is FINE_DEFAULTS of the time,
+#: `study.PEAK_BELOW`; the second FINE_DEFAULTS since light_slip_decel.py)
+ROWS = {"FINE_DEFAULTS": study.PEAK_BELOW,
         "slip decel 4 m/s^2 from 5 m/s^2 on S-curves, the slip offset through the ending": {
             "ending_after_move": 1.0, "slip_decel": 4.0, "slip_decel_from": 5.0,
             "slip_decel_curves": 1.0}}

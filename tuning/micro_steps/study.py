@@ -13,7 +13,9 @@
    then the ending reference, then the counts' speed with the record speed and a brake lag,
    then the first record, then one count near the target, then the breakaway cap on short
    moves, then the hand-over offset, then the peak record, then the near ramp, then the record
-   speed raised), and each setting changed alone (S-curves; the last changes also on steps).
+   speed raised, then the near ramp from 40 um on set-points, then the peak record below 3.5 mm,
+   then the light slip decel), and each setting changed alone (S-curves; the last changes also
+   on steps).
 2. A wider development grid (4 masses, 7 positions, moves +-1.5 to 120 mm, seed 1, still
    disjoint from the held-out grid) for the tracking's band, the approach limit, the brake lag,
    the encoder's lead, the brake margin, the slip offset, the kinematic speed, the approach
@@ -29,16 +31,17 @@
 3. Held-out grid (the measurement, after each choice): `servopneu evaluate`'s grid (540
    S-curves and 540 steps, 2-8 kg, the usable stroke, 1-150 mm, dwell 1.5 s, seed 0),
    FINE_DEFAULTS on the volume-scaled loop (the tuned and the thesis's two-valve gains) and on
-   the unscaled one, and the earlier settings (record from 20 mm/s, no near ramp, no peak
-   record, no hand-over offset, no breakaway cap, two-count detection, no first record, no
-   counts' speed, no ending reference, no approach stop, no kinematic speed, no slip offset, no
-   brake margin, brake lag 1.5 and 2 ms, neither, no approach limit, the micro-steps before
-   tracking); `gains.json` is the first row's gains file. Then FINE_DEFAULTS and the fourteen
-   defaults before (record from 20 mm/s; no near ramp; no peak record; no hand-over offset; no
-   breakaway cap; two-count detection; no first record; no counts' speed; no ending reference;
-   no approach stop; no kinematic speed; no slip offset; no brake margin; brake lag 1.5 ms) on
-   noise seeds 1 and 2 of the same grid: how much the counts of rare events move with the noise
-   alone.
+   the unscaled one, and the earlier settings (no light slip decel, peak record below 2 mm, no
+   set-point ramp, record from 20 mm/s, no near ramp, no peak record, no hand-over offset, no
+   breakaway cap, two-count detection, no first record, no counts' speed, no ending reference,
+   no approach stop, no kinematic speed, no slip offset, no brake margin, brake lag 1.5 and 2
+   ms, neither, no approach limit, the micro-steps before tracking); `gains.json` is the first
+   row's gains file. Then FINE_DEFAULTS and the seventeen defaults before (no light slip decel;
+   peak record below 2 mm; no set-point ramp; record from 20 mm/s; no near ramp; no peak
+   record; no hand-over offset; no breakaway cap; two-count detection; no first record; no
+   counts' speed; no ending reference; no approach stop; no kinematic speed; no slip offset; no
+   brake margin; brake lag 1.5 ms) on noise seeds 1 and 2 of the same grid: how much the counts
+   of rare events move with the noise alone.
 """
 
 import json
@@ -85,9 +88,14 @@ def parse_settings(pairs, program):
     return settings
 
 
+#: the defaults before the light slip decel: the slip offset's gate closed on a reference that
+#: ends its move, every stop predicted at `decel` (light_slip_decel.py); every older row below,
+#: and every older script's, builds on it
+PEAK_BELOW = {"ending_after_move": 0.0, "slip_decel": 0.0, "slip_decel_from": 0.0,
+              "slip_decel_curves": 0.0}
 #: the defaults before the peak record below 3.5 mm: the peak record below 2 mm
-#: (peak_below.py); every older row below, and every older script's, builds on it
-SET_POINT_RAMP = {"peak_below": 2e-3}
+#: (peak_below.py)
+SET_POINT_RAMP = {"peak_below": 2e-3, **PEAK_BELOW}
 #: the defaults before the near ramp from 40 um on set-points: the near ramp within `near_band`
 #: on every move (ramp_band_steps.py)
 REVERSAL_WAIT = {"ramp_band": 0.0, "ramp_band_steps": 0.0, **SET_POINT_RAMP}
@@ -206,7 +214,9 @@ DEVELOPMENT_ROWS = {
         REVERSAL_WAIT,
     "... + near ramp from 40 um on set-points (the defaults before the peak record below "
     "3.5 mm)": SET_POINT_RAMP,
-    "... + peak record below 3.5 mm = FINE_DEFAULTS": {},
+    "... + peak record below 3.5 mm (the defaults before the light slip decel)": PEAK_BELOW,
+    "... + light slip decel 4 m/s^2 on S-curves, the slip offset through the ending = "
+    "FINE_DEFAULTS": {},
 }
 #: the same on the development grid's steps
 DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "brake_gain": 0.15,
@@ -251,7 +261,10 @@ DEVELOPMENT_STEP_ROWS = {"brake gain 0.15 V/N, resettle 2 N": {**MICRO_STEPS, "b
                          "the set-point ramp)": REVERSAL_WAIT,
                          "+ near ramp from 40 um on set-points (the defaults before the peak "
                          "record below 3.5 mm)": SET_POINT_RAMP,
-                         "+ peak record below 3.5 mm = FINE_DEFAULTS": {}}
+                         "+ peak record below 3.5 mm (the defaults before the light slip "
+                         "decel)": PEAK_BELOW,
+                         "+ light slip decel 4 m/s^2 on S-curves, the slip offset through the "
+                         "ending = FINE_DEFAULTS": {}}
 #: a second, wider development grid (added with `track_band`, whose hand-over to the move sits
 #: at the move's size: the first grid has no move between 5 and 20 mm), still sharing no mass,
 #: position, move or seed with the held-out grid
@@ -360,7 +373,13 @@ SET_POINT_RAMP_ROWS = {"near ramp from 40 um on set-points (the defaults before 
                        "below 3.5 mm)": SET_POINT_RAMP}
 #: the peak record below 3.5 mm (peak_below.py has the nine sets that chose it and its held-out
 #: check; tail_rate_3mm.py the three-mm tail set that showed it)
-PEAK_BELOW_ROWS = {"peak record below 3.5 mm = FINE_DEFAULTS": {}}
+PEAK_BELOW_ROWS = {"peak record below 3.5 mm (the defaults before the light slip decel)":
+                   PEAK_BELOW}
+#: the slip offset through a move's ending, its stop at 4 m/s^2 after a slip on record of 5
+#: m/s^2 or faster on S-curves (light_slip_decel.py has the nine sets and the long-move tail
+#: set that chose it, and its held-out check; tail_rate_long.py the tail set that showed it)
+SLIP_DECEL_ROWS = {"light slip decel 4 m/s^2 on S-curves, the slip offset through the ending = "
+                   "FINE_DEFAULTS": {}}
 WIDE_DEVELOPMENT_ROWS = {
     "micro-steps": MICRO_STEPS,
     "tracking, track band 10 mm (no approach limit)": NO_APPROACH_LIMIT,
@@ -412,6 +431,7 @@ WIDE_DEVELOPMENT_ROWS = {
     **RECORD_SPEED_ROWS,
     **SET_POINT_RAMP_ROWS,
     **PEAK_BELOW_ROWS,
+    **SLIP_DECEL_ROWS,
 }
 #: the last choice over several noise seeds of the wider grid: its rare events (a move beyond
 #: 20 um, hunting) are a few per thousand, too few for one seed to rank settings
@@ -424,10 +444,12 @@ SEED_ROWS = {"brake lag 1.5 ms (the defaults before the encoder lead)": BRAKE_LA
              **SLIP_OFFSET_ROWS, **KINEMATIC_ROWS, **APPROACH_STOP_ROWS, **ENDING_ROWS,
              **COUNT_SPEED_ROWS, **FIRST_RECORD_ROWS, **NEAR_BAND_ROWS, **BREAKAWAY_CAP_ROWS,
              **HANDOVER_ROWS, **PEAK_RECORD_ROWS, **NEAR_RAMP_ROWS, **RECORD_SPEED_ROWS,
-             **SET_POINT_RAMP_ROWS, **PEAK_BELOW_ROWS}
+             **SET_POINT_RAMP_ROWS, **PEAK_BELOW_ROWS, **SLIP_DECEL_ROWS}
 DEVELOPMENT_SEEDS = (1, 2, 3, 4, 5, 6)
 HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
     "FINE_DEFAULTS on the volume-scaled loop, random-search tuned gains": (TUNED, True),
+    "peak record below 3.5 mm, no light slip decel (the defaults before the light slip decel), "
+    "volume-scaled loop, tuned gains": (with_settings(TUNED, **PEAK_BELOW), True),
     "set-point ramp, peak record below 2 mm (the defaults before the peak record below 3.5 mm), "
     "volume-scaled loop, tuned gains": (with_settings(TUNED, **SET_POINT_RAMP), True),
     "record speed, reversal wait, no set-point ramp (the defaults before the set-point ramp), "
@@ -477,6 +499,8 @@ HELD_OUT_ROWS = {  # label: (gains, volume_scaling)
 #: held out again on other noise seeds (a measurement of the counts' spread, not a choice)
 HELD_OUT_SEED_ROWS = {
     "FINE_DEFAULTS": TUNED,
+    "peak record below 3.5 mm, no light slip decel (the defaults before the light slip decel)":
+        with_settings(TUNED, **PEAK_BELOW),
     "set-point ramp, peak record below 2 mm (the defaults before the peak record below 3.5 mm)":
         with_settings(TUNED, **SET_POINT_RAMP),
     "record speed, reversal wait, no set-point ramp (the defaults before the set-point ramp)":
