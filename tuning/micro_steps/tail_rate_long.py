@@ -19,6 +19,12 @@ steps none outside the bounds (max e_ss 0.013 mm); none hunting or unstable; com
 1895 / 1572 V. Six misses: a set on which a remedy that ends them could show (`screen.draw_p`(0,
 6) = 0.03). Its FINE_DEFAULTS' summaries are the ones `screen.py --sets tail-long` compares a
 candidate with.
+
+Rerun with FINE_DEFAULTS since the light slip decel (light_slip_decel.py; 20 min beside
+study.py): S-curves 0 of 50400 above 1 % and 0 beyond 20 um (max e_ss 0.013 mm), steps as
+before; command activity 1613 / 1572 V. Every one of the 1800 summaries equals the light slip
+decel's row of light_slip_decel.json (`study.same_outcome`). The six misses above were the
+defaults' before (`study.PEAK_BELOW`); light_slip_decel.json keeps their summaries.
 """
 
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
