@@ -55,11 +55,8 @@ def defaults_before(label):
     of the time on the long-move set, kept here as light_slip_decel.json's first row), their
     keys under `label`: what slip_decel.py and this study compared a candidate with."""
     stored = peak_below.chosen_summaries(label)
-    prefix = f"{DEFAULTS} / "
     long_moves = read_json_object(study.HERE / "light_slip_decel.json")[tail_rate_long.TITLE]
-    stored[tail_rate_long.TITLE] = {f"{label} / {key[len(prefix):]}": summary
-                                    for key, summary in long_moves.items()
-                                    if key.startswith(prefix)}
+    stored[tail_rate_long.TITLE] = one_mm_moves.row_as(long_moves, DEFAULTS, label)
     return stored
 
 

@@ -66,13 +66,19 @@ def stored_summaries(stored_from):
     return stored
 
 
+def row_as(summaries, label, new_label):
+    """The summaries of the row `label` in `summaries` ({"label / shape / seed N": summary}, one
+    set's), their keys relabelled `new_label`."""
+    prefix = f"{label} / "
+    return {f"{new_label} / {key[len(prefix):]}": summary for key, summary in summaries.items()
+            if key.startswith(prefix)}
+
+
 def stored_as(label, file_name, new_label):
     """`stored_summaries` of the row `label` of the JSON file `file_name`, its keys relabelled
     `new_label` (a row that was FINE_DEFAULTS when it ran, under the name a later study gives
     FINE_DEFAULTS)."""
-    prefix = f"{label} / "
-    return {title: {f"{new_label} / {key[len(prefix):]}": summary
-                    for key, summary in summaries.items()}
+    return {title: row_as(summaries, label, new_label)
             for title, summaries in stored_summaries({label: file_name}).items()}
 
 

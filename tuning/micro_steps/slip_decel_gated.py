@@ -1,6 +1,6 @@
 """The slip decel gated to light payloads and S-curves (`ending_after_move` 1, `slip_decel`
 4 m/s^2 from a slip acceleration on record of 5 m/s^2, after a velocity reference only;
-FINE_DEFAULTS 0), screened on the nine sets and the long-move tail set, held out beside
+FINE_DEFAULTS 0 then), screened on the nine sets and the long-move tail set, held out beside
 FINE_DEFAULTS on fresh seeds 483-512: a measurement for the next study, not a choice.
 
     python tuning/micro_steps/slip_decel_gated.py   # its .md and .json (10 min)
@@ -22,8 +22,9 @@ short move's as FINE_DEFAULTS', the S-curves of the sets with moves beyond the t
 Measured here (slip_decel_gated.md, 12 min beside the tail screen): a tie, 1 of 32400 above 1 %
 each (the same 1-mm S-curve at 2 kg, seed 494, 1.07 %), none beyond 20 um or hunting, max e_ss
 0.013 / 0.009 mm against 0.018 / 0.009 (S-curves / steps), command activity 1396 / 1195 V
-against 1439 / 1195 (-3 % on S-curves), every step summary the same. The row has not been
-through a study or adopted (README.md, "Long moves"); seeds 483-512 are spent.
+against 1439 / 1195 (-3 % on S-curves), every step summary the same. Seeds 483-512 are spent.
+The row was studied since (light_slip_decel.py) and is FINE_DEFAULTS (README.md, "Long
+moves"); the first row is pinned to the defaults before.
 """
 
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
