@@ -43,12 +43,14 @@ import light_slip_decel
 import tail_rate
 import tail_rate_3mm
 import tail_rate_long
+import tail_rate_mid
 
 #: the nine sets by the first word of their titles: one-mm, record, smallest-move, ..., ratchet
 SETS = {title.split()[0]: title for title in one_mm_moves.GRIDS}
 #: the tail sets by name: the script whose JSON, named as the script, holds FINE_DEFAULTS'
 #: summaries there
-TAILS = {"tail": tail_rate, "tail-3mm": tail_rate_3mm, "tail-long": tail_rate_long}
+TAILS = {"tail": tail_rate, "tail-3mm": tail_rate_3mm, "tail-long": tail_rate_long,
+         "tail-mid": tail_rate_mid}
 COUNTS = ("overshoot_over_1pct", "beyond_20um", "hunting_count", "unstable_count")
 
 
@@ -150,9 +152,10 @@ def main():
     parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                         help="a fine-positioning setting on top of FINE_DEFAULTS (repeatable)")
     parser.add_argument("--sets", choices=(*SETS, "all", *TAILS), default="one-mm",
-                        help="one set (default: the one-mm set), all nine, or the tail set "
-                             "(tail_rate.py's 1800 seeds of the one-mm grid), or the three-mm "
-                             "tail set (tail_rate_3mm.py's)")
+                        help="one set (default: the one-mm set), all nine, or a tail set: "
+                             "tail (tail_rate.py's 1800 seeds of the one-mm grid), tail-3mm, "
+                             "tail-long or tail-mid (tail_rate_3mm.py's, tail_rate_long.py's, "
+                             "tail_rate_mid.py's)")
     args = parser.parse_args()
     settings = study.parse_settings(args.set, "screen.py")
     try:
@@ -163,7 +166,7 @@ def main():
         sets = development_sets(list(SETS) if args.sets == "all" else [args.sets])
     except InputError as error:  # a tail set's JSON not written yet
         parser.exit(2, f"screen.py: {error} (tail_rate.py / tail_rate_3mm.py / "
-                       "tail_rate_long.py write it)\n")
+                       "tail_rate_long.py / tail_rate_mid.py write it)\n")
     screen(settings, sets)
 
 

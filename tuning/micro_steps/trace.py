@@ -41,6 +41,7 @@ import cap_range
 import one_mm_moves
 import record_speed
 import tail_rate_long
+import tail_rate_mid
 
 
 #: name: (masses, positions, amplitudes), as the studies' tables name them
@@ -49,7 +50,8 @@ GRIDS = {"development": study.DEVELOPMENT_GRID, "wider": study.WIDE_DEVELOPMENT_
          "20-35 mm": corners.GRIDS["20-35 mm"],
          "smallest": smallest.SMALLEST_DEVELOPMENT_GRID, "ratchet": cap_range.RATCHET_GRID,
          "record": record_speed.RECORD_GRID, "one-mm": one_mm_moves.ONE_MM_GRID,
-         "long-move": tail_rate_long.GRID, "held-out": HELD_OUT_GRID}
+         "long-move": tail_rate_long.GRID, "mid-payload": tail_rate_mid.GRID,
+         "held-out": HELD_OUT_GRID}
 
 
 def scenario_index(grid_name, shape, mass, x0, move, nth=0):
