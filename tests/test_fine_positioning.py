@@ -229,17 +229,20 @@ def test_the_set_point_flag_is_set_by_a_step_and_cleared_by_a_velocity_reference
     assert bool(state.set_point) == after
 
 
-@pytest.mark.parametrize("record_speed, before, expected", [(0.01, 12.0, 40.0),
-                                                            (0.02, 12.0, 12.0)])
+@pytest.mark.parametrize("record_speed, raise_, before, expected", [
+    (0.01, 0.0, 12.0, 40.0), (0.02, 0.0, 12.0, 12.0), (0.01, 1.0, 50.0, 40.0),
+    (0.02, 1.0, 12.0, 40.0), (0.02, 1.0, 50.0, 50.0)])
 def test_a_slip_records_its_measured_force_when_its_acceleration_is_recorded(
-        record_speed, before, expected):
+        record_speed, raise_, before, expected):
     """A push from 1 mm short brakes 70 um short at a measured 15 mm/s with the measured force
     40 N above F_0: the force is recorded as the last slip's (F_s) with `record_speed` 10 mm/s,
-    as the acceleration is; with 20 mm/s neither is, and F_s stays as it was."""
+    as the acceleration is; with 20 mm/s neither is, and F_s stays as it was, unless
+    `slip_force_raise` 1 and it lies below the 40 N measured (12 N: raised; 50 N: kept)."""
     controller = build_controller("fine")
     gains = dataclasses.replace(preset_gains("fine"), encoder_lead=jnp.asarray(0.0),
                                 record_speed=jnp.asarray(record_speed),
-                                peak_record_speed=jnp.asarray(0.0))
+                                peak_record_speed=jnp.asarray(0.0),
+                                slip_force_raise=jnp.asarray(raise_))
     state = _pushing_forward_1mm_short(controller, gains)
     state = dataclasses.replace(state, slip_acceleration=jnp.asarray(7.3),
                                 slip_force=jnp.asarray(before))

@@ -63,7 +63,10 @@ regulating position with the linear law and steers the friction instead:
                     count once its force |F_t - F_0| has reached `near_force` B; with
                     `near_start` s > 0 it starts its force target at F_0 + d s F_s instead
                     of F_0 + d `preload` B, F_s the measured force |F - F_0| at the brake of
-                    the last slip whose acceleration was recorded (0 before: `preload` B);
+                    the last slip whose acceleration was recorded (0 before: `preload` B;
+                    with `slip_force_raise` 1 also of any later slip braked at more: a
+                    record made while the move controller's force decays lies below the
+                    breakaway; 0: off);
                     with `near_ceiling` c > 0 its target ramps at `ramp` up to
                     F_0 + d c F_s and at `near_ramp` beyond (once an F_s is recorded); that
                     ramp acts on the pushes that start within `ramp_band` [m] instead where
@@ -505,6 +508,7 @@ FINE_DEFAULTS = {
     "far_preload": 0.0, "far_from": 0.0, "far_below": 0.0, "reversal_wait": 0.3,
     "retry_tolerance": 0.0, "ramp_band_steps": 1.0, "ending_after_move": 1.0,
     "slip_decel": 4.0, "slip_decel_from": 5.0, "slip_decel_curves": 1.0,
+    "slip_force_raise": 0.0,
 }
 
 #: The first settings, chosen by hand on the thesis route: one-count detection, a 20 um brake
@@ -525,7 +529,7 @@ FIRST_FINE_SETTINGS = {
     "short_standing": 0.0, "ramp_band": 0.0, "far_preload": 0.0, "far_from": 0.0,
     "far_below": 0.0, "reversal_wait": 0.0, "retry_tolerance": 0.0, "ramp_band_steps": 0.0,
     "ending_after_move": 0.0, "slip_decel": 0.0, "slip_decel_from": 0.0,
-    "slip_decel_curves": 0.0,
+    "slip_decel_curves": 0.0, "slip_force_raise": 0.0,
 }
 
 FineGains = extended_gains(
@@ -545,8 +549,8 @@ FineGains = extended_gains(
     "`near_ramp` [N/s]; `short_near_band` [m]; `short_kinematic_speed` (a fraction); "
     "`short_standing` (1: on, 0: off); `ramp_band` [m]; `far_preload` (a fraction); "
     "`far_from`, `far_below` [m]; `reversal_wait` [s]; `retry_tolerance` [m]; "
-    "`ramp_band_steps`, `ending_after_move`, `slip_decel_curves` (1: on, 0: off) (module "
-    "docstring).\n\n"
+    "`ramp_band_steps`, `ending_after_move`, `slip_decel_curves`, `slip_force_raise` (1: on, "
+    "0: off) (module docstring).\n\n"
     "    Example (preset `fine universal`: the thesis's two-valve gains and FINE_DEFAULTS):\n\n"
     "    >>> from servopneu_jax.control.presets import preset_gains\n"
     "    >>> gains = preset_gains('fine')\n"
@@ -867,7 +871,11 @@ class FineController(eqx.Module):
                       measured_acceleration),
             state.slip_acceleration)  # [m/s^2]
         # the measured force at a slip's brake, recorded as its acceleration is (not a creep's)
-        slip_force = jnp.where(slip_recorded, off_hold, state.slip_force)  # [N]
+        # with `slip_force_raise` also at any slip's brake that measures more: a record made
+        # as the move controller's force decayed lies below the breakaway
+        raised = (gains.slip_force_raise > 0.0) & slip_braked & (travel > 0.0) & (
+            off_hold > state.slip_force)
+        slip_force = jnp.where(slip_recorded | raised, off_hold, state.slip_force)  # [N]
         # a push starts at F_0 + d preload B; near the target, with `near_start`, at a fraction
         # of the force the last slip was braked at (B, the force target at a slip, ratchets
         # far above it: README.md of tuning/micro_steps, "What B is")
