@@ -17,6 +17,22 @@ it, the one-mm grid's seven positions and the long-move tail set's 80 and 140-mm
 ways (a move past a stroke end is mirrored; no mass one of the held-out grid's), over seeds
 disjoint from every seed used (0-542, 3000-7499); both rows, so that the gate's effect is
 measured here and not only its outcome.
+
+Measured (tail_rate_mid.md, 40 min alone): S-curves, FINE_DEFAULTS 0 of 50400 outside the
+bounds (max e_ss 0.011 mm, 1193 V), the defaults before 7 beyond 20 um (20.5-25.9 um, all
+short; 2.5 and 2.9 kg, -140-mm moves from +20 / +60 mm; 1391 V): the light slip decel ends them
+(`screen.draw_p`(0, 7) = 0.016) at 14 % less command activity, and no S-curve of the 3.3-4.1-kg
+half, where its gate stays shut, ends beyond 20 um with either. Traced (seed 7706, 2.9 kg, from
++20 by -140 mm): slips on record 6.1-6.3 m/s^2; with the defaults before the last slip stops
+102 um short and pushes of 5-15 um every 35-50 ms leave it 25.9 um off when the dwell ends; with
+FINE_DEFAULTS it stops 17 um short and ends 7.5 um off. Steps: 2 beyond 20 um for both rows,
+the same two (every one of the 360 step summaries the same: `study.same_outcome`), 2.5 kg from
++110 mm by +80 mm (seeds 7629, 7663), 21.1 um short: the first push after the hand-over starts
+with the move controller's force still at 33 N and records F_s = 30 N, below the breakaway of
+the later pushes (37-38 N), so the near ramp (from 40 um on set-points) starts each push at
+1.05 F_s and rises at 50 N/s: one push of 5-10 um every 235 ms from 48 um short, 21 um left
+when the dwell ends. None above 1 % or hunting; steps 1301 V. FINE_DEFAULTS' summaries are
+the ones `screen.py --sets tail-mid` compares a candidate with.
 """
 
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
