@@ -13,8 +13,9 @@ speed"), so it is the default; `--sets all` runs the nine sets the choice rule c
 moves), `--sets ratchet` (or another's first word) one of them, `--sets tail` the one-mm grid
 over tail_rate.py's 1800 seeds (201600 moves, 30 min), where FINE_DEFAULTS' misses are many
 enough for a remedy's to differ beyond chance, `--sets tail-3mm` the 2.75-3.25-mm moves at
-the same masses over tail_rate_3mm.py's 1800 seeds (30 min), and `--sets tail-long` the
-80-140-mm moves at the same masses over tail_rate_long.py's 900 seeds (17 min). Printed per
+the same masses over tail_rate_3mm.py's 1800 seeds (30 min), `--sets tail-long` the
+80-140-mm moves at the same masses over tail_rate_long.py's 900 seeds (17 min), and `--sets
+tail-mid` those moves at 2.5-4.1 kg over tail_rate_mid.py's 360 seeds (20 min). Printed per
 set and shape: moves above 1 % overshoot, beyond 20 um, hunting, unstable, max e_ss, mean
 command TV; how many seeds' summaries (every number in them but the timings, up to rounding:
 `study.same_outcome`) equal FINE_DEFAULTS', so that a setting that changes no move there shows
@@ -23,10 +24,10 @@ overshoot, e_ss, hunting moves), which trace.py traces; last, the moves outside 
 the sets screened beside FINE_DEFAULTS', and whether they differ beyond chance (`draw_p`: a few
 misses in 59232 moves are a Poisson count, and one or two more or fewer are a draw).
 FINE_DEFAULTS' summaries are light_slip_decel.json's chosen row on the nine sets
-(`nine_set_defaults`) and tail_rate.json's, tail_rate_3mm.json's and tail_rate_long.json's on
-the tail sets, all run with the FINE_DEFAULTS of now. The choice rule itself (README.md) is the
-studies' to apply: a row qualifies with no move beyond 20 um and none hunting over all nine
-sets.
+(`nine_set_defaults`) and tail_rate.json's, tail_rate_3mm.json's, tail_rate_long.json's and
+tail_rate_mid.json's on the tail sets, all run with the FINE_DEFAULTS of now. The choice rule
+itself (README.md) is the studies' to apply: a row qualifies with no move beyond 20 um and none
+hunting over all nine sets.
 """
 
 import argparse
