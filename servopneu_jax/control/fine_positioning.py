@@ -64,9 +64,9 @@ regulating position with the linear law and steers the friction instead:
                     `near_start` s > 0 it starts its force target at F_0 + d s F_s instead
                     of F_0 + d `preload` B, F_s the measured force |F - F_0| at the brake of
                     the last slip whose acceleration was recorded (0 before: `preload` B;
-                    with `slip_force_raise` 1 also of any later slip braked at more: a
-                    record made while the move controller's force decays lies below the
-                    breakaway; 0: off);
+                    with `slip_force_raise` 1 also of any slip braked at a higher measured
+                    force, recorded or not: a record made while the move controller's force
+                    decays lies below the breakaway; 0: off);
                     with `near_ceiling` c > 0 its target ramps at `ramp` up to
                     F_0 + d c F_s and at `near_ramp` beyond (once an F_s is recorded); that
                     ramp acts on the pushes that start within `ramp_band` [m] instead where

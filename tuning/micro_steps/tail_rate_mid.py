@@ -8,7 +8,7 @@ slip acceleration on record of 5 m/s^2, lies.
 Why: the light slip decel (`slip_decel` 4 m/s^2 from `slip_decel_from` 5 m/s^2 on S-curves)
 was chosen on sets whose long moves are at 2.05-2.25 kg (slips on record 6-9 m/s^2) or at
 4.25 kg and heavier (3.2 at 5.75 kg), and was held out on the held-out grid's 2, 3.5, 5, 6.5
-and 8 kg over 30 seeds. Traced on that grid (seed 1, from +46 mm by -150 mm), the slip on
+and 8 kg over 60 seeds (483-542). Traced on that grid (seed 1, from +46 mm by -150 mm), the slip on
 record is 4.7 m/s^2 at 3.5 kg and 3.4 at 5 kg: the gate stays shut there, the last slip stops
 80-100 um short and the move creeps in by one-count pushes for 0.5 s, the creeping finish that
 the light slip decel ends at 2 kg. So between 2.25 and 4.25 kg some moves are braked with the
@@ -29,10 +29,10 @@ FINE_DEFAULTS it stops 17 um short and ends 7.5 um off. Steps: 2 beyond 20 um fo
 the same two (every one of the 360 step summaries the same: `study.same_outcome`), 2.5 kg from
 +110 mm by +80 mm (seeds 7629, 7663), 21.1 um short: the first push after the hand-over starts
 with the move controller's force still at 33 N and records F_s = 30 N, below the breakaway of
-the later pushes (37-38 N), so the near ramp (from 40 um on set-points) starts each push at
-1.05 F_s and rises at 50 N/s: one push of 5-10 um every 235 ms from 48 um short, 21 um left
-when the dwell ends. None above 1 % or hunting; steps 1301 V. FINE_DEFAULTS' summaries are
-the ones `screen.py --sets tail-mid` compares a candidate with.
+the later pushes (37-38 N), so the near ramp (from 40 um on set-points) caps each push's force
+target at 1.05 F_s and lets it rise beyond only at 50 N/s: one push of 5-10 um every 235 ms
+from 48 um short, 21 um left when the dwell ends. None above 1 % or hunting; steps 1301 V.
+FINE_DEFAULTS' summaries are the ones `screen.py --sets tail-mid` compares a candidate with.
 """
 
 # the folder's other scripts (each is run as a script: its folder is on sys.path)
